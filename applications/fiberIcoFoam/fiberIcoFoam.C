@@ -36,7 +36,10 @@ Description
     (icoFoam v1912) carrying a cloud of flexible fibres (one-way coupling,
     Andric 2012, chapter 3). The fibre cloud is constructed from
     constant/fiberCloudProperties and evolved once per flow time step, after
-    the PISO loop, with the flow at the new time level.
+    the PISO loop, with the flow at the new time level. With a frozen flow
+    (U read from the start time and not solved, as in
+    icoUncoupledKinematicParcelFoam) or an analytic linear flow, the flow
+    equations are not solved at all.
 
     \heading Solver details
     The solver uses the PISO algorithm to solve the continuity equation:
@@ -103,63 +106,10 @@ int main(int argc, char *argv[])
     {
         Info<< "Time = " << runTime.timeName() << nl << endl;
 
-        #include "CourantNo.H"
-
-        // Momentum predictor
-
-        fvVectorMatrix UEqn
-        (
-            fvm::ddt(U)
-          + fvm::div(phi, U)
-          - fvm::laplacian(nu, U)
-        );
-
-        if (piso.momentumPredictor())
+        // The flow, unless it is frozen or imposed analytically
+        if (fibers.solveFlow())
         {
-            solve(UEqn == -fvc::grad(p));
-        }
-
-        // --- PISO loop
-        while (piso.correct())
-        {
-            volScalarField rAU(1.0/UEqn.A());
-            volVectorField HbyA(constrainHbyA(rAU*UEqn.H(), U, p));
-            surfaceScalarField phiHbyA
-            (
-                "phiHbyA",
-                fvc::flux(HbyA)
-              + fvc::interpolate(rAU)*fvc::ddtCorr(U, phi)
-            );
-
-            adjustPhi(phiHbyA, U, p);
-
-            // Update the pressure BCs to ensure flux consistency
-            constrainPressure(p, U, phiHbyA, rAU);
-
-            // Non-orthogonal pressure corrector loop
-            while (piso.correctNonOrthogonal())
-            {
-                // Pressure corrector
-
-                fvScalarMatrix pEqn
-                (
-                    fvm::laplacian(rAU, p) == fvc::div(phiHbyA)
-                );
-
-                pEqn.setReference(pRefCell, pRefValue);
-
-                pEqn.solve(mesh.solver(p.select(piso.finalInnerIter())));
-
-                if (piso.finalNonOrthogonalIter())
-                {
-                    phi = phiHbyA - pEqn.flux();
-                }
-            }
-
-            #include "continuityErrs.H"
-
-            U = HbyA - rAU*fvc::grad(p);
-            U.correctBoundaryConditions();
+            #include "icoFoamStep.H"
         }
 
         // Fibres: one-way coupled, moved through the new flow field

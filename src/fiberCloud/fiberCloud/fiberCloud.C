@@ -9,6 +9,433 @@ License
 #include "fiberCloud.H"
 #include "fvMesh.H"
 #include "Time.H"
+#include "wallPolyPatch.H"
+#include "dictionaryChecks.H"
+
+#include <chrono>
+#include <cmath>
+
+// * * * * * * * * * * * * * Private Member Functions  * * * * * * * * * * * //
+
+void Foam::fiberCloud::read(const dictionary& dict)
+{
+    fiberInput::checkKeywords
+    (
+        dict,
+        wordList
+        ({
+            "active", "rhoFluid", "g", "flow", "timeStep", "wallInteraction",
+            "output", "fiberDefaults", "fiberSets"
+        })
+    );
+
+    active_ = dict.getOrDefault<bool>("active", true);
+    if (!active_)
+    {
+        return;
+    }
+
+    if (Pstream::parRun())
+    {
+        FatalIOErrorInFunction(dict)
+            << "fiberCloud does not run in parallel yet: run the case on one"
+            << " processor, or set 'active false;'" << nl
+            << exit(FatalIOError);
+    }
+
+    const scalar rhoFluid = fiberInput::readPositive(dict, "rhoFluid", true);
+    const vector g = dict.getOrDefault<vector>("g", Zero);
+
+    flow_ = carrierFlow::New(dict.subDict("flow"), U_);
+
+    // Fibre time step
+    timeStepType_ = timeStepType::flow;
+    if (dict.found("timeStep"))
+    {
+        const dictionary& ts = dict.subDict("timeStep");
+        fiberInput::checkKeywords(ts, wordList({"type", "deltaT", "factor"}));
+        const word type = fiberInput::readChoice
+        (
+            ts, "type", wordList({"flow", "fixed", "responseTime"})
+        );
+        if (type == "fixed")
+        {
+            timeStepType_ = timeStepType::fixed;
+            fixedDeltaT_ = fiberInput::readPositive(ts, "deltaT");
+        }
+        else if (type == "responseTime")
+        {
+            timeStepType_ = timeStepType::responseTime;
+            responseFactor_ = fiberInput::readPositive(ts, "factor");
+        }
+    }
+
+    const word wall = fiberInput::readChoice
+    (
+        dict, "wallInteraction",
+        wordList({"rebound", "stick", "remove"}), "rebound"
+    );
+    wallInteraction_ =
+        wall == "rebound" ? wallInteraction::rebound
+      : wall == "stick" ? wallInteraction::stick
+      : wallInteraction::remove;
+
+    if (dict.found("output"))
+    {
+        const dictionary& out = dict.subDict("output");
+        fiberInput::checkKeywords(out, wordList({"vtk", "log"}));
+        writeVTK_ = out.getOrDefault<bool>("vtk", true);
+        writeLog_ = out.getOrDefault<bool>("log", true);
+    }
+
+    // The fibre sets
+    const Time& runTime = mesh_.time();
+    const bool restart = stateExists(runTime.timeName());
+    const dictionary& setsDict = dict.subDict("fiberSets");
+    label maxN = 0;
+    for (const entry& e : setsDict)
+    {
+        if (!e.isDict())
+        {
+            FatalIOErrorInFunction(setsDict)
+                << "Entry '" << e.keyword() << "' of fiberSets is not a"
+                << " dictionary (each fibre set is a sub-dictionary)" << nl
+                << exit(FatalIOError);
+        }
+        // fiberDefaults: entries shared by every set, which a set overrides
+        dictionary setDict(dict.subOrEmptyDict("fiberDefaults"));
+        setDict.merge(e.dict());
+        setDict.name() = e.dict().name();
+        sets_.append
+        (
+            new fiberSet
+            (
+                e.keyword(), sets_.size(), setDict, runTime, rhoFluid, nu_,
+                g, restart
+            )
+        );
+        maxN = max(maxN, sets_.last().nSegments());
+        needGradient_ = needGradient_ || sets_.last().needsGradient();
+
+        if
+        (
+            timeStepType_ == timeStepType::responseTime
+         && sets_.last().minResponseTime() < 0
+        )
+        {
+            FatalIOErrorInFunction(dict)
+                << "Entry 'timeStep.type responseTime' needs viscousDrag in"
+                << " every fibre set; set " << e.keyword() << " has none"
+                << nl << "    Use 'type fixed; deltaT ...;' instead" << nl
+                << exit(FatalIOError);
+        }
+    }
+
+    flowBuf_.assign(maxN, foamfiber::SegmentFlow());
+    backup_.assign(4*maxN, foamfiber::Vec3::Zero());
+    cellBackup_.setSize(maxN, -1);
+
+    if (restart)
+    {
+        readState(runTime.timeName());
+    }
+
+    // Locate every segment; a fibre must start inside the mesh
+    for (fiberSet& s : sets_)
+    {
+        for (label f = 0; f < s.nFibers(); ++f)
+        {
+            const label N = s.nSegments();
+            for (label i = 0; i < N; ++i)
+            {
+                const foamfiber::Vec3& r = s.r()[f*N + i];
+                const point p(r(0), r(1), r(2));
+                const label c = mesh_.findCell(p);
+                if (c < 0)
+                {
+                    FatalIOErrorInFunction(setsDict)
+                        << "Fibre set " << s.name() << ", fibre "
+                        << s.fiberIds()[f] << ": segment " << i
+                        << " starts outside the mesh, at " << p << nl
+                        << "    Move the placement (min/max/points) inside"
+                        << " the domain" << nl << exit(FatalIOError);
+                }
+                s.cells()[f*N + i] = c;
+            }
+        }
+    }
+
+    // Initial velocities from the flow
+    flow_->update(needGradient_);
+    for (fiberSet& s : sets_)
+    {
+        if (restart || !s.initialVelocityFluid())
+        {
+            continue;
+        }
+        const label N = s.nSegments();
+        for (label f = 0; f < s.nFibers(); ++f)
+        {
+            flow_->sample(N, &s.r()[f*N], &s.cells()[f*N], flowBuf_.data());
+            for (label i = 0; i < N; ++i)
+            {
+                s.v()[f*N + i] = flowBuf_[i].u;
+                s.w()[f*N + i] = flowBuf_[i].Omega;
+            }
+        }
+    }
+}
+
+
+Foam::label Foam::fiberCloud::locate
+(
+    const point& p,
+    const label start,
+    label& exitFace
+) const
+{
+    exitFace = -1;
+    if (start < 0)
+    {
+        return mesh_.findCell(p);
+    }
+
+    const labelUList& own = mesh_.faceOwner();
+    const labelUList& nei = mesh_.faceNeighbour();
+    const vectorField& Cf = mesh_.faceCentres();
+    const vectorField& Sf = mesh_.faceAreas();
+    const cellList& cells = mesh_.cells();
+
+    // Walk through the face the point is furthest outside of until no face
+    // has the point outside (exact for convex cells)
+    label c = start;
+    for (label iter = 0; iter < 1000; ++iter)
+    {
+        scalar best = 0;
+        label bestFace = -1;
+        for (const label facei : cells[c])
+        {
+            const scalar d = ((p - Cf[facei]) & Sf[facei])/mag(Sf[facei]);
+            const scalar outside = own[facei] == c ? d : -d;
+            if (outside > best)
+            {
+                best = outside;
+                bestFace = facei;
+            }
+        }
+        if (bestFace < 0)
+        {
+            return c;
+        }
+        if (mesh_.isInternalFace(bestFace))
+        {
+            c = own[bestFace] == c ? nei[bestFace] : own[bestFace];
+        }
+        else
+        {
+            // Outside the domain, unless a non-convex boundary fooled the
+            // walk: the octree decides
+            const label c2 = mesh_.findCell(p);
+            if (c2 < 0)
+            {
+                exitFace = bestFace;
+            }
+            return c2;
+        }
+    }
+    return mesh_.findCell(p);
+}
+
+
+bool Foam::fiberCloud::locateFiber
+(
+    fiberSet& s,
+    const label f,
+    label& exitFace
+) const
+{
+    const label N = s.nSegments();
+    for (label i = 0; i < N; ++i)
+    {
+        const label k = f*N + i;
+        const foamfiber::Vec3& r = s.r()[k];
+        const label c = locate(point(r(0), r(1), r(2)), s.cells()[k], exitFace);
+        if (c < 0)
+        {
+            return false;
+        }
+        s.cells()[k] = c;
+    }
+    return true;
+}
+
+
+bool Foam::fiberCloud::stepSet
+(
+    fiberSet& s,
+    const scalar dt,
+    foamfiber::StepDiagnostics& diag,
+    scalar& maxRe,
+    label& badFiber
+)
+{
+    using foamfiber::Vec3;
+
+    const label N = s.nSegments();
+    foamfiber::FiberStepper& stepper = s.stepper();
+    const polyBoundaryMesh& patches = mesh_.boundaryMesh();
+
+    for (label f = 0; f < s.nFibers(); /* advanced below */)
+    {
+        if (s.status()[f] == fiberSet::STUCK)
+        {
+            ++f;
+            continue;
+        }
+
+        const label o = f*N;
+        Vec3* r = &s.r()[o];
+        Vec3* z = &s.z()[o];
+        Vec3* v = &s.v()[o];
+        Vec3* w = &s.w()[o];
+        label* cells = &s.cells()[o];
+
+        flow_->sample(N, r, cells, flowBuf_.data());
+
+        for (label i = 0; i < N; ++i)
+        {
+            backup_[4*i] = r[i];
+            backup_[4*i + 1] = z[i];
+            backup_[4*i + 2] = v[i];
+            backup_[4*i + 3] = w[i];
+            cellBackup_[i] = cells[i];
+        }
+
+        const foamfiber::StepDiagnostics d = stepper.step
+        (
+            static_cast<int>(N), s.constants().data(), flowBuf_.data(),
+            s.externalForce(), dt, r, z, v, w
+        );
+
+        bool finite = true;
+        for (label i = 0; i < N; ++i)
+        {
+            finite = finite && r[i].allFinite() && z[i].allFinite()
+                && v[i].allFinite() && w[i].allFinite();
+        }
+
+        auto restore = [&](const bool velocities)
+        {
+            for (label i = 0; i < N; ++i)
+            {
+                r[i] = backup_[4*i];
+                z[i] = backup_[4*i + 1];
+                if (velocities)
+                {
+                    v[i] = backup_[4*i + 2];
+                    w[i] = backup_[4*i + 3];
+                }
+                cells[i] = cellBackup_[i];
+            }
+        };
+
+        if (!finite)
+        {
+            restore(true);
+            badFiber = f;
+            return false;
+        }
+
+        diag.combine(d);
+        for (label i = 0; i < N; ++i)
+        {
+            const int ii = static_cast<int>(i);
+            s.Re()[o + i] = stepper.reynolds(ii);
+            maxRe = max(maxRe, s.Re()[o + i]);
+            s.Xend()[o + i] =
+                i + 1 < N ? stepper.jointForce(ii + 1) : Vec3::Zero();
+        }
+
+        label exitFace = -1;
+        if (locateFiber(s, f, exitFace))
+        {
+            ++f;
+            continue;
+        }
+
+        // A segment centre left the domain
+        const label patchi =
+            exitFace >= 0 ? patches.whichPatch(exitFace) : -1;
+        const bool wall =
+            patchi >= 0 && isA<wallPolyPatch>(patches[patchi]);
+
+        if (!wall || wallInteraction_ == wallInteraction::remove)
+        {
+            s.removeFiber(f, !wall);
+            continue;   // fibre f is now the next one
+        }
+
+        restore(false);
+        if (wallInteraction_ == wallInteraction::stick)
+        {
+            for (label i = 0; i < N; ++i)
+            {
+                v[i] = Vec3::Zero();
+                w[i] = Vec3::Zero();
+            }
+            s.status()[f] = fiberSet::STUCK;
+        }
+        else
+        {
+            // Rebound: reflect the centre-of-mass velocity normal to the
+            // wall (a uniform change keeps the joint constraint)
+            const vector nf = mesh_.faceAreas()[exitFace]
+                /mag(mesh_.faceAreas()[exitFace]);
+            const Vec3 n(nf.x(), nf.y(), nf.z());
+            Vec3 vc = Vec3::Zero();
+            scalar mTot = 0;
+            for (label i = 0; i < N; ++i)
+            {
+                vc += s.constants()[i].m*v[i];
+                mTot += s.constants()[i].m;
+            }
+            const scalar vn = vc.dot(n)/mTot;
+            if (vn > 0)
+            {
+                for (label i = 0; i < N; ++i)
+                {
+                    v[i] -= 2*vn*n;
+                }
+            }
+        }
+        ++f;
+    }
+    return true;
+}
+
+
+Foam::scalar Foam::fiberCloud::fiberDeltaT(const scalar flowDeltaT) const
+{
+    switch (timeStepType_)
+    {
+        case timeStepType::fixed:
+            return min(fixedDeltaT_, flowDeltaT);
+
+        case timeStepType::responseTime:
+        {
+            scalar tau = GREAT;
+            for (const fiberSet& s : sets_)
+            {
+                tau = min(tau, s.minResponseTime());
+            }
+            return min(responseFactor_*tau, flowDeltaT);
+        }
+
+        default:
+            return flowDeltaT;
+    }
+}
+
 
 // * * * * * * * * * * * * * * * * Constructors  * * * * * * * * * * * * * * //
 
@@ -20,18 +447,29 @@ Foam::fiberCloud::fiberCloud
 )
 :
     name_(cloudName),
+    mesh_(U.mesh()),
     U_(U),
-    nu_(nu),
+    nu_(nu.value()),
     dictPtr_(),
-    active_(false)
+    active_(false),
+    flow_(),
+    timeStepType_(timeStepType::flow),
+    fixedDeltaT_(0),
+    responseFactor_(0),
+    wallInteraction_(wallInteraction::rebound),
+    writeVTK_(true),
+    writeLog_(true),
+    sets_(),
+    needGradient_(false),
+    flowBuf_(),
+    backup_(),
+    cellBackup_()
 {
-    const fvMesh& mesh = U_.mesh();
-
     IOobject io
     (
         cloudName + "Properties",
-        mesh.time().constant(),
-        mesh,
+        mesh_.time().constant(),
+        mesh_,
         IOobject::MUST_READ,
         IOobject::NO_WRITE
     );
@@ -44,31 +482,127 @@ Foam::fiberCloud::fiberCloud
     }
 
     dictPtr_.reset(new IOdictionary(io));
-    const dictionary& dict = dictPtr_();
+    read(dictPtr_());
 
-    active_ = dict.lookupOrDefault<Switch>("active", true);
-
-    if (active_ && dict.found("fiberSets"))
+    if (!active_)
     {
-        FatalIOErrorInFunction(dict)
-            << "Entry 'fiberSets': fibre sets are not yet supported by this"
-            << " build of fiberCloud (only 'active' is read)." << nl
-            << "    Remove 'fiberSets' or set 'active false;' to run the flow"
-            << " only." << exit(FatalIOError);
+        Info<< "    " << io.name() << ": inactive, flow only" << nl << endl;
+        return;
     }
 
-    Info<< "    " << io.name() << ": active " << Switch(active_)
-        << ", 0 fibres" << nl << endl;
+    Info<< "    " << nFibers() << " fibres in " << sets_.size() << " sets:";
+    for (const fiberSet& s : sets_)
+    {
+        Info<< ' ' << s.name() << " (" << s.nFibers() << " x "
+            << s.nSegments() << " segments)";
+    }
+    Info<< nl << endl;
+
+    // The initial state, unless this is a restart from a written state
+    const word t0 = mesh_.time().timeName();
+    if (!stateExists(t0))
+    {
+        writeState(t0);
+        if (writeVTK_)
+        {
+            writeVTK(t0);
+        }
+    }
 }
 
 
 // * * * * * * * * * * * * * * * Member Functions  * * * * * * * * * * * * * //
+
+Foam::label Foam::fiberCloud::nFibers() const
+{
+    label n = 0;
+    for (const fiberSet& s : sets_)
+    {
+        n += s.nFibers();
+    }
+    return n;
+}
+
 
 void Foam::fiberCloud::evolve()
 {
     if (!active_)
     {
         return;
+    }
+
+    const auto start = std::chrono::steady_clock::now();
+
+    flow_->update(needGradient_);
+
+    const scalar flowDt = mesh_.time().deltaTValue();
+    const label nSub = max
+    (
+        label(1),
+        label(std::ceil(flowDt/fiberDeltaT(flowDt) - 1e-9))
+    );
+    const scalar dt = flowDt/nSub;
+
+    foamfiber::StepDiagnostics diag;
+    scalar maxRe = 0;
+    for (label sub = 0; sub < nSub; ++sub)
+    {
+        for (fiberSet& s : sets_)
+        {
+            label bad = -1;
+            if (!stepSet(s, dt, diag, maxRe, bad))
+            {
+                // Write the last good state first, then stop
+                const word t = mesh_.time().timeName();
+                writeState(t);
+                FatalErrorInFunction
+                    << "Fibre set " << s.name() << ", fibre "
+                    << s.fiberIds()[bad] << ": the fibre step gave a"
+                    << " non-finite state (NaN or Inf) at time " << t
+                    << ", sub-step " << sub + 1 << " of " << nSub
+                    << " (dt = " << dt << " s)" << nl
+                    << "    The last good state is written to " << t
+                    << "/lagrangian/" << name_ << nl
+                    << "    Check the fibre parameters, or reduce the fibre"
+                    << " time step (timeStep)" << nl
+                    << exit(FatalError);
+            }
+        }
+    }
+
+    const double seconds = std::chrono::duration<double>
+    (
+        std::chrono::steady_clock::now() - start
+    ).count();
+
+    if (writeLog_)
+    {
+        label nRemoved = 0, nEscaped = 0, nStuck = 0;
+        for (const fiberSet& s : sets_)
+        {
+            nRemoved += s.nRemoved();
+            nEscaped += s.nEscaped();
+            for (const label st : s.status())
+            {
+                nStuck += (st == fiberSet::STUCK);
+            }
+        }
+        Info<< name_ << ": fibres " << nFibers()
+            << " (removed " << nRemoved << ", escaped " << nEscaped
+            << ", stuck " << nStuck << "), max Re_s " << maxRe
+            << ", max joint gap " << diag.maxJointGap << " l"
+            << ", max ||z|-1| " << diag.maxAxisNormError
+            << ", fibre step " << seconds << " s (" << nSub
+            << " x " << dt << " s)" << endl;
+    }
+
+    if (mesh_.time().writeTime())
+    {
+        writeState(mesh_.time().timeName());
+        if (writeVTK_)
+        {
+            writeVTK(mesh_.time().timeName());
+        }
     }
 }
 

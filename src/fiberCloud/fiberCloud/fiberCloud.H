@@ -9,28 +9,72 @@ Class
 
 Description
     The cloud of flexible fibres carried by an incompressible flow (Andric
-    2012, chapter 3): the OpenFOAM layer around the fibre mathematics of
-    fiberMath/ (which is free of OpenFOAM types).
+    2012, chapter 3; one-way coupling): the OpenFOAM layer around the
+    OpenFOAM-free fibre core of fiberMath/ (docs/model.md).
 
-    Construction reads constant/<cloudName>Properties when it exists; a case
-    without that file runs the flow only. The solver calls evolve() once per
-    flow time step.
+    Each flow time step, evolve() advances every fibre by one or more fibre
+    steps: the flow (u, Omega, E) is sampled at the segment centres by the
+    selected carrierFlow (interpolated from U, or an analytic linear flow),
+    the core solves the joint forces and moves the segments, and every
+    segment centre is located in the mesh again by a walk from its last
+    cell (octree search as a fall-back). A segment that leaves the domain
+    through a wall patch triggers the wall interaction; through any other
+    patch the fibre escapes and is removed and counted.
 
-    Status: this class is the hook that fiberIcoFoam constructs and evolves.
-    Fibre sets, interpolation of U, Omega and the strain rate at segment
-    centres, output and restart are the subject of the coupling work
-    (docs/model.md describes the model they will use); until then a case that
-    asks for fibres (a fiberSets entry) is stopped with a FatalIOError
-    rather than silently run without them.
+    Output at each write time, in <time>/lagrangian/<cloudName>/ (read by
+    ParaView's OpenFOAM reader and pyvista):
+      positions       legacy positions "(x y z) celli" of the segment centres
+      centre, axis, U, omega     r, z, velocity, angular velocity (vector)
+      setId, fiberId, segmentId, status      (label)
+      d, l, Re        diameter, length, segment Reynolds number (scalar)
+      jointForce      connectivity force at the segment's end point (vector)
+    written with 17 significant digits so that a restart continues the same
+    trajectory; <time>/uniform/<cloudName>State keeps the counters; and
+    VTK/<cloudName>/<cloudName>_<time>.vtp (fibres as connected line
+    segments, per-segment fields) with a .vtp.series file for ParaView.
+
+    A run restarted from a written time reads that state; without it the
+    fibre sets are created from the dictionary.
 
 Usage
-    constant/fiberCloudProperties:
+    constant/fiberCloudProperties (every keyword; see also the tutorials):
     \verbatim
-    active      true;   // optional, default true
+    active          true;           // optional, default true
+    rhoFluid        1.2;            // fluid density [kg/m3] (icoFoam's
+                                    // fluid is kinematic)
+    g               (0 -9.81 0);    // optional, default (0 0 0) [m/s2]
+    flow
+    {
+        type        interpolated;   // interpolated | linear
+        // interpolated: frozen false; interpolationSchemes { U cellPoint; }
+        // linear:       U0 (0 0 0); G (0 1 0 0 0 0 0 0 0);
+    }
+    timeStep
+    {
+        type        fixed;          // fixed | responseTime | flow (default)
+        deltaT      1e-4;           // fixed: the fibre time step [s]
+        factor      0.5;            // responseTime: dt = factor * min tau
+    }
+    wallInteraction rebound;        // rebound | stick | remove
+    output
+    {
+        vtk         true;           // optional, default true
+        log         true;           // optional, default true: a line per
+                                    // flow step
+    }
+    fiberDefaults                   // optional: entries shared by every
+    {                               // fibre set, which a set may override
+        segments    7;
+    }
+    fiberSets
+    {
+        mySet { ... }               // see fiberSet.H
+    }
     \endverbatim
 
 SourceFiles
     fiberCloud.C
+    fiberCloudIO.C
 
 \*---------------------------------------------------------------------------*/
 
@@ -41,6 +85,9 @@ SourceFiles
 #include "dimensionedScalar.H"
 #include "IOdictionary.H"
 #include "autoPtr.H"
+#include "PtrList.H"
+#include "fiberSet.H"
+#include "carrierFlow.H"
 
 // * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * //
 
@@ -53,22 +100,115 @@ namespace Foam
 
 class fiberCloud
 {
+public:
+
+    //- What happens when a segment centre reaches a wall patch
+    enum class wallInteraction
+    {
+        rebound,    //!< fibre kept where it was, normal velocity reflected
+        stick,      //!< fibre kept where it was, at rest, not moved again
+        remove      //!< fibre removed and counted
+    };
+
+    //- How the fibre time step is chosen
+    enum class timeStepType
+    {
+        flow,           //!< one fibre step per flow step
+        fixed,          //!< a given fibre time step
+        responseTime    //!< factor * smallest translational response time
+    };
+
+
+private:
+
     // Private Data
 
         //- Name of the cloud (lagrangian/<name> on output)
         const word name_;
 
+        //- The mesh
+        const fvMesh& mesh_;
+
         //- The carrier velocity field
         const volVectorField& U_;
 
         //- Kinematic viscosity of the carrier fluid [m2/s]
-        const dimensionedScalar nu_;
+        const scalar nu_;
 
         //- constant/<name>Properties, when present
         autoPtr<IOdictionary> dictPtr_;
 
         //- Whether the cloud moves fibres at all
         bool active_;
+
+        //- The flow at the segment centres
+        autoPtr<carrierFlow> flow_;
+
+        //- Fibre time step control
+        timeStepType timeStepType_;
+        scalar fixedDeltaT_;
+        scalar responseFactor_;
+
+        //- Wall interaction
+        wallInteraction wallInteraction_;
+
+        //- Output switches
+        bool writeVTK_;
+        bool writeLog_;
+
+        //- The fibre sets
+        PtrList<fiberSet> sets_;
+
+        //- Whether any set needs Omega and E
+        bool needGradient_;
+
+        // Work arrays (largest N of the sets)
+
+            std::vector<foamfiber::SegmentFlow> flowBuf_;
+            std::vector<foamfiber::Vec3> backup_;
+            labelList cellBackup_;
+
+
+    // Private Member Functions
+
+        //- Read the dictionary
+        void read(const dictionary& dict);
+
+        //- Cell containing p, walking from cell `start` (-1: octree
+        //  search). Returns -1 when p is outside the mesh; then exitFace
+        //  is the boundary face the walk left through (or -1 if unknown).
+        label locate(const point& p, const label start, label& exitFace) const;
+
+        //- Locate all segments of a fibre; false (and the exit face) when
+        //  a centre is outside
+        bool locateFiber(fiberSet& s, const label f, label& exitFace) const;
+
+        //- Advance the fibres of one set by dt; returns false and names the
+        //  fibre when a step gave a non-finite state (the fibre is left at
+        //  its last good state)
+        bool stepSet
+        (
+            fiberSet& s,
+            const scalar dt,
+            foamfiber::StepDiagnostics& diag,
+            scalar& maxRe,
+            label& badFiber
+        );
+
+        //- Fibre time step for a flow step of deltaT
+        scalar fiberDeltaT(const scalar flowDeltaT) const;
+
+        //- Whether <time>/lagrangian/<name>/ holds a fibre state
+        bool stateExists(const word& timeName) const;
+
+        //- Read the state written at time timeName
+        void readState(const word& timeName);
+
+        //- Write positions, fields and the counters at time timeName
+        void writeState(const word& timeName) const;
+
+        //- Write VTK/<name>/<name>_<timeName>.vtp and the .series file
+        void writeVTK(const word& timeName) const;
 
 
 public:
@@ -104,7 +244,18 @@ public:
             return active_;
         }
 
-        //- Advance the fibres over the flow time step just solved
+        //- Whether the solver must solve the flow (false for a frozen or
+        //  an analytic flow)
+        bool solveFlow() const
+        {
+            return !active_ || !flow_.valid() || flow_->solveFlow();
+        }
+
+        //- Number of fibres in all sets
+        label nFibers() const;
+
+        //- Advance the fibres over the flow time step just solved, and write
+        //  them at write times
         void evolve();
 };
 

@@ -1,0 +1,137 @@
+/*---------------------------------------------------------------------------*\
+  foamfiber: flexible fibres in OpenFOAM flows
+-------------------------------------------------------------------------------
+License
+    GPL-3.0-or-later, as OpenFOAM.
+
+Class
+    Foam::carrierFlow
+
+Description
+    Run-time selectable source of the flow seen by the fibres at their
+    segment centres: fluid velocity u, fluid angular velocity
+    Omega = 1/2 curl u and strain rate E = symm(grad u) (thesis 2.5-2.6,
+    docs/model.md section 2).
+
+    Selected in constant/fiberCloudProperties by
+    \verbatim
+    flow
+    {
+        type    interpolated;   // or linear
+        ...
+    }
+    \endverbatim
+
+    The gradient is asked for only when a selected term needs it (strain
+    torque, or the fluid rotation of a rotational drag).
+
+SourceFiles
+    carrierFlow.C
+
+\*---------------------------------------------------------------------------*/
+
+#ifndef carrierFlow_H
+#define carrierFlow_H
+
+#include "volFields.H"
+#include "runTimeSelectionTables.H"
+#include "autoPtr.H"
+#include "fiberTypes.hpp"
+
+// * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * //
+
+namespace Foam
+{
+
+/*---------------------------------------------------------------------------*\
+                         Class carrierFlow Declaration
+\*---------------------------------------------------------------------------*/
+
+class carrierFlow
+{
+protected:
+
+    // Protected Data
+
+        //- The flow dictionary
+        const dictionary dict_;
+
+        //- The velocity field of the solver (may be unused)
+        const volVectorField& U_;
+
+
+public:
+
+    //- Runtime type information
+    TypeName("carrierFlow");
+
+
+    // Declare run-time constructor selection table
+
+        declareRunTimeSelectionTable
+        (
+            autoPtr,
+            carrierFlow,
+            dictionary,
+            (
+                const dictionary& dict,
+                const volVectorField& U
+            ),
+            (dict, U)
+        );
+
+
+    // Constructors
+
+        //- Construct from the flow dictionary and the velocity field
+        carrierFlow(const dictionary& dict, const volVectorField& U);
+
+        //- No copy construct
+        carrierFlow(const carrierFlow&) = delete;
+
+
+    // Selectors
+
+        //- Select by dict.type (FatalIOError listing the valid types)
+        static autoPtr<carrierFlow> New
+        (
+            const dictionary& dict,
+            const volVectorField& U
+        );
+
+
+    //- Destructor
+    virtual ~carrierFlow() = default;
+
+
+    // Member Functions
+
+        //- Whether the solver must solve the flow equations
+        virtual bool solveFlow() const = 0;
+
+        //- Prepare for sampling after the flow has changed (once per flow
+        //  step): needGradient says whether Omega and E are needed
+        virtual void update(const bool needGradient) = 0;
+
+        //- Flow at n segment centres x[0..n-1] lying in cells[0..n-1]
+        //  (cells may be -1 for a flow that needs no mesh). Omega and E
+        //  are filled only when needGradient was true in update().
+        virtual void sample
+        (
+            const label n,
+            const foamfiber::Vec3* x,
+            const label* cells,
+            foamfiber::SegmentFlow* flow
+        ) const = 0;
+};
+
+
+// * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * //
+
+} // End namespace Foam
+
+// * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * //
+
+#endif
+
+// ************************************************************************* //

@@ -1,0 +1,54 @@
+/*---------------------------------------------------------------------------*\
+  foamfiber: flexible fibres in OpenFOAM flows
+-------------------------------------------------------------------------------
+License
+    GPL-3.0-or-later, as OpenFOAM.
+
+\*---------------------------------------------------------------------------*/
+
+#include "linearFlow.H"
+#include "tensor.H"
+#include "dictionaryChecks.H"
+#include "addToRunTimeSelectionTable.H"
+
+// * * * * * * * * * * * * * * Static Data Members * * * * * * * * * * * * * //
+
+namespace Foam
+{
+namespace carrierFlows
+{
+    defineTypeNameAndDebug(linear, 0);
+    addToRunTimeSelectionTable(carrierFlow, linear, dictionary);
+}
+}
+
+
+// * * * * * * * * * * * * * * * * Constructors  * * * * * * * * * * * * * * //
+
+Foam::carrierFlows::linear::linear
+(
+    const dictionary& dict,
+    const volVectorField& U
+)
+:
+    carrierFlow(dict, U),
+    flow_()
+{
+    fiberInput::checkKeywords(dict, wordList({"type", "U0", "G"}));
+
+    const vector U0 = dict.getOrDefault<vector>("U0", Zero);
+    const tensor G = dict.get<tensor>("G");
+
+    foamfiber::Vec3 u0(U0.x(), U0.y(), U0.z());
+    foamfiber::Mat3 g;
+    g <<
+        G.xx(), G.xy(), G.xz(),
+        G.yx(), G.yy(), G.yz(),
+        G.zx(), G.zy(), G.zz();
+    flow_ = foamfiber::LinearFlow(u0, g);
+
+    Info<< "    linear flow u = U0 + G x, U0 " << U0 << ", G " << G << endl;
+}
+
+
+// ************************************************************************* //

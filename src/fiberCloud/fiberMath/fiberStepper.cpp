@@ -1,0 +1,699 @@
+/*---------------------------------------------------------------------------*\
+  foamfiber: flexible fibres in OpenFOAM flows
+-------------------------------------------------------------------------------
+License
+    GPL-3.0-or-later, as OpenFOAM.
+
+Description
+    One time step of one fibre: forces and torques (docs/model.md section 4),
+    inertia (section 5), the joint-force system (section 6, thesis
+    2.18-2.27), the position and orientation update (section 7, 2.30-2.31)
+    and the diagnostics (section 8).
+
+SourceFiles
+    fiberStepper.cpp
+
+\*---------------------------------------------------------------------------*/
+
+#include "fiberStepper.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+
+namespace foamfiber
+{
+
+namespace
+{
+
+const double pi = 3.14159265358979323846;
+
+std::string formatNumber(double x)
+{
+    std::ostringstream os;
+    os.precision(10);
+    os << x;
+    return os.str();
+}
+
+void requirePositive(const char* name, double x)
+{
+    if (!(x > 0) || !std::isfinite(x))
+    {
+        throw std::invalid_argument
+        (
+            std::string("segment ") + name + " = " + formatNumber(x)
+          + " must be positive and finite"
+        );
+    }
+}
+
+void requireNonNegative(const char* name, double x)
+{
+    if (!(x >= 0) || !std::isfinite(x))
+    {
+        throw std::invalid_argument
+        (
+            std::string(name) + " = " + formatNumber(x)
+          + " must be non-negative and finite"
+        );
+    }
+}
+
+} // End anonymous namespace
+
+
+SegmentConstants::SegmentConstants()
+:
+    d(0), l(0), halfL(0), m(0), volume(0),
+    re(0), e(0), res(),
+    aY(0), aXmY(0), cY(0), cXmY(0), hY(0),
+    kA(0), kC(0),
+    Iperp(0), Ipar(0), IdotCoeff(0),
+    bodyForce(Vec3::Zero())
+{}
+
+
+FiberStepper::FiberStepper(const ModelOptions& opts)
+:
+    opts_(opts),
+    capacity_(0),
+    lastN_(0),
+    lastAlpha_(0)
+{
+    const ForceTerms& t = opts_.terms;
+    requireNonNegative("fluid density rhoF", opts_.fluid.rho);
+    requireNonNegative("fluid kinematic viscosity nu", opts_.fluid.nu);
+    requireNonNegative("drag coefficient cD", t.cD);
+    requireNonNegative("tikhonov alpha", opts_.tikhonovAlpha);
+    if (t.gravity && !t.g.allFinite())
+    {
+        throw std::invalid_argument("gravity vector must be finite");
+    }
+    if (t.rotationalInertia == RotationalInertia::none)
+    {
+        if (!t.viscousDrag || !(opts_.fluid.eta() > 0))
+        {
+            throw std::invalid_argument
+            (
+                "rotational inertia 'none' needs viscousDrag with a positive"
+                " viscosity (otherwise the rotation matrix K = C is"
+                " singular, docs/model.md section 5)"
+            );
+        }
+    }
+}
+
+
+SegmentConstants FiberStepper::segmentConstants(const FiberParams& p) const
+{
+    requirePositive("diameter d", p.d);
+    requirePositive("length l", p.l);
+    requirePositive("density rho", p.rho);
+
+    const ForceTerms& t = opts_.terms;
+    const double eta = opts_.fluid.eta();
+    const double rhoF = opts_.fluid.rho;
+
+    SegmentConstants c;
+    c.d = p.d;
+    c.l = p.l;
+    c.halfL = 0.5*p.l;
+
+    // m = rho pi d^2 l/4, V = pi d^2 l/4 (docs/model.md section 1)
+    c.volume = pi*p.d*p.d*p.l/4.0;
+    c.m = p.rho*pi*p.d*p.d*p.l/4.0;
+
+    // Validity of Cox's relation (docs/model.md section 3)
+    if (t.viscousDrag || t.dynamicDrag || t.strainTorque)
+    {
+        checkCoxValidity(p.l/p.d);
+    }
+
+    // Resistance functions (2.7-2.8, 2.3.1; section 3)
+    if (t.viscousDrag || t.strainTorque)
+    {
+        const EquivalentSpheroid s = equivalentSpheroid(p.l, p.d);
+        c.re = s.re;
+        c.e = s.e;
+        c.res = resistanceFunctions(s.e, s.oneMinusE2, s.re);
+    }
+
+    const double l3 = p.l*p.l*p.l;
+
+    // A^v = 3 pi eta l [Y^A I + (X^A - Y^A) zz] (2.11)
+    // C^v = pi eta l^3 [Y^C I + (X^C - Y^C) zz] (2.12)
+    if (t.viscousDrag)
+    {
+        c.aY = 3.0*pi*eta*p.l*c.res.YA;
+        c.aXmY = 3.0*pi*eta*p.l*(c.res.XA - c.res.YA);
+        c.cY = pi*eta*l3*c.res.YC;
+        c.cXmY = pi*eta*l3*(c.res.XC - c.res.YC);
+    }
+
+    // strain-rate torque pi eta l^3 Y^H z x (E z) (2.13, errata)
+    if (t.strainTorque)
+    {
+        c.hY = pi*eta*l3*c.res.YH;
+    }
+
+    // A^I = 1/2 C_D rho_f d l v_perp P_perp,
+    // C^I = 1/24 C_D rho_f d l^3 v_perp P_perp (2.17)
+    if (t.dynamicDrag)
+    {
+        c.kA = 0.5*t.cD*rhoF*p.d*p.l;
+        c.kC = t.cD*rhoF*p.d*l3/24.0;
+    }
+
+    // Inertia (B.12-B.15, 4.3; section 5)
+    const double R = 0.5*p.d;
+    switch (t.rotationalInertia)
+    {
+        case RotationalInertia::cylinder:
+        {
+            c.Iperp = c.m*(p.l*p.l + 3.0*R*R)/12.0;
+            c.Ipar = c.m*R*R/2.0;
+            c.IdotCoeff = c.m*(3.0*R*R - p.l*p.l)/12.0;
+            break;
+        }
+        case RotationalInertia::thinRod:
+        {
+            c.Iperp = c.m*p.l*p.l/12.0;
+            c.Ipar = c.Iperp;
+            break;
+        }
+        case RotationalInertia::none:
+        {
+            break;
+        }
+    }
+
+    // (m - rho_f V) g (section 4)
+    if (t.gravity)
+    {
+        c.bodyForce = (c.m - rhoF*c.volume)*t.g;
+    }
+
+    return c;
+}
+
+
+void FiberStepper::computeConstants
+(
+    const int N,
+    const FiberParams* p,
+    SegmentConstants* c
+) const
+{
+    for (int i = 0; i < N; ++i)
+    {
+        c[i] = segmentConstants(p[i]);
+    }
+}
+
+
+std::vector<SegmentConstants> FiberStepper::computeConstants
+(
+    const std::vector<FiberParams>& p
+) const
+{
+    std::vector<SegmentConstants> c(p.size());
+    computeConstants(static_cast<int>(p.size()), p.data(), c.data());
+    return c;
+}
+
+
+void FiberStepper::reserve(const int maxN)
+{
+    if (maxN <= capacity_)
+    {
+        return;
+    }
+    capacity_ = maxN;
+    const std::size_t n = static_cast<std::size_t>(maxN);
+    seg_.resize(n);
+    negPpR_.resize(n);
+    relSqr_.resize(n);
+    d_.resize(n);
+    S_.resize(n);
+    V_.resize(n);
+    X_.resize(n);
+    Sinv_.resize(n);
+    Vp_.resize(n);
+    if (opts_.solver == Solver::tikhonov)
+    {
+        Qm_.resize(n);
+        Sm_.resize(n);
+        Tm_.resize(n);
+        Vm_.resize(n);
+        Xm_.resize(n);
+        tikhonov_.reserve(maxN - 1);
+    }
+}
+
+
+void FiberStepper::solveTikhonov(const int n)
+{
+    using namespace small;
+
+    // Row k (joint j = k+1): Q_k = -(P_k + R_k), S_k, T_k = -(P_{k+1} + R_{k+1})
+    for (int k = 0; k < n; ++k)
+    {
+        toMat3(negPpR_[k], Qm_[k]);
+        toMat3(S_[k], Sm_[k]);
+        toMat3(negPpR_[k+1], Tm_[k]);
+        Vm_[k] = Vec3(V_[k].x, V_[k].y, V_[k].z);
+    }
+    lastAlpha_ = tikhonov_.solve
+    (
+        n, Qm_.data(), Sm_.data(), Tm_.data(), Vm_.data(),
+        opts_.tikhonovAlpha, Xm_.data()
+    );
+    for (int k = 0; k < n; ++k)
+    {
+        X_[k] = load(Xm_[k]);
+    }
+}
+
+
+namespace
+{
+
+//- sin(a) and 1 - cos(a) to full precision; Taylor series (Horner) for
+//  |a| < 0.1 (truncation below 1e-18 relative), the library otherwise
+inline void sinOneMinusCos(const double a, double& sa, double& omc)
+{
+    if (std::abs(a) < 0.1)
+    {
+        const double a2 = a*a;
+        sa = a*(1.0 - a2/6.0*(1.0 - a2/20.0*(1.0 - a2/42.0
+            *(1.0 - a2/72.0*(1.0 - a2/110.0)))));
+        omc = 0.5*a2*(1.0 - a2/12.0*(1.0 - a2/30.0*(1.0 - a2/56.0
+            *(1.0 - a2/90.0*(1.0 - a2/132.0)))));
+    }
+    else
+    {
+        sa = std::sin(a);
+        omc = 1.0 - std::cos(a);
+    }
+}
+
+} // End anonymous namespace
+
+
+StepDiagnostics FiberStepper::step
+(
+    const int N,
+    const SegmentConstants* c,
+    const SegmentFlow* flow,
+    const Vec3* Fext,
+    const double dt,
+    Vec3* r,
+    Vec3* z,
+    Vec3* v,
+    Vec3* w
+)
+{
+    using namespace small;
+
+    const ForceTerms& t = opts_.terms;
+
+    if (N < 1)
+    {
+        throw std::invalid_argument("fibre with N < 1 segments");
+    }
+    if (!(dt > 0))
+    {
+        throw std::invalid_argument
+        (
+            "time step dt = " + formatNumber(dt) + " must be positive"
+        );
+    }
+    if (t.externalForce && !Fext)
+    {
+        throw std::invalid_argument
+        (
+            "externalForce selected but no external forces given"
+        );
+    }
+
+    reserve(N);
+    lastN_ = N;
+    lastAlpha_ = 0;
+
+    const double invDt = 1.0/dt;
+    const bool viscous = t.viscousDrag;
+    const bool dynamic = t.dynamicDrag;
+    const bool strain = t.strainTorque;
+    const bool gravity = t.gravity;
+    const bool external = t.externalForce;
+    const RotationalInertia inertia = t.rotationalInertia;
+
+    SegmentWork* sw = seg_.data();
+
+    // ---- Per segment: s_i, b_i, M_i^{-1}, K_i^{-1}, R_i (section 6) ----
+    // Every tensor is symmetric; A, C, I and M are of the form
+    // a I + b zz, whose inverse is exact in closed form.
+    for (int i = 0; i < N; ++i)
+    {
+        const SegmentConstants& ci = c[i];
+        const SegmentFlow& fi = flow[i];
+        SegmentWork& wk = sw[i];
+        d_[i] = ci.d;
+
+        const V3 zi = load(z[i]);
+        const V3 vi = load(v[i]);
+        const V3 ui = load(fi.u);
+        const V3 rel = ui - vi;
+        const double zz = dot(zi, zi);
+
+        // |u - v|^2 for Re_s = d |u - v|/nu (2.3; section 8), evaluated
+        // on request by reynolds(i)
+        relSqr_[i] = dot(rel, rel);
+
+        // A = aA I + bA zz = A^v + A^I, C = aC I + bC zz = C^v + C^I
+        double aA = 0, bA = 0, aC = 0, bC = 0;
+        V3 TE = zero3();
+
+        // Viscous drag (2.11-2.12):
+        // A^v = 3 pi eta l [Y^A I + (X^A - Y^A) zz],
+        // C^v = pi eta l^3 [Y^C I + (X^C - Y^C) zz]
+        if (viscous)
+        {
+            aA = ci.aY;
+            bA = ci.aXmY;
+            aC = ci.cY;
+            bC = ci.cXmY;
+        }
+
+        // Strain-rate torque T = pi eta l^3 Y^H z x (E z) (2.13, errata)
+        V3 zxEz = zero3();
+        if (strain)
+        {
+            zxEz = cross(zi, mul(fi.E, zi));
+            TE = ci.hY*zxEz;
+        }
+
+        // Dynamic drag (2.17): A^I = 1/2 C_D rho_f d l v_perp P_perp,
+        // C^I = 1/24 C_D rho_f d l^3 v_perp P_perp, P_perp = I - zz,
+        // v_perp = |P_perp (u - v)|; strain part
+        // 1/24 C_D rho_f d l^3 v_perp z x (E z) with strainTorque
+        if (dynamic)
+        {
+            const V3 relPerp = rel - dot(zi, rel)*zi;
+            const double vPerp = norm(relPerp);
+            const double kA = ci.kA*vPerp;
+            const double kC = ci.kC*vPerp;
+            aA += kA;
+            bA -= kA;
+            aC += kC;
+            bC -= kC;
+            if (strain)
+            {
+                TE += kC*zxEz;
+            }
+        }
+
+        // Translation (2.18): M = m/dt I + A,
+        // s = M^{-1} (m/dt v_{n-1} + A u + F)
+        const double mdt = ci.m*invDt;
+        V3 rhsV = mdt*vi + aA*ui + (bA*dot(zi, ui))*zi;
+        if (gravity)
+        {
+            rhsV += load(ci.bodyForce);
+        }
+        if (external)
+        {
+            rhsV += load(Fext[i]);
+        }
+        double pa, pb;
+        uniaxialInverse(mdt + aA, bA, zz, pa, pb);
+        wk.pa = pa;
+        wk.pb = pb;
+        wk.s = pa*rhsV + (pb*dot(zi, rhsV))*zi;
+
+        // Rotation (2.19-2.20): K = Idot + I/dt + C,
+        // b = K^{-1} (I/dt w_{n-1} + C Omega + T^E)
+        const V3 Om = load(fi.Omega);
+        V3 rhsW = aC*Om + (bC*dot(zi, Om))*zi + TE;
+        Sym3 Kinv;
+        switch (inertia)
+        {
+            case RotationalInertia::cylinder:
+            {
+                // I = Iperp (I - zz) + Ipar zz (B.12);
+                // Idot = m(3R^2 - l^2)/12 [(w x z) z^T + z (w x z)^T]
+                // with w = w_{n-1} (B.13-B.15)
+                const V3 wi = load(w[i]);
+                const double iPerp = ci.Iperp*invDt;
+                const double iDiff = (ci.Ipar - ci.Iperp)*invDt;
+                rhsW += iPerp*wi + (iDiff*dot(zi, wi))*zi;
+                const V3 q = ci.IdotCoeff*cross(wi, zi);
+                Sym3 K = uniaxial(aC + iPerp, bC + iDiff, zi);
+                K.xx += 2.0*q.x*zi.x;
+                K.xy += q.x*zi.y + zi.x*q.y;
+                K.xz += q.x*zi.z + zi.x*q.z;
+                K.yy += 2.0*q.y*zi.y;
+                K.yz += q.y*zi.z + zi.y*q.z;
+                K.zz += 2.0*q.z*zi.z;
+                Kinv = inverse(K);
+                break;
+            }
+            case RotationalInertia::thinRod:
+            {
+                // I = m l^2/12 identity, Idot = 0 (4.3)
+                const double iPerp = ci.Iperp*invDt;
+                rhsW += iPerp*load(w[i]);
+                double ka, kb;
+                uniaxialInverse(aC + iPerp, bC, zz, ka, kb);
+                Kinv = uniaxial(ka, kb, zi);
+                break;
+            }
+            default:    // RotationalInertia::none: I = 0
+            {
+                double ka, kb;
+                uniaxialInverse(aC, bC, zz, ka, kb);
+                Kinv = uniaxial(ka, kb, zi);
+                break;
+            }
+        }
+        wk.Kinv = Kinv;
+        const V3 b = mul(Kinv, rhsW);
+        wk.b = b;
+        wk.lZb = ci.halfL*cross(zi, b);
+
+        // R = (l/2)^2 Z K^{-1} Z
+        const Sym3 R = (ci.halfL*ci.halfL)*crossSandwich(zi, Kinv);
+        const Sym3 P = uniaxial(pa, pb, zi);
+        negPpR_[i] = -(P + R);
+        wk.PmR = P - R;
+    }
+
+    // ---- Joint system (2.27; section 6), row k = joint j = k+1 ----
+    //  Q_j = -(P_{j-1} + R_{j-1}), S_j = P_{j-1} - R_{j-1} + P_j - R_j,
+    //  T_j = -(P_j + R_j),
+    //  V_j = -(s_{j-1} - (l_{j-1}/2) Z_{j-1} b_{j-1} - s_j - (l_j/2) Z_j b_j)
+    //  All blocks are symmetric and Q_{j+1} = T_j.
+    const int n = N - 1;
+    for (int k = 0; k < n; ++k)
+    {
+        S_[k] = sw[k].PmR + sw[k+1].PmR;
+        V_[k] = -(sw[k].s - sw[k].lZb - sw[k+1].s - sw[k+1].lZb);
+    }
+    if (n > 0)
+    {
+        if (opts_.solver == Solver::direct)
+        {
+            // Off-diagonal blocks O_k = T_k = Q_{k+1} = -(P_{k+1} + R_{k+1})
+            solveSymmetricBlockTridiagonal
+            (
+                n, S_.data(), negPpR_.data() + 1, V_.data(), X_.data(),
+                Sinv_.data(), Vp_.data()
+            );
+        }
+        else
+        {
+            solveTikhonov(n);
+        }
+    }
+
+    // ---- Velocities (section 6) ----
+    //  v_i = s_i + M_i^{-1} (X_{i+1} - X_i)
+    //  w_i = b_i + (l_i/2) K_i^{-1} Z_i (X_{i+1} + X_i)
+    for (int i = 0; i < N; ++i)
+    {
+        const SegmentWork& wk = sw[i];
+        const V3 zi = load(z[i]);
+        const V3 Xlo = (i > 0) ? X_[i-1] : zero3();
+        const V3 Xhi = (i < n) ? X_[i] : zero3();
+        const V3 dX = Xhi - Xlo;
+        store(wk.s + wk.pa*dX + (wk.pb*dot(zi, dX))*zi, v[i]);
+        store
+        (
+            wk.b + c[i].halfL*mul(wk.Kinv, cross(zi, Xhi + Xlo)),
+            w[i]
+        );
+    }
+
+    StepDiagnostics diag;
+
+    // ---- Residual of (*) with z at n-1 (section 8) ----
+    //  v_i + (l_i/2) w_i x z_i - v_{i+1} + (l_{i+1}/2) w_{i+1} x z_{i+1}
+    double maxRes2 = 0;
+    if (n > 0)
+    {
+        V3 endVel = load(v[0]) + c[0].halfL*cross(load(w[0]), load(z[0]));
+        for (int i = 1; i < N; ++i)
+        {
+            const V3 wz = c[i].halfL*cross(load(w[i]), load(z[i]));
+            const V3 vi = load(v[i]);
+            const V3 res = endVel - (vi - wz);
+            const double res2 = dot(res, res);
+            if (res2 > maxRes2)
+            {
+                maxRes2 = res2;
+            }
+            endVel = vi + wz;
+        }
+    }
+    diag.maxConstraintResidual = std::sqrt(maxRes2);
+
+    // ---- Position and orientation update (section 7) ----
+    if (opts_.scheme == Scheme::projected)
+    {
+        double mSum = 0;
+        V3 mr = zero3();
+        V3 mv = zero3();
+        for (int i = 0; i < N; ++i)
+        {
+            const double mi = c[i].m;
+            mSum += mi;
+            mr += mi*load(r[i]);
+            mv += mi*load(v[i]);
+
+            // Exact rotation by a = |w| dt about k = w/|w| (Rodrigues):
+            // z_n = cos(a) z + sin(a) (k x z) + (1 - cos(a)) (k.z) k,
+            // then z_n /= |z_n|
+            V3 zn = load(z[i]);
+            const V3 wi = load(w[i]);
+            const double wNorm = norm(wi);
+            if (wNorm > 0)
+            {
+                const V3 k = (1.0/wNorm)*wi;
+                double sa, omc;
+                sinOneMinusCos(wNorm*dt, sa, omc);
+                zn = (1.0 - omc)*zn + sa*cross(k, zn) + (omc*dot(k, zn))*k;
+            }
+            store((1.0/norm(zn))*zn, z[i]);
+        }
+
+        // c_n = c_{n-1} + dt sum m_i v_i / sum m_i
+        const double invM = 1.0/mSum;
+        const V3 cNew = invM*mr + dt*(invM*mv);
+
+        // Rebuild: q_0 = 0, q_{i+1} = q_i + (l_i/2) z_i + (l_{i+1}/2) z_{i+1},
+        // r_i = q_i + c_n - sum_k m_k q_k / sum_k m_k
+        V3 q = zero3();
+        V3 mq = zero3();
+        V3 zPrev = load(z[0]);
+        store(q, r[0]);
+        for (int i = 1; i < N; ++i)
+        {
+            const V3 zi = load(z[i]);
+            q += c[i-1].halfL*zPrev + c[i].halfL*zi;
+            store(q, r[i]);
+            mq += c[i].m*q;
+            zPrev = zi;
+        }
+        const V3 qBar = invM*mq;
+        for (int i = 0; i < N; ++i)
+        {
+            store((load(r[i]) + cNew) - qBar, r[i]);
+        }
+    }
+    else
+    {
+        // Thesis (2.30-2.31): r_n = r + dt v, z_n = z + dt w x z
+        for (int i = 0; i < N; ++i)
+        {
+            const V3 zi = load(z[i]);
+            store(load(r[i]) + dt*load(v[i]), r[i]);
+            store(zi + dt*cross(load(w[i]), zi), z[i]);
+        }
+    }
+
+    // ---- Diagnostics after the update (section 8) ----
+    // max ||z_i| - 1| from the extreme |z_i|^2 (| |z| - 1 | is monotonic in
+    // |z|^2 on either side of 1) and the max gap from the max squared
+    // relative gap: two square roots per fibre instead of 2N
+    V3 zPrev = load(z[0]);
+    V3 endPrev = load(r[0]) + c[0].halfL*zPrev;
+    double zzMin = dot(zPrev, zPrev);
+    double zzMax = zzMin;
+    double maxGap2 = 0;
+    for (int i = 1; i < N; ++i)
+    {
+        const V3 zi = load(z[i]);
+        const V3 ri = load(r[i]);
+        const double zz = dot(zi, zi);
+        zzMin = std::min(zzMin, zz);
+        zzMax = std::max(zzMax, zz);
+        // |P_i - E_{i-1}| / ((l_{i-1} + l_i)/2)
+        const V3 gap = (ri - c[i].halfL*zi) - endPrev;
+        const double meanL = 0.5*(c[i-1].l + c[i].l);
+        const double gap2 = dot(gap, gap)/(meanL*meanL);
+        if (gap2 > maxGap2)
+        {
+            maxGap2 = gap2;
+        }
+        endPrev = ri + c[i].halfL*zi;
+    }
+    diag.maxAxisNormError = std::max
+    (
+        std::abs(std::sqrt(zzMin) - 1.0),
+        std::abs(std::sqrt(zzMax) - 1.0)
+    );
+    diag.maxJointGap = std::sqrt(maxGap2);
+
+    return diag;
+}
+
+
+StepDiagnostics FiberStepper::step
+(
+    const std::vector<SegmentConstants>& c,
+    const std::vector<SegmentFlow>& flow,
+    const double dt,
+    FiberState& state,
+    const std::vector<Vec3>* Fext
+)
+{
+    const int N = state.size();
+    if
+    (
+        static_cast<int>(c.size()) != N
+     || static_cast<int>(flow.size()) != N
+     || static_cast<int>(state.z.size()) != N
+     || static_cast<int>(state.v.size()) != N
+     || static_cast<int>(state.w.size()) != N
+     || (Fext && static_cast<int>(Fext->size()) != N)
+    )
+    {
+        throw std::invalid_argument
+        (
+            "FiberStepper::step: inconsistent numbers of segments"
+        );
+    }
+    return step
+    (
+        N, c.data(), flow.data(), Fext ? Fext->data() : nullptr, dt,
+        state.r.data(), state.z.data(), state.v.data(), state.w.data()
+    );
+}
+
+} // End namespace foamfiber
+
+// ************************************************************************* //

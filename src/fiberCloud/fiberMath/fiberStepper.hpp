@@ -1,0 +1,228 @@
+/*---------------------------------------------------------------------------*\
+  foamfiber: flexible fibres in OpenFOAM flows
+-------------------------------------------------------------------------------
+License
+    GPL-3.0-or-later, as OpenFOAM.
+
+Description
+    One time step of one flexible fibre (thesis 2.18-2.31, docs/model.md
+    sections 4-8), given the flow (u, Omega, E) at the segment centres.
+
+    Usage:
+    \verbatim
+        foamfiber::ModelOptions opts;            // terms, fluid, solver, scheme
+        foamfiber::FiberStepper stepper(opts);   // validates the options
+        std::vector<foamfiber::SegmentConstants> c =
+            stepper.computeConstants(params);    // once per fibre set
+        // every step, for every fibre:
+        foamfiber::StepDiagnostics d =
+            stepper.step(N, c.data(), flow, Fext, dt, r, z, v, w);
+        stepper.reynolds(i);     // Re_s of segment i in that step
+        stepper.jointForce(j);   // X_j, j = 1..N-1, of that step
+    \endverbatim
+
+    The stepper owns work arrays which grow to the largest N seen and are
+    reused: after the first call with a given N no memory is allocated
+    (solver direct; tikhonov reallocates when N changes). Terms not selected
+    in ForceTerms are not computed. A stepper is not thread-safe: use one
+    per thread.
+
+SourceFiles
+    fiberStepper.cpp
+
+\*---------------------------------------------------------------------------*/
+
+#ifndef foamfiber_fiberStepper_hpp
+#define foamfiber_fiberStepper_hpp
+
+#include "fiberTypes.hpp"
+#include "resistanceFunctions.hpp"
+#include "blockTridiagonal.hpp"
+#include "smallTensors.hpp"
+
+#include <cmath>
+#include <vector>
+
+namespace foamfiber
+{
+
+//- Constants of one segment for a given model (fluid, terms): they depend
+//  only on d, l, rho, the fluid and the term selection, never on the state,
+//  and are computed once per fibre set by FiberStepper::computeConstants.
+struct SegmentConstants
+{
+    double d;           //!< diameter [m]
+    double l;           //!< length [m]
+    double halfL;       //!< l/2
+    double m;           //!< mass rho pi d^2 l/4 [kg]
+    double volume;      //!< displaced volume pi d^2 l/4 [m^3]
+
+    double re;                  //!< Cox spheroid aspect ratio (0: unused)
+    double e;                   //!< its eccentricity (0: unused)
+    ResistanceFunctions res;    //!< X^A..Y^H (zero: unused)
+
+    double aY;          //!< 3 pi eta l Y^A
+    double aXmY;        //!< 3 pi eta l (X^A - Y^A)
+    double cY;          //!< pi eta l^3 Y^C
+    double cXmY;        //!< pi eta l^3 (X^C - Y^C)
+    double hY;          //!< pi eta l^3 Y^H
+
+    double kA;          //!< 1/2 C_D rho_f d l
+    double kC;          //!< 1/24 C_D rho_f d l^3
+
+    double Iperp;       //!< moment of inertia about an axis normal to z
+    double Ipar;        //!< moment of inertia about z
+    double IdotCoeff;   //!< m (3 R^2 - l^2)/12 (cylinder), else 0
+
+    Vec3 bodyForce;     //!< (m - rho_f V) g, zero without gravity
+
+    SegmentConstants();
+};
+
+
+class FiberStepper
+{
+public:
+
+    //- Construct for the given options; throws std::invalid_argument for
+    //  an inconsistent selection (inertia none without viscous drag,
+    //  negative C_D, alpha, density or viscosity).
+    explicit FiberStepper(const ModelOptions& opts);
+
+    const ModelOptions& options() const { return opts_; }
+
+    //- Constants of a segment (docs/model.md sections 1, 3-5):
+    //      m = rho pi d^2 l/4, V = pi d^2 l/4,
+    //      A^v = 3 pi eta l [Y^A I + (X^A - Y^A) zz]          (2.11)
+    //      C^v = pi eta l^3 [Y^C I + (X^C - Y^C) zz]          (2.12)
+    //      H^v: E -> pi eta l^3 Y^H z x (E z)                 (2.13, errata)
+    //      A^I = 1/2 C_D rho_f d l v_perp P_perp,
+    //      C^I = 1/24 C_D rho_f d l^3 v_perp P_perp           (2.17)
+    //      cylinder: I = m(l^2 + 3R^2)/12 (I - zz) + m R^2/2 zz  (B.12)
+    //      thinRod:  I = m l^2/12 identity                    (4.3)
+    //  Throws std::invalid_argument for d, l, rho not positive or, with
+    //  viscous drag, dynamic drag or strain torque selected,
+    //  l/d < exp(1.24^2) (message names the value and the limit).
+    SegmentConstants segmentConstants(const FiberParams& p) const;
+
+    //- Constants of N segments
+    void computeConstants
+    (
+        int N,
+        const FiberParams* p,
+        SegmentConstants* c
+    ) const;
+
+    //- Constants of a fibre
+    std::vector<SegmentConstants> computeConstants
+    (
+        const std::vector<FiberParams>& p
+    ) const;
+
+    //- Size the work arrays for fibres of up to maxN segments
+    void reserve(int maxN);
+
+    //- Advance one fibre of N segments by dt (docs/model.md sections 4-7,
+    //  thesis 2.18-2.31). In: c[N], flow[N] at the current centres,
+    //  Fext[N] (constant external force per segment; read only with
+    //  externalForce selected, may be null otherwise). In/out: r, z, v, w
+    //  (N each). Returns the diagnostics of section 8.
+    StepDiagnostics step
+    (
+        int N,
+        const SegmentConstants* c,
+        const SegmentFlow* flow,
+        const Vec3* Fext,
+        double dt,
+        Vec3* r,
+        Vec3* z,
+        Vec3* v,
+        Vec3* w
+    );
+
+    //- As above on a FiberState; Fext may be null
+    StepDiagnostics step
+    (
+        const std::vector<SegmentConstants>& c,
+        const std::vector<SegmentFlow>& flow,
+        double dt,
+        FiberState& state,
+        const std::vector<Vec3>* Fext = nullptr
+    );
+
+    // Results of the last step (valid until the next call)
+
+        //- Number of segments of the last step
+        int lastN() const { return lastN_; }
+
+        //- Reynolds number of segment i (0..N-1) in the last step:
+        //  Re_s = rho_f d |u - v|/eta = d |u - v|/nu (thesis 2.3), with v
+        //  at the start of the step (the velocity the drag tensors were
+        //  evaluated with). Evaluated on request (one square root).
+        double reynolds(int i) const
+        {
+            const std::size_t k = static_cast<std::size_t>(i);
+            return d_[k]*std::sqrt(relSqr_[k])/opts_.fluid.nu;
+        }
+
+        //- Joint force X_j, j = 1..N-1 (docs/model.md section 6): it acts
+        //  as +X_j on segment j-1 (at its end point) and as -X_j on
+        //  segment j (at its start point)
+        Vec3 jointForce(int j) const
+        {
+            const small::V3& x = X_[static_cast<std::size_t>(j - 1)];
+            return Vec3(x.x, x.y, x.z);
+        }
+
+        //- Absolute Tikhonov alpha of the last step (0 with solver direct)
+        double lastTikhonovAlpha() const { return lastAlpha_; }
+
+
+private:
+
+    //- Work data of one segment for one step
+    struct SegmentWork
+    {
+        small::Sym3 Kinv;       //!< K_i^{-1}
+        small::Sym3 PmR;        //!< P_i - R_i
+        small::V3 s;            //!< s_i
+        small::V3 b;            //!< b_i
+        small::V3 lZb;          //!< (l_i/2) Z_i b_i
+        double pa;              //!< P_i = M_i^{-1} = pa I + pb z z^T
+        double pb;
+    };
+
+    void solveTikhonov(int n);
+
+    ModelOptions opts_;
+
+    int capacity_;
+    int lastN_;
+    double lastAlpha_;
+
+    std::vector<SegmentWork> seg_;
+    std::vector<small::Sym3> negPpR_;   //!< -(P_i + R_i) = Q_{i+1} = T_i
+    std::vector<double> relSqr_;        //!< |u_i - v_i|^2 at the start
+    std::vector<double> d_;             //!< d_i of the last step
+
+    // Per joint
+    std::vector<small::Sym3> S_;
+    std::vector<small::V3> V_;
+    std::vector<small::V3> X_;
+    std::vector<small::Sym3> Sinv_;     //!< Thomas work
+    std::vector<small::V3> Vp_;         //!< Thomas work
+
+    // Tikhonov only
+    std::vector<Mat3> Qm_;
+    std::vector<Mat3> Sm_;
+    std::vector<Mat3> Tm_;
+    std::vector<Vec3> Vm_;
+    std::vector<Vec3> Xm_;
+    TikhonovSolver tikhonov_;
+};
+
+} // End namespace foamfiber
+
+#endif
+
+// ************************************************************************* //

@@ -1,0 +1,223 @@
+/*---------------------------------------------------------------------------*\
+  foamfiber: flexible fibres in OpenFOAM flows
+-------------------------------------------------------------------------------
+License
+    GPL-3.0-or-later, as OpenFOAM.
+
+Description
+    Plain data types of the fibre core (free of OpenFOAM types): segment
+    parameters, fibre state, flow at the segment centres, the selection of
+    force terms, solver and scheme options and the per-step diagnostics.
+    See docs/model.md sections 1, 2, 4-8.
+
+    A fibre is a chain of N >= 1 rigid cylindrical segments i = 0..N-1
+    (docs/model.md section 1); all quantities are SI.
+
+SourceFiles
+    (header only)
+
+\*---------------------------------------------------------------------------*/
+
+#ifndef foamfiber_fiberTypes_hpp
+#define foamfiber_fiberTypes_hpp
+
+#include <Eigen/Core>
+
+#include <vector>
+
+namespace foamfiber
+{
+
+// Fixed-size types used throughout (no alignment requirement: 3 doubles).
+typedef Eigen::Vector3d Vec3;
+typedef Eigen::Matrix3d Mat3;
+
+
+//- Geometry and material of one segment (docs/model.md section 1):
+//  diameter d [m], length l [m], density rho [kg/m^3].
+struct FiberParams
+{
+    double d;
+    double l;
+    double rho;
+
+    FiberParams() : d(0), l(0), rho(0) {}
+    FiberParams(double d_, double l_, double rho_) : d(d_), l(l_), rho(rho_) {}
+};
+
+
+//- State of one fibre of N segments (docs/model.md section 1):
+//  centre of mass r_i, unit axis z_i (start -> end point), velocity v_i,
+//  angular velocity w_i.
+struct FiberState
+{
+    std::vector<Vec3> r;
+    std::vector<Vec3> z;
+    std::vector<Vec3> v;
+    std::vector<Vec3> w;
+
+    int size() const { return static_cast<int>(r.size()); }
+
+    void resize(int N)
+    {
+        const std::size_t n = static_cast<std::size_t>(N);
+        r.resize(n, Vec3::Zero());
+        z.resize(n, Vec3::Zero());
+        v.resize(n, Vec3::Zero());
+        w.resize(n, Vec3::Zero());
+    }
+};
+
+
+//- Flow at one segment centre (docs/model.md section 2): fluid velocity u,
+//  fluid angular velocity Omega = curl(u)/2 and strain rate E = symm(grad u).
+struct SegmentFlow
+{
+    Vec3 u;
+    Vec3 Omega;
+    Mat3 E;
+
+    SegmentFlow() : u(Vec3::Zero()), Omega(Vec3::Zero()), E(Mat3::Zero()) {}
+};
+
+
+//- Carrier fluid: density rho [kg/m^3], kinematic viscosity nu [m^2/s];
+//  dynamic viscosity eta = rho nu (docs/model.md section 2).
+struct Fluid
+{
+    double rho;
+    double nu;
+
+    Fluid() : rho(1.2), nu(1.5e-5) {}
+    Fluid(double rho_, double nu_) : rho(rho_), nu(nu_) {}
+
+    //- eta = rho_f nu
+    double eta() const { return rho*nu; }
+};
+
+
+//- Rotational inertia model (docs/model.md section 5)
+enum class RotationalInertia
+{
+    cylinder,   //!< I of a cylinder (B.12) and Idot (B.13-B.15)
+    thinRod,    //!< I = m l^2/12 identity, Idot = 0 (pendulum, eq. 4.3)
+    none        //!< I = 0 (massless rotation); needs viscousDrag
+};
+
+
+//- Selection of the force and torque terms (docs/model.md sections 4-5).
+//  Terms not selected are not computed.
+struct ForceTerms
+{
+    bool viscousDrag;       //!< A^v, C^v (2.9-2.12)
+    bool dynamicDrag;       //!< A^I, C^I (2.3.2)
+    double cD;              //!< cross-flow drag coefficient C_D (default 1)
+    bool strainTorque;      //!< H^v : E (and the strain part of H^I)
+    RotationalInertia rotationalInertia;
+    bool gravity;           //!< (m - rho_f V) g
+    Vec3 g;                 //!< gravitational acceleration [m/s^2]
+    bool externalForce;     //!< constant force per segment, given by caller
+
+    ForceTerms()
+    :
+        viscousDrag(true),
+        dynamicDrag(false),
+        cD(1.0),
+        strainTorque(true),
+        rotationalInertia(RotationalInertia::cylinder),
+        gravity(false),
+        g(Vec3::Zero()),
+        externalForce(false)
+    {}
+};
+
+
+//- Solver of the joint-force system (docs/model.md section 6)
+enum class Solver
+{
+    direct,     //!< block-tridiagonal Thomas elimination, O(N)
+    tikhonov    //!< dense Tikhonov-regularised normal equations (app. C)
+};
+
+
+//- Position and orientation update (docs/model.md section 7)
+enum class Scheme
+{
+    projected,  //!< exact rotation, centre-of-mass update, chain rebuild
+    thesis      //!< 2.30-2.31 as published
+};
+
+
+//- All options of the model
+struct ModelOptions
+{
+    ForceTerms terms;
+    Fluid fluid;
+    Solver solver;
+    double tikhonovAlpha;   //!< relative to max |A_ab| (tikhonov only)
+    Scheme scheme;
+
+    ModelOptions()
+    :
+        terms(),
+        fluid(),
+        solver(Solver::direct),
+        tikhonovAlpha(0),
+        scheme(Scheme::projected)
+    {}
+};
+
+
+//- Diagnostics of one step (docs/model.md section 8)
+struct StepDiagnostics
+{
+    //- max over segments of ||z_i| - 1| after the step
+    double maxAxisNormError;
+
+    //- max over joints of |P_{i+1} - E_i| / ((l_i + l_{i+1})/2) after the step
+    double maxJointGap;
+
+    //- max over joints of |residual of (*)| in m/s (with z at n-1)
+    double maxConstraintResidual;
+
+    StepDiagnostics()
+    :
+        maxAxisNormError(0),
+        maxJointGap(0),
+        maxConstraintResidual(0)
+    {}
+
+    //- Component-wise maximum (to accumulate over steps or fibres)
+    void combine(const StepDiagnostics& o)
+    {
+        if (o.maxAxisNormError > maxAxisNormError)
+        {
+            maxAxisNormError = o.maxAxisNormError;
+        }
+        if (o.maxJointGap > maxJointGap)
+        {
+            maxJointGap = o.maxJointGap;
+        }
+        if (o.maxConstraintResidual > maxConstraintResidual)
+        {
+            maxConstraintResidual = o.maxConstraintResidual;
+        }
+    }
+};
+
+
+//- Cross-product matrix [a]_x with [a]_x b = a x b (docs/model.md section 6)
+inline Mat3 crossMatrix(const Vec3& a)
+{
+    Mat3 Z;
+    Z <<  0.0,  -a(2),  a(1),
+          a(2),  0.0,  -a(0),
+         -a(1),  a(0),  0.0;
+    return Z;
+}
+
+} // End namespace foamfiber
+
+#endif
+
+// ************************************************************************* //

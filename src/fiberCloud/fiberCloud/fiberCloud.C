@@ -12,6 +12,7 @@ License
 #include "wallPolyPatch.H"
 #include "dictionaryChecks.H"
 
+#include <cfenv>
 #include <chrono>
 #include <cmath>
 
@@ -543,6 +544,17 @@ void Foam::fiberCloud::evolve()
     );
     const scalar dt = flowDt/nSub;
 
+    // OpenFOAM traps floating-point exceptions (FOAM_SIGFPE): hold them
+    // during the fibre steps so that a NaN is detected per fibre and
+    // reported with its last good state instead of a crash
+    std::fenv_t fpEnv;
+    std::feholdexcept(&fpEnv);
+    auto restoreFpEnv = [&fpEnv]()
+    {
+        std::feclearexcept(FE_ALL_EXCEPT);
+        std::fesetenv(&fpEnv);
+    };
+
     foamfiber::StepDiagnostics diag;
     scalar maxRe = 0;
     for (label sub = 0; sub < nSub; ++sub)
@@ -552,6 +564,7 @@ void Foam::fiberCloud::evolve()
             label bad = -1;
             if (!stepSet(s, dt, diag, maxRe, bad))
             {
+                restoreFpEnv();
                 // Write the last good state first, then stop
                 const word t = mesh_.time().timeName();
                 writeState(t);
@@ -569,6 +582,8 @@ void Foam::fiberCloud::evolve()
             }
         }
     }
+
+    restoreFpEnv();
 
     const double seconds = std::chrono::duration<double>
     (

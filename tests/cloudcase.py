@@ -1,0 +1,134 @@
+"""Helpers for tests that run fiberIcoFoam on small cases."""
+
+from __future__ import annotations
+
+import shutil
+import subprocess
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+TUTORIALS = ROOT / "tutorials"
+
+HEADER = """FoamFile
+{
+    version     2.0;
+    format      ascii;
+    class       dictionary;
+    object      fiberCloudProperties;
+}
+"""
+
+DEFAULT_SET = """
+        segments        7;
+        d               50e-6;
+        l               1e-3;
+        rho             1380;
+        forces          (viscousDrag dynamicDrag strainTorque);
+        rotationalInertia cylinder;
+        initialVelocity fluid;
+"""
+
+
+def fiber_set(name: str, body: str, placement: str, *, base: str = DEFAULT_SET) -> str:
+    """Text of one entry of ``fiberSets``."""
+    return f"""
+    {name}
+    {{{base}{body}
+        placement
+        {{
+{placement}
+        }}
+    }}
+"""
+
+
+def write_cloud_properties(
+    case: Path,
+    *,
+    flow: str,
+    sets: str,
+    extra: str = "",
+    time_step: str = "type flow;",
+) -> None:
+    """Write ``constant/fiberCloudProperties`` of a test scene."""
+    text = (
+        HEADER
+        + f"""
+rhoFluid 1.2;
+flow
+{{
+{flow}
+}}
+timeStep {{ {time_step} }}
+wallInteraction remove;
+{extra}
+fiberSets
+{{
+{sets}
+}}
+"""
+    )
+    (case / "constant" / "fiberCloudProperties").write_text(text)
+
+
+def copy_tutorial(name: str, dst: Path) -> Path:
+    """Copy a tutorial into ``dst``, with ``0`` restored from ``0.orig``."""
+    case = dst / name
+    shutil.copytree(
+        TUTORIALS / name,
+        case,
+        ignore=shutil.ignore_patterns("[1-9]*", "log.*", "VTK", "images", "polyMesh"),
+    )
+    shutil.copytree(case / "0.orig", case / "0")
+    return case
+
+
+def run(
+    app: list[str], case: Path, env: dict[str, str], *, check: bool = True
+) -> subprocess.CompletedProcess[str]:
+    """Run an OpenFOAM application on ``case``; log kept in the case."""
+    proc = subprocess.run(
+        [*app, "-case", str(case)], env=env, capture_output=True, text=True, check=False
+    )
+    (case / f"log.{Path(app[0]).name}").write_text(proc.stdout + proc.stderr)
+    if check and proc.returncode != 0:
+        raise AssertionError(
+            f"{' '.join(app)} failed ({proc.returncode}):\n{proc.stdout[-3000:]}\n"
+            f"{proc.stderr[-3000:]}"
+        )
+    return proc
+
+
+def set_control(case: Path, **entries: str) -> None:
+    """Set top-level entries of ``system/controlDict`` (text edit, keeps the rest)."""
+    path = case / "system" / "controlDict"
+    lines = path.read_text().splitlines()
+    for key, value in entries.items():
+        for i, line in enumerate(lines):
+            if line.split() and line.split()[0] == key:
+                lines[i] = f"{key} {value};"
+                break
+        else:
+            lines.append(f"{key} {value};")
+    path.write_text("\n".join(lines) + "\n")
+
+
+def write_linear_U(case: Path, env: dict[str, str], U0: np.ndarray, G: np.ndarray) -> None:
+    """Write ``0/U`` = U0 + G x at cell centres and boundary face centres.
+
+    G is the velocity gradient, G[a, b] = du_a/dx_b; boundaries become
+    fixedValue with the exact face values.
+    """
+    import foamlib
+
+    run(["postProcess", "-func", "writeCellCentres", "-time", "0"], case, env)
+    C = foamlib.FoamFieldFile(case / "0" / "C")
+    U = foamlib.FoamFieldFile(case / "0" / "U")
+    U.internal_field = U0 + np.asarray(C.internal_field) @ G.T
+    for patch in list(C.boundary_field):
+        xf = np.asarray(C.boundary_field[patch]["value"])
+        U.boundary_field[patch] = {"type": "fixedValue", "value": U0 + xf @ G.T}
+    for name in ("C", "Cx", "Cy", "Cz"):
+        (case / "0" / name).unlink()

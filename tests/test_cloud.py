@@ -15,9 +15,10 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from cloudcase import copy_tutorial, fiber_set, run, set_control, write_cloud_properties
 
 from foamfiber._results import read_state, written_times
+
+from cloudcase import copy_tutorial, fiber_set, run, set_control, write_cloud_properties
 
 pytestmark = pytest.mark.solver
 

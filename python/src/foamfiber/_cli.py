@@ -57,6 +57,7 @@ def main(argv: list[str] | None = None) -> int:
     -------
     int
         Exit code: 0 on success, 1 on failure, 2 on a usage error.
+
     """
     args = _parser().parse_args(argv)
     try:

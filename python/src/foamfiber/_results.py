@@ -36,6 +36,7 @@ def written_times(case: Path, cloud: str = "fiberCloud") -> list[str]:
     -------
     list of str
         Time folder names, ascending in time.
+
     """
     out = []
     for p in Path(case).iterdir():
@@ -74,6 +75,7 @@ def read_field(path: Path) -> NDArray[np.float64] | NDArray[np.int64]:
     ------
     ValueError
         If the file is not such a field.
+
     """
     raw = Path(path).read_bytes()
     header, body = _split_header(raw)
@@ -137,6 +139,7 @@ class FiberSetState:
         Segment diameters [m], shape ``(N,)``.
     length
         Segment lengths [m], shape ``(N,)``.
+
     """
 
     name: str
@@ -208,6 +211,7 @@ def read_state(case: Path, time: str, cloud: str = "fiberCloud") -> dict[str, Fi
     ------
     FileNotFoundError
         If no fibre state is written at that time.
+
     """
     folder = Path(case) / time / "lagrangian" / cloud
     if not (folder / "fiberId").is_file():
@@ -227,8 +231,10 @@ def read_state(case: Path, time: str, cloud: str = "fiberCloud") -> dict[str, Fi
         n_seg = int(seg.max()) + 1 if sel.size else 0
         n_fib = sel.size // n_seg if n_seg else 0
 
-        def shaped(a: NDArray[np.float64], sel: NDArray[np.intp] = sel) -> NDArray[np.float64]:
-            return a[sel].reshape((n_fib, n_seg) + a.shape[1:])
+        def shaped(
+            a: NDArray[np.float64], sel: NDArray[np.intp] = sel, nf: int = n_fib, ns: int = n_seg
+        ) -> NDArray[np.float64]:
+            return a[sel].reshape((nf, ns) + a.shape[1:])
 
         out[name] = FiberSetState(
             name=name,

@@ -1,0 +1,944 @@
+"""The fibre model: state, forces, one implicit time step, diagnostics.
+
+This is a literal, vectorised implementation of ``docs/model.md``; the equation
+numbers below are those of the thesis (Andric 2012).
+
+Geometry (2.1, 2.3)
+    A fibre is a chain of ``N`` rigid cylinders ``i = 0..N-1`` (diameter ``d_i``,
+    length ``l_i``, density ``rho_i``) with centres ``r_i`` and unit axes ``z_i``;
+    segment ``i`` runs from ``P_i = r_i - l_i/2 z_i`` to ``E_i = r_i + l_i/2 z_i``
+    and joint ``j`` connects ``E_{j-1}`` to ``P_j``. All fibres of one
+    :class:`FiberSet` have the same ``N``; arrays are ``(F, N, 3)`` for vectors,
+    ``(F, N, 3, 3)`` for tensors and ``(F, N)`` for per-segment scalars.
+
+Forces and torques (2.5-2.17)
+    Viscous drag ``A^v (u - v)`` and torque ``C^v (Omega - w)`` with the Kim &
+    Karrila tensors of the Cox equivalent spheroid (2.9-2.12, see
+    :mod:`._resistance`); the strain-rate torque ``pi eta l^3 Y^H z x (E z)``
+    (the ``H^v : E`` term of 2.10/2.13, written so that the torque-free rotation
+    is Jeffery's); dynamic (cross-flow) drag ``A^I (u - v)``, ``C^I (Omega - w)``
+    and ``1/24 C_D rho_f d l^3 v_perp z x (E z)`` (2.3.2, with the sign of the
+    strain part corrected, ``v_perp = |(I - zz)(u - v)|``); gravity with buoyancy
+    ``(m - rho_f V) g``; and an external force per segment. Only the selected
+    terms are computed.
+
+Inertia (B.12-B.15, 4.3)
+    ``cylinder``: ``I = m(l^2 + 3R^2)/12 (I - zz) + m R^2/2 zz`` and
+    the gyroscopic term ``Idot . w = w x (I w)`` linearised as
+    ``m(3R^2 - l^2)/12 (w_{n-1} x z)(z . w_n)`` (one dyad; the two-dyad ``Idot``
+    of B.15 adds an axial row that makes the step unstable, docs/model.md
+    section 5); ``thinRod``: ``I = m l^2/12``, ``Idot = 0``; ``none``: massless
+    rotation.
+
+Time step (2.18-2.21, 2.27)
+    Velocities are implicit in the drag (2.18, 2.20) with the coefficient
+    tensors at the old state; the joint forces ``X_j`` follow from the velocity
+    form of the connectivity constraint (2.3 differentiated; the printed 2.4 and
+    2.21 have the rotational sign reversed),
+    ``v_i + (l_i/2) w_i x z_i = v_{i+1} - (l_{i+1}/2) w_{i+1} x z_{i+1}``  (*),
+    a block-tridiagonal system with 3x3 blocks solved by block-Thomas
+    elimination (``direct``) or, for comparison, by the Tikhonov-regularised
+    normal equations of appendix C (``tikhonov``). No shear-rate scaling
+    (appendix D) is used: it divides by zero in still fluid.
+
+Update (2.30-2.31)
+    ``projected``: exact rotation of each axis by ``w dt``, the fibre's centre
+    of mass moved with its mass-weighted velocity, and the chain rebuilt so that
+    the joints coincide; ``thesis``: the explicit updates 2.30-2.31 as printed.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass, field, replace
+from typing import Literal, NamedTuple, get_args
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from ._resistance import check_cox_validity, segment_resistance
+
+__all__ = [
+    "Energies",
+    "FiberSet",
+    "FlowAtCentres",
+    "Fluid",
+    "LinearFlow",
+    "Options",
+    "StepDiagnostics",
+    "energies",
+    "inertia_tensor",
+    "joint_gaps",
+    "make_fibers",
+    "run",
+    "step",
+    "straight_fibers",
+]
+
+RotationalInertia = Literal["cylinder", "thinRod", "none"]
+Solver = Literal["direct", "tikhonov"]
+Scheme = Literal["projected", "thesis"]
+
+FloatArray = NDArray[np.float64]
+
+_EYE = np.eye(3)
+
+
+# --------------------------------------------------------------------------- #
+# small vectorised helpers
+# --------------------------------------------------------------------------- #
+_LEVI_CIVITA = np.zeros((3, 3, 3))
+_LEVI_CIVITA[0, 1, 2] = _LEVI_CIVITA[1, 2, 0] = _LEVI_CIVITA[2, 0, 1] = 1.0
+_LEVI_CIVITA[0, 2, 1] = _LEVI_CIVITA[2, 1, 0] = _LEVI_CIVITA[1, 0, 2] = -1.0
+
+
+def _dot(a: FloatArray, b: FloatArray) -> FloatArray:
+    """Dot product over the last axis."""
+    return np.einsum("...a,...a->...", a, b)
+
+
+def _norm(a: FloatArray) -> FloatArray:
+    """Euclidean norm over the last axis."""
+    return np.sqrt(np.einsum("...a,...a->...", a, a))
+
+
+def _matvec(m: FloatArray, x: FloatArray) -> FloatArray:
+    """Batched ``m @ x`` for ``m (..., 3, 3)`` and ``x (..., 3)``."""
+    return (m @ x[..., None])[..., 0]
+
+
+def _outer(a: FloatArray, b: FloatArray) -> FloatArray:
+    """Batched outer product ``a b^T``."""
+    return a[..., :, None] * b[..., None, :]
+
+
+# (Z)_ab = -eps_abc z_c, flattened so that Z(z) is one matmul: (..., 3) @ (3, 9)
+_CROSS_MATRIX_MAP = np.ascontiguousarray((-_LEVI_CIVITA).reshape(9, 3).T)
+
+
+def _cross_matrix(z: FloatArray) -> FloatArray:
+    """Cross-product matrices ``Z`` with ``Z a = z x a``; shape ``(..., 3, 3)``."""
+    return (z @ _CROSS_MATRIX_MAP).reshape(*z.shape, 3)
+
+
+def _solve(a: FloatArray, b: FloatArray) -> FloatArray:
+    """Batched LU solve (partial pivoting) of ``a x = b`` with ``b (..., 3)``."""
+    return np.linalg.solve(a, b[..., None])[..., 0]
+
+
+def _frozen_array(x: ArrayLike, shape: tuple[int, ...], name: str) -> FloatArray:
+    arr = np.asarray(x, dtype=np.float64)
+    try:
+        arr = np.broadcast_to(arr, shape)
+    except ValueError as exc:
+        raise ValueError(f"{name} has shape {arr.shape}, expected {shape}") from exc
+    arr = np.array(arr, dtype=np.float64)  # own copy
+    arr.setflags(write=False)
+    return arr
+
+
+# --------------------------------------------------------------------------- #
+# data classes
+# --------------------------------------------------------------------------- #
+@dataclass(frozen=True, kw_only=True, eq=False)
+class Fluid:
+    """Carrier fluid properties.
+
+    Parameters
+    ----------
+    rho_f : float
+        Fluid density [kg/m^3].
+    nu : float
+        Kinematic viscosity [m^2/s]; the dynamic viscosity is ``eta = rho_f nu``.
+
+    """
+
+    rho_f: float
+    nu: float
+
+    def __post_init__(self) -> None:
+        if not (self.rho_f >= 0.0 and self.nu >= 0.0):
+            raise ValueError(f"need rho_f >= 0 and nu >= 0, got {self.rho_f!r}, {self.nu!r}")
+
+    @property
+    def eta(self) -> float:
+        """Dynamic viscosity ``rho_f nu`` [Pa s]."""
+        return self.rho_f * self.nu
+
+
+@dataclass(frozen=True, kw_only=True, eq=False)
+class Options:
+    """Selection of force terms, inertia model, solver and update scheme.
+
+    Parameters
+    ----------
+    viscous_drag : bool
+        Stokes drag and torque of the equivalent spheroid (``viscousDrag``, 2.9-2.12).
+    dynamic_drag : bool
+        Cross-flow (form) drag and torque (``dynamicDrag``, 2.3.2).
+    c_d : float
+        Cross-flow drag coefficient ``C_D`` [-] of the dynamic drag (default 1).
+    strain_torque : bool
+        Strain-rate torques (``strainTorque``, the ``H : E`` terms of 2.10 and 2.17).
+    rotational_inertia : {"cylinder", "thinRod", "none"}
+        Rotational inertia model (B.12-B.15, 4.3, or massless rotation).
+    gravity : array_like of shape (3,) or None
+        Gravitational acceleration [m/s^2]; adds ``(m - rho_f V) g`` per segment.
+    external_force : array_like of shape (F, N, 3) or None
+        Constant external force per segment [N] (``externalForce``).
+    solver : {"direct", "tikhonov"}
+        Joint-force solver: block-Thomas elimination or Tikhonov (appendix C).
+    tikhonov_alpha : float
+        Tikhonov parameter relative to the largest entry of the joint matrix [-]
+        (used by ``solver="tikhonov"`` only; default 1e-6).
+    scheme : {"projected", "thesis"}
+        Position/orientation update (docs/model.md section 7).
+
+    Notes
+    -----
+    The defaults select every term except gravity and external forces, cylinder
+    inertia, the direct solver and the projected scheme.
+    ``rotational_inertia="none"`` requires ``viscous_drag`` (the rotational matrix
+    ``K`` would be singular about the axis otherwise).
+
+    """
+
+    viscous_drag: bool = True
+    dynamic_drag: bool = True
+    c_d: float = 1.0
+    strain_torque: bool = True
+    rotational_inertia: RotationalInertia = "cylinder"
+    gravity: FloatArray | None = None
+    external_force: FloatArray | None = None
+    solver: Solver = "direct"
+    tikhonov_alpha: float = 1e-6
+    scheme: Scheme = "projected"
+
+    def __post_init__(self) -> None:
+        for name, kind in (
+            ("rotational_inertia", RotationalInertia),
+            ("solver", Solver),
+            ("scheme", Scheme),
+        ):
+            if getattr(self, name) not in get_args(kind):
+                raise ValueError(
+                    f"{name} = {getattr(self, name)!r}; expected one of {get_args(kind)}"
+                )
+        if self.rotational_inertia == "none" and not self.viscous_drag:
+            raise ValueError('rotational_inertia="none" needs viscous_drag=True')
+        if self.gravity is not None:
+            object.__setattr__(self, "gravity", _frozen_array(self.gravity, (3,), "gravity"))
+        if self.external_force is not None:
+            ext = np.array(self.external_force, dtype=np.float64)
+            if ext.ndim != 3 or ext.shape[-1] != 3:
+                raise ValueError(f"external_force must have shape (F, N, 3), got {ext.shape}")
+            ext.setflags(write=False)
+            object.__setattr__(self, "external_force", ext)
+
+
+@dataclass(frozen=True, kw_only=True, eq=False)
+class FiberSet:
+    """State and parameters of ``F`` fibres of ``N`` segments each.
+
+    Parameters
+    ----------
+    r : array_like, shape (F, N, 3)
+        Segment centres of mass [m].
+    z : array_like, shape (F, N, 3)
+        Segment unit axes (start point to end point) [-].
+    v : array_like, shape (F, N, 3)
+        Segment velocities [m/s].
+    w : array_like, shape (F, N, 3)
+        Segment angular velocities [1/s].
+    d, l, rho : array_like, broadcastable to (F, N)
+        Segment diameter [m], length [m] and density [kg/m^3].
+
+    Notes
+    -----
+    The arrays are stored as read-only float64 copies; :func:`step` returns a
+    new instance. Use :func:`make_fibers` or :func:`straight_fibers` to build one
+    with defaults.
+
+    """
+
+    r: FloatArray
+    z: FloatArray
+    v: FloatArray
+    w: FloatArray
+    d: FloatArray
+    l: FloatArray  # noqa: E741
+    rho: FloatArray
+    _volume: FloatArray = field(init=False, repr=False)
+    _mass: FloatArray = field(init=False, repr=False)
+
+    def __post_init__(self) -> None:
+        r = np.asarray(self.r, dtype=np.float64)
+        if r.ndim != 3 or r.shape[-1] != 3:
+            raise ValueError(f"r must have shape (F, N, 3), got {r.shape}")
+        shape = r.shape
+        for name in ("r", "z", "v", "w"):
+            object.__setattr__(self, name, _frozen_array(getattr(self, name), shape, name))
+        for name in ("d", "l", "rho"):
+            object.__setattr__(self, name, _frozen_array(getattr(self, name), shape[:2], name))
+        if np.any(~(self.d > 0)) or np.any(~(self.l > 0)) or np.any(~(self.rho >= 0)):
+            raise ValueError("d and l must be positive and rho non-negative")
+        volume = 0.25 * math.pi * self.d * self.d * self.l
+        mass = self.rho * volume
+        volume.setflags(write=False)
+        mass.setflags(write=False)
+        object.__setattr__(self, "_volume", volume)
+        object.__setattr__(self, "_mass", mass)
+
+    @property
+    def n_fibers(self) -> int:
+        """Number of fibres ``F``."""
+        return int(self.r.shape[0])
+
+    @property
+    def n_segments(self) -> int:
+        """Number of segments per fibre ``N``."""
+        return int(self.r.shape[1])
+
+    @property
+    def mass(self) -> FloatArray:
+        """Segment masses ``m = rho pi d^2 l / 4`` [kg], shape (F, N)."""
+        return self._mass
+
+    @property
+    def volume(self) -> FloatArray:
+        """Segment volumes ``V = pi d^2 l / 4`` [m^3], shape (F, N)."""
+        return self._volume
+
+    @property
+    def start_points(self) -> FloatArray:
+        """Segment start points ``P = r - l/2 z`` [m], shape (F, N, 3)."""
+        return self.r - 0.5 * self.l[..., None] * self.z
+
+    @property
+    def end_points(self) -> FloatArray:
+        """Segment end points ``E = r + l/2 z`` [m], shape (F, N, 3)."""
+        return self.r + 0.5 * self.l[..., None] * self.z
+
+    @classmethod
+    def _trusted(
+        cls, r: FloatArray, z: FloatArray, v: FloatArray, w: FloatArray, like: FiberSet
+    ) -> FiberSet:
+        """Build a state sharing the parameters of ``like`` (fresh float64 arrays only)."""
+        new = object.__new__(cls)
+        for name, arr in (("r", r), ("z", z), ("v", v), ("w", w)):
+            arr.setflags(write=False)
+            object.__setattr__(new, name, arr)
+        for name in ("d", "l", "rho", "_volume", "_mass"):
+            object.__setattr__(new, name, getattr(like, name))
+        return new
+
+    def replace(self, **changes: ArrayLike) -> FiberSet:
+        """Return a copy with the given fields replaced (``dataclasses.replace``)."""
+        return replace(self, **changes)  # type: ignore[arg-type]
+
+
+def make_fibers(
+    r: ArrayLike,
+    z: ArrayLike,
+    *,
+    d: ArrayLike,
+    l: ArrayLike,  # noqa: E741
+    rho: ArrayLike,
+    v: ArrayLike | None = None,
+    w: ArrayLike | None = None,
+) -> FiberSet:
+    """Build a :class:`FiberSet`, with zero velocities by default.
+
+    Parameters
+    ----------
+    r, z : array_like, shape (F, N, 3)
+        Centres [m] and unit axes [-].
+    d, l, rho : array_like, broadcastable to (F, N)
+        Diameter [m], length [m], density [kg/m^3].
+    v, w : array_like, shape (F, N, 3), optional
+        Velocities [m/s] and angular velocities [1/s]; zero if omitted.
+
+    Returns
+    -------
+    FiberSet
+
+    """
+    ra = np.asarray(r, dtype=np.float64)
+    zero = np.zeros(ra.shape)
+    return FiberSet(
+        r=ra,
+        z=np.asarray(z, dtype=np.float64),
+        v=zero if v is None else np.asarray(v, dtype=np.float64),
+        w=zero if w is None else np.asarray(w, dtype=np.float64),
+        d=np.asarray(d, dtype=np.float64),
+        l=np.asarray(l, dtype=np.float64),
+        rho=np.asarray(rho, dtype=np.float64),
+    )
+
+
+def straight_fibers(
+    centres: ArrayLike,
+    directions: ArrayLike,
+    n_segments: int,
+    *,
+    d: ArrayLike,
+    l: ArrayLike,  # noqa: E741
+    rho: ArrayLike,
+    v: ArrayLike | None = None,
+) -> FiberSet:
+    """Straight fibres of ``n_segments`` equal segments centred at given points.
+
+    Parameters
+    ----------
+    centres : array_like, shape (F, 3) or (3,)
+        Geometric centre of each fibre [m].
+    directions : array_like, shape (F, 3) or (3,)
+        Fibre direction (normalised here) [-].
+    n_segments : int
+        Segments per fibre ``N >= 1``.
+    d, l, rho : array_like, broadcastable to (F, N)
+        Diameter [m], segment length [m], density [kg/m^3]; ``l`` must be the same
+        along a fibre for the fibre to be centred (it is chained in any case).
+    v : array_like, broadcastable to (F, N, 3), optional
+        Initial velocity [m/s] (zero if omitted); angular velocities are zero.
+
+    Returns
+    -------
+    FiberSet
+        With joints coinciding exactly and the mass-weighted centre at ``centres``
+        (geometric centre for uniform segments).
+
+    """
+    c = np.atleast_2d(np.asarray(centres, dtype=np.float64))
+    u = np.atleast_2d(np.asarray(directions, dtype=np.float64))
+    n_f = max(c.shape[0], u.shape[0])
+    c = np.broadcast_to(c, (n_f, 3))
+    u = np.broadcast_to(u / np.linalg.norm(u, axis=-1, keepdims=True), (n_f, 3))
+    shape = (n_f, n_segments)
+    la = np.broadcast_to(np.asarray(l, dtype=np.float64), shape)
+    da = np.broadcast_to(np.asarray(d, dtype=np.float64), shape)
+    rhoa = np.broadcast_to(np.asarray(rho, dtype=np.float64), shape)
+    z = np.broadcast_to(u[:, None, :], (n_f, n_segments, 3)).copy()
+    m = rhoa * da * da * la
+    r = _chain(z, la, c, m)
+    vv = np.zeros((n_f, n_segments, 3)) if v is None else np.broadcast_to(v, z.shape)
+    return make_fibers(r, z, d=da, l=la, rho=rhoa, v=vv)
+
+
+class FlowAtCentres(NamedTuple):
+    """Fluid quantities at the segment centres.
+
+    Attributes
+    ----------
+    u : ndarray, shape (..., 3)
+        Fluid velocity [m/s].
+    Omega : ndarray, shape (..., 3)
+        Fluid angular velocity ``curl(u)/2`` [1/s].
+    E : ndarray, shape (..., 3, 3)
+        Strain-rate tensor ``symm(grad u)`` [1/s].
+
+    """
+
+    u: FloatArray
+    Omega: FloatArray
+    E: FloatArray
+
+
+@dataclass(frozen=True, eq=False)
+class LinearFlow:
+    """Linear flow ``u(x) = U0 + G x``.
+
+    Parameters
+    ----------
+    U0 : array_like, shape (3,)
+        Velocity at the origin [m/s].
+    G : array_like, shape (3, 3)
+        Velocity gradient, ``G[a, b] = du_a/dx_b`` [1/s].
+
+    """
+
+    U0: FloatArray
+    G: FloatArray = field(default_factory=lambda: np.zeros((3, 3)))
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "U0", _frozen_array(self.U0, (3,), "U0"))
+        object.__setattr__(self, "G", _frozen_array(self.G, (3, 3), "G"))
+
+    @classmethod
+    def shear(cls, rate: float, U0: ArrayLike = (0.0, 0.0, 0.0)) -> LinearFlow:
+        """Return the simple shear ``u = (rate * y, 0, 0) + U0``, rate in [1/s]."""
+        g = np.zeros((3, 3))
+        g[0, 1] = rate
+        return cls(np.asarray(U0, dtype=np.float64), g)
+
+    @property
+    def strain_rate(self) -> FloatArray:
+        """``E = (G + G^T)/2`` [1/s], shape (3, 3)."""
+        return 0.5 * (self.G + self.G.T)
+
+    @property
+    def angular_velocity(self) -> FloatArray:
+        """``Omega = curl(u)/2 = (G32 - G23, G13 - G31, G21 - G12)/2`` [1/s], shape (3,)."""
+        g = self.G
+        return 0.5 * np.array([g[2, 1] - g[1, 2], g[0, 2] - g[2, 0], g[1, 0] - g[0, 1]])
+
+    def at(self, points: ArrayLike) -> FlowAtCentres:
+        """Evaluate the flow at points.
+
+        Parameters
+        ----------
+        points : array_like, shape (..., 3)
+            Positions [m], e.g. the segment centres ``(F, N, 3)``.
+
+        Returns
+        -------
+        FlowAtCentres
+            ``u (..., 3)`` [m/s], ``Omega (..., 3)`` [1/s], ``E (..., 3, 3)`` [1/s].
+
+        """
+        x = np.asarray(points, dtype=np.float64)
+        u = self.U0 + x @ self.G.T
+        lead = x.shape[:-1]
+        return FlowAtCentres(
+            u,
+            np.broadcast_to(self.angular_velocity, (*lead, 3)).copy(),
+            np.broadcast_to(self.strain_rate, (*lead, 3, 3)).copy(),
+        )
+
+
+@dataclass(frozen=True, eq=False)
+class StepDiagnostics:
+    """Per-step quality measures (docs/model.md section 8).
+
+    Attributes
+    ----------
+    max_axis_error : float
+        ``max ||z_i| - 1|`` over all segments of the new state [-].
+    max_joint_gap : float
+        ``max |P_{i+1} - E_i| / ((l_i + l_{i+1})/2)`` over all joints of the new state [-].
+    max_constraint_residual : float
+        Max over joints of ``|v_i + l_i/2 w_i x z_i - v_{i+1} + l_{i+1}/2 w_{i+1} x z_{i+1}|``
+        with the solved velocities and the old axes [m/s] (equation (*)).
+    reynolds : ndarray, shape (F, N)
+        Segment Reynolds numbers ``rho_f d |u - v| / eta = d |u - v| / nu`` with the
+        new velocities and the fluid velocity at the old centres [-] (0 if ``nu = 0``).
+    joint_forces : ndarray, shape (F, N-1, 3)
+        Joint forces ``X_j``, ``j = 1..N-1`` [N].
+
+    """
+
+    max_axis_error: float
+    max_joint_gap: float
+    max_constraint_residual: float
+    reynolds: FloatArray
+    joint_forces: FloatArray
+
+
+class Energies(NamedTuple):
+    """Mechanical energies per segment, each of shape (F, N) [J].
+
+    Attributes
+    ----------
+    translational : ndarray
+        ``m |v|^2 / 2`` (4.13).
+    rotational : ndarray
+        ``w . I w / 2`` with the selected inertia model (4.14).
+    gravitational : ndarray
+        ``-(m - rho_f V) g . r`` (zero without gravity).
+    external : ndarray
+        ``-F . r`` of the constant external force (zero without it); this is the
+        potential of the pendulum of chapter 4 (4.12, up to a constant).
+
+    """
+
+    translational: FloatArray
+    rotational: FloatArray
+    gravitational: FloatArray
+    external: FloatArray
+
+
+# --------------------------------------------------------------------------- #
+# model pieces
+# --------------------------------------------------------------------------- #
+def inertia_tensor(fibers: FiberSet, kind: RotationalInertia) -> FloatArray | None:
+    """Rotational inertia tensor about the segment centres (B.12, 4.3).
+
+    Parameters
+    ----------
+    fibers : FiberSet
+        State (axes, dimensions, densities).
+    kind : {"cylinder", "thinRod", "none"}
+        ``cylinder``: ``m(l^2 + 3R^2)/12 (I - zz) + m R^2/2 zz``;
+        ``thinRod``: ``m l^2/12 I``; ``none``: no inertia.
+
+    Returns
+    -------
+    ndarray of shape (F, N, 3, 3) or None
+        The tensor [kg m^2], or ``None`` for ``none``.
+
+    """
+    m = fibers.mass
+    ll = fibers.l * fibers.l
+    if kind == "none":
+        return None
+    if kind == "thinRod":
+        return (m * ll / 12.0)[..., None, None] * _EYE
+    if kind == "cylinder":
+        z = fibers.z
+        r2 = 0.25 * fibers.d * fibers.d
+        i_perp = m * (ll + 3.0 * r2) / 12.0
+        i_ax = 0.5 * m * r2
+        return i_perp[..., None, None] * _EYE + (i_ax - i_perp)[..., None, None] * _outer(z, z)
+    raise ValueError(f"unknown rotational inertia {kind!r}")
+
+
+def joint_gaps(fibers: FiberSet) -> FloatArray:
+    """Joint gaps ``|P_{i+1} - E_i|`` [m], shape (F, N-1)."""
+    return np.linalg.norm(fibers.start_points[:, 1:] - fibers.end_points[:, :-1], axis=-1)
+
+
+def _mass_average(m: FloatArray, x: FloatArray) -> FloatArray:
+    """Mass-weighted mean over the segments of each fibre, shape (F, 3)."""
+    return (m[:, None, :] @ x)[:, 0, :] / m.sum(axis=1)[:, None]
+
+
+def _chain(z: FloatArray, l: FloatArray, c: FloatArray, m: FloatArray) -> FloatArray:  # noqa: E741
+    """Centres of a chain with axes ``z`` whose mass-weighted centre is ``c`` (section 7)."""
+    half = 0.5 * l[..., None] * z
+    q = np.zeros(z.shape)
+    np.cumsum(half[:, :-1] + half[:, 1:], axis=1, out=q[:, 1:])
+    return q + (c - _mass_average(m, q))[:, None, :]
+
+
+def _thomas(q: FloatArray, s: FloatArray, t: FloatArray, rhs: FloatArray) -> FloatArray:
+    """Block-tridiagonal solve, batched over fibres (docs/model.md section 6).
+
+    Row ``k = 0..J-1`` (joint ``j = k+1``) reads
+    ``q[:, k] X[k-1] + s[:, k] X[k] + t[:, k] X[k+1] = rhs[:, k]``.
+    """
+    n_j = s.shape[1]
+    sp = [s[:, 0]]
+    vp = [rhs[:, 0]]
+    for k in range(1, n_j):
+        # L = Q_k S'_{k-1}^{-1}  <=>  S'_{k-1}^T L^T = Q_k^T
+        lmat = np.swapaxes(
+            np.linalg.solve(np.swapaxes(sp[k - 1], -1, -2), np.swapaxes(q[:, k], -1, -2)), -1, -2
+        )
+        sp.append(s[:, k] - lmat @ t[:, k - 1])
+        vp.append(rhs[:, k] - _matvec(lmat, vp[k - 1]))
+    x = np.empty_like(rhs)
+    x[:, n_j - 1] = _solve(sp[n_j - 1], vp[n_j - 1])
+    for k in range(n_j - 2, -1, -1):
+        x[:, k] = _solve(sp[k], vp[k] - _matvec(t[:, k], x[:, k + 1]))
+    return x
+
+
+def _tikhonov(
+    q: FloatArray, s: FloatArray, t: FloatArray, rhs: FloatArray, alpha_rel: float
+) -> FloatArray:
+    """Tikhonov-regularised dense solve ``(A^T A + alpha^2 I) x = A^T V`` (appendix C)."""
+    n_f, n_j = s.shape[:2]
+    n = 3 * n_j
+    a = np.zeros((n_f, n, n))
+    for k in range(n_j):
+        a[:, 3 * k : 3 * k + 3, 3 * k : 3 * k + 3] = s[:, k]
+        if k > 0:
+            a[:, 3 * k : 3 * k + 3, 3 * k - 3 : 3 * k] = q[:, k]
+        if k < n_j - 1:
+            a[:, 3 * k : 3 * k + 3, 3 * k + 3 : 3 * k + 6] = t[:, k]
+    alpha = alpha_rel * np.max(np.abs(a), axis=(1, 2))
+    at = np.swapaxes(a, 1, 2)
+    normal = at @ a + (alpha * alpha)[:, None, None] * np.eye(n)
+    x = _solve(normal, _matvec(at, rhs.reshape(n_f, n)))
+    return x.reshape(n_f, n_j, 3)
+
+
+def step(
+    fibers: FiberSet,
+    flow_at_centres: tuple[ArrayLike, ArrayLike, ArrayLike],
+    dt: float,
+    options: Options,
+    fluid: Fluid,
+) -> tuple[FiberSet, StepDiagnostics]:
+    """Advance all fibres by one time step (docs/model.md sections 4-8).
+
+    Parameters
+    ----------
+    fibers : FiberSet
+        State at step ``n-1``.
+    flow_at_centres : (u, Omega, E)
+        Fluid velocity ``(F, N, 3)`` [m/s], angular velocity ``(F, N, 3)`` [1/s]
+        and strain rate ``(F, N, 3, 3)`` [1/s] at the current segment centres
+        (e.g. ``LinearFlow.at(fibers.r)``).
+    dt : float
+        Time step [s].
+    options : Options
+        Selected terms, inertia, solver, scheme.
+    fluid : Fluid
+        Fluid density and viscosity.
+
+    Returns
+    -------
+    new : FiberSet
+        State at step ``n``.
+    diagnostics : StepDiagnostics
+        Axis-norm error, joint gap, constraint residual, Reynolds numbers, joint forces.
+
+    Raises
+    ------
+    ValueError
+        On bad shapes, ``dt <= 0``, or (with a drag term) a segment with
+        ``l/d < exp(1.24**2)``.
+
+    """
+    if not (dt > 0.0 and math.isfinite(dt)):
+        raise ValueError(f"dt must be positive and finite, got {dt!r}")
+    n_f, n_s = fibers.n_fibers, fibers.n_segments
+    shape = (n_f, n_s, 3)
+    u = np.asarray(flow_at_centres[0], dtype=np.float64)
+    om = np.asarray(flow_at_centres[1], dtype=np.float64)
+    e_rate = np.asarray(flow_at_centres[2], dtype=np.float64)
+    if u.shape != shape or om.shape != shape or e_rate.shape != (*shape, 3):
+        raise ValueError(
+            f"flow_at_centres shapes {u.shape}, {om.shape}, {e_rate.shape}; "
+            f"expected {shape}, {shape}, {(*shape, 3)}"
+        )
+    r, z, v0, w0 = fibers.r, fibers.z, fibers.v, fibers.w
+    d, l = fibers.d, fibers.l  # noqa: E741
+    m = fibers.mass
+    drag = options.viscous_drag or options.dynamic_drag
+    zmat = _cross_matrix(z)  # Z a = z x a
+    zz = _outer(z, z) if (drag or options.rotational_inertia == "cylinder") else None
+
+    # ---- body forces (section 4) ----------------------------------------------
+    body = None
+    if options.gravity is not None:
+        body = (m - fluid.rho_f * fibers.volume)[..., None] * options.gravity
+    if options.external_force is not None:
+        ext = options.external_force
+        if ext.shape != shape:
+            raise ValueError(f"external_force has shape {ext.shape}, expected {shape}")
+        body = ext if body is None else body + ext
+
+    # ---- hydrodynamic resistance (section 4) ----------------------------------
+    a_res = None  # translational resistance A (F, N, 3, 3) [kg/s]
+    c_res = None  # rotational resistance C [kg m^2/s]
+    torque_e = None  # strain-rate torques T^E [N m]
+    ez_cross = None  # z x (E z) [1/s]
+    if drag:
+        check_cox_validity(l / d)
+        if options.strain_torque:
+            ez_cross = _matvec(zmat, _matvec(e_rate, z))
+    if options.viscous_drag:
+        rf = segment_resistance(l, d)
+        ka = 3.0 * math.pi * fluid.eta * l
+        kc = math.pi * fluid.eta * l**3
+        a_res = (ka * rf.YA)[..., None, None] * _EYE + (ka * (rf.XA - rf.YA))[..., None, None] * zz
+        c_res = (kc * rf.YC)[..., None, None] * _EYE + (kc * (rf.XC - rf.YC))[..., None, None] * zz
+        if ez_cross is not None:
+            torque_e = (kc * rf.YH)[..., None] * ez_cross
+    if options.dynamic_drag:
+        p_perp = _EYE - zz
+        v_perp = _norm(_matvec(p_perp, u - v0))
+        k_ai = 0.5 * options.c_d * fluid.rho_f * d * l * v_perp
+        k_ci = options.c_d * fluid.rho_f * d * l**3 * v_perp / 24.0
+        a_i = k_ai[..., None, None] * p_perp
+        c_i = k_ci[..., None, None] * p_perp
+        a_res = a_i if a_res is None else a_res + a_i
+        c_res = c_i if c_res is None else c_res + c_i
+        if ez_cross is not None:
+            t_i = k_ci[..., None] * ez_cross
+            torque_e = t_i if torque_e is None else torque_e + t_i
+
+    # ---- translational equation (2.18): v = s + P (X_{i+1} - X_i) -------------
+    m_dt = m / dt
+    rhs_t = m_dt[..., None] * v0
+    if body is not None:
+        rhs_t = rhs_t + body
+    if a_res is None:
+        p_mob = (1.0 / m_dt)[..., None, None] * _EYE
+    else:
+        rhs_t = rhs_t + _matvec(a_res, u)
+        p_mob = np.linalg.inv(m_dt[..., None, None] * _EYE + a_res)
+    s_vel = _matvec(p_mob, rhs_t)
+
+    # ---- rotational equation (2.20): w = b + (l/2) K^-1 Z (X_{i+1} + X_i) -----
+    mat_k = None
+    rhs_r = None
+    if options.rotational_inertia == "thinRod":
+        i_dt = m * l * l / (12.0 * dt)
+        rhs_r = i_dt[..., None] * w0
+        mat_k = i_dt[..., None, None] * _EYE
+    elif options.rotational_inertia == "cylinder":
+        r2 = 0.25 * d * d
+        i_perp = m * (l * l + 3.0 * r2) / 12.0
+        i_dt = (i_perp / dt)[..., None, None] * _EYE + ((0.5 * m * r2 - i_perp) / dt)[
+            ..., None, None
+        ] * zz
+        rhs_r = _matvec(i_dt, w0)
+        c_dot = m * (3.0 * r2 - l * l) / 12.0
+        wxz = -_matvec(zmat, w0)
+        # One-dyad gyroscopic tensor (docs/model.md section 5): Idot . w_n =
+        # m(3R^2 - l^2)/12 (w_{n-1} x z)(z . w_n), equal to w x (I w) at w_n = w_{n-1},
+        # without the axial row of B.15 that makes the step unstable
+        mat_k = i_dt + c_dot[..., None, None] * _outer(wxz, z)
+    if c_res is not None:
+        mat_k = c_res if mat_k is None else mat_k + c_res
+        t_c = _matvec(c_res, om)
+        rhs_r = t_c if rhs_r is None else rhs_r + t_c
+    if torque_e is not None:
+        rhs_r = torque_e if rhs_r is None else rhs_r + torque_e
+    if mat_k is None or rhs_r is None:  # pragma: no cover - excluded by Options
+        raise ValueError("rotational equation is empty: select an inertia or viscous drag")
+    if options.rotational_inertia == "thinRod" and c_res is None:
+        k_inv = (1.0 / mat_k[..., 0, 0])[..., None, None] * _EYE
+    else:
+        k_inv = np.linalg.inv(mat_k)
+    b_ang = _matvec(k_inv, rhs_r)
+
+    # ---- joint forces (section 6) ---------------------------------------------
+    half_l = 0.5 * l
+    if n_s > 1:
+        kz = k_inv @ zmat
+        r_mob = (half_l * half_l)[..., None, None] * (zmat @ kz)
+        h = half_l[..., None] * _matvec(zmat, b_ang)
+        pm, pp = p_mob[:, :-1], p_mob[:, 1:]
+        rm, rp = r_mob[:, :-1], r_mob[:, 1:]
+        q_blk = -(pm + rm)
+        s_blk = pm - rm + pp - rp
+        t_blk = -(pp + rp)
+        v_rhs = (s_vel[:, 1:] + h[:, 1:]) - (s_vel[:, :-1] - h[:, :-1])
+        if options.solver == "direct":
+            x_joint = _thomas(q_blk, s_blk, t_blk, v_rhs)
+        else:
+            x_joint = _tikhonov(q_blk, s_blk, t_blk, v_rhs, options.tikhonov_alpha)
+        x_all = np.zeros((n_f, n_s + 1, 3))
+        x_all[:, 1:-1] = x_joint
+        x_next, x_prev = x_all[:, 1:], x_all[:, :-1]
+        v_new = s_vel + _matvec(p_mob, x_next - x_prev)
+        w_new = b_ang + half_l[..., None] * _matvec(kz, x_next + x_prev)
+        # residual of (*) with the old axes: w x z = -Z w
+        zw = half_l[..., None] * _matvec(zmat, w_new)
+        res = (v_new[:, :-1] - zw[:, :-1]) - (v_new[:, 1:] + zw[:, 1:])
+        residual = float(np.max(_norm(res)))
+    else:
+        x_joint = np.zeros((n_f, 0, 3))
+        v_new, w_new = s_vel, b_ang
+        residual = 0.0
+
+    # ---- positions and orientations (section 7) -------------------------------
+    if options.scheme == "projected":
+        # Rodrigues with k = w/|w|, a = |w| dt, written with sin(a)/|w| = dt sinc(a)
+        # and (1 - cos a)/|w|^2 = dt^2/2 sinc(a/2)^2 (no division, exact at w = 0)
+        angle = _norm(w_new) * dt
+        c1 = np.cos(angle)[..., None]
+        c2 = (dt * np.sinc(angle / math.pi))[..., None]
+        c3 = (0.5 * dt * dt * np.sinc(angle / (2.0 * math.pi)) ** 2)[..., None]
+        z_new = c1 * z - c2 * _matvec(zmat, w_new) + (c3 * _dot(w_new, z)[..., None]) * w_new
+        z_new = z_new / _norm(z_new)[..., None]
+        c_new = _mass_average(m, r + dt * v_new)
+        r_new = _chain(z_new, l, c_new, m)
+    else:
+        r_new = r + dt * v_new
+        z_new = z - dt * _matvec(zmat, w_new)
+
+    new = FiberSet._trusted(r_new, z_new, v_new, w_new, fibers)
+
+    # ---- diagnostics (section 8) ----------------------------------------------
+    axis_err = float(np.max(np.abs(_norm(z_new) - 1.0)))
+    if n_s > 1:
+        half_new = half_l[..., None] * z_new
+        gaps = _norm((r_new[:, 1:] - half_new[:, 1:]) - (r_new[:, :-1] + half_new[:, :-1]))
+        gap = float(np.max(gaps / (half_l[:, :-1] + half_l[:, 1:])))
+    else:
+        gap = 0.0
+    if fluid.nu > 0.0:
+        # with the velocity the drag tensors were evaluated with (start of step)
+        reynolds = d * _norm(u - v0) / fluid.nu
+    else:  # no fluid
+        reynolds = np.zeros(d.shape)
+    return new, StepDiagnostics(axis_err, gap, residual, reynolds, x_joint)
+
+
+def run(
+    fibers: FiberSet,
+    flow: LinearFlow,
+    dt: float,
+    n_steps: int,
+    options: Options,
+    fluid: Fluid,
+    *,
+    callback: Callable[[int, FiberSet, StepDiagnostics], None] | None = None,
+) -> tuple[FiberSet, list[StepDiagnostics]]:
+    """Advance ``n_steps`` steps in a linear flow evaluated at the current centres.
+
+    Parameters
+    ----------
+    fibers : FiberSet
+        Initial state.
+    flow : LinearFlow
+        Imposed flow, evaluated at ``fibers.r`` before every step.
+    dt : float
+        Time step [s].
+    n_steps : int
+        Number of steps.
+    options : Options
+        Model options.
+    fluid : Fluid
+        Fluid properties.
+    callback : callable, optional
+        Called as ``callback(k, state, diagnostics)`` after step ``k = 1..n_steps``.
+
+    Returns
+    -------
+    final : FiberSet
+        State after ``n_steps`` steps.
+    diagnostics : list of StepDiagnostics
+        One entry per step.
+
+    """
+    state = fibers
+    history: list[StepDiagnostics] = []
+    for k in range(1, n_steps + 1):
+        state, diag = step(state, flow.at(state.r), dt, options, fluid)
+        history.append(diag)
+        if callback is not None:
+            callback(k, state, diag)
+    return state, history
+
+
+def energies(fibers: FiberSet, options: Options, fluid: Fluid) -> Energies:
+    """Kinetic and potential energies per segment.
+
+    Parameters
+    ----------
+    fibers : FiberSet
+        State.
+    options : Options
+        Supplies the inertia model, gravity and external force.
+    fluid : Fluid
+        Supplies the fluid density for buoyancy.
+
+    Returns
+    -------
+    Energies
+        ``translational, rotational, gravitational, external``, each (F, N) [J].
+
+    """
+    m = fibers.mass
+    e_t = 0.5 * m * _dot(fibers.v, fibers.v)
+    inertia = inertia_tensor(fibers, options.rotational_inertia)
+    if inertia is None:
+        e_r = np.zeros(m.shape)
+    else:
+        e_r = 0.5 * _dot(fibers.w, _matvec(inertia, fibers.w))
+    if options.gravity is None:
+        e_g = np.zeros(m.shape)
+    else:
+        e_g = -(m - fluid.rho_f * fibers.volume) * (fibers.r @ options.gravity)
+    if options.external_force is None:
+        e_x = np.zeros(m.shape)
+    else:
+        e_x = -_dot(options.external_force, fibers.r)
+    return Energies(e_t, e_r, e_g, e_x)

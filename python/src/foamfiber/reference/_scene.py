@@ -1,0 +1,404 @@
+"""Scene and state text files shared with the C++ driver.
+
+A *scene* fully specifies a run of the model in a linear flow: fluid, flow,
+selected terms, inertia, solver, scheme, time step and the initial fibres. The
+C++ driver reads the same file, runs it and writes a *state* file, so the two
+implementations of ``docs/model.md`` can be compared number by number.
+
+Scene format (plain ASCII, whitespace-separated tokens, lines whose first
+non-blank character is ``#`` are comments, keywords in this order)::
+
+    foamfiberScene 1
+    fluid <rhoF> <nu>
+    flow <U0x> <U0y> <U0z> <G11> <G12> <G13> <G21> <G22> <G23> <G31> <G32> <G33>
+    terms <viscousDrag 0|1> <dynamicDrag 0|1> <strainTorque 0|1> <cD>
+    inertia <cylinder|thinRod|none>
+    gravity <gx> <gy> <gz>            (or: gravity none)
+    externalForce <0|1>
+    solver <direct|tikhonov> <alpha>
+    scheme <projected|thesis>
+    dt <dt> steps <nSteps>
+    fibers <F> <N>
+    F*N lines, fibre-major: d l rho rx ry rz zx zy zz vx vy vz wx wy wz Fx Fy Fz
+
+``G`` is row-major with ``G_ab = du_a/dx_b``; the flow is evaluated at the current
+segment centres every step; the ``F`` columns are the external force per segment
+(zeros with ``externalForce 0``).
+
+State format (written by the driver)::
+
+    foamfiberState 1
+    fibers <F> <N>
+    F*N lines: rx ry rz zx zy zz vx vy vz wx wy wz
+    diagnostics <max||z|-1|> <max gap/l> <max residual>
+
+Numbers are written with ``repr`` (shortest round-trip form) so that they are
+read back bit for bit.
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Iterator
+from dataclasses import dataclass
+from typing import cast
+
+import numpy as np
+from numpy.typing import NDArray
+
+from ._model import FiberSet, Fluid, LinearFlow, Options, RotationalInertia, Scheme, Solver
+
+__all__ = ["Scene", "State", "read_scene", "read_state", "write_scene", "write_state"]
+
+FloatArray = NDArray[np.float64]
+PathLike = str | os.PathLike[str]
+
+
+@dataclass(frozen=True, kw_only=True, eq=False)
+class Scene:
+    """Everything needed to run the model in a linear flow.
+
+    Parameters
+    ----------
+    fibers : FiberSet
+        Initial state, ``F`` fibres of ``N`` segments.
+    flow : LinearFlow
+        Imposed flow ``u = U0 + G x``.
+    dt : float
+        Time step [s].
+    n_steps : int
+        Number of steps.
+    options : Options
+        Model options (its ``external_force``, if any, has shape (F, N, 3) [N]).
+    fluid : Fluid
+        Fluid properties.
+
+    """
+
+    fibers: FiberSet
+    flow: LinearFlow
+    dt: float
+    n_steps: int
+    options: Options
+    fluid: Fluid
+
+
+@dataclass(frozen=True, kw_only=True, eq=False)
+class State:
+    """Contents of a state file.
+
+    Attributes
+    ----------
+    r, z, v, w : ndarray, shape (F, N, 3)
+        Centres [m], axes [-], velocities [m/s], angular velocities [1/s].
+    max_axis_error : float
+        ``max ||z| - 1|`` [-].
+    max_joint_gap : float
+        Max joint gap over mean segment length [-].
+    max_constraint_residual : float
+        Max residual of the velocity constraint [m/s].
+
+    """
+
+    r: FloatArray
+    z: FloatArray
+    v: FloatArray
+    w: FloatArray
+    max_axis_error: float
+    max_joint_gap: float
+    max_constraint_residual: float
+
+
+def _num(x: float) -> str:
+    return repr(float(x))
+
+
+def _line(*items: object) -> str:
+    return " ".join(_num(i) if isinstance(i, float) else str(i) for i in items)
+
+
+def write_scene(path: PathLike, scene: Scene, *, comment: str | None = None) -> None:
+    """Write a scene file.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        Output file.
+    scene : Scene
+        The scene.
+    comment : str, optional
+        Text written as ``#`` comment lines at the top.
+
+    """
+    o, fl, fib = scene.options, scene.flow, scene.fibers
+    n_f, n_s = fib.n_fibers, fib.n_segments
+    out: list[str] = []
+    if comment:
+        out.extend("# " + c for c in comment.splitlines())
+    out.append("foamfiberScene 1")
+    out.append(_line("fluid", float(scene.fluid.rho_f), float(scene.fluid.nu)))
+    out.append(_line("flow", *(float(x) for x in fl.U0), *(float(x) for x in fl.G.ravel())))
+    out.append(
+        _line(
+            "terms",
+            int(o.viscous_drag),
+            int(o.dynamic_drag),
+            int(o.strain_torque),
+            float(o.c_d),
+        )
+    )
+    out.append(f"inertia {o.rotational_inertia}")
+    if o.gravity is None:
+        out.append("gravity none")
+    else:
+        out.append(_line("gravity", *(float(x) for x in o.gravity)))
+    out.append(f"externalForce {int(o.external_force is not None)}")
+    out.append(_line("solver", o.solver, float(o.tikhonov_alpha)))
+    out.append(f"scheme {o.scheme}")
+    out.append(_line("dt", float(scene.dt), "steps", int(scene.n_steps)))
+    out.append(f"fibers {n_f} {n_s}")
+    ext = np.zeros((n_f, n_s, 3)) if o.external_force is None else o.external_force
+    if ext.shape != (n_f, n_s, 3):
+        raise ValueError(f"external_force has shape {ext.shape}, expected {(n_f, n_s, 3)}")
+    cols = np.concatenate(
+        (
+            fib.d[..., None],
+            fib.l[..., None],
+            fib.rho[..., None],
+            fib.r,
+            fib.z,
+            fib.v,
+            fib.w,
+            ext,
+        ),
+        axis=-1,
+    ).reshape(n_f * n_s, 18)
+    out.extend(" ".join(_num(x) for x in row) for row in cols)
+    with open(path, "w", encoding="ascii") as fh:
+        fh.write("\n".join(out) + "\n")
+
+
+def _tokens(path: PathLike) -> Iterator[str]:
+    with open(path, encoding="ascii") as fh:
+        for line in fh:
+            if line.lstrip().startswith("#"):
+                continue
+            yield from line.split()
+
+
+class _Reader:
+    def __init__(self, path: PathLike) -> None:
+        self._it = _tokens(path)
+        self._path = os.fspath(path)
+
+    def word(self) -> str:
+        try:
+            return next(self._it)
+        except StopIteration:
+            raise ValueError(f"{self._path}: unexpected end of file") from None
+
+    def expect(self, keyword: str) -> None:
+        tok = self.word()
+        if tok != keyword:
+            raise ValueError(f"{self._path}: expected keyword {keyword!r}, found {tok!r}")
+
+    def number(self) -> float:
+        tok = self.word()
+        try:
+            return float(tok)
+        except ValueError:
+            raise ValueError(f"{self._path}: expected a number, found {tok!r}") from None
+
+    def integer(self) -> int:
+        tok = self.word()
+        try:
+            return int(tok)
+        except ValueError:
+            raise ValueError(f"{self._path}: expected an integer, found {tok!r}") from None
+
+    def flag(self) -> bool:
+        val = self.integer()
+        if val not in (0, 1):
+            raise ValueError(f"{self._path}: expected 0 or 1, found {val}")
+        return bool(val)
+
+    def choice(self, allowed: tuple[str, ...]) -> str:
+        tok = self.word()
+        if tok not in allowed:
+            raise ValueError(f"{self._path}: expected one of {allowed}, found {tok!r}")
+        return tok
+
+    def numbers(self, count: int) -> FloatArray:
+        return np.array([self.number() for _ in range(count)], dtype=np.float64)
+
+    def end(self) -> None:
+        for tok in self._it:
+            raise ValueError(f"{self._path}: unexpected trailing token {tok!r}")
+
+
+def read_scene(path: PathLike) -> Scene:
+    """Read a scene file written by :func:`write_scene` (or by hand).
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        Scene file.
+
+    Returns
+    -------
+    Scene
+        With ``options.external_force`` of shape (F, N, 3) [N] when
+        ``externalForce 1``, else ``None``.
+
+    Raises
+    ------
+    ValueError
+        On any deviation from the format, naming the offending token.
+
+    """
+    rd = _Reader(path)
+    rd.expect("foamfiberScene")
+    if rd.integer() != 1:
+        raise ValueError(f"{path}: unsupported scene version")
+    rd.expect("fluid")
+    fluid = Fluid(rho_f=rd.number(), nu=rd.number())
+    rd.expect("flow")
+    u0 = rd.numbers(3)
+    grad = rd.numbers(9).reshape(3, 3)
+    rd.expect("terms")
+    viscous, dynamic, strain = rd.flag(), rd.flag(), rd.flag()
+    c_d = rd.number()
+    rd.expect("inertia")
+    inertia = cast(RotationalInertia, rd.choice(("cylinder", "thinRod", "none")))
+    rd.expect("gravity")
+    first = rd.word()
+    gravity: FloatArray | None
+    if first == "none":
+        gravity = None
+    else:
+        try:
+            gx = float(first)
+        except ValueError:
+            raise ValueError(f"{path}: expected 'none' or a number, found {first!r}") from None
+        gravity = np.array([gx, rd.number(), rd.number()])
+    rd.expect("externalForce")
+    has_ext = rd.flag()
+    rd.expect("solver")
+    solver = cast(Solver, rd.choice(("direct", "tikhonov")))
+    alpha = rd.number()
+    rd.expect("scheme")
+    scheme = cast(Scheme, rd.choice(("projected", "thesis")))
+    rd.expect("dt")
+    dt = rd.number()
+    rd.expect("steps")
+    n_steps = rd.integer()
+    rd.expect("fibers")
+    n_f, n_s = rd.integer(), rd.integer()
+    if n_f < 1 or n_s < 1:
+        raise ValueError(f"{path}: need F >= 1 and N >= 1, got {n_f} {n_s}")
+    data = rd.numbers(n_f * n_s * 18).reshape(n_f, n_s, 18)
+    rd.end()
+    fibers = FiberSet(
+        r=data[..., 3:6],
+        z=data[..., 6:9],
+        v=data[..., 9:12],
+        w=data[..., 12:15],
+        d=data[..., 0],
+        l=data[..., 1],
+        rho=data[..., 2],
+    )
+    options = Options(
+        viscous_drag=viscous,
+        dynamic_drag=dynamic,
+        c_d=c_d,
+        strain_torque=strain,
+        rotational_inertia=inertia,
+        gravity=gravity,
+        external_force=data[..., 15:18].copy() if has_ext else None,
+        solver=solver,
+        tikhonov_alpha=alpha,
+        scheme=scheme,
+    )
+    return Scene(
+        fibers=fibers,
+        flow=LinearFlow(u0, grad),
+        dt=dt,
+        n_steps=n_steps,
+        options=options,
+        fluid=fluid,
+    )
+
+
+def write_state(
+    path: PathLike,
+    fibers: FiberSet,
+    max_axis_error: float,
+    max_joint_gap: float,
+    max_constraint_residual: float,
+) -> None:
+    """Write a state file in the driver's output format.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        Output file.
+    fibers : FiberSet
+        State to write (``r, z, v, w``).
+    max_axis_error, max_joint_gap, max_constraint_residual : float
+        Diagnostics of the last step ([-], [-], [m/s]).
+
+    """
+    n_f, n_s = fibers.n_fibers, fibers.n_segments
+    cols = np.concatenate((fibers.r, fibers.z, fibers.v, fibers.w), axis=-1)
+    out = ["foamfiberState 1", f"fibers {n_f} {n_s}"]
+    out.extend(" ".join(_num(x) for x in row) for row in cols.reshape(n_f * n_s, 12))
+    out.append(
+        _line(
+            "diagnostics",
+            float(max_axis_error),
+            float(max_joint_gap),
+            float(max_constraint_residual),
+        )
+    )
+    with open(path, "w", encoding="ascii") as fh:
+        fh.write("\n".join(out) + "\n")
+
+
+def read_state(path: PathLike) -> State:
+    """Read a state file written by the C++ driver (or :func:`write_state`).
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        State file.
+
+    Returns
+    -------
+    State
+        Arrays of shape (F, N, 3) and the three diagnostics.
+
+    Raises
+    ------
+    ValueError
+        On any deviation from the format.
+
+    """
+    rd = _Reader(path)
+    rd.expect("foamfiberState")
+    if rd.integer() != 1:
+        raise ValueError(f"{path}: unsupported state version")
+    rd.expect("fibers")
+    n_f, n_s = rd.integer(), rd.integer()
+    data = rd.numbers(n_f * n_s * 12).reshape(n_f, n_s, 12)
+    rd.expect("diagnostics")
+    diag = rd.numbers(3)
+    rd.end()
+    return State(
+        r=data[..., 0:3],
+        z=data[..., 3:6],
+        v=data[..., 6:9],
+        w=data[..., 9:12],
+        max_axis_error=float(diag[0]),
+        max_joint_gap=float(diag[1]),
+        max_constraint_residual=float(diag[2]),
+    )

@@ -1,0 +1,94 @@
+"""Every tutorial's Allrun, shortened to a few steps (smoke tests).
+
+These fail on any error of the scripts, the solver or the pictures; the full
+runs are not part of the suite (see each tutorial's README for them).
+"""
+
+from __future__ import annotations
+
+import shutil
+import subprocess
+from pathlib import Path
+
+import numpy as np
+import pytest
+from cloudcase import TUTORIALS, set_control
+
+from foamfiber._results import read_state, written_times
+
+pytestmark = pytest.mark.solver
+
+
+def _copy(name: str, tmp_path: Path) -> Path:
+    case = tmp_path / name
+    shutil.copytree(
+        TUTORIALS / name,
+        case,
+        ignore=shutil.ignore_patterns("[1-9]*", "0", "log.*", "VTK", "images", "runs"),
+    )
+    return case
+
+
+def _allrun(case: Path, env: dict[str, str], *args: str) -> str:
+    proc = subprocess.run(
+        ["./Allrun", *args], cwd=case, env=env, capture_output=True, text=True, check=False
+    )
+    out = proc.stdout + proc.stderr
+    assert proc.returncode == 0, f"Allrun failed ({proc.returncode}):\n{out[-3000:]}"
+    return out
+
+
+def _png_ok(path: Path) -> None:
+    import matplotlib.image as mpimg
+
+    img = mpimg.imread(path)
+    assert img.shape[0] >= 200 and img.shape[1] >= 200, img.shape
+    assert float(np.var(img[..., :3])) > 1e-4, f"{path} is blank"
+
+
+def test_cavity_smoke(tmp_path: Path, foam_env: dict[str, str]) -> None:
+    case = _copy("cavity", tmp_path)
+    bm = case / "system" / "blockMeshDict"
+    bm.write_text(bm.read_text().replace("(100 100 1)", "(20 20 1)"))
+    set_control(case, endTime="0.04", writeInterval="0.02", deltaT="0.004")
+    _allrun(case, foam_env)
+    assert written_times(case) == ["0", "0.02", "0.04"]
+    state = read_state(case, "0.04")
+    assert sum(s.n_fibers for s in state.values()) == 15
+    pictures = sorted((case / "images").glob("*.png"))
+    assert pictures
+    for p in pictures:
+        _png_ok(p)
+    # Running Allrun again does not redo finished steps (logs are kept)
+    out = _allrun(case, foam_env)
+    assert "already run" in out
+
+
+def test_imposed_shear_smoke(tmp_path: Path, foam_env: dict[str, str]) -> None:
+    case = _copy("imposedShear", tmp_path)
+    _allrun(case, foam_env, "-steps", "5", "100y", "yx")
+    for flow, end in (("100y", "0.01"), ("yx", "0.7")):
+        run = case / "runs" / flow
+        assert written_times(run)[-1] == end
+        s = read_state(run, end)
+        assert sum(v.n_fibers for v in s.values()) == 50
+        for p in (run / "images").glob("*.png"):
+            _png_ok(p)
+
+
+def test_imposed_shear_rejects_unknown_flow(tmp_path: Path, foam_env: dict[str, str]) -> None:
+    case = _copy("imposedShear", tmp_path)
+    proc = subprocess.run(
+        ["./Allrun", "200y"], cwd=case, env=foam_env, capture_output=True, text=True
+    )
+    assert proc.returncode == 2
+    assert "unknown flow '200y' (valid: y 10y 100y x yx)" in proc.stderr
+
+
+def test_pendulum_smoke(tmp_path: Path, foam_env: dict[str, str]) -> None:
+    case = _copy("pendulum", tmp_path)
+    set_control(case, endTime="0.1", writeInterval="0.02")
+    out = _allrun(case, foam_env)
+    assert "total energy" in out
+    for name in ("energy.png", "kineticEnergy.png", "positions.png"):
+        _png_ok(case / "images" / name)

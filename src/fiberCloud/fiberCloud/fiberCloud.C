@@ -12,6 +12,7 @@ License
 #include "wallPolyPatch.H"
 #include "dictionaryChecks.H"
 
+#include <algorithm>
 #include <cfenv>
 #include <chrono>
 #include <cmath>
@@ -132,14 +133,24 @@ void Foam::fiberCloud::read(const dictionary& dict)
         }
     }
 
-    flowBuf_.assign(maxN, foamfiber::SegmentFlow());
-    backup_.assign(4*maxN, foamfiber::Vec3::Zero());
-    cellBackup_.setSize(maxN, -1);
 
     if (restart)
     {
         readState(runTime.timeName());
     }
+
+    // Work arrays: fibres are only ever removed, so sized once
+    label maxSeg = 0;
+    for (const fiberSet& s : sets_)
+    {
+        maxSeg = max(maxSeg, label(s.r().size()));
+    }
+    flowBuf_.assign(maxSeg, foamfiber::SegmentFlow());
+    rOld_.assign(maxSeg, foamfiber::Vec3::Zero());
+    zOld_.assign(maxSeg, foamfiber::Vec3::Zero());
+    vOld_.assign(maxSeg, foamfiber::Vec3::Zero());
+    wOld_.assign(maxSeg, foamfiber::Vec3::Zero());
+    cellOld_.setSize(maxN, -1);
 
     // Locate every segment; a fibre must start inside the mesh
     for (fiberSet& s : sets_)
@@ -281,40 +292,38 @@ bool Foam::fiberCloud::stepSet
 )
 {
     using foamfiber::Vec3;
+    typedef std::chrono::steady_clock clock;
 
     const label N = s.nSegments();
+    const label nSeg = s.r().size();
     foamfiber::FiberStepper& stepper = s.stepper();
     const polyBoundaryMesh& patches = mesh_.boundaryMesh();
 
-    for (label f = 0; f < s.nFibers(); /* advanced below */)
+    // 1. The flow at every segment centre of the set
+    auto t0 = clock::now();
+    flow_->sample(nSeg, s.r().data(), s.cells().data(), flowBuf_.data());
+    auto t1 = clock::now();
+
+    // 2. One step of every free fibre, from a copy of its state
+    std::copy(s.r().begin(), s.r().end(), rOld_.begin());
+    std::copy(s.z().begin(), s.z().end(), zOld_.begin());
+    std::copy(s.v().begin(), s.v().end(), vOld_.begin());
+    std::copy(s.w().begin(), s.w().end(), wOld_.begin());
+    for (label f = 0; f < s.nFibers(); ++f)
     {
         if (s.status()[f] == fiberSet::STUCK)
         {
-            ++f;
             continue;
         }
-
         const label o = f*N;
         Vec3* r = &s.r()[o];
         Vec3* z = &s.z()[o];
         Vec3* v = &s.v()[o];
         Vec3* w = &s.w()[o];
-        label* cells = &s.cells()[o];
-
-        flow_->sample(N, r, cells, flowBuf_.data());
-
-        for (label i = 0; i < N; ++i)
-        {
-            backup_[4*i] = r[i];
-            backup_[4*i + 1] = z[i];
-            backup_[4*i + 2] = v[i];
-            backup_[4*i + 3] = w[i];
-            cellBackup_[i] = cells[i];
-        }
 
         const foamfiber::StepDiagnostics d = stepper.step
         (
-            static_cast<int>(N), s.constants().data(), flowBuf_.data(),
+            static_cast<int>(N), s.constants().data(), &flowBuf_[o],
             s.externalForce(), dt, r, z, v, w
         );
 
@@ -324,25 +333,15 @@ bool Foam::fiberCloud::stepSet
             finite = finite && r[i].allFinite() && z[i].allFinite()
                 && v[i].allFinite() && w[i].allFinite();
         }
-
-        auto restore = [&](const bool velocities)
-        {
-            for (label i = 0; i < N; ++i)
-            {
-                r[i] = backup_[4*i];
-                z[i] = backup_[4*i + 1];
-                if (velocities)
-                {
-                    v[i] = backup_[4*i + 2];
-                    w[i] = backup_[4*i + 3];
-                }
-                cells[i] = cellBackup_[i];
-            }
-        };
-
         if (!finite)
         {
-            restore(true);
+            // Back to the last good state: this fibre and every fibre
+            // stepped before it in this pass
+            const label n = o + N;
+            std::copy(rOld_.begin(), rOld_.begin() + n, s.r().begin());
+            std::copy(zOld_.begin(), zOld_.begin() + n, s.z().begin());
+            std::copy(vOld_.begin(), vOld_.begin() + n, s.v().begin());
+            std::copy(wOld_.begin(), wOld_.begin() + n, s.w().begin());
             badFiber = f;
             return false;
         }
@@ -355,6 +354,24 @@ bool Foam::fiberCloud::stepSet
             maxRe = max(maxRe, s.Re()[o + i]);
             s.Xend()[o + i] =
                 i + 1 < N ? stepper.jointForce(ii + 1) : Vec3::Zero();
+        }
+    }
+    auto t2 = clock::now();
+
+    // 3. Locate the new centres; wall interaction for fibres that left
+    label removedBefore = 0;    // fibres removed earlier in this pass
+    for (label f = 0; f < s.nFibers(); /* advanced below */)
+    {
+        const label o = f*N;
+        const label oOld = o + removedBefore*N;   // index in rOld_, zOld_
+        if (s.status()[f] == fiberSet::STUCK)
+        {
+            ++f;
+            continue;
+        }
+        for (label i = 0; i < N; ++i)
+        {
+            cellOld_[i] = s.cells()[o + i];
         }
 
         label exitFace = -1;
@@ -373,10 +390,19 @@ bool Foam::fiberCloud::stepSet
         if (!wall || wallInteraction_ == wallInteraction::remove)
         {
             s.removeFiber(f, !wall);
+            ++removedBefore;
             continue;   // fibre f is now the next one
         }
 
-        restore(false);
+        // Kept where it was before the step
+        Vec3* v = &s.v()[o];
+        Vec3* w = &s.w()[o];
+        for (label i = 0; i < N; ++i)
+        {
+            s.r()[o + i] = rOld_[oOld + i];
+            s.z()[o + i] = zOld_[oOld + i];
+            s.cells()[o + i] = cellOld_[i];
+        }
         if (wallInteraction_ == wallInteraction::stick)
         {
             for (label i = 0; i < N; ++i)
@@ -411,6 +437,11 @@ bool Foam::fiberCloud::stepSet
         }
         ++f;
     }
+    auto t3 = clock::now();
+
+    timeSample_ += std::chrono::duration<double>(t1 - t0).count();
+    timeStep_ += std::chrono::duration<double>(t2 - t1).count();
+    timeLocate_ += std::chrono::duration<double>(t3 - t2).count();
     return true;
 }
 
@@ -463,8 +494,14 @@ Foam::fiberCloud::fiberCloud
     sets_(),
     needGradient_(false),
     flowBuf_(),
-    backup_(),
-    cellBackup_()
+    rOld_(),
+    zOld_(),
+    vOld_(),
+    wOld_(),
+    cellOld_(),
+    timeSample_(0),
+    timeStep_(0),
+    timeLocate_(0)
 {
     IOobject io
     (
@@ -557,6 +594,7 @@ void Foam::fiberCloud::evolve()
 
     foamfiber::StepDiagnostics diag;
     scalar maxRe = 0;
+    timeSample_ = timeStep_ = timeLocate_ = 0;
     for (label sub = 0; sub < nSub; ++sub)
     {
         for (fiberSet& s : sets_)
@@ -608,7 +646,8 @@ void Foam::fiberCloud::evolve()
             << ", max joint gap " << diag.maxJointGap << " l"
             << ", max ||z|-1| " << diag.maxAxisNormError
             << ", fibre step " << seconds << " s (" << nSub
-            << " x " << dt << " s)" << endl;
+            << " x " << dt << " s; sample " << timeSample_ << ", core "
+            << timeStep_ << ", locate " << timeLocate_ << ")" << endl;
     }
 
     if (mesh_.time().writeTime())

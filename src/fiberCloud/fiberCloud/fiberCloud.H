@@ -162,11 +162,24 @@ private:
         //- Whether any set needs Omega and E
         bool needGradient_;
 
-        // Work arrays (largest N of the sets)
+        // Work arrays (largest set, in segments; or largest N)
 
+            //- Flow at the segment centres of a set
             std::vector<foamfiber::SegmentFlow> flowBuf_;
-            std::vector<foamfiber::Vec3> backup_;
-            labelList cellBackup_;
+
+            //- State of a set before the step
+            std::vector<foamfiber::Vec3> rOld_;
+            std::vector<foamfiber::Vec3> zOld_;
+            std::vector<foamfiber::Vec3> vOld_;
+            std::vector<foamfiber::Vec3> wOld_;
+
+            //- Cells of one fibre before the step
+            labelList cellOld_;
+
+        //- Wall-clock time of the phases of the last evolve() [s]
+        double timeSample_;
+        double timeStep_;
+        double timeLocate_;
 
 
     // Private Member Functions

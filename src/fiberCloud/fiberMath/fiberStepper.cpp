@@ -112,7 +112,14 @@ SegmentConstants FiberStepper::segmentConstants(const FiberParams& p) const
 {
     requirePositive("diameter d", p.d);
     requirePositive("length l", p.l);
-    requirePositive("density rho", p.rho);
+    if (!(p.rho >= 0) || !std::isfinite(p.rho))
+    {
+        throw std::invalid_argument
+        (
+            "segment density rho = " + formatNumber(p.rho)
+          + " must be non-negative and finite"
+        );
+    }
 
     const ForceTerms& t = opts_.terms;
     const double eta = opts_.fluid.eta();
@@ -128,13 +135,13 @@ SegmentConstants FiberStepper::segmentConstants(const FiberParams& p) const
     c.m = p.rho*pi*p.d*p.d*p.l/4.0;
 
     // Validity of Cox's relation (docs/model.md section 3)
-    if (t.viscousDrag || t.dynamicDrag || t.strainTorque)
+    if (t.viscousDrag || t.dynamicDrag)
     {
         checkCoxValidity(p.l/p.d);
     }
 
     // Resistance functions (2.7-2.8, 2.3.1; section 3)
-    if (t.viscousDrag || t.strainTorque)
+    if (t.viscousDrag)
     {
         const EquivalentSpheroid s = equivalentSpheroid(p.l, p.d);
         c.re = s.re;
@@ -154,8 +161,9 @@ SegmentConstants FiberStepper::segmentConstants(const FiberParams& p) const
         c.cXmY = pi*eta*l3*(c.res.XC - c.res.YC);
     }
 
-    // strain-rate torque pi eta l^3 Y^H z x (E z) (2.13, errata)
-    if (t.strainTorque)
+    // strain-rate torque pi eta l^3 Y^H z x (E z) (2.13, errata): the
+    // H^v : E part of the viscous drag, with viscousDrag and strainTorque
+    if (t.viscousDrag && t.strainTorque)
     {
         c.hY = pi*eta*l3*c.res.YH;
     }
@@ -236,6 +244,7 @@ void FiberStepper::reserve(const int maxN)
     const std::size_t n = static_cast<std::size_t>(maxN);
     seg_.resize(n);
     negPpR_.resize(n);
+    PmR_.resize(n);
     relSqr_.resize(n);
     d_.resize(n);
     S_.resize(n);
@@ -288,11 +297,13 @@ inline void sinOneMinusCos(const double a, double& sa, double& omc)
 {
     if (std::abs(a) < 0.1)
     {
+        // Reciprocals folded at compile time: no division in the chain
         const double a2 = a*a;
-        sa = a*(1.0 - a2/6.0*(1.0 - a2/20.0*(1.0 - a2/42.0
-            *(1.0 - a2/72.0*(1.0 - a2/110.0)))));
-        omc = 0.5*a2*(1.0 - a2/12.0*(1.0 - a2/30.0*(1.0 - a2/56.0
-            *(1.0 - a2/90.0*(1.0 - a2/132.0)))));
+        sa = a*(1.0 - a2*(1.0/6.0)*(1.0 - a2*(1.0/20.0)*(1.0 - a2*(1.0/42.0)
+            *(1.0 - a2*(1.0/72.0)*(1.0 - a2*(1.0/110.0))))));
+        omc = 0.5*a2*(1.0 - a2*(1.0/12.0)*(1.0 - a2*(1.0/30.0)
+            *(1.0 - a2*(1.0/56.0)*(1.0 - a2*(1.0/90.0)
+            *(1.0 - a2*(1.0/132.0))))));
     }
     else
     {
@@ -355,8 +366,9 @@ StepDiagnostics FiberStepper::step
     SegmentWork* sw = seg_.data();
 
     // ---- Per segment: s_i, b_i, M_i^{-1}, K_i^{-1}, R_i (section 6) ----
-    // Every tensor is symmetric; A, C, I and M are of the form
-    // a I + b zz, whose inverse is exact in closed form.
+    // A, C, I/dt and M are of the form a I + b zz, inverted exactly in
+    // closed form; the one-dyad gyroscopic term of the cylinder makes
+    // K = U + c (w x z) z^T, U = I/dt + C, inverted by Sherman-Morrison.
     for (int i = 0; i < N; ++i)
     {
         const SegmentConstants& ci = c[i];
@@ -378,23 +390,27 @@ StepDiagnostics FiberStepper::step
         double aA = 0, bA = 0, aC = 0, bC = 0;
         V3 TE = zero3();
 
-        // Viscous drag (2.11-2.12):
+        // z x (E z) for the strain-rate torques
+        V3 zxEz = zero3();
+        if (strain && (viscous || dynamic))
+        {
+            zxEz = cross(zi, mul(fi.E, zi));
+        }
+
+        // Viscous drag (2.11-2.13):
         // A^v = 3 pi eta l [Y^A I + (X^A - Y^A) zz],
-        // C^v = pi eta l^3 [Y^C I + (X^C - Y^C) zz]
+        // C^v = pi eta l^3 [Y^C I + (X^C - Y^C) zz],
+        // strain-rate torque pi eta l^3 Y^H z x (E z) with strainTorque
         if (viscous)
         {
             aA = ci.aY;
             bA = ci.aXmY;
             aC = ci.cY;
             bC = ci.cXmY;
-        }
-
-        // Strain-rate torque T = pi eta l^3 Y^H z x (E z) (2.13, errata)
-        V3 zxEz = zero3();
-        if (strain)
-        {
-            zxEz = cross(zi, mul(fi.E, zi));
-            TE = ci.hY*zxEz;
+            if (strain)
+            {
+                TE = ci.hY*zxEz;
+            }
         }
 
         // Dynamic drag (2.17): A^I = 1/2 C_D rho_f d l v_perp P_perp,
@@ -435,31 +451,35 @@ StepDiagnostics FiberStepper::step
         wk.pb = pb;
         wk.s = pa*rhsV + (pb*dot(zi, rhsV))*zi;
 
-        // Rotation (2.19-2.20): K = Idot + I/dt + C,
+        // Rotation (2.19-2.20, section 5): K = Idot + I/dt + C,
         // b = K^{-1} (I/dt w_{n-1} + C Omega + T^E)
         const V3 Om = load(fi.Omega);
         V3 rhsW = aC*Om + (bC*dot(zi, Om))*zi + TE;
-        Sym3 Kinv;
+        double aU = aC;     // U = I/dt + C = aU I + bU zz
+        double bU = bC;
+        V3 g = zero3();     // K^{-1} y = ka y + (z.y)(kb z - g)
+        double ka, kb;
         switch (inertia)
         {
             case RotationalInertia::cylinder:
             {
-                // I = Iperp (I - zz) + Ipar zz (B.12);
-                // Idot = m(3R^2 - l^2)/12 [(w x z) z^T + z (w x z)^T]
-                // with w = w_{n-1} (B.13-B.15)
+                // I = Iperp (I - zz) + Ipar zz (B.12); one-dyad
+                // gyroscopic term Idot = m(3R^2 - l^2)/12 (w_{n-1} x z) z^T
                 const V3 wi = load(w[i]);
                 const double iPerp = ci.Iperp*invDt;
                 const double iDiff = (ci.Ipar - ci.Iperp)*invDt;
                 rhsW += iPerp*wi + (iDiff*dot(zi, wi))*zi;
+                aU += iPerp;
+                bU += iDiff;
+                uniaxialInverse(aU, bU, zz, ka, kb);
+
+                // Sherman-Morrison for K = U + q z^T, q = c (w x z):
+                // K^{-1} = U^{-1} - U^{-1} q z^T U^{-1}/(1 + z^T U^{-1} q),
+                // z^T U^{-1} = (ka + kb |z|^2) z^T
                 const V3 q = ci.IdotCoeff*cross(wi, zi);
-                Sym3 K = uniaxial(aC + iPerp, bC + iDiff, zi);
-                K.xx += 2.0*q.x*zi.x;
-                K.xy += q.x*zi.y + zi.x*q.y;
-                K.xz += q.x*zi.z + zi.x*q.z;
-                K.yy += 2.0*q.y*zi.y;
-                K.yz += q.y*zi.z + zi.y*q.z;
-                K.zz += 2.0*q.z*zi.z;
-                Kinv = inverse(K);
+                const V3 Uq = ka*q + (kb*dot(zi, q))*zi;
+                const double kz = ka + kb*zz;
+                g = (kz/(1.0 + kz*dot(zi, q)))*Uq;
                 break;
             }
             case RotationalInertia::thinRod:
@@ -467,29 +487,29 @@ StepDiagnostics FiberStepper::step
                 // I = m l^2/12 identity, Idot = 0 (4.3)
                 const double iPerp = ci.Iperp*invDt;
                 rhsW += iPerp*load(w[i]);
-                double ka, kb;
-                uniaxialInverse(aC + iPerp, bC, zz, ka, kb);
-                Kinv = uniaxial(ka, kb, zi);
+                aU += iPerp;
+                uniaxialInverse(aU, bU, zz, ka, kb);
                 break;
             }
-            default:    // RotationalInertia::none: I = 0
+            default:    // RotationalInertia::none: I = 0, K = C
             {
-                double ka, kb;
-                uniaxialInverse(aC, bC, zz, ka, kb);
-                Kinv = uniaxial(ka, kb, zi);
+                uniaxialInverse(aU, bU, zz, ka, kb);
                 break;
             }
         }
-        wk.Kinv = Kinv;
-        const V3 b = mul(Kinv, rhsW);
+        const V3 hv = kb*zi - g;
+        wk.ka = ka;
+        wk.hv = hv;
+        const V3 b = ka*rhsW + dot(zi, rhsW)*hv;
         wk.b = b;
         wk.lZb = ci.halfL*cross(zi, b);
 
-        // R = (l/2)^2 Z K^{-1} Z
-        const Sym3 R = (ci.halfL*ci.halfL)*crossSandwich(zi, Kinv);
-        const Sym3 P = uniaxial(pa, pb, zi);
-        negPpR_[i] = -(P + R);
-        wk.PmR = P - R;
+        // R = (l/2)^2 Z K^{-1} Z = (l/2)^2 ka Z Z = (l/2)^2 ka (zz - |z|^2 I):
+        // Z z = 0 removes both zz of U^{-1} and the dyad ending in z^T
+        const double h2ka = ci.halfL*ci.halfL*ka;
+        // P -/+ R with P = pa I + pb zz
+        PmR_[i] = uniaxial(pa + h2ka*zz, pb - h2ka, zi);
+        negPpR_[i] = uniaxial(h2ka*zz - pa, -(pb + h2ka), zi);
     }
 
     // ---- Joint system (2.27; section 6), row k = joint j = k+1 ----
@@ -500,7 +520,7 @@ StepDiagnostics FiberStepper::step
     const int n = N - 1;
     for (int k = 0; k < n; ++k)
     {
-        S_[k] = sw[k].PmR + sw[k+1].PmR;
+        S_[k] = PmR_[k] + PmR_[k+1];
         V_[k] = -(sw[k].s - sw[k].lZb - sw[k+1].s - sw[k+1].lZb);
     }
     if (n > 0)
@@ -531,11 +551,9 @@ StepDiagnostics FiberStepper::step
         const V3 Xhi = (i < n) ? X_[i] : zero3();
         const V3 dX = Xhi - Xlo;
         store(wk.s + wk.pa*dX + (wk.pb*dot(zi, dX))*zi, v[i]);
-        store
-        (
-            wk.b + c[i].halfL*mul(wk.Kinv, cross(zi, Xhi + Xlo)),
-            w[i]
-        );
+        // K^{-1} y = ka y + (z.y) hv
+        const V3 y = cross(zi, Xhi + Xlo);
+        store(wk.b + c[i].halfL*(wk.ka*y + dot(zi, y)*wk.hv), w[i]);
     }
 
     StepDiagnostics diag;

@@ -96,13 +96,16 @@ public:
     //      A^v = 3 pi eta l [Y^A I + (X^A - Y^A) zz]          (2.11)
     //      C^v = pi eta l^3 [Y^C I + (X^C - Y^C) zz]          (2.12)
     //      H^v: E -> pi eta l^3 Y^H z x (E z)                 (2.13, errata)
+    //        (with viscousDrag and strainTorque)
     //      A^I = 1/2 C_D rho_f d l v_perp P_perp,
     //      C^I = 1/24 C_D rho_f d l^3 v_perp P_perp           (2.17)
-    //      cylinder: I = m(l^2 + 3R^2)/12 (I - zz) + m R^2/2 zz  (B.12)
+    //      cylinder: I = m(l^2 + 3R^2)/12 (I - zz) + m R^2/2 zz  (B.12),
+    //                Idot = m(3R^2 - l^2)/12 (w_{n-1} x z) z^T
+    //                (one dyad of B.15, docs/model.md section 5)
     //      thinRod:  I = m l^2/12 identity                    (4.3)
-    //  Throws std::invalid_argument for d, l, rho not positive or, with
-    //  viscous drag, dynamic drag or strain torque selected,
-    //  l/d < exp(1.24^2) (message names the value and the limit).
+    //  Throws std::invalid_argument for d, l not positive, rho negative
+    //  or, with viscous or dynamic drag selected, l/d < exp(1.24^2)
+    //  (the message names the value and the limit).
     SegmentConstants segmentConstants(const FiberParams& p) const;
 
     //- Constants of N segments
@@ -122,11 +125,29 @@ public:
     //- Size the work arrays for fibres of up to maxN segments
     void reserve(int maxN);
 
-    //- Advance one fibre of N segments by dt (docs/model.md sections 4-7,
-    //  thesis 2.18-2.31). In: c[N], flow[N] at the current centres,
-    //  Fext[N] (constant external force per segment; read only with
-    //  externalForce selected, may be null otherwise). In/out: r, z, v, w
-    //  (N each). Returns the diagnostics of section 8.
+    //- Advance one fibre of N segments by dt (docs/model.md sections 4-8,
+    //  thesis 2.18-2.31), with every coefficient tensor at the state n-1:
+    //      M = m/dt I + A,  s = M^{-1} (m/dt v_{n-1} + A u + F)       (2.18)
+    //      K = Idot + I/dt + C,
+    //      b = K^{-1} (I/dt w_{n-1} + C Omega + T^E)                  (2.20)
+    //      P = M^{-1},  R = (l/2)^2 Z K^{-1} Z,  Z a = z x a
+    //      Q_j X_{j-1} + S_j X_j + T_j X_{j+1} = V_j,  j = 1..N-1     (2.27)
+    //        Q_j = -(P_{j-1} + R_{j-1}),  S_j = P_{j-1} - R_{j-1} + P_j - R_j,
+    //        T_j = -(P_j + R_j),
+    //        V_j = -(s_{j-1} - (l_{j-1}/2) Z_{j-1} b_{j-1} - s_j - (l_j/2) Z_j b_j)
+    //      v = s + P (X_{i+1} - X_i),  w = b + (l/2) K^{-1} Z (X_{i+1} + X_i)
+    //      projected: z rotated by |w| dt about w (Rodrigues), c_n = c_{n-1}
+    //        + dt sum m v/sum m, chain rebuilt from the new axes     (section 7)
+    //      thesis: r += dt v, z += dt w x z                     (2.30-2.31)
+    //  A, C, I/dt and M are of the form a I + b zz and are inverted in
+    //  closed form; K (with the one-dyad Idot) by Sherman-Morrison; the
+    //  joint system by symmetric block Thomas elimination (solver direct)
+    //  or the dense Tikhonov solve.
+    //  In: c[N], flow[N] at the current centres, Fext[N] (constant
+    //  external force per segment; read only with externalForce selected,
+    //  may be null otherwise). In/out: r, z, v, w (N each). Returns the
+    //  diagnostics of section 8. Throws std::invalid_argument for N < 1,
+    //  dt <= 0 or a missing Fext.
     StepDiagnostics step
     (
         int N,
@@ -159,10 +180,12 @@ public:
         //  Re_s = rho_f d |u - v|/eta = d |u - v|/nu (thesis 2.3), with v
         //  at the start of the step (the velocity the drag tensors were
         //  evaluated with). Evaluated on request (one square root).
+        //  Zero when nu = 0 (no fluid).
         double reynolds(int i) const
         {
             const std::size_t k = static_cast<std::size_t>(i);
-            return d_[k]*std::sqrt(relSqr_[k])/opts_.fluid.nu;
+            const double nu = opts_.fluid.nu;
+            return nu > 0 ? d_[k]*std::sqrt(relSqr_[k])/nu : 0.0;
         }
 
         //- Joint force X_j, j = 1..N-1 (docs/model.md section 6): it acts
@@ -183,11 +206,11 @@ private:
     //- Work data of one segment for one step
     struct SegmentWork
     {
-        small::Sym3 Kinv;       //!< K_i^{-1}
-        small::Sym3 PmR;        //!< P_i - R_i
         small::V3 s;            //!< s_i
         small::V3 b;            //!< b_i
         small::V3 lZb;          //!< (l_i/2) Z_i b_i
+        small::V3 hv;           //!< K_i^{-1} y = ka y + (z_i.y) hv
+        double ka;
         double pa;              //!< P_i = M_i^{-1} = pa I + pb z z^T
         double pb;
     };
@@ -202,6 +225,7 @@ private:
 
     std::vector<SegmentWork> seg_;
     std::vector<small::Sym3> negPpR_;   //!< -(P_i + R_i) = Q_{i+1} = T_i
+    std::vector<small::Sym3> PmR_;      //!< P_i - R_i
     std::vector<double> relSqr_;        //!< |u_i - v_i|^2 at the start
     std::vector<double> d_;             //!< d_i of the last step
 

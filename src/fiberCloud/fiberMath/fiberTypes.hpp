@@ -14,7 +14,7 @@ Description
     (docs/model.md section 1); all quantities are SI.
 
 SourceFiles
-    (header only)
+    fiberTypes.hpp (header only)
 
 \*---------------------------------------------------------------------------*/
 
@@ -99,7 +99,7 @@ struct Fluid
 //- Rotational inertia model (docs/model.md section 5)
 enum class RotationalInertia
 {
-    cylinder,   //!< I of a cylinder (B.12) and Idot (B.13-B.15)
+    cylinder,   //!< I of a cylinder (B.12), one-dyad Idot (section 5)
     thinRod,    //!< I = m l^2/12 identity, Idot = 0 (pendulum, eq. 4.3)
     none        //!< I = 0 (massless rotation); needs viscousDrag
 };
@@ -112,7 +112,8 @@ struct ForceTerms
     bool viscousDrag;       //!< A^v, C^v (2.9-2.12)
     bool dynamicDrag;       //!< A^I, C^I (2.3.2)
     double cD;              //!< cross-flow drag coefficient C_D (default 1)
-    bool strainTorque;      //!< H^v : E (and the strain part of H^I)
+    bool strainTorque;      //!< H^v : E with viscousDrag, H^I : E with
+                            //!< dynamicDrag (z x (E z) torques)
     RotationalInertia rotationalInertia;
     bool gravity;           //!< (m - rho_f V) g
     Vec3 g;                 //!< gravitational acceleration [m/s^2]

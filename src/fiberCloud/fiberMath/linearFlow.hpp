@@ -13,7 +13,7 @@ Description
     tests.
 
 SourceFiles
-    (header only)
+    linearFlow.hpp (header only)
 
 \*---------------------------------------------------------------------------*/
 

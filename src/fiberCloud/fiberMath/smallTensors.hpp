@@ -11,11 +11,11 @@ Description
     expression templates are left in the inner loop, whatever the
     optimisation level; the public interface of the core stays Eigen.
 
-    All coefficient tensors of the model (A, C, I, M^{-1}, K^{-1}, R and the
-    joint-system blocks Q, S, T) are symmetric, so six coefficients suffice.
+    The joint-system blocks Q, S, T of the model are symmetric (sums of
+    tensors a I + b zz of the segments), so six coefficients suffice.
 
 SourceFiles
-    (header only)
+    smallTensors.hpp (header only)
 
 \*---------------------------------------------------------------------------*/
 
@@ -207,31 +207,6 @@ inline Sym3 inverse(const Sym3& a)
     s.yy = (a.xx*a.zz - a.xz*a.xz)*invDet;
     s.yz = (a.xy*a.xz - a.xx*a.yz)*invDet;
     s.zz = (a.xx*a.yy - a.xy*a.xy)*invDet;
-    return s;
-}
-
-//- Z G Z with Z = [z]_x the cross-product matrix and G symmetric
-//  (the result is symmetric)
-inline Sym3 crossSandwich(const V3& z, const Sym3& G)
-{
-    // ZG = Z G (general), rows i, columns j (entry 22 is not needed)
-    const double a00 = -z.z*G.xy + z.y*G.xz;
-    const double a01 = -z.z*G.yy + z.y*G.yz;
-    const double a02 = -z.z*G.yz + z.y*G.zz;
-    const double a10 =  z.z*G.xx - z.x*G.xz;
-    const double a11 =  z.z*G.xy - z.x*G.yz;
-    const double a12 =  z.z*G.xz - z.x*G.zz;
-    const double a20 = -z.y*G.xx + z.x*G.xy;
-    const double a21 = -z.y*G.xy + z.x*G.yy;
-
-    // (ZG) Z: column 0 of Z = (0, z, -y), 1 = (-z, 0, x), 2 = (y, -x, 0)
-    Sym3 s;
-    s.xx =  a01*z.z - a02*z.y;
-    s.xy = -a00*z.z + a02*z.x;
-    s.xz =  a00*z.y - a01*z.x;
-    s.yy = -a10*z.z + a12*z.x;
-    s.yz =  a10*z.y - a11*z.x;
-    s.zz =  a20*z.y - a21*z.x;
     return s;
 }
 

@@ -1,0 +1,795 @@
+/*---------------------------------------------------------------------------*\
+  foamfiber: flexible fibres in OpenFOAM flows
+-------------------------------------------------------------------------------
+License
+    GPL-3.0-or-later, as OpenFOAM.
+
+Application
+    fiberCoreDriver
+
+Description
+    Mesh-free driver of the fibre core (src/fiberCloud/fiberMath): reads a
+    scene file, advances every fibre nSteps times in the linear flow
+    u = U0 + G x evaluated exactly at the current segment centres, and
+    writes the final state.
+
+Usage
+    \verbatim
+    fiberCoreDriver scene.txt [out.txt]
+    fiberCoreDriver --bench [nFibers [nSteps]]
+    \endverbatim
+
+    Scene file (plain ASCII, whitespace-separated tokens, lines whose first
+    non-blank character is '#' are comments), keywords in this order:
+    \verbatim
+    foamfiberScene 1
+    fluid <rhoF> <nu>
+    flow <U0x> <U0y> <U0z> <G11> <G12> <G13> <G21> <G22> <G23> <G31> <G32> <G33>
+    terms <viscousDrag 0|1> <dynamicDrag 0|1> <strainTorque 0|1> <cD>
+    inertia <cylinder|thinRod|none>
+    gravity <gx> <gy> <gz>            (or: gravity none)
+    externalForce <0|1>
+    solver <direct|tikhonov> <alpha>
+    scheme <projected|thesis>
+    dt <dt> steps <nSteps>
+    fibers <F> <N>
+    F*N lines, fibre-major then segment:
+        d l rho rx ry rz zx zy zz vx vy vz wx wy wz Fx Fy Fz
+    \endverbatim
+    G is row-major, G_ab = du_a/dx_b. Output (stdout without out.txt):
+    \verbatim
+    foamfiberState 1
+    fibers <F> <N>
+    F*N lines: rx ry rz zx zy zz vx vy vz wx wy wz      (%.17g)
+    diagnostics <max||z|-1|> <max gap/l> <max residual> (maxima over steps)
+    \endverbatim
+    Bad input: a message naming the entry on stderr, exit code 1.
+
+    --bench times nFibers (default 20000) fibres of 7 thesis segments
+    (d = 50 um, l = 1 mm, rho = 1380, air) for nSteps (default 50) steps
+    with all terms on, then with viscous drag and strain torque only, and
+    prints microseconds per segment-step of the core (the exact flow
+    evaluation is not timed).
+
+SourceFiles
+    fiberCoreDriver.cpp
+
+\*---------------------------------------------------------------------------*/
+
+#include "fiberStepper.hpp"
+#include "linearFlow.hpp"
+
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <iostream>
+#include <random>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include <time.h>
+
+using namespace foamfiber;
+
+namespace
+{
+
+//- Error in the scene file
+class SceneError
+:
+    public std::runtime_error
+{
+public:
+    explicit SceneError(const std::string& msg) : std::runtime_error(msg) {}
+};
+
+
+struct Token
+{
+    std::string text;
+    int line;
+};
+
+
+//- Token stream of a scene file
+class Tokens
+{
+public:
+
+    explicit Tokens(const std::string& fileName)
+    :
+        file_(fileName),
+        pos_(0)
+    {
+        std::ifstream is(fileName.c_str());
+        if (!is)
+        {
+            throw SceneError("cannot open scene file '" + fileName + "'");
+        }
+        std::string line;
+        int lineNo = 0;
+        while (std::getline(is, line))
+        {
+            ++lineNo;
+            const std::size_t first = line.find_first_not_of(" \t\r\f\v");
+            if (first == std::string::npos || line[first] == '#')
+            {
+                continue;
+            }
+            std::istringstream ls(line);
+            Token t;
+            t.line = lineNo;
+            while (ls >> t.text)
+            {
+                tokens_.push_back(t);
+            }
+        }
+    }
+
+    std::string where() const
+    {
+        std::ostringstream os;
+        os << file_ << ":";
+        if (pos_ < tokens_.size())
+        {
+            os << tokens_[pos_].line;
+        }
+        else
+        {
+            os << "end of file";
+        }
+        return os.str();
+    }
+
+    [[noreturn]] void fail(const std::string& msg) const
+    {
+        throw SceneError(where() + ": " + msg);
+    }
+
+    const Token& next(const std::string& what)
+    {
+        if (pos_ >= tokens_.size())
+        {
+            fail("unexpected end of file, expected " + what);
+        }
+        return tokens_[pos_++];
+    }
+
+    void expectKeyword(const char* keyword)
+    {
+        if (pos_ >= tokens_.size())
+        {
+            fail(std::string("unexpected end of file, expected keyword '")
+                + keyword + "'");
+        }
+        if (tokens_[pos_].text != keyword)
+        {
+            fail(std::string("expected keyword '") + keyword
+                + "' but found '" + tokens_[pos_].text + "'");
+        }
+        ++pos_;
+    }
+
+    //- Peek at the next token (empty at the end)
+    std::string peek() const
+    {
+        return pos_ < tokens_.size() ? tokens_[pos_].text : std::string();
+    }
+
+    double number(const std::string& what)
+    {
+        const std::size_t at = pos_;
+        const Token& t = next(what);
+        errno = 0;
+        char* end = nullptr;
+        const double x = std::strtod(t.text.c_str(), &end);
+        if (end == t.text.c_str() || *end != '\0' || errno == ERANGE)
+        {
+            pos_ = at;
+            fail("entry " + what + ": '" + t.text + "' is not a number");
+        }
+        if (!std::isfinite(x))
+        {
+            pos_ = at;
+            fail("entry " + what + ": '" + t.text + "' is not finite");
+        }
+        return x;
+    }
+
+    long integer(const std::string& what)
+    {
+        const std::size_t at = pos_;
+        const Token& t = next(what);
+        errno = 0;
+        char* end = nullptr;
+        const long x = std::strtol(t.text.c_str(), &end, 10);
+        if (end == t.text.c_str() || *end != '\0' || errno == ERANGE)
+        {
+            pos_ = at;
+            fail("entry " + what + ": '" + t.text + "' is not an integer");
+        }
+        return x;
+    }
+
+    bool flag(const std::string& what)
+    {
+        const std::size_t at = pos_;
+        const Token& t = next(what);
+        if (t.text == "0")
+        {
+            return false;
+        }
+        if (t.text == "1")
+        {
+            return true;
+        }
+        pos_ = at;
+        fail("entry " + what + ": '" + t.text + "' must be 0 or 1");
+    }
+
+    std::string word(const std::string& what)
+    {
+        return next(what).text;
+    }
+
+    //- Step back one token (for error messages naming it)
+    void back()
+    {
+        if (pos_ > 0)
+        {
+            --pos_;
+        }
+    }
+
+    bool atEnd() const { return pos_ >= tokens_.size(); }
+
+private:
+
+    std::string file_;
+    std::vector<Token> tokens_;
+    std::size_t pos_;
+};
+
+
+struct Scene
+{
+    ModelOptions opts;
+    Vec3 U0;
+    Mat3 G;
+    double dt;
+    long nSteps;
+    int F;
+    int N;
+    std::vector<std::vector<FiberParams> > params;
+    std::vector<FiberState> states;
+    std::vector<std::vector<Vec3> > Fext;
+};
+
+
+Scene readScene(const std::string& fileName)
+{
+    Tokens tk(fileName);
+    Scene s;
+
+    tk.expectKeyword("foamfiberScene");
+    {
+        const long version = tk.integer("foamfiberScene version");
+        if (version != 1)
+        {
+            tk.back();
+            tk.fail("entry foamfiberScene: unsupported version "
+                + std::to_string(version) + " (expected 1)");
+        }
+    }
+
+    tk.expectKeyword("fluid");
+    s.opts.fluid.rho = tk.number("fluid rhoF");
+    s.opts.fluid.nu = tk.number("fluid nu");
+    if (s.opts.fluid.rho < 0)
+    {
+        tk.back(); tk.back();
+        tk.fail("entry fluid: rhoF must be >= 0");
+    }
+    if (s.opts.fluid.nu < 0)
+    {
+        tk.back();
+        tk.fail("entry fluid: nu must be >= 0");
+    }
+
+    tk.expectKeyword("flow");
+    {
+        const char* comp[3] = {"x", "y", "z"};
+        for (int a = 0; a < 3; ++a)
+        {
+            s.U0(a) = tk.number(std::string("flow U0") + comp[a]);
+        }
+        for (int a = 0; a < 3; ++a)
+        {
+            for (int b = 0; b < 3; ++b)
+            {
+                s.G(a, b) = tk.number
+                (
+                    "flow G" + std::to_string(a + 1) + std::to_string(b + 1)
+                );
+            }
+        }
+    }
+
+    tk.expectKeyword("terms");
+    ForceTerms& t = s.opts.terms;
+    t.viscousDrag = tk.flag("terms viscousDrag");
+    t.dynamicDrag = tk.flag("terms dynamicDrag");
+    t.strainTorque = tk.flag("terms strainTorque");
+    t.cD = tk.number("terms cD");
+    if (t.cD < 0)
+    {
+        tk.back();
+        tk.fail("entry terms cD: must be >= 0");
+    }
+
+    tk.expectKeyword("inertia");
+    {
+        const std::string w = tk.word("inertia model");
+        if (w == "cylinder")
+        {
+            t.rotationalInertia = RotationalInertia::cylinder;
+        }
+        else if (w == "thinRod")
+        {
+            t.rotationalInertia = RotationalInertia::thinRod;
+        }
+        else if (w == "none")
+        {
+            t.rotationalInertia = RotationalInertia::none;
+        }
+        else
+        {
+            tk.back();
+            tk.fail("entry inertia: unknown model '" + w
+                + "' (cylinder, thinRod or none)");
+        }
+    }
+
+    tk.expectKeyword("gravity");
+    if (tk.peek() == "none")
+    {
+        tk.word("gravity");
+        t.gravity = false;
+        t.g.setZero();
+    }
+    else
+    {
+        t.gravity = true;
+        t.g(0) = tk.number("gravity gx");
+        t.g(1) = tk.number("gravity gy");
+        t.g(2) = tk.number("gravity gz");
+    }
+
+    tk.expectKeyword("externalForce");
+    t.externalForce = tk.flag("externalForce");
+
+    tk.expectKeyword("solver");
+    {
+        const std::string w = tk.word("solver type");
+        if (w == "direct")
+        {
+            s.opts.solver = Solver::direct;
+        }
+        else if (w == "tikhonov")
+        {
+            s.opts.solver = Solver::tikhonov;
+        }
+        else
+        {
+            tk.back();
+            tk.fail("entry solver: unknown solver '" + w
+                + "' (direct or tikhonov)");
+        }
+        s.opts.tikhonovAlpha = tk.number("solver alpha");
+        if (s.opts.tikhonovAlpha < 0)
+        {
+            tk.back();
+            tk.fail("entry solver alpha: must be >= 0");
+        }
+    }
+
+    tk.expectKeyword("scheme");
+    {
+        const std::string w = tk.word("scheme");
+        if (w == "projected")
+        {
+            s.opts.scheme = Scheme::projected;
+        }
+        else if (w == "thesis")
+        {
+            s.opts.scheme = Scheme::thesis;
+        }
+        else
+        {
+            tk.back();
+            tk.fail("entry scheme: unknown scheme '" + w
+                + "' (projected or thesis)");
+        }
+    }
+
+    tk.expectKeyword("dt");
+    s.dt = tk.number("dt");
+    if (!(s.dt > 0))
+    {
+        tk.back();
+        tk.fail("entry dt: must be > 0");
+    }
+    tk.expectKeyword("steps");
+    s.nSteps = tk.integer("steps");
+    if (s.nSteps < 0)
+    {
+        tk.back();
+        tk.fail("entry steps: must be >= 0");
+    }
+
+    tk.expectKeyword("fibers");
+    {
+        const long F = tk.integer("fibers F");
+        if (F < 1 || F > 100000000L)
+        {
+            tk.back();
+            tk.fail("entry fibers F: must be >= 1");
+        }
+        const long N = tk.integer("fibers N");
+        if (N < 1 || N > 100000000L)
+        {
+            tk.back();
+            tk.fail("entry fibers N: must be >= 1");
+        }
+        s.F = static_cast<int>(F);
+        s.N = static_cast<int>(N);
+    }
+
+    s.params.assign(s.F, std::vector<FiberParams>(s.N));
+    s.states.resize(s.F);
+    s.Fext.assign(s.F, std::vector<Vec3>(s.N, Vec3::Zero()));
+
+    const char* col[18] =
+    {
+        "d", "l", "rho", "rx", "ry", "rz", "zx", "zy", "zz",
+        "vx", "vy", "vz", "wx", "wy", "wz", "Fx", "Fy", "Fz"
+    };
+    for (int f = 0; f < s.F; ++f)
+    {
+        s.states[f].resize(s.N);
+        for (int i = 0; i < s.N; ++i)
+        {
+            const std::string entry =
+                "fibre " + std::to_string(f) + " segment "
+              + std::to_string(i);
+            double x[18];
+            for (int k = 0; k < 18; ++k)
+            {
+                x[k] = tk.number(entry + " " + col[k]);
+            }
+            FiberParams& p = s.params[f][i];
+            p = FiberParams(x[0], x[1], x[2]);
+            FiberState& st = s.states[f];
+            st.r[i] = Vec3(x[3], x[4], x[5]);
+            st.z[i] = Vec3(x[6], x[7], x[8]);
+            st.v[i] = Vec3(x[9], x[10], x[11]);
+            st.w[i] = Vec3(x[12], x[13], x[14]);
+            s.Fext[f][i] = Vec3(x[15], x[16], x[17]);
+        }
+    }
+    if (!tk.atEnd())
+    {
+        tk.fail("unexpected trailing entry '" + tk.peek() + "'");
+    }
+    return s;
+}
+
+
+void writeState(std::FILE* os, const Scene& s, const StepDiagnostics& d)
+{
+    std::fprintf(os, "foamfiberState 1\n");
+    std::fprintf(os, "fibers %d %d\n", s.F, s.N);
+    for (int f = 0; f < s.F; ++f)
+    {
+        const FiberState& st = s.states[f];
+        for (int i = 0; i < s.N; ++i)
+        {
+            const Vec3* q[4] = {&st.r[i], &st.z[i], &st.v[i], &st.w[i]};
+            for (int k = 0; k < 4; ++k)
+            {
+                for (int a = 0; a < 3; ++a)
+                {
+                    std::fprintf
+                    (
+                        os, (k == 0 && a == 0) ? "%.17g" : " %.17g",
+                        (*q[k])(a)
+                    );
+                }
+            }
+            std::fprintf(os, "\n");
+        }
+    }
+    std::fprintf
+    (
+        os, "diagnostics %.17g %.17g %.17g\n",
+        d.maxAxisNormError, d.maxJointGap, d.maxConstraintResidual
+    );
+}
+
+
+FiberStepper makeStepper(const ModelOptions& opts, const std::string& file)
+{
+    try
+    {
+        return FiberStepper(opts);
+    }
+    catch (const std::invalid_argument& e)
+    {
+        throw SceneError(file + ": " + e.what());
+    }
+}
+
+
+int runScene(const std::string& sceneFile, const std::string& outFile)
+{
+    Scene s = readScene(sceneFile);
+
+    FiberStepper stepper = makeStepper(s.opts, sceneFile);
+
+    // Constants once per fibre (sections 3-5: they depend only on d, l, rho)
+    std::vector<std::vector<SegmentConstants> > consts(s.F);
+    for (int f = 0; f < s.F; ++f)
+    {
+        consts[f].resize(s.N);
+        for (int i = 0; i < s.N; ++i)
+        {
+            try
+            {
+                consts[f][i] = stepper.segmentConstants(s.params[f][i]);
+            }
+            catch (const std::invalid_argument& e)
+            {
+                throw SceneError
+                (
+                    sceneFile + ": fibre " + std::to_string(f)
+                  + " segment " + std::to_string(i) + ": " + e.what()
+                );
+            }
+        }
+    }
+
+    const LinearFlow flow(s.U0, s.G);
+    std::vector<SegmentFlow> fl(s.N);
+    stepper.reserve(s.N);
+
+    StepDiagnostics runDiag;
+    for (long n = 0; n < s.nSteps; ++n)
+    {
+        for (int f = 0; f < s.F; ++f)
+        {
+            FiberState& st = s.states[f];
+            flow.evaluate(s.N, st.r.data(), fl.data());
+            const StepDiagnostics d = stepper.step
+            (
+                s.N, consts[f].data(), fl.data(), s.Fext[f].data(), s.dt,
+                st.r.data(), st.z.data(), st.v.data(), st.w.data()
+            );
+            runDiag.combine(d);
+        }
+    }
+    if (outFile.empty())
+    {
+        writeState(stdout, s, runDiag);
+        std::fflush(stdout);
+    }
+    else
+    {
+        std::FILE* os = std::fopen(outFile.c_str(), "w");
+        if (!os)
+        {
+            throw SceneError("cannot write '" + outFile + "'");
+        }
+        writeState(os, s, runDiag);
+        if (std::fclose(os) != 0)
+        {
+            throw SceneError("error writing '" + outFile + "'");
+        }
+    }
+    return 0;
+}
+
+
+//- CPU time of this thread [s] (robust against other load on the machine)
+double threadCpuSeconds()
+{
+    timespec ts;
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+    return double(ts.tv_sec) + 1e-9*double(ts.tv_nsec);
+}
+
+
+//- Time nFibers x 7 segments x nSteps with the given terms; returns
+//  microseconds per segment-step of the core
+double benchOnce
+(
+    const ForceTerms& terms,
+    const int nFibers,
+    const int nSteps,
+    StepDiagnostics& diag
+)
+{
+    const int N = 7;
+    ModelOptions opts;
+    opts.terms = terms;
+    opts.fluid = Fluid(1.2, 1.5e-5);
+    FiberStepper stepper(opts);
+
+    const std::vector<FiberParams> p(N, FiberParams(50e-6, 1e-3, 1380.0));
+    const std::vector<SegmentConstants> c = stepper.computeConstants(p);
+
+    // A general linear flow: shear 100 1/s plus some strain and rotation
+    Mat3 G;
+    G << 10.0, 100.0, 0.0,
+         -5.0, -10.0, 20.0,
+          3.0,   0.0,  0.0;
+    const LinearFlow flow(Vec3(0.1, 0.0, 0.0), G);
+
+    std::mt19937_64 rng(12345);
+    std::uniform_real_distribution<double> uni(-1.0, 1.0);
+
+    std::vector<Vec3> r(nFibers*N), z(nFibers*N), v(nFibers*N), w(nFibers*N);
+    std::vector<Vec3> Fext(nFibers*N);
+    std::vector<SegmentFlow> fl(nFibers*N);
+    for (int f = 0; f < nFibers; ++f)
+    {
+        const Vec3 centre(0.05*uni(rng), 0.05*uni(rng), 0.05*uni(rng));
+        Vec3 q = centre;
+        for (int i = 0; i < N; ++i)
+        {
+            Vec3 zi(uni(rng), uni(rng), uni(rng));
+            zi += Vec3(2.0, 0.0, 0.0);
+            zi.normalize();
+            const int k = f*N + i;
+            z[k] = zi;
+            q += (i > 0 ? 0.5*p[i-1].l*z[k-1] : Vec3(Vec3::Zero()))
+               + 0.5*p[i].l*zi;
+            r[k] = q;
+            v[k] = flow.velocity(q);
+            w[k] = flow.Omega();
+            Fext[k] = 1e-9*Vec3(uni(rng), uni(rng), uni(rng));
+        }
+    }
+    stepper.reserve(N);
+
+    const double dt = 1e-5;
+    double seconds = 0;
+    for (int n = 0; n < nSteps; ++n)
+    {
+        for (int k = 0; k < nFibers*N; ++k)
+        {
+            flow.evaluate(r[k], fl[k]);
+        }
+        const double t0 = threadCpuSeconds();
+        for (int f = 0; f < nFibers; ++f)
+        {
+            const int k = f*N;
+            const StepDiagnostics d = stepper.step
+            (
+                N, c.data(), &fl[k], &Fext[k], dt,
+                &r[k], &z[k], &v[k], &w[k]
+            );
+            diag.combine(d);
+        }
+        seconds += threadCpuSeconds() - t0;
+    }
+    return 1e6*seconds/(double(nFibers)*N*nSteps);
+}
+
+
+int runBench(const int nFibers, const int nSteps)
+{
+    std::printf
+    (
+        "fiberCoreDriver --bench: %d fibres x 7 segments x %d steps\n",
+        nFibers, nSteps
+    );
+
+    ForceTerms all;
+    all.viscousDrag = true;
+    all.dynamicDrag = true;
+    all.strainTorque = true;
+    all.cD = 1.0;
+    all.rotationalInertia = RotationalInertia::cylinder;
+    all.gravity = true;
+    all.g = Vec3(0, 0, -9.81);
+    all.externalForce = true;
+
+    ForceTerms visc;
+    visc.viscousDrag = true;
+    visc.dynamicDrag = false;
+    visc.strainTorque = true;
+    visc.rotationalInertia = RotationalInertia::cylinder;
+
+    StepDiagnostics d1, d2;
+    const double t1 = benchOnce(all, nFibers, nSteps, d1);
+    const double t2 = benchOnce(visc, nFibers, nSteps, d2);
+    std::printf
+    (
+        "all terms (viscous, dynamic, strain, cylinder, gravity, external):"
+        " %.4f us per segment-step\n", t1
+    );
+    std::printf
+    (
+        "viscous drag + strain torque + cylinder inertia:"
+        "                   %.4f us per segment-step\n", t2
+    );
+    std::printf
+    (
+        "diagnostics (all terms): max||z|-1| %.3g, max gap/l %.3g,"
+        " max residual %.3g m/s\n",
+        d1.maxAxisNormError, d1.maxJointGap, d1.maxConstraintResidual
+    );
+    return 0;
+}
+
+
+void usage()
+{
+    std::fprintf
+    (
+        stderr,
+        "Usage: fiberCoreDriver scene.txt [out.txt]\n"
+        "       fiberCoreDriver --bench [nFibers [nSteps]]\n"
+    );
+}
+
+} // End anonymous namespace
+
+
+int main(int argc, char* argv[])
+{
+    try
+    {
+        if (argc >= 2 && std::string(argv[1]) == "--bench")
+        {
+            int nFibers = 20000;
+            int nSteps = 50;
+            if (argc >= 3)
+            {
+                nFibers = std::atoi(argv[2]);
+            }
+            if (argc >= 4)
+            {
+                nSteps = std::atoi(argv[3]);
+            }
+            if (nFibers < 1 || nSteps < 1 || argc > 4)
+            {
+                usage();
+                return 1;
+            }
+            return runBench(nFibers, nSteps);
+        }
+        if (argc < 2 || argc > 3)
+        {
+            usage();
+            return 1;
+        }
+        return runScene(argv[1], argc == 3 ? argv[2] : "");
+    }
+    catch (const SceneError& e)
+    {
+        std::fprintf(stderr, "fiberCoreDriver: error: %s\n", e.what());
+        return 1;
+    }
+    catch (const std::exception& e)
+    {
+        std::fprintf(stderr, "fiberCoreDriver: error: %s\n", e.what());
+        return 1;
+    }
+}
+
+// ************************************************************************* //

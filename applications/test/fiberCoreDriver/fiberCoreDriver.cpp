@@ -11,11 +11,13 @@ Description
     Mesh-free driver of the fibre core (src/fiberCloud/fiberMath): reads a
     scene file, advances every fibre nSteps times in the linear flow
     u = U0 + G x evaluated exactly at the current segment centres, and
-    writes the final state.
+    writes the final state (with --every K, a trajectory: the initial state,
+    the state after every K-th step and the final state, as consecutive
+    state blocks).
 
 Usage
     \verbatim
-    fiberCoreDriver scene.txt [out.txt]
+    fiberCoreDriver [--every K] scene.txt [out.txt]
     fiberCoreDriver --bench [nFibers [nSteps]]
     \endverbatim
 
@@ -534,7 +536,12 @@ FiberStepper makeStepper(const ModelOptions& opts, const std::string& file)
 }
 
 
-int runScene(const std::string& sceneFile, const std::string& outFile)
+int runScene
+(
+    const std::string& sceneFile,
+    const std::string& outFile,
+    const long every
+)
 {
     Scene s = readScene(sceneFile);
 
@@ -566,7 +573,21 @@ int runScene(const std::string& sceneFile, const std::string& outFile)
     std::vector<SegmentFlow> fl(s.N);
     stepper.reserve(s.N);
 
+    std::FILE* os = stdout;
+    if (!outFile.empty())
+    {
+        os = std::fopen(outFile.c_str(), "w");
+        if (!os)
+        {
+            throw SceneError("cannot write '" + outFile + "'");
+        }
+    }
+
     StepDiagnostics runDiag;
+    if (every > 0)
+    {
+        writeState(os, s, runDiag);
+    }
     for (long n = 0; n < s.nSteps; ++n)
     {
         for (int f = 0; f < s.F; ++f)
@@ -580,24 +601,20 @@ int runScene(const std::string& sceneFile, const std::string& outFile)
             );
             runDiag.combine(d);
         }
+        // A trajectory: the state every `every` steps (after step n+1)
+        if (every > 0 && (n + 1) % every == 0 && n + 1 < s.nSteps)
+        {
+            writeState(os, s, runDiag);
+        }
     }
-    if (outFile.empty())
+    writeState(os, s, runDiag);
+    if (os == stdout)
     {
-        writeState(stdout, s, runDiag);
         std::fflush(stdout);
     }
-    else
+    else if (std::fclose(os) != 0)
     {
-        std::FILE* os = std::fopen(outFile.c_str(), "w");
-        if (!os)
-        {
-            throw SceneError("cannot write '" + outFile + "'");
-        }
-        writeState(os, s, runDiag);
-        if (std::fclose(os) != 0)
-        {
-            throw SceneError("error writing '" + outFile + "'");
-        }
+        throw SceneError("error writing '" + outFile + "'");
     }
     return 0;
 }
@@ -742,7 +759,9 @@ void usage()
     std::fprintf
     (
         stderr,
-        "Usage: fiberCoreDriver scene.txt [out.txt]\n"
+        "Usage: fiberCoreDriver [--every K] scene.txt [out.txt]\n"
+        "           (--every K: also the initial state and every K-th step,\n"
+        "           as consecutive state blocks)\n"
         "       fiberCoreDriver --bench [nFibers [nSteps]]\n"
     );
 }
@@ -773,12 +792,24 @@ int main(int argc, char* argv[])
             }
             return runBench(nFibers, nSteps);
         }
-        if (argc < 2 || argc > 3)
+        long every = 0;
+        int a = 1;
+        if (argc >= 3 && std::string(argv[1]) == "--every")
+        {
+            every = std::atol(argv[2]);
+            a = 3;
+            if (every < 1)
+            {
+                usage();
+                return 1;
+            }
+        }
+        if (argc - a < 1 || argc - a > 2)
         {
             usage();
             return 1;
         }
-        return runScene(argv[1], argc == 3 ? argv[2] : "");
+        return runScene(argv[a], argc - a == 2 ? argv[a + 1] : "", every);
     }
     catch (const SceneError& e)
     {

@@ -1,0 +1,202 @@
+"""The C++/Eigen fibre core (src/fiberCloud/fiberMath), through its drivers.
+
+References, by test:
+- fiberMathTest: the core's own unit tests (analytic values, dense LU, a literal
+  transcription of docs/model.md); it must report 0 failed checks;
+- agreement: the independent numpy implementation foamfiber.reference on the
+  same scene file, 1000 steps, positions and orientations within 1e-9 relative;
+- pendulum (thesis chapter 4): the exact finite-amplitude period of a rod pivoted
+  at its end, T = 4 sqrt(2l/(3g)) K(sin(theta0/2)), within 0.2 %, and the initial
+  total energy within 0.5 % over 50 periods, at dt = 1e-4 s;
+- hard cases: the invariants of the brief (no NaN, ||z|-1| < 1e-12, joint gaps
+  < 1e-6 l), in the C++ core as in the reference.
+"""
+
+from __future__ import annotations
+
+import math
+import subprocess
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from foamfiber.reference import (
+    Fluid,
+    LinearFlow,
+    Options,
+    Scene,
+    make_fibers,
+    read_state,
+    run,
+    straight_fibers,
+    write_scene,
+)
+
+pytestmark = pytest.mark.solver
+
+AIR = Fluid(rho_f=1.2, nu=1.5e-5)
+D, L, RHO = 50e-6, 1e-3, 1380.0
+
+
+def _driver(scene: Scene, tmp_path: Path, env: dict[str, str], name: str = "scene"):
+    src = tmp_path / f"{name}.txt"
+    out = tmp_path / f"{name}.state"
+    write_scene(src, scene)
+    proc = subprocess.run(
+        ["fiberCoreDriver", str(src), str(out)], env=env, capture_output=True, text=True
+    )
+    assert proc.returncode == 0, proc.stderr
+    return read_state(out)
+
+
+def _bent(n: int = 7, offset: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
+    s = np.linspace(0, 1, n)
+    dirs = np.stack((np.cos(1.2 * s + offset), np.sin(1.2 * s), 0.4 * np.sin(3 * s)), axis=-1)
+    z = dirs / np.linalg.norm(dirs, axis=-1, keepdims=True)
+    ends = np.array([-0.5 * n * L, 1e-3 + offset * 1e-3, 0.0]) + np.cumsum(L * z, axis=0)
+    return ends - 0.5 * L * z, z
+
+
+def test_fiberMathTest_passes(foam_env: dict[str, str]) -> None:
+    proc = subprocess.run(["fiberMathTest"], env=foam_env, capture_output=True, text=True)
+    assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr
+    assert " 0 failed" in proc.stdout
+
+
+@pytest.mark.parametrize(
+    "inertia,scheme,gravity",
+    [("cylinder", "projected", True), ("thinRod", "projected", False), ("none", "thesis", False)],
+)
+def test_cpp_agrees_with_numpy_reference(
+    inertia: str, scheme: str, gravity: bool, tmp_path: Path, foam_env: dict[str, str]
+) -> None:
+    """Three bent fibres of 7 segments in u = (100 y, 20 x, 0) + (0.1, 0, 0), 1000 steps."""
+    pairs = [_bent(offset=o) for o in (0.0, 0.3, 0.7)]
+    r = np.stack([p[0] for p in pairs])
+    z = np.stack([p[1] for p in pairs])
+    fibers = make_fibers(r, z, d=D, l=L, rho=RHO)
+    G = np.array([[0.0, 100.0, 0.0], [20.0, 0.0, 0.0], [0.0, 0.0, 0.0]])
+    flow = LinearFlow(np.array([0.1, 0.0, 0.0]), G)
+    opts = Options(
+        rotational_inertia=inertia,  # type: ignore[arg-type]
+        scheme=scheme,  # type: ignore[arg-type]
+        gravity=np.array([0.0, -9.81, 0.0]) if gravity else None,
+    )
+    dt, n = 1e-4, 1000
+    scene = Scene(fibers=fibers, flow=flow, dt=dt, n_steps=n, options=opts, fluid=AIR)
+    cpp = _driver(scene, tmp_path, foam_env)
+    ref, _ = run(fibers, flow, dt, n, opts, AIR)
+    for name, a, b in (("r", cpp.r, ref.r), ("z", cpp.z, ref.z)):
+        err = float(np.abs(a - b).max() / np.abs(b).max())
+        assert err < 1e-9, f"{name}: C++ and numpy differ by {err:.3g} (relative)"
+    # Not two unmoved states
+    assert float(np.abs(ref.r - r).max()) > 1e-4
+
+
+def _ellipk(k: float) -> float:
+    a, b = 1.0, math.sqrt(1.0 - k * k)
+    while abs(a - b) > 1e-16 * a:
+        a, b = 0.5 * (a + b), math.sqrt(a * b)
+    return math.pi / (2.0 * a)
+
+
+def _trajectory(path: Path) -> list[np.ndarray]:
+    """State blocks of ``fiberCoreDriver --every``: arrays (F, N, 12) of r, z, v, w."""
+    blocks = []
+    for block in path.read_text().split("foamfiberState 1")[1:]:
+        lines = block.strip().splitlines()
+        n_f, n_s = map(int, lines[0].split()[1:3])
+        data = np.array([[float(x) for x in ln.split()] for ln in lines[1 : 1 + n_f * n_s]])
+        blocks.append(data.reshape(n_f, n_s, 12))
+    return blocks
+
+
+def test_pendulum_period_and_energy(tmp_path: Path, foam_env: dict[str, str]) -> None:
+    """Thesis chapter 4: m = 1 kg, l = 1 m, g = 9.81, theta0 = 0.3 rad, dt = 1e-4 s.
+
+    51 periods (84 s, 840000 steps) in the C++ core, the state every 100 steps.
+    """
+    m, length, g, theta0 = 1.0, 1.0, 9.81, 0.3
+    d = 0.01
+    rho = m / (math.pi * d * d / 4 * length)
+    axis = np.array([math.sin(theta0), -math.cos(theta0), 0.0])
+    fib = straight_fibers(np.zeros(3), axis, 2, d=d, l=length, rho=rho)
+    force = np.array([[[0.0, m * g, 0.0], [0.0, -m * g, 0.0]]])
+    opts = Options(
+        viscous_drag=False, dynamic_drag=False, strain_torque=False,
+        rotational_inertia="thinRod", external_force=force,
+    )
+    dt, every, n = 1e-4, 100, 840000
+    scene = Scene(
+        fibers=fib, flow=LinearFlow(np.zeros(3)), dt=dt, n_steps=n, options=opts,
+        fluid=Fluid(rho_f=0.0, nu=1.5e-5),
+    )
+    src, out = tmp_path / "pendulum.txt", tmp_path / "pendulum.traj"
+    write_scene(src, scene)
+    proc = subprocess.run(
+        ["fiberCoreDriver", "--every", str(every), str(src), str(out)],
+        env=foam_env, capture_output=True, text=True,
+    )
+    assert proc.returncode == 0, proc.stderr
+    traj = np.array([b[0] for b in _trajectory(out)])  # (T, 2, 12)
+    assert traj.shape[0] == n // every + 1
+    t = np.arange(traj.shape[0]) * every * dt
+    r, z, v, w = traj[..., 0:3], traj[..., 3:6], traj[..., 6:9], traj[..., 9:12]
+
+    # Energy (eqs. 4.12-4.15, both rods): E_p = m g l/2 (1 - cos theta) per rod
+    theta = np.arctan2(z[:, 1, 0], -z[:, 1, 1])
+    e_p = 2 * m * g * length / 2 * (1 - np.cos(theta))
+    e_k = 0.5 * m * np.sum(v * v, axis=(1, 2)) + 0.5 * m * length**2 / 12 * np.sum(
+        w * w, axis=(1, 2)
+    )
+    e = e_p + e_k
+    drift = float(np.abs(e / e[0] - 1).max())
+    exact = 4 * math.sqrt(2 * length / (3 * g)) * _ellipk(math.sin(theta0 / 2))
+    assert t[-1] > 50 * exact
+    print(f"pendulum: energy within {100 * drift:.3f} % over {t[-1] / exact:.1f} periods")
+    assert drift < 5e-3
+
+    # Period from the downward zero crossings of theta (linear interpolation;
+    # theta'' = 0 at a crossing, so its error is O(dt_out^3))
+    i = np.flatnonzero((theta[:-1] > 0) & (theta[1:] <= 0))
+    cross = t[i] - theta[i] * (t[i + 1] - t[i]) / (theta[i + 1] - theta[i])
+    period = float(np.mean(np.diff(cross)))
+    print(f"pendulum: period {period:.7f} s, exact {exact:.7f} s")
+    assert abs(period / exact - 1) < 2e-3
+
+    # The pivot stays at the origin (to the round-off accumulated by the
+    # centre-of-mass update over 840000 steps)
+    joint = r[:, 1] - 0.5 * length * z[:, 1]
+    assert float(np.linalg.norm(joint, axis=-1).max()) < 1e-9
+
+
+HARD = {
+    "shear 100, thesis fibre": dict(flow=LinearFlow.shear(100.0), dt=1e-4, n=500),
+    "dt = 10 response times": dict(flow=LinearFlow.shear(100.0), dt=0.46, n=50),
+    "uniform flow": dict(flow=LinearFlow(np.array([1.0, 0.5, 0.0])), dt=1e-4, n=1000),
+    "settling in still air": dict(flow=LinearFlow(np.zeros(3)), dt=1e-4, n=500, gravity=True),
+}
+
+
+@pytest.mark.parametrize("case", sorted(HARD))
+@pytest.mark.parametrize("n_seg,aspect", [(7, 20.0), (50, 20.0), (7, 5.0), (7, 1000.0)])
+def test_hard_cases_cpp(
+    case: str, n_seg: int, aspect: float, tmp_path: Path, foam_env: dict[str, str]
+) -> None:
+    """The brief's hard cases in the C++ core: no NaN, ||z|-1| < 1e-12, gaps < 1e-6 l."""
+    spec = HARD[case]
+    r, z = _bent(n_seg)
+    fibers = make_fibers(r[None], z[None], d=L / aspect, l=L, rho=RHO)
+    opts = Options(gravity=np.array([0.0, 0.0, -9.81]) if spec.get("gravity") else None)
+    scene = Scene(
+        fibers=fibers, flow=spec["flow"], dt=spec["dt"], n_steps=spec["n"], options=opts,
+        fluid=AIR,
+    )
+    s = _driver(scene, tmp_path, foam_env)
+    for a in (s.r, s.z, s.v, s.w):
+        assert np.isfinite(a).all()
+    assert s.max_axis_error < 1e-12
+    assert s.max_joint_gap < 1e-6
+    # Bounded rotation (the gyroscopic term of model.md section 5 is stable)
+    assert float(np.abs(s.w).max()) < 1e4

@@ -12,9 +12,10 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from cloudcase import TUTORIALS, set_control
 
 from foamfiber._results import read_state, written_times
+
+from cloudcase import TUTORIALS, set_control
 
 pytestmark = pytest.mark.solver
 

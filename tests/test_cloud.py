@@ -211,3 +211,20 @@ def test_non_finite_state_writes_last_good_state(box: Path, foam_env: dict[str, 
     # What was written before is untouched, and nothing later is written
     assert first.read_text() == written_before
     assert not (box / "0.0003").exists()
+
+
+def test_commented_example_dictionary_runs(tmp_path: Path, foam_env: dict[str, str]) -> None:
+    """etc/caseDicts/fiberCloudProperties, the documented example, is valid input."""
+    import shutil
+
+    case = copy_tutorial("cavity", tmp_path)
+    bm = case / "system" / "blockMeshDict"
+    bm.write_text(bm.read_text().replace("(100 100 1)", "(20 20 1)"))
+    set_control(case, endTime="0.02", deltaT="0.004", writeControl="timeStep", writeInterval="5")
+    root = Path(__file__).resolve().parents[1]
+    shutil.copy(root / "etc" / "caseDicts" / "fiberCloudProperties", case / "constant")
+    run(["blockMesh"], case, foam_env)
+    run(["fiberIcoFoam"], case, foam_env)
+    state = read_state(case, "0.02")
+    assert state["straightFibers"].n_fibers == 10
+    assert state["zigzagFibers"].n_fibers == 1

@@ -8,6 +8,7 @@ License
 
 #include "interpolatedFlow.H"
 #include "fvcGrad.H"
+#include "interpolationCellPoint.H"
 #include "dictionaryChecks.H"
 #include "addToRunTimeSelectionTable.H"
 
@@ -111,16 +112,44 @@ void Foam::carrierFlows::interpolated::sample
     foamfiber::SegmentFlow* flow
 ) const
 {
+    // cellPoint for both fields: find the tetrahedron and its weights once
+    // per centre and use them for U and grad(U)
+    typedef interpolationCellPoint<vector> cpVector;
+    typedef interpolationCellPoint<tensor> cpTensor;
+    const cpVector* cpU = dynamic_cast<const cpVector*>(UInterp_.get());
+    const cpTensor* cpG =
+        gradUInterp_.valid()
+      ? dynamic_cast<const cpTensor*>(gradUInterp_.get())
+      : nullptr;
+    const fvMesh& mesh = U_.mesh();
+
     for (label i = 0; i < n; ++i)
     {
         const vector p(x[i](0), x[i](1), x[i](2));
-        const vector u = UInterp_->interpolate(p, cells[i]);
+        vector u;
+        tensor gU(Zero);
+        if (cpU && (cpG || !gradUInterp_.valid()))
+        {
+            const cellPointWeight cpw(mesh, p, cells[i]);
+            u = cpU->interpolate(cpw);
+            if (cpG)
+            {
+                gU = cpG->interpolate(cpw);
+            }
+        }
+        else
+        {
+            u = UInterp_->interpolate(p, cells[i]);
+            if (gradUInterp_.valid())
+            {
+                gU = gradUInterp_->interpolate(p, cells[i]);
+            }
+        }
         flow[i].u << u.x(), u.y(), u.z();
 
         if (gradUInterp_.valid())
         {
             // OpenFOAM's grad(U) is (grad U)_ba = dU_a/dx_b: G = (grad U)^T
-            const tensor gU = gradUInterp_->interpolate(p, cells[i]);
             foamfiber::Mat3 G;
             G <<
                 gU.xx(), gU.yx(), gU.zx(),

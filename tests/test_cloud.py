@@ -228,3 +228,40 @@ def test_commented_example_dictionary_runs(tmp_path: Path, foam_env: dict[str, s
     state = read_state(case, "0.02")
     assert state["straightFibers"].n_fibers == 10
     assert state["zigzagFibers"].n_fibers == 1
+
+
+def test_fast_cellpoint_equals_openfoam_cellpoint(
+    tmp_path: Path, foam_env: dict[str, str]
+) -> None:
+    """Reference: OpenFOAM's interpolationCellPoint (fastCellPoint false) on a solved,
+    non-linear cavity flow on a graded mesh; the cached-tetrahedron path must give
+    the same trajectories to round-off (1e-12 relative asserted)."""
+    import shutil
+
+    case = copy_tutorial("cavity", tmp_path)
+    bm = case / "system" / "blockMeshDict"
+    bm.write_text(bm.read_text().replace("(100 100 1)", "(30 30 1)"))
+    set_control(case, endTime="0.4", deltaT="0.01", writeControl="timeStep", writeInterval="40")
+    sets = fiber_set(
+        "fibers",
+        "shape zigzag; direction (1 0 0); angle 60;",
+        "type box; count 20; min (0.01 0.01 0.005); max (0.09 0.09 0.005); seed 5;",
+    )
+    write_cloud_properties(
+        case, flow="type interpolated;", sets=sets, time_step="type fixed; deltaT 2e-3;"
+    )
+    slow = tmp_path / "slow"
+    shutil.copytree(case, slow)
+    write_cloud_properties(
+        slow, flow="type interpolated; fastCellPoint false;", sets=sets,
+        time_step="type fixed; deltaT 2e-3;",
+    )
+    for c in (case, slow):
+        run(["blockMesh"], c, foam_env)
+        run(["fiberIcoFoam"], c, foam_env)
+    a, b = _all_state(case, "0.4"), _all_state(slow, "0.4")
+    for key in a:
+        err = np.abs(a[key] - b[key]).max() / np.abs(b[key]).max()
+        assert err < 1e-12, f"{key}: {err:.3g}"
+    start = _all_state(case, "0")
+    assert np.abs(a["fibers.centre"] - start["fibers.centre"]).max() > 1e-4

@@ -188,7 +188,11 @@ void Foam::fiberCloud::read(const dictionary& dict)
         const label N = s.nSegments();
         for (label f = 0; f < s.nFibers(); ++f)
         {
-            flow_->sample(N, &s.r()[f*N], &s.cells()[f*N], flowBuf_.data());
+            flow_->sample
+            (
+                N, &s.r()[f*N], &s.cells()[f*N], &s.hints()[2*f*N],
+                flowBuf_.data()
+            );
             for (label i = 0; i < N; ++i)
             {
                 s.v()[f*N + i] = flowBuf_[i].u;
@@ -301,7 +305,11 @@ bool Foam::fiberCloud::stepSet
 
     // 1. The flow at every segment centre of the set
     auto t0 = clock::now();
-    flow_->sample(nSeg, s.r().data(), s.cells().data(), flowBuf_.data());
+    flow_->sample
+    (
+        nSeg, s.r().data(), s.cells().data(), s.hints().data(),
+        flowBuf_.data()
+    );
     auto t1 = clock::now();
 
     // 2. One step of every free fibre, from a copy of its state

@@ -453,6 +453,7 @@ Foam::fiberSet::fiberSet
         createFibers(dict, runTime);
     }
     cells_.setSize(r_.size(), -1);
+    hints_.setSize(2*r_.size(), -1);
     Re_.assign(r_.size(), 0);
     Xend_.assign(r_.size(), foamfiber::Vec3::Zero());
 }
@@ -498,6 +499,7 @@ void Foam::fiberSet::removeFiber(const label f, const bool escaped)
                 const label a = g*N_ + i, b = (g + 1)*N_ + i;
                 r_[a] = r_[b]; z_[a] = z_[b]; v_[a] = v_[b]; w_[a] = w_[b];
                 cells_[a] = cells_[b]; Re_[a] = Re_[b]; Xend_[a] = Xend_[b];
+                hints_[2*a] = hints_[2*b]; hints_[2*a+1] = hints_[2*b+1];
             }
             fiberIds_[g] = fiberIds_[g + 1];
             status_[g] = status_[g + 1];
@@ -507,6 +509,7 @@ void Foam::fiberSet::removeFiber(const label f, const bool escaped)
     r_.resize(ns); z_.resize(ns); v_.resize(ns); w_.resize(ns);
     Re_.resize(ns); Xend_.resize(ns);
     cells_.setSize(last*N_);
+    hints_.setSize(2*last*N_);
     fiberIds_.setSize(last);
     status_.setSize(last);
     (escaped ? nEscaped_ : nRemoved_)++;
@@ -533,6 +536,7 @@ void Foam::fiberSet::setState
     v_ = std::move(v);
     w_ = std::move(w);
     cells_.setSize(r_.size(), -1);
+    hints_.setSize(2*r_.size(), -1);
     Re_.assign(r_.size(), 0);
     Xend_.assign(r_.size(), foamfiber::Vec3::Zero());
     nRemoved_ = nRemoved;

@@ -140,6 +140,10 @@ private:
             //- Cell of each segment centre
             labelList cells_;
 
+            //- Two labels per segment kept by the carrier flow to find the
+            //  centre faster (its tetrahedron for cellPoint); -1: none
+            labelList hints_;
+
             //- Per segment: Reynolds number and joint force at its end of the
             //  last step (output only)
             std::vector<double> Re_;
@@ -237,6 +241,7 @@ public:
             const std::vector<foamfiber::Vec3>& w() const { return w_; }
             labelList& cells() { return cells_; }
             const labelList& cells() const { return cells_; }
+            labelList& hints() { return hints_; }
             std::vector<double>& Re() { return Re_; }
             const std::vector<double>& Re() const { return Re_; }
             std::vector<foamfiber::Vec3>& Xend() { return Xend_; }

@@ -116,11 +116,14 @@ public:
         //- Flow at n segment centres x[0..n-1] lying in cells[0..n-1]
         //  (cells may be -1 for a flow that needs no mesh). Omega and E
         //  are filled only when needGradient was true in update().
+        //  hints[0..2n-1]: per centre, two labels the flow may keep between
+        //  calls to find the centre faster (-1: none); in and out.
         virtual void sample
         (
             const label n,
             const foamfiber::Vec3* x,
             const label* cells,
+            label* hints,
             foamfiber::SegmentFlow* flow
         ) const = 0;
 };

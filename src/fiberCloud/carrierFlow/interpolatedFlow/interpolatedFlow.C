@@ -8,7 +8,8 @@ License
 
 #include "interpolatedFlow.H"
 #include "fvcGrad.H"
-#include "interpolationCellPoint.H"
+#include "volPointInterpolation.H"
+#include "polyMeshTetDecomposition.H"
 #include "dictionaryChecks.H"
 #include "addToRunTimeSelectionTable.H"
 
@@ -39,12 +40,15 @@ Foam::carrierFlows::interpolated::interpolated
     built_(false),
     gradUPtr_(),
     UInterp_(),
-    gradUInterp_()
+    gradUInterp_(),
+    cellPoint_(false),
+    pointU_(),
+    pointGradU_()
 {
     fiberInput::checkKeywords
     (
         dict,
-        wordList({"type", "frozen", "interpolationSchemes"})
+        wordList({"type", "frozen", "interpolationSchemes", "fastCellPoint"})
     );
 
     if (dict.found("interpolationSchemes"))
@@ -61,6 +65,9 @@ Foam::carrierFlows::interpolated::interpolated
 
     // Check the names now (the interpolators are built in update())
     UInterp_ = interpolation<vector>::New(UScheme_, U_);
+    cellPoint_ =
+        UScheme_ == "cellPoint" && gradUScheme_ == "cellPoint"
+     && dict.getOrDefault<bool>("fastCellPoint", true);
 
     Info<< "    interpolation: U " << UScheme_ << ", grad(U) " << gradUScheme_
         << (frozen_ ? ", frozen flow (not solved)" : "") << endl;
@@ -72,20 +79,15 @@ Foam::carrierFlows::interpolated::interpolated
 void Foam::carrierFlows::interpolated::update(const bool needGradient)
 {
     // A frozen flow never changes: build the interpolators once
-    if (frozen_ && built_ && (gradUInterp_.valid() || !needGradient))
+    const bool haveGradient = cellPoint_ ? pointGradU_.valid() : gradUInterp_.valid();
+    if (frozen_ && built_ && (haveGradient || !needGradient))
     {
         return;
     }
     built_ = true;
 
-    // Interpolators cache point values of the field: rebuild them for the
-    // new flow (cellPoint interpolates cell values to points once here)
-    UInterp_.clear();
-    UInterp_ = interpolation<vector>::New(UScheme_, U_);
-
     if (needGradient)
     {
-        gradUInterp_.clear();
         if (gradUPtr_.valid())
         {
             gradUPtr_() = fvc::grad(U_);
@@ -94,13 +96,109 @@ void Foam::carrierFlows::interpolated::update(const bool needGradient)
         {
             gradUPtr_.reset(new volTensorField("grad(U)", fvc::grad(U_)));
         }
-        gradUInterp_ = interpolation<tensor>::New(gradUScheme_, gradUPtr_());
     }
     else
     {
-        gradUInterp_.clear();
         gradUPtr_.clear();
     }
+
+    if (cellPoint_)
+    {
+        // Point values once per flow step (as interpolationCellPoint does)
+        const volPointInterpolation& vpi = volPointInterpolation::New(U_.mesh());
+        pointU_.reset(vpi.interpolate(U_).ptr());
+        pointGradU_.clear();
+        if (needGradient)
+        {
+            pointGradU_.reset(vpi.interpolate(gradUPtr_()).ptr());
+        }
+        return;
+    }
+
+    // Any other scheme: OpenFOAM's interpolation classes
+    UInterp_.clear();
+    UInterp_ = interpolation<vector>::New(UScheme_, U_);
+    gradUInterp_.clear();
+    if (needGradient)
+    {
+        gradUInterp_ = interpolation<tensor>::New(gradUScheme_, gradUPtr_());
+    }
+}
+
+
+void Foam::carrierFlows::interpolated::cellPointWeights
+(
+    const point& p,
+    const label celli,
+    label* hint,
+    barycentric& w,
+    triFace& tri
+) const
+{
+    const fvMesh& mesh = U_.mesh();
+    const scalar tol = SMALL;       // as cellPointWeight::tol
+    const scalar cellVolume = mesh.cellVolumes()[celli];
+
+    auto inside = [&](const tetIndices& tetIs) -> bool
+    {
+        const scalar det = tetIs.tet(mesh).pointToBarycentric(p, w);
+        return
+            mag(det/cellVolume) > tol
+         && w[0] + tol > 0 && w[1] + tol > 0 && w[2] + tol > 0
+         && w[0] + w[1] + w[2] < 1 + tol;
+    };
+
+    // The tetrahedron of the last call, if it belongs to this cell
+    const label facei = hint[0];
+    if
+    (
+        facei >= 0
+     && (
+            mesh.faceOwner()[facei] == celli
+         || (mesh.isInternalFace(facei) && mesh.faceNeighbour()[facei] == celli)
+        )
+    )
+    {
+        const tetIndices tetIs(celli, facei, hint[1]);
+        if (inside(tetIs))
+        {
+            tri = tetIs.faceTriIs(mesh);
+            return;
+        }
+    }
+
+    // Search the cell's tetrahedra, as cellPointWeight::findTetrahedron
+    const List<tetIndices> cellTets =
+        polyMeshTetDecomposition::cellTetIndices(mesh, celli);
+    for (const tetIndices& tetIs : cellTets)
+    {
+        if (inside(tetIs))
+        {
+            tri = tetIs.faceTriIs(mesh);
+            hint[0] = tetIs.face();
+            hint[1] = tetIs.tetPt();
+            return;
+        }
+    }
+
+    // Not inside any (round-off at a boundary): the nearest tetrahedron
+    scalar minDist = VGREAT;
+    label nearest = 0;
+    forAll(cellTets, t)
+    {
+        const scalar dist =
+            cellTets[t].tet(mesh).nearestPoint(p).distance();
+        if (dist < minDist)
+        {
+            minDist = dist;
+            nearest = t;
+        }
+    }
+    const tetIndices& tetIs = cellTets[nearest];
+    w = tetIs.tet(mesh).pointToBarycentric(p);
+    tri = tetIs.faceTriIs(mesh);
+    hint[0] = tetIs.face();
+    hint[1] = tetIs.tetPt();
 }
 
 
@@ -109,45 +207,46 @@ void Foam::carrierFlows::interpolated::sample
     const label n,
     const foamfiber::Vec3* x,
     const label* cells,
+    label* hints,
     foamfiber::SegmentFlow* flow
 ) const
 {
-    // cellPoint for both fields: find the tetrahedron and its weights once
-    // per centre and use them for U and grad(U)
-    typedef interpolationCellPoint<vector> cpVector;
-    typedef interpolationCellPoint<tensor> cpTensor;
-    const cpVector* cpU = dynamic_cast<const cpVector*>(UInterp_.get());
-    const cpTensor* cpG =
-        gradUInterp_.valid()
-      ? dynamic_cast<const cpTensor*>(gradUInterp_.get())
-      : nullptr;
-    const fvMesh& mesh = U_.mesh();
+    const bool gradient = cellPoint_ ? pointGradU_.valid() : gradUInterp_.valid();
 
     for (label i = 0; i < n; ++i)
     {
-        const vector p(x[i](0), x[i](1), x[i](2));
+        const point p(x[i](0), x[i](1), x[i](2));
+        const label celli = cells[i];
         vector u;
         tensor gU(Zero);
-        if (cpU && (cpG || !gradUInterp_.valid()))
+        if (cellPoint_)
         {
-            const cellPointWeight cpw(mesh, p, cells[i]);
-            u = cpU->interpolate(cpw);
-            if (cpG)
+            // u = w0 U_cell + w1 U_a + w2 U_b + w3 U_c (cellPoint)
+            barycentric w;
+            triFace tri;
+            cellPointWeights(p, celli, &hints[2*i], w, tri);
+            const pointVectorField& pU = pointU_();
+            u = U_[celli]*w[0] + pU[tri[0]]*w[1] + pU[tri[1]]*w[2]
+              + pU[tri[2]]*w[3];
+            if (gradient)
             {
-                gU = cpG->interpolate(cpw);
+                const volTensorField& gradU = gradUPtr_();
+                const pointTensorField& pG = pointGradU_();
+                gU = gradU[celli]*w[0] + pG[tri[0]]*w[1] + pG[tri[1]]*w[2]
+                   + pG[tri[2]]*w[3];
             }
         }
         else
         {
-            u = UInterp_->interpolate(p, cells[i]);
-            if (gradUInterp_.valid())
+            u = UInterp_->interpolate(p, celli);
+            if (gradient)
             {
-                gU = gradUInterp_->interpolate(p, cells[i]);
+                gU = gradUInterp_->interpolate(p, celli);
             }
         }
         flow[i].u << u.x(), u.y(), u.z();
 
-        if (gradUInterp_.valid())
+        if (gradient)
         {
             // OpenFOAM's grad(U) is (grad U)_ba = dU_a/dx_b: G = (grad U)^T
             foamfiber::Mat3 G;

@@ -16,7 +16,11 @@ Description
                               (G21-G12))/2 with G_ab = dU_a/dx_b
         E     = symm(interp(grad U))
     grad U = fvc::grad(U) is computed once per flow step, and only when a
-    selected term needs it.
+    selected term needs it. With cellPoint for both (the default), the point
+    values of U and grad U are interpolated once per flow step and each centre
+    keeps its tetrahedron from the last fibre step: the weights are those of
+    OpenFOAM's cellPointWeight, found without searching the cell's tetrahedra
+    while the centre stays in the same one.
 
     With `frozen true` the solver does not solve the flow: U stays as read
     from the start time (as icoUncoupledKinematicParcelFoam does for
@@ -28,6 +32,10 @@ Usage
     {
         type        interpolated;
         frozen      false;              // optional, default false
+        fastCellPoint true;             // optional, default true: cellPoint
+                                        // with tetrahedra kept per centre
+                                        // (false: OpenFOAM's classes; the
+                                        // same values, slower)
         interpolationSchemes
         {
             U       cellPoint;          // optional, default cellPoint
@@ -46,6 +54,9 @@ SourceFiles
 
 #include "carrierFlow.H"
 #include "interpolation.H"
+#include "pointFields.H"
+#include "barycentric.H"
+#include "triFace.H"
 
 // * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * //
 
@@ -77,9 +88,31 @@ class interpolated
         //- grad(U), when needed
         autoPtr<volTensorField> gradUPtr_;
 
-        //- Interpolators
+        //- Interpolators (any scheme)
         autoPtr<interpolation<vector>> UInterp_;
         autoPtr<interpolation<tensor>> gradUInterp_;
+
+        //- cellPoint for U and grad(U): point values of the fields, and the
+        //  tetrahedron of each centre kept from the last call (hints)
+        bool cellPoint_;
+        autoPtr<pointVectorField> pointU_;
+        autoPtr<pointTensorField> pointGradU_;
+
+
+    // Private Member Functions
+
+        //- cellPoint weights of p in celli (thesis 3, OpenFOAM's
+        //  cellPointWeight): the tetrahedron (cell centre, triangle of a
+        //  face) that contains p, tried first from hints[0..1], else
+        //  searched as OpenFOAM does; updates the hints
+        void cellPointWeights
+        (
+            const point& p,
+            const label celli,
+            label* hint,
+            barycentric& w,
+            triFace& tri
+        ) const;
 
 
 public:
@@ -111,6 +144,7 @@ public:
             const label n,
             const foamfiber::Vec3* x,
             const label* cells,
+            label* hints,
             foamfiber::SegmentFlow* flow
         ) const;
 };

@@ -89,6 +89,7 @@ public:
             const label n,
             const foamfiber::Vec3* x,
             const label* cells,
+            label* hints,
             foamfiber::SegmentFlow* flow
         ) const
         {

@@ -41,6 +41,7 @@ def ellipk(k: float) -> float:
 
 
 def main(case: Path) -> int:
+    """Write the pictures of the case and print its period and energy drift."""
     times = written_times(case)
     t = np.array([float(x) for x in times])
     states = [read_state(case, x)["rods"] for x in times]
@@ -89,7 +90,7 @@ def main(case: Path) -> int:
 
     # Thesis Fig. 4.2: the rods at t = 0, 0.23, ..., 1.64 s
     fig, axes = plt.subplots(1, 8, figsize=(12, 2.6), sharey=True)
-    for ax, tf in zip(axes, np.linspace(0.0, 1.64, 8)):
+    for ax, tf in zip(axes, np.linspace(0.0, 1.64, 8), strict=True):
         k = int(np.argmin(np.abs(t - tf)))
         j = states[k].joints()[0]
         ax.plot(j[:, 0], j[:, 1], "k-o", ms=3)
@@ -112,7 +113,8 @@ def main(case: Path) -> int:
               f"(error {100 * (period / exact - 1):+.2e} %), small-angle {small:.6f} s")
     print(f"total energy: largest relative change {100 * drift:.4f} %")
     joint = np.array([s.joints()[0, 1] for s in states])
-    print(f"pivot: largest distance of the joint from O {np.linalg.norm(joint, axis=1).max():.2e} m")
+    gap = np.linalg.norm(joint, axis=1).max()
+    print(f"pivot: largest distance of the joint from O {gap:.2e} m")
     return 0
 
 

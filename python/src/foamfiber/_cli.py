@@ -2,16 +2,36 @@
 
 Subcommands
 -----------
+new
+    Create a case by copying a tutorial.
+set, get
+    Set / print entries of the case dictionaries (``flow.G=...``).
+validate
+    Check a case's parameters.
+run
+    Run blockMesh (if there is no mesh) and the solver, or one application.
+info
+    Summarise a case: fibre sets, counts, flow, written times.
+export
+    Write the fibres as polylines for ParaView (``.vtu``/``.vtp`` + ``.pvd``).
+plot
+    Plot fibre quantities against time (PNG).
 pictures
-    Render the flow of a case at written times (PNG, off screen).
+    Render the flow and the fibres at written times (PNG, off screen).
+imposed-flow
+    Write ``0/U = U0 + G x`` from the case's linear flow.
+reference
+    Run the numpy reference on an imposed linear-flow case (no OpenFOAM).
 
-Exit codes: 0 on success, 1 when the command fails (a one-line reason on
-stderr), 2 for a usage error.
+Exit codes: 0 on success; 1 when the command fails, with a one-line reason
+on stderr (``foamfiber <command>: <reason>``; a failed run adds the end of its
+log below that line); 2 for a usage error (argparse); 130 when interrupted.
 """
 
 from __future__ import annotations
 
 import argparse
+import shlex
 import sys
 from pathlib import Path
 
@@ -20,29 +40,296 @@ from foamfiber import __version__
 __all__ = ["main"]
 
 
+def _new(args: argparse.Namespace) -> int:
+    from foamfiber._case import new_case
+
+    print(new_case(args.tutorial, args.dest, overwrite=args.overwrite))
+    return 0
+
+
+def _assignments(items: list[str]) -> dict[str, str]:
+    out: dict[str, str] = {}
+    for item in items:
+        key, sep, value = item.partition("=")
+        if not sep or not key.strip():
+            raise _UsageError(f"'{item}' is not KEY=VALUE (e.g. flow.G=\"(0 10 0 0 0 0 0 0 0)\")")
+        out[key.strip()] = value
+    return out
+
+
+class _UsageError(Exception):
+    pass
+
+
+def _set(args: argparse.Namespace) -> int:
+    from foamfiber._case import set_parameters
+
+    set_parameters(args.case, _assignments(args.assignments), validate=not args.no_validate)
+    return 0
+
+
+def _get(args: argparse.Namespace) -> int:
+    from foamfiber._case import get_parameter
+
+    value = get_parameter(args.case, args.key)
+    try:
+        from foamfiber._case import _format
+
+        text = _format(value)
+    except Exception:  # pragma: no cover - formatting only
+        text = None
+    print(text if text is not None else value)
+    return 0
+
+
+def _validate(args: argparse.Namespace) -> int:
+    from foamfiber._validate import validate_case
+
+    validate_case(args.case)
+    print(f"{Path(args.case)}: valid")
+    return 0
+
+
+def _run(args: argparse.Namespace) -> int:
+    from foamfiber._run import run, run_case
+
+    if args.app is None:
+        if args.args:
+            raise _UsageError("--args needs --app")
+        run_case(args.case, progress=not args.no_progress)
+    else:
+        run(args.case, args.app, args=shlex.split(args.args or ""), progress=not args.no_progress)
+    return 0
+
+
+def _info(args: argparse.Namespace) -> int:
+    from foamfiber._info import case_info
+
+    print(case_info(args.case).format())
+    return 0
+
+
+def _export(args: argparse.Namespace) -> int:
+    from foamfiber._export import export_fibers
+
+    print(export_fibers(args.case, out=args.out, format=args.format))
+    return 0
+
+
+def _plot(args: argparse.Namespace) -> int:
+    from foamfiber._pictures import plot_time_series
+
+    quantities = args.quantity or ["energy", "end_to_end", "orientation"]
+    for p in plot_time_series(args.case, quantities=quantities, out_dir=args.out):
+        print(p)
+    return 0
+
+
 def _pictures(args: argparse.Namespace) -> int:
     from foamfiber._pictures import render_flow
 
-    paths = render_flow(Path(args.case), times=args.times, field=args.field, out_dir=args.out)
+    paths = render_flow(
+        Path(args.case),
+        times=args.times,
+        field=args.field,
+        out_dir=args.out,
+        window_size=tuple(args.size),
+    )
     for p in paths:
         print(p)
     return 0
 
 
+def _imposed(args: argparse.Namespace) -> int:
+    from foamfiber._case import parse_value
+    from foamfiber._imposed import write_imposed_flow
+
+    u0 = parse_value(args.U0) if args.U0 else None
+    g = parse_value(args.G) if args.G else None
+    print(write_imposed_flow(args.case, U0=u0, G=g, freeze=args.freeze))
+    return 0
+
+
+def _reference(args: argparse.Namespace) -> int:
+    from foamfiber._refcase import run_reference
+
+    res = run_reference(
+        args.case, out=args.out, initial=args.initial, progress=not args.no_progress
+    )
+    print(res.case)
+    return 0
+
+
 def _parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
-        prog="foamfiber", description="Flexible fibres in OpenFOAM flows."
+        prog="foamfiber",
+        description="Flexible fibres in OpenFOAM flows: set up, run, post-process.",
+        epilog="Exit codes: 0 ok, 1 failure (one-line reason on stderr), 2 usage error.",
     )
     parser.add_argument("--version", action="version", version=f"foamfiber {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
 
-    p = sub.add_parser("pictures", help="render the flow of a case at written times (PNG)")
+    def add(name: str, help: str, description: str) -> argparse.ArgumentParser:
+        return sub.add_parser(name, help=help, description=description)
+
+    p = add(
+        "new",
+        "create a case by copying a tutorial",
+        "Copy a tutorial (or any case folder) to DEST without its run output, "
+        "with 0 restored from 0.orig.",
+    )
+    p.add_argument(
+        "tutorial", metavar="TUTORIAL", help="tutorial name (cavity, imposedShear) or a case folder"
+    )
+    p.add_argument("dest", metavar="DEST", help="the new case folder (must not exist)")
+    p.add_argument("--overwrite", action="store_true", help="replace DEST if it exists")
+    p.set_defaults(func=_new)
+
+    p = add(
+        "set",
+        "set entries of the case dictionaries",
+        "Set entries in place (comments kept), after validating the edited case; "
+        "nothing is written when a value is invalid. Keys: flow.G, flow.U0, "
+        "fiberSets.SET.KEY, fiberDefaults.KEY, timeStep.type, rhoFluid, g, "
+        "wallInteraction, controlDict.KEY, transportProperties.nu, ... "
+        'Values are OpenFOAM text: 2e-5, fixed, "(0 10 0 0 0 0 0 0 0)".',
+    )
+    p.add_argument("case", metavar="CASE", help="case folder")
+    p.add_argument("assignments", metavar="KEY=VALUE", nargs="+", help="entries to set")
+    p.add_argument("--no-validate", action="store_true", help="write without validating")
+    p.set_defaults(func=_set)
+
+    p = add(
+        "get",
+        "print an entry of the case dictionaries",
+        "Print the value of one entry (keys as for 'set').",
+    )
+    p.add_argument("case", metavar="CASE", help="case folder")
+    p.add_argument("key", metavar="KEY", help="e.g. flow.G, controlDict.endTime")
+    p.set_defaults(func=_get)
+
+    p = add(
+        "validate",
+        "check a case's parameters",
+        "Check system/controlDict and constant/fiberCloudProperties as fiberIcoFoam "
+        "would, and list every problem.",
+    )
+    p.add_argument("case", metavar="CASE", help="case folder")
+    p.set_defaults(func=_validate)
+
+    p = add(
+        "run",
+        "run the case (blockMesh if needed, then the solver) or one application",
+        "Without --app: validate the case, copy 0.orig to 0 if 0 is missing, run "
+        "blockMesh if there is no mesh, then the controlDict application. With --app: "
+        "run that OpenFOAM application only. Logs go to CASE/log.<app>; a progress bar "
+        "shows simulated time against endTime.",
+    )
+    p.add_argument("case", metavar="CASE", help="case folder")
+    p.add_argument("--app", default=None, help="the application (blockMesh, postProcess, ...)")
+    p.add_argument(
+        "--args",
+        default=None,
+        metavar="ARGS",
+        help='arguments of --app, one string (e.g. "-func writeCellCentres")',
+    )
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.set_defaults(func=_run)
+
+    p = add(
+        "info",
+        "summarise a case",
+        "Print the fibre sets (counts, segments, shape), the flow type, the time "
+        "controls and the written times of a case.",
+    )
+    p.add_argument("case", metavar="CASE", help="case folder")
+    p.set_defaults(func=_info)
+
+    p = add(
+        "export",
+        "write the fibres as polylines for ParaView",
+        "Write every written time as fibers_<time>.vtu (meshio, segments as lines, "
+        "cell data fiber_id/set_id/segment_id/...) or .vtp (pyvista, one polyline per "
+        "fibre), with fibers.pvd and fibers.<format>.series.",
+    )
+    p.add_argument("case", metavar="CASE", help="case folder")
+    p.add_argument("--out", type=Path, default=None, help="output folder (CASE/VTK/fibers)")
+    p.add_argument("--format", choices=("vtu", "vtp"), default="vtu", help="file format")
+    p.set_defaults(func=_export)
+
+    p = add(
+        "plot",
+        "plot fibre quantities against time (PNG)",
+        "One PNG per quantity in CASE/images (or --out).",
+    )
+    p.add_argument("case", metavar="CASE", help="case folder")
+    p.add_argument(
+        "--quantity",
+        action="append",
+        choices=("energy", "end_to_end", "orientation", "joint_gap", "reynolds"),
+        help="quantity to plot, repeatable (default: energy end_to_end orientation)",
+    )
+    p.add_argument("--out", type=Path, default=None, help="output folder (CASE/images)")
+    p.set_defaults(func=_plot)
+
+    p = add(
+        "pictures",
+        "render the flow and the fibres at written times (PNG)",
+        "Render |field| on the plane of the fibres with the fibres as tubes, off screen.",
+    )
     p.add_argument("case", help="case folder")
     p.add_argument("--times", type=float, nargs="+", metavar="T", help="times [s] (default: all)")
     p.add_argument("--field", default="U", help="cell field to colour by (default: U)")
     p.add_argument("--out", type=Path, default=None, help="output folder (default: CASE/images)")
+    p.add_argument(
+        "--size",
+        type=int,
+        nargs=2,
+        default=(1024, 1024),
+        metavar=("W", "H"),
+        help="picture size in pixels (default: 1024 1024)",
+    )
     p.set_defaults(func=_pictures)
+
+    p = add(
+        "imposed-flow",
+        "write 0/U = U0 + G x from the linear flow",
+        "Write the linear flow of constant/fiberCloudProperties (or --U0/--G) into 0/U "
+        "at the cell and boundary face centres (postProcess -func writeCellCentres), "
+        "for a frozen interpolated flow and for the pictures.",
+    )
+    p.add_argument("case", metavar="CASE", help="case folder")
+    p.add_argument("--U0", default=None, help='velocity at the origin, "(ux uy uz)" [m/s]')
+    p.add_argument("--G", default=None, help="velocity gradient, 9 numbers row-major [1/s]")
+    p.add_argument(
+        "--freeze",
+        action="store_true",
+        help="also switch the case to flow { type interpolated; frozen true; }",
+    )
+    p.set_defaults(func=_imposed)
+
+    p = add(
+        "reference",
+        "run the numpy reference on an imposed linear-flow case",
+        "Run the numpy model of docs/model.md from the case files, without OpenFOAM, "
+        "and write the fibre states in the solver's layout to CASE/reference (or --out).",
+    )
+    p.add_argument("case", metavar="CASE", help="case folder with flow { type linear; }")
+    p.add_argument("--out", type=Path, default=None, help="output folder (CASE/reference)")
+    p.add_argument(
+        "--initial",
+        choices=("auto", "dictionary", "state"),
+        default="auto",
+        help="start state: as the solver (auto), from the dictionary, or read",
+    )
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.set_defaults(func=_reference)
     return parser
+
+
+def _one_line(exc: BaseException) -> str:
+    msg = exc.args[0] if isinstance(exc, KeyError) and exc.args else exc
+    return " ".join(str(msg).split())
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -59,13 +346,26 @@ def main(argv: list[str] | None = None) -> int:
         Exit code: 0 on success, 1 on failure, 2 on a usage error.
 
     """
-    args = _parser().parse_args(argv)
+    from foamfiber._run import RunFailedError
+
+    parser = _parser()
+    args = parser.parse_args(argv)
     try:
         return int(args.func(args))
-    except (FileNotFoundError, KeyError, ValueError) as exc:
-        msg = exc.args[0] if isinstance(exc, KeyError) and exc.args else exc
-        print(f"foamfiber {args.command}: {msg}", file=sys.stderr)
+    except _UsageError as exc:
+        parser.exit(2, f"foamfiber {args.command}: error: {exc}\n")
+    except RunFailedError as exc:
+        print(f"foamfiber {args.command}: {_one_line(exc)}", file=sys.stderr)
+        print(f"--- end of {exc.log} ---", file=sys.stderr)
+        print(exc.log_tail, file=sys.stderr)
         return 1
+    except KeyboardInterrupt:
+        print(f"foamfiber {args.command}: interrupted", file=sys.stderr)
+        return 130
+    except (OSError, KeyError, ValueError, RuntimeError) as exc:
+        print(f"foamfiber {args.command}: {_one_line(exc)}", file=sys.stderr)
+        return 1
+    return 0  # pragma: no cover
 
 
 if __name__ == "__main__":

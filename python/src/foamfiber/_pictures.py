@@ -1,9 +1,13 @@
-"""Pictures of a case without a display (pyvista, off screen).
+"""Pictures of a case without a display: pyvista flow fields, matplotlib plots.
 
-The flow field of an OpenFOAM case is read with VTK's OpenFOAM reader, the
-fibres from the cloud's VTK polydata (``VTK/<cloud>/<cloud>_<time>.vtp``), and
-both are rendered off screen through EGL (Mesa's llvmpipe), so no X server or
-xvfb is needed.
+:func:`render_flow`: the flow field of an OpenFOAM case is read with VTK's
+OpenFOAM reader, the fibres from the cloud's VTK polydata
+(``VTK/<cloud>/<cloud>_<time>.vtp``, or from the lagrangian state when the
+case writes no VTK), and both are rendered off screen through EGL (Mesa's
+llvmpipe), so no X server or xvfb is needed.
+
+:func:`plot_time_series`: matplotlib (Agg) plots of fibre quantities against
+time, one PNG per quantity.
 """
 
 from __future__ import annotations
@@ -17,7 +21,7 @@ import numpy as np
 # Must be set before vtk is imported: skip the X display probe, render via EGL.
 os.environ.setdefault("VTK_DEFAULT_OPENGL_WINDOW", "vtkEGLRenderWindow")
 
-__all__ = ["render_flow", "written_times"]
+__all__ = ["PLOT_QUANTITIES", "plot_time_series", "render_flow", "written_times"]
 
 
 def written_times(case: Path) -> list[float]:
@@ -64,6 +68,39 @@ def _fibers_at(case: Path, cloud: str, t: float) -> Path | None:
     return None if best is None else best[1]
 
 
+def _fibers_from_state(case: Path, cloud: str, t: float) -> object | None:
+    """Segments of the lagrangian state at time t as pyvista lines, or None."""
+    import pyvista as pv
+
+    from foamfiber._results import read_state
+    from foamfiber._results import written_times as state_times
+
+    names = [n for n in state_times(case, cloud) if abs(float(n) - t) <= 1e-9 * max(1.0, abs(t))]
+    if not names:
+        return None
+    points, lines, set_id, fiber_id, reynolds = [], [], [], [], []
+    base = 0
+    for k, s in enumerate(read_state(case, names[0], cloud).values()):
+        if not s.n_fibers:
+            continue
+        j = s.joints()
+        n_f, n = s.n_fibers, s.n_segments
+        points.append(j.reshape(-1, 3))
+        first = base + (n + 1) * np.arange(n_f)[:, None] + np.arange(n)[None, :]
+        lines.append(np.stack([np.full(first.shape, 2), first, first + 1], -1).reshape(-1))
+        set_id.append(np.full(n_f * n, k))
+        fiber_id.append(np.repeat(s.fiber_id, n))
+        reynolds.append(s.reynolds.reshape(-1))
+        base += n_f * (n + 1)
+    if not points:
+        return None
+    poly = pv.PolyData(np.concatenate(points), lines=np.concatenate(lines))
+    poly.cell_data["setId"] = np.concatenate(set_id).astype(np.int32)
+    poly.cell_data["fiberId"] = np.concatenate(fiber_id).astype(np.int32)
+    poly.cell_data["Re"] = np.concatenate(reynolds)
+    return poly
+
+
 def render_flow(
     case: Path,
     *,
@@ -79,7 +116,9 @@ def render_flow(
 
     The flow is shown by the magnitude of ``field`` on the plane through the
     fibres (normal to z; the middle of the mesh when there are none), the
-    fibres as tubes coloured by ``fiber_field``, seen along -z.
+    fibres as tubes coloured by ``fiber_field``, seen along -z. The fibres
+    come from the cloud's VTK output, or from the lagrangian state when the
+    case writes no VTK (``output { vtk false; }``).
 
     Parameters
     ----------
@@ -144,6 +183,8 @@ def render_flow(
         size = max(x1 - x0, y1 - y0, z1 - z0)
         fib_path = _fibers_at(case, cloud, t)
         fibers = pv.read(str(fib_path)) if fib_path is not None else None
+        if fibers is None:
+            fibers = _fibers_from_state(case, cloud, t)
         if fibers is not None and fibers.n_points:
             zc = float(np.clip(np.median(fibers.points[:, 2]), z0, z1))
         else:
@@ -175,3 +216,156 @@ def render_flow(
         plotter.close()
         written.append(path)
     return written
+
+
+#: Quantities :func:`plot_time_series` can plot
+PLOT_QUANTITIES: tuple[str, ...] = (
+    "energy",
+    "end_to_end",
+    "orientation",
+    "joint_gap",
+    "reynolds",
+)
+
+
+def plot_time_series(
+    case: Path | str,
+    *,
+    quantities: Sequence[str] = ("energy", "end_to_end", "orientation"),
+    out_dir: Path | str | None = None,
+    size: tuple[int, int] = (900, 600),
+    cloud: str = "fiberCloud",
+    results: object | None = None,
+) -> list[Path]:
+    """Plot fibre quantities against time, one PNG per quantity (matplotlib).
+
+    Per fibre set, over the fibres present at each time:
+
+    ``energy``
+        Total kinetic energy (translational + rotational, the set's inertia
+        model) and gravitational potential energy of the set [J].
+    ``end_to_end``
+        Mean end-to-end length [mm], with the band from the shortest to the
+        longest fibre.
+    ``orientation``
+        Angle of the end-to-end vector in the xy plane [deg], unwrapped in
+        time: each fibre a thin line, the set mean a thick one.
+    ``joint_gap``
+        Largest joint gap over the segment length [-] (log scale).
+    ``reynolds``
+        Largest segment Reynolds number [-].
+
+    Parameters
+    ----------
+    case
+        Case folder with a written fibre state (or a reference output folder).
+    quantities
+        Any of :data:`PLOT_QUANTITIES`.
+    out_dir
+        Folder for the pictures; ``case/images`` when None.
+    size
+        Picture size in pixels (width, height).
+    cloud
+        Cloud name.
+    results
+        Already read :class:`foamfiber.Results`; read from the case when None.
+
+    Returns
+    -------
+    list of Path
+        The PNG files written, ``<quantity>.png``.
+
+    Raises
+    ------
+    ValueError
+        If a quantity is unknown.
+    FileNotFoundError
+        If the case has no written fibre state.
+
+    """
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from foamfiber._results import Results, read_results
+
+    unknown = [q for q in quantities if q not in PLOT_QUANTITIES]
+    if unknown:
+        raise ValueError(
+            f"unknown quantity {', '.join(unknown)}; allowed: {', '.join(PLOT_QUANTITIES)}"
+        )
+    res = results if isinstance(results, Results) else read_results(case, cloud=cloud)
+    out = Path(out_dir) if out_dir is not None else Path(case) / "images"
+    out.mkdir(parents=True, exist_ok=True)
+    dpi = 100
+    written: list[Path] = []
+    colours = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+    for q in quantities:
+        fig, ax = plt.subplots(figsize=(size[0] / dpi, size[1] / dpi), dpi=dpi)
+        for k, s in enumerate(res):
+            c = colours[k % len(colours)]
+            t = s.times
+            if not s.n_fibers:
+                continue
+            with np.errstate(all="ignore"):
+                if q == "energy":
+                    ax.plot(
+                        t,
+                        np.nansum(s.kinetic_energy(), axis=1),
+                        color=c,
+                        label=f"{s.name}: kinetic",
+                    )
+                    pot = np.nansum(s.potential_energy(), axis=1)
+                    if np.any(pot != 0):
+                        ax.plot(t, pot, "--", color=c, label=f"{s.name}: potential")
+                    ax.set_ylabel("energy of the set [J]")
+                elif q == "end_to_end":
+                    e = 1e3 * s.end_to_end()
+                    ax.fill_between(
+                        t,
+                        np.nanmin(e, axis=1),
+                        np.nanmax(e, axis=1),
+                        color=c,
+                        alpha=0.2,
+                        linewidth=0,
+                    )
+                    ax.plot(t, np.nanmean(e, axis=1), color=c, label=s.name)
+                    ax.set_ylabel("end-to-end length [mm]")
+                elif q == "orientation":
+                    a = s.orientation_angle()
+                    a = np.degrees(_unwrap_nan(a))
+                    ax.plot(t, a, color=c, linewidth=0.5, alpha=0.5)
+                    ax.plot(t, np.nanmean(a, axis=1), color=c, linewidth=2, label=s.name)
+                    ax.set_ylabel("orientation in the xy plane [deg]")
+                elif q == "joint_gap":
+                    if s.n_segments > 1:
+                        lm = 0.5 * (s.length[:-1] + s.length[1:])
+                        gap = np.nanmax(s.joint_gaps() / lm, axis=(1, 2))
+                        ax.semilogy(t, np.maximum(gap, 1e-18), color=c, label=s.name)
+                    ax.set_ylabel("largest joint gap / l [-]")
+                else:
+                    ax.plot(t, np.nanmax(s.reynolds, axis=(1, 2)), color=c, label=s.name)
+                    ax.set_ylabel("largest segment Reynolds number [-]")
+        ax.set_xlabel("time [s]")
+        ax.set_title(f"{Path(res.case).name}: {q.replace('_', ' ')}")
+        ax.grid(True, alpha=0.3)
+        if ax.get_legend_handles_labels()[0]:
+            ax.legend(fontsize="small")
+        fig.tight_layout()
+        path = out / f"{q}.png"
+        fig.savefig(path, dpi=dpi)
+        plt.close(fig)
+        written.append(path)
+    return written
+
+
+def _unwrap_nan(a: np.ndarray) -> np.ndarray:
+    """numpy.unwrap along time (axis 0), per fibre, ignoring NaN gaps."""
+    out = np.array(a, dtype=float)
+    for f in range(out.shape[1]):
+        col = out[:, f]
+        ok = np.isfinite(col)
+        if ok.any():
+            col[ok] = np.unwrap(col[ok])
+    return out

@@ -5,19 +5,43 @@ fiberIcoFoam writes, at every write time, the state of every segment to
 ``jointForce``, ``setId``, ``fiberId``, ``segmentId``, ``status``, ``d``, ``l``,
 ``Re``, ordered fibre-major within each set) and the set names to
 ``<time>/uniform/<cloud>State``. This module reads them back, grouped by fibre
-set, with shapes ``(F, N, ...)`` for ``F`` fibres of ``N`` segments.
+set: one time with :func:`read_state` (shapes ``(F, N, ...)`` for ``F`` fibres of
+``N`` segments), every written time with :func:`read_results` (shapes
+``(T, F, N, ...)``) and derived quantities (end-to-end length, orientation,
+joint gaps, energies).
+
+Fibres that disappear
+---------------------
+With ``wallInteraction remove`` (or a fibre escaping through an open
+boundary) a set loses fibres during a run. :func:`read_results` keeps ``F``
+constant: the fibres are the union over the written times of the fibre
+identifiers (``fiberId``, unique within a set, never reused), sorted, and a
+fibre absent at a time has NaN in every float array there, ``status`` -1 and
+``present`` False. Reductions over fibres should therefore use ``numpy.nan*``
+functions (``np.nanmean``, ``np.nansum``) or the ``present`` mask.
+
+Units: SI throughout (m, m/s, 1/s, N, J, kg); angles in radians.
 """
 
 from __future__ import annotations
 
 import re
+from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 from numpy.typing import NDArray
 
-__all__ = ["FiberSetState", "read_field", "read_state", "written_times"]
+__all__ = [
+    "FiberSetSeries",
+    "FiberSetState",
+    "Results",
+    "read_field",
+    "read_results",
+    "read_state",
+    "written_times",
+]
 
 _HEADER_END = re.compile(rb"^// \*.*$", re.MULTILINE)
 
@@ -220,8 +244,18 @@ def read_state(case: Path, time: str, cloud: str = "fiberCloud") -> dict[str, Fi
     f = {
         k: read_field(folder / k)
         for k in (
-            "centre", "axis", "U", "omega", "jointForce", "setId", "fiberId",
-            "segmentId", "status", "d", "l", "Re",
+            "centre",
+            "axis",
+            "U",
+            "omega",
+            "jointForce",
+            "setId",
+            "fiberId",
+            "segmentId",
+            "status",
+            "d",
+            "l",
+            "Re",
         )
     }
     out: dict[str, FiberSetState] = {}
@@ -258,3 +292,417 @@ def _set_names(path: Path) -> list[str]:
     if m is None:
         raise ValueError(f"{path}: no 'sets' entry")
     return m.group(1).split()
+
+
+# --------------------------------------------------------------------------- #
+# every written time
+# --------------------------------------------------------------------------- #
+@dataclass(frozen=True, eq=False)
+class FiberSetSeries:
+    """State of one fibre set at every written time, with derived quantities.
+
+    ``T`` written times, ``F`` fibres (constant: see the module documentation
+    for fibres that disappear), ``N`` segments per fibre.
+
+    Attributes
+    ----------
+    name
+        Set name.
+    times
+        Written times [s], shape ``(T,)``.
+    time_names
+        The time folder names, ``T`` of them.
+    fiber_id
+        Fibre identifiers, sorted, shape ``(F,)``.
+    present
+        Whether fibre ``f`` exists at time ``t``, shape ``(T, F)``.
+    status
+        0 free, 1 stuck, -1 absent, shape ``(T, F)``.
+    centre
+        Segment centres of mass [m], shape ``(T, F, N, 3)`` (NaN where absent).
+    axis
+        Unit segment axes [-], shape ``(T, F, N, 3)``.
+    velocity
+        Segment velocities [m/s], shape ``(T, F, N, 3)``.
+    omega
+        Segment angular velocities [1/s], shape ``(T, F, N, 3)``.
+    joint_force
+        Connectivity force at each segment's end point [N], shape ``(T, F, N, 3)``
+        (zero for the last segment and at the initial time).
+    reynolds
+        Segment Reynolds number ``d |u - v| / nu`` of the last step [-], shape
+        ``(T, F, N)`` (zero at the initial time).
+    d
+        Segment diameters [m], shape ``(N,)``.
+    length
+        Segment lengths [m], shape ``(N,)``.
+    rho
+        Segment densities [kg/m^3], shape ``(N,)``; None when the case has no
+        ``constant/fiberCloudProperties`` to read them from.
+    rho_fluid
+        Fluid density [kg/m^3] (for buoyancy); None when unknown.
+    gravity
+        Gravitational acceleration [m/s^2], shape ``(3,)``, when the set selects
+        ``gravity``; None otherwise.
+    rotational_inertia
+        The set's inertia model (``cylinder``, ``thinRod``, ``none``).
+
+    """
+
+    name: str
+    times: NDArray[np.float64]
+    time_names: tuple[str, ...]
+    fiber_id: NDArray[np.int64]
+    present: NDArray[np.bool_]
+    status: NDArray[np.int64]
+    centre: NDArray[np.float64]
+    axis: NDArray[np.float64]
+    velocity: NDArray[np.float64]
+    omega: NDArray[np.float64]
+    joint_force: NDArray[np.float64]
+    reynolds: NDArray[np.float64]
+    d: NDArray[np.float64]
+    length: NDArray[np.float64]
+    rho: NDArray[np.float64] | None = None
+    rho_fluid: float | None = None
+    gravity: NDArray[np.float64] | None = None
+    rotational_inertia: str = "cylinder"
+
+    @property
+    def n_times(self) -> int:
+        """Number of written times ``T``."""
+        return int(self.times.shape[0])
+
+    @property
+    def n_fibers(self) -> int:
+        """Number of fibres ``F`` (present at any time)."""
+        return int(self.fiber_id.shape[0])
+
+    @property
+    def n_segments(self) -> int:
+        """Segments per fibre ``N``."""
+        return int(self.d.shape[0])
+
+    @property
+    def volume(self) -> NDArray[np.float64]:
+        """Segment volumes ``pi d^2 l / 4`` [m^3], shape ``(N,)``."""
+        return np.pi * self.d * self.d * self.length / 4.0
+
+    @property
+    def mass(self) -> NDArray[np.float64]:
+        """Segment masses ``rho pi d^2 l / 4`` [kg], shape ``(N,)``.
+
+        Raises
+        ------
+        ValueError
+            If the densities are unknown.
+
+        """
+        if self.rho is None:
+            raise ValueError(
+                f"fibre set {self.name}: densities unknown (no constant/fiberCloudProperties)"
+            )
+        return self.rho * self.volume
+
+    @property
+    def contour_length(self) -> float:
+        """Length of a fibre along its segments, ``sum l`` [m]."""
+        return float(self.length.sum())
+
+    def state(self, index: int) -> FiberSetState:
+        """Return the state at time index ``index``, present fibres only."""
+        sel = self.present[index]
+        return FiberSetState(
+            name=self.name,
+            fiber_id=self.fiber_id[sel],
+            status=self.status[index, sel],
+            centre=self.centre[index, sel],
+            axis=self.axis[index, sel],
+            velocity=self.velocity[index, sel],
+            omega=self.omega[index, sel],
+            joint_force=self.joint_force[index, sel],
+            reynolds=self.reynolds[index, sel],
+            d=self.d,
+            length=self.length,
+        )
+
+    def _ends(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        half = 0.5 * self.length[:, None] * self.axis
+        return self.centre - half, self.centre + half
+
+    def joints(self) -> NDArray[np.float64]:
+        """Points along each fibre [m], shape ``(T, F, N + 1, 3)``.
+
+        Point 0 is the start of segment 0, point ``N`` the end of segment
+        ``N-1``, inner points the mid-points of the end of segment ``i-1`` and
+        the start of segment ``i``.
+        """
+        start, end = self._ends()
+        inner = 0.5 * (end[..., :-1, :] + start[..., 1:, :])
+        return np.concatenate([start[..., :1, :], inner, end[..., -1:, :]], axis=-2)
+
+    def joint_gaps(self) -> NDArray[np.float64]:
+        """Joint gaps ``|P_{i+1} - E_i|`` [m], shape ``(T, F, N - 1)``."""
+        start, end = self._ends()
+        return np.linalg.norm(start[..., 1:, :] - end[..., :-1, :], axis=-1)
+
+    def end_to_end_vector(self) -> NDArray[np.float64]:
+        """Vector from the start of segment 0 to the end of segment ``N-1`` [m], ``(T, F, 3)``."""
+        start, end = self._ends()
+        return end[..., -1, :] - start[..., 0, :]
+
+    def end_to_end(self) -> NDArray[np.float64]:
+        """End-to-end length of each fibre [m], shape ``(T, F)``."""
+        return np.linalg.norm(self.end_to_end_vector(), axis=-1)
+
+    def orientation_angle(self) -> NDArray[np.float64]:
+        """Angle of the end-to-end vector in the xy plane [rad], shape ``(T, F)``.
+
+        ``atan2(e_y, e_x)`` in ``(-pi, pi]``, measured from the x axis towards y
+        (a rotation of the fibre about z). Use ``numpy.unwrap(a, axis=0)`` to
+        follow a tumbling fibre through more than half a turn.
+        """
+        e = self.end_to_end_vector()
+        return np.arctan2(e[..., 1], e[..., 0])
+
+    def mean_axis(self) -> NDArray[np.float64]:
+        """Length-weighted mean segment axis, normalised [-], shape ``(T, F, 3)``.
+
+        The direction of the fibre as a whole (for a straight fibre its axis,
+        for a zigzag fibre the direction it extends in).
+        """
+        a = (self.length[:, None] * self.axis).sum(axis=-2)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            return a / np.linalg.norm(a, axis=-1, keepdims=True)
+
+    def translational_energy(self) -> NDArray[np.float64]:
+        """Return the translational kinetic energy per fibre [J], shape ``(T, F)``.
+
+        ``sum_i m_i |v_i|^2 / 2``.
+        """
+        v2 = np.einsum("tfna,tfna->tfn", self.velocity, self.velocity)
+        return 0.5 * (self.mass * v2).sum(axis=-1)
+
+    def rotational_energy(self) -> NDArray[np.float64]:
+        """Return the rotational kinetic energy per fibre [J], shape ``(T, F)``.
+
+        ``sum_i w_i . I_i w_i / 2``.
+
+        With the set's inertia model (docs/model.md section 5): ``cylinder``
+        ``I = m(l^2 + 3R^2)/12 (I - zz) + m R^2/2 zz``, ``R = d/2`` (the default),
+        ``thinRod`` ``I = m l^2/12``, ``none`` zero.
+        """
+        m = self.mass
+        w2 = np.einsum("tfna,tfna->tfn", self.omega, self.omega)
+        if self.rotational_inertia == "none":
+            return np.where(self.present, 0.0, np.nan)
+        if self.rotational_inertia == "thinRod":
+            return 0.5 * (m * self.length**2 / 12.0 * w2).sum(axis=-1)
+        r2 = 0.25 * self.d * self.d
+        i_perp = m * (self.length**2 + 3.0 * r2) / 12.0
+        i_ax = 0.5 * m * r2
+        wz = np.einsum("tfna,tfna->tfn", self.omega, self.axis)
+        return 0.5 * (i_perp * w2 + (i_ax - i_perp) * wz * wz).sum(axis=-1)
+
+    def kinetic_energy(self) -> NDArray[np.float64]:
+        """Return the translational plus rotational kinetic energy per fibre [J], ``(T, F)``."""
+        return self.translational_energy() + self.rotational_energy()
+
+    def potential_energy(self) -> NDArray[np.float64]:
+        """Return the gravitational potential energy per fibre [J], shape ``(T, F)``.
+
+        ``-sum_i (m_i - rho_f V_i) g . r_i`` (buoyancy included, zero at the
+        origin), zero when the set does not select ``gravity``.
+        """
+        if self.gravity is None:
+            return np.where(self.present, 0.0, np.nan)
+        rho_f = self.rho_fluid or 0.0
+        weight = self.mass - rho_f * self.volume
+        return -(weight * (self.centre @ self.gravity)).sum(axis=-1)
+
+
+@dataclass(frozen=True, eq=False)
+class Results:
+    """Fibre results of a case at every written time.
+
+    Attributes
+    ----------
+    case
+        The case folder.
+    times
+        Written times [s], shape ``(T,)``.
+    time_names
+        Time folder names.
+    sets
+        One :class:`FiberSetSeries` per fibre set, in the order of ``fiberSets``.
+
+    """
+
+    case: Path
+    times: NDArray[np.float64]
+    time_names: tuple[str, ...]
+    sets: dict[str, FiberSetSeries]
+
+    def __getitem__(self, name: str) -> FiberSetSeries:
+        """Return the series of fibre set ``name``."""
+        try:
+            return self.sets[name]
+        except KeyError:
+            raise KeyError(f"no fibre set '{name}' (sets: {', '.join(self.sets)})") from None
+
+    def __iter__(self) -> Iterator[FiberSetSeries]:
+        """Iterate over the fibre sets."""
+        return iter(self.sets.values())
+
+
+def _set_metadata(case: Path, name: str) -> dict[str, object]:
+    """Densities, fluid density, gravity and inertia model of a set from the case."""
+    path = case / "constant" / "fiberCloudProperties"
+    if not path.is_file():
+        return {}
+    from foamfiber._case import read_dictionary
+    from foamfiber._validate import merged_set
+
+    props = read_dictionary(path)
+    try:
+        entries, _ = merged_set(props, name)
+    except (KeyError, TypeError):
+        return {}
+    out: dict[str, object] = {
+        "rho_fluid": float(props["rhoFluid"]) if "rhoFluid" in props else None,
+        "rotational_inertia": str(entries.get("rotationalInertia", "cylinder")),
+    }
+    n = int(entries.get("segments", 0) or 0)
+    if "rho" in entries and n > 0:
+        out["rho"] = np.broadcast_to(np.asarray(entries["rho"], dtype=float), (n,)).copy()
+    forces = entries.get("forces", [])
+    forces = [forces] if isinstance(forces, str) else list(forces)
+    if "gravity" in forces:
+        out["gravity"] = np.asarray(props.get("g", [0.0, 0.0, 0.0]), dtype=float).reshape(3)
+    return out
+
+
+def assemble_series(
+    name: str,
+    time_names: Sequence[str],
+    states: Sequence[FiberSetState],
+    **metadata: object,
+) -> FiberSetSeries:
+    """Stack the states of one fibre set at several times into a series.
+
+    Parameters
+    ----------
+    name
+        Set name.
+    time_names
+        Time folder names, ``T`` of them.
+    states
+        The state at each time.
+    **metadata
+        ``rho``, ``rho_fluid``, ``gravity``, ``rotational_inertia`` of
+        :class:`FiberSetSeries`.
+
+    Returns
+    -------
+    FiberSetSeries
+        Fibres by sorted identifier, NaN-padded where absent.
+
+    """
+    ids = np.unique(np.concatenate([s.fiber_id for s in states] or [np.zeros(0, np.int64)]))
+    with_fibres = [s for s in states if s.n_fibers]
+    n_seg = with_fibres[0].n_segments if with_fibres else 0
+    n_t, n_f = len(states), ids.size
+    nan3 = np.full((n_t, n_f, n_seg, 3), np.nan)
+    centre, axis, vel, om, xf = (nan3.copy() for _ in range(5))
+    re = np.full((n_t, n_f, n_seg), np.nan)
+    present = np.zeros((n_t, n_f), bool)
+    status = np.full((n_t, n_f), -1, np.int64)
+    for k, s in enumerate(states):
+        if not s.n_fibers:
+            continue
+        idx = np.searchsorted(ids, s.fiber_id)
+        present[k, idx] = True
+        status[k, idx] = s.status
+        centre[k, idx] = s.centre
+        axis[k, idx] = s.axis
+        vel[k, idx] = s.velocity
+        om[k, idx] = s.omega
+        xf[k, idx] = s.joint_force
+        re[k, idx] = s.reynolds
+    d = with_fibres[0].d if with_fibres else np.zeros(0)
+    length = with_fibres[0].length if with_fibres else np.zeros(0)
+    rho = metadata.get("rho")
+    if rho is not None and np.shape(rho) != (n_seg,):
+        rho = None
+    return FiberSetSeries(
+        name=name,
+        times=np.array([float(t) for t in time_names]),
+        time_names=tuple(time_names),
+        fiber_id=ids.astype(np.int64),
+        present=present,
+        status=status,
+        centre=centre,
+        axis=axis,
+        velocity=vel,
+        omega=om,
+        joint_force=xf,
+        reynolds=re,
+        d=np.asarray(d, dtype=float),
+        length=np.asarray(length, dtype=float),
+        rho=None if rho is None else np.asarray(rho, dtype=float),
+        rho_fluid=metadata.get("rho_fluid"),  # type: ignore[arg-type]
+        gravity=metadata.get("gravity"),  # type: ignore[arg-type]
+        rotational_inertia=str(metadata.get("rotational_inertia", "cylinder")),
+    )
+
+
+def read_results(
+    case: Path | str,
+    *,
+    cloud: str = "fiberCloud",
+    times: Sequence[str] | None = None,
+) -> Results:
+    """Read the fibre state at every written time of a case.
+
+    Parameters
+    ----------
+    case
+        Case folder (or a folder written by :func:`foamfiber.run_reference`).
+    cloud
+        Cloud name.
+    times
+        Time folder names to read; every time with a fibre state when None.
+
+    Returns
+    -------
+    Results
+        Per fibre set a :class:`FiberSetSeries` of shape ``(T, F, N, ...)``;
+        densities, fluid density, gravity and inertia model are taken from
+        ``constant/fiberCloudProperties`` (for the energies).
+
+    Raises
+    ------
+    FileNotFoundError
+        If the case has no written fibre state.
+
+    """
+    root = Path(case).resolve()
+    if not root.is_dir():
+        raise FileNotFoundError(f"{root}: no such case folder")
+    names = list(times) if times is not None else written_times(root, cloud)
+    if not names:
+        raise FileNotFoundError(
+            f"{root}: no fibre state written (no <time>/lagrangian/{cloud}); run the solver first"
+        )
+    states = [read_state(root, t, cloud) for t in names]
+    set_names = list(states[0])
+    sets = {
+        n: assemble_series(n, names, [s[n] for s in states], **_set_metadata(root, n))
+        for n in set_names
+    }
+    return Results(
+        case=root,
+        times=np.array([float(t) for t in names]),
+        time_names=tuple(names),
+        sets=sets,
+    )

@@ -1,0 +1,157 @@
+"""Write an imposed linear flow ``u = U0 + G x`` as the velocity field ``0/U``.
+
+The cell centres and boundary face centres come from OpenFOAM's
+``postProcess -func writeCellCentres``; ``0/U`` is then written with foamlib:
+the internal field at the cell centres, every patch with a value a
+``fixedValue`` with the exact face values (``empty`` and other value-less
+patches are left as they are). A frozen interpolated flow
+(``flow { type interpolated; frozen true; }``) then moves the fibres through
+the same flow that ``type linear`` imposes analytically (cellPoint
+interpolation of a linear field is exact away from walls), and the pictures
+of a linear-flow case show the imposed flow (fiberIcoFoam writes the
+unchanged ``U`` at every write time).
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Mapping
+from pathlib import Path
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from foamfiber._case import CLOUD_PROPERTIES, case_path, read_dictionary, set_parameters
+from foamfiber._run import has_mesh, run
+
+__all__ = ["linear_flow_of", "write_imposed_flow"]
+
+
+def linear_flow_of(case: str | os.PathLike[str]) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """Return ``U0`` and ``G`` of the linear flow of a case.
+
+    Parameters
+    ----------
+    case
+        Case folder with ``flow { type linear; U0 ...; G ...; }`` in
+        ``constant/fiberCloudProperties``.
+
+    Returns
+    -------
+    U0 : ndarray, shape (3,)
+        Velocity at the origin [m/s].
+    G : ndarray, shape (3, 3)
+        Velocity gradient, ``G[a, b] = du_a/dx_b`` [1/s].
+
+    Raises
+    ------
+    ValueError
+        If the flow is not linear.
+
+    """
+    root = case_path(case)
+    flow = read_dictionary(root / CLOUD_PROPERTIES).get("flow", {})
+    if not isinstance(flow, Mapping) or flow.get("type") != "linear":
+        kind = flow.get("type") if isinstance(flow, Mapping) else None
+        raise ValueError(
+            f"{root}: flow.type is {kind}, not linear: give U0 and G "
+            "(foamfiber imposed-flow CASE --G '(...)')"
+        )
+    u0 = np.asarray(flow.get("U0", [0.0, 0.0, 0.0]), dtype=np.float64).reshape(3)
+    g = np.asarray(flow["G"], dtype=np.float64).reshape(3, 3)
+    return u0, g
+
+
+def write_imposed_flow(
+    case: str | os.PathLike[str],
+    *,
+    U0: ArrayLike | None = None,
+    G: ArrayLike | None = None,
+    time: str = "0",
+    freeze: bool = False,
+    env: Mapping[str, str] | None = None,
+) -> Path:
+    """Write ``<time>/U = U0 + G x`` at the cell and boundary face centres.
+
+    Parameters
+    ----------
+    case
+        Case folder (its mesh is made with blockMesh first if it has none).
+    U0
+        Velocity at the origin [m/s], shape (3,); with ``G``, overrides the
+        case's linear flow.
+    G
+        Velocity gradient ``G[a, b] = du_a/dx_b`` [1/s], shape (3, 3) or 9
+        numbers row-major; the case's ``flow.G`` when None.
+    time
+        Time folder of the field.
+    freeze
+        Also switch the case to the frozen interpolated flow
+        (``flow { type interpolated; frozen true; }``), which then carries the
+        fibres through the written field (the linear flow's U0 and G are no
+        longer in the dictionary afterwards).
+    env
+        Environment of the OpenFOAM runs (see :func:`foamfiber.run`).
+
+    Returns
+    -------
+    Path
+        The velocity file written.
+
+    Raises
+    ------
+    ValueError
+        If neither ``G`` is given nor the case has a linear flow.
+    OpenFOAMNotFoundError
+        If OpenFOAM is not available (``postProcess`` is needed).
+
+    """
+    import foamlib
+
+    root = case_path(case)
+    if G is None:
+        u0, g = linear_flow_of(root)
+        if U0 is not None:
+            u0 = np.asarray(U0, dtype=np.float64).reshape(3)
+    else:
+        g = np.asarray(G, dtype=np.float64).reshape(3, 3)
+        u0 = np.zeros(3) if U0 is None else np.asarray(U0, dtype=np.float64).reshape(3)
+    folder = root / time
+    if not (folder / "U").is_file():
+        orig = root / f"{time}.orig" / "U"
+        if not orig.is_file():
+            raise FileNotFoundError(f"{folder / 'U'}: no velocity file to write into")
+        folder.mkdir(exist_ok=True)
+        for p in orig.parent.iterdir():
+            if p.is_file() and not (folder / p.name).exists():
+                (folder / p.name).write_bytes(p.read_bytes())
+    if not has_mesh(root):
+        run(root, "blockMesh", env=env, progress=False, validate=False)
+    run(
+        root,
+        "postProcess",
+        args=["-func", "writeCellCentres", "-time", time],
+        env=env,
+        progress=False,
+        validate=False,
+    )
+    try:
+        C = foamlib.FoamFieldFile(folder / "C")
+        U = foamlib.FoamFieldFile(folder / "U")
+        centres = np.asarray(C.internal_field, dtype=np.float64).reshape(-1, 3)
+        U.internal_field = u0 + centres @ g.T
+        boundary = C.boundary_field
+        for patch in list(boundary):
+            entry = boundary[patch]
+            if "value" not in entry:
+                continue
+            xf = np.asarray(entry["value"], dtype=np.float64)
+            if xf.size == 0:
+                continue
+            U.boundary_field[patch] = {"type": "fixedValue", "value": u0 + xf.reshape(-1, 3) @ g.T}
+    finally:
+        for name in ("C", "Cx", "Cy", "Cz"):
+            (folder / name).unlink(missing_ok=True)
+    if freeze:
+        set_parameters(root, {"flow": {"type": "interpolated", "frozen": True}})
+    return folder / "U"

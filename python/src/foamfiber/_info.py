@@ -1,0 +1,222 @@
+"""A summary of a case: its fibre sets, flow, time controls and written times."""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Mapping
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from foamfiber._case import CLOUD_PROPERTIES, case_path, read_dictionary
+from foamfiber._results import read_state
+from foamfiber._results import written_times as state_times
+from foamfiber._run import has_mesh
+from foamfiber._validate import merged_set
+
+__all__ = ["CaseInfo", "SetInfo", "case_info"]
+
+
+@dataclass(frozen=True)
+class SetInfo:
+    """One fibre set of a case.
+
+    Attributes
+    ----------
+    name : str
+        Set name.
+    n_segments : int or None
+        Segments per fibre ``N`` (None when the entry is missing or invalid).
+    n_fibers_initial : int or None
+        Fibres the dictionary creates (``count``, the number of ``points``, or
+        the fibres of the shape file); None when it cannot be told.
+    n_fibers_last : int or None
+        Fibres in the last written state; None when nothing is written.
+    shape : str
+        ``straight``, ``zigzag`` or ``file``.
+    placement : str
+        ``box``, ``points`` or ``-`` (shape file).
+    forces : tuple of str
+        Selected force terms.
+
+    """
+
+    name: str
+    n_segments: int | None
+    n_fibers_initial: int | None
+    n_fibers_last: int | None
+    shape: str
+    placement: str
+    forces: tuple[str, ...]
+
+
+@dataclass(frozen=True)
+class CaseInfo:
+    """Summary of a case (see :func:`case_info`).
+
+    Attributes
+    ----------
+    case : Path
+        Case folder.
+    application : str
+        ``application`` of the controlDict.
+    start_time, end_time, delta_t : float or None
+        Time controls [s].
+    flow_type : str or None
+        ``linear`` or ``interpolated`` (None without fibres).
+    flow : dict
+        The ``flow`` dictionary.
+    has_mesh : bool
+        Whether ``constant/polyMesh`` exists.
+    sets : tuple of SetInfo
+        The fibre sets.
+    written_times : tuple of str
+        Time folders holding a fibre state.
+
+    """
+
+    case: Path
+    application: str
+    start_time: float | None
+    end_time: float | None
+    delta_t: float | None
+    flow_type: str | None
+    flow: dict[str, Any]
+    has_mesh: bool
+    sets: tuple[SetInfo, ...]
+    written_times: tuple[str, ...]
+
+    def format(self) -> str:
+        """Return the summary as text, as ``foamfiber info`` prints it."""
+
+        def num(x: float | None) -> str:
+            return "-" if x is None else f"{x:g}"
+
+        lines = [
+            f"case         {self.case}",
+            f"application  {self.application or '-'}",
+            f"time         {num(self.start_time)} .. {num(self.end_time)} s, "
+            f"deltaT {num(self.delta_t)} s",
+            f"mesh         {'yes' if self.has_mesh else 'no (run blockMesh)'}",
+        ]
+        if self.flow_type is None:
+            lines.append("fibres       none (no constant/fiberCloudProperties)")
+        else:
+            extra = ""
+            if self.flow_type == "linear":
+                u0, g = self.flow.get("U0", [0, 0, 0]), self.flow.get("G")
+                extra = f", U0 {_short(u0)}, G {_short(g)}"
+            elif self.flow.get("frozen"):
+                extra = ", frozen"
+            lines.append(f"flow         {self.flow_type}{extra}")
+            lines.append(f"fibre sets   {len(self.sets)}")
+            for s in self.sets:
+                last = "" if s.n_fibers_last is None else f", {s.n_fibers_last} at the last write"
+                lines.append(
+                    f"  {s.name:<12} {_n(s.n_fibers_initial)} fibres x {_n(s.n_segments)} "
+                    f"segments, {s.shape}, placement {s.placement}{last}; "
+                    f"forces {' '.join(s.forces) or '-'}"
+                )
+        times = self.written_times
+        shown = " ".join(times) if len(times) <= 12 else " ".join([*times[:5], "...", *times[-5:]])
+        lines.append(f"written      {len(times)} times with fibres: {shown or '-'}")
+        return "\n".join(lines)
+
+
+def _n(x: int | None) -> str:
+    return "?" if x is None else str(x)
+
+
+def _short(v: Any) -> str:
+    try:
+        return "(" + " ".join(f"{float(x):g}" for x in v) + ")"
+    except TypeError:
+        return str(v)
+
+
+def _initial_count(entries: Mapping[str, Any], case: Path) -> int | None:
+    try:
+        if entries.get("shape") == "file":
+            from foamfiber._refcase import _expand
+
+            n = int(entries["segments"])
+            words = _expand(str(entries["file"]), case).read_text().split()
+            return len(words) // (6 * n)
+        pl = entries["placement"]
+        if pl.get("type") == "box":
+            return int(pl["count"])
+        return len(pl["points"])
+    except (KeyError, TypeError, ValueError, OSError):
+        return None
+
+
+def case_info(case: str | os.PathLike[str], *, cloud: str = "fiberCloud") -> CaseInfo:
+    """Summarise a case: fibre sets, counts, written times, flow type.
+
+    Parameters
+    ----------
+    case
+        Case folder.
+    cloud
+        Cloud name.
+
+    Returns
+    -------
+    CaseInfo
+        The summary (``CaseInfo.format()`` gives the text of ``foamfiber info``).
+
+    Raises
+    ------
+    CaseNotFoundError
+        If the folder is not a case.
+
+    """
+    root = case_path(case)
+    control = read_dictionary(root / "system" / "controlDict")
+
+    def num(key: str) -> float | None:
+        v = control.get(key)
+        return float(v) if isinstance(v, (int, float)) and not isinstance(v, bool) else None
+
+    times = tuple(state_times(root, cloud))
+    last = read_state(root, times[-1], cloud) if times else {}
+    props_path = root / CLOUD_PROPERTIES
+    props = read_dictionary(props_path) if props_path.is_file() else None
+    sets: list[SetInfo] = []
+    flow: dict[str, Any] = {}
+    flow_type = None
+    if props is not None:
+        flow = dict(props.get("flow") or {})
+        flow_type = str(flow.get("type", "?"))
+        for name, body in (props.get("fiberSets") or {}).items():
+            if not isinstance(body, Mapping):
+                continue
+            entries, _ = merged_set(props, name)
+            seg = entries.get("segments")
+            forces = entries.get("forces", [])
+            forces = [forces] if isinstance(forces, str) else list(forces)
+            shape = str(entries.get("shape", "?"))
+            pl = entries.get("placement")
+            sets.append(
+                SetInfo(
+                    name=name,
+                    n_segments=int(seg) if isinstance(seg, int) else None,
+                    n_fibers_initial=_initial_count(entries, root),
+                    n_fibers_last=last[name].n_fibers if name in last else None,
+                    shape=shape,
+                    placement=str(pl.get("type", "?")) if isinstance(pl, Mapping) else "-",
+                    forces=tuple(str(f) for f in forces),
+                )
+            )
+    return CaseInfo(
+        case=root,
+        application=str(control.get("application", "")),
+        start_time=num("startTime"),
+        end_time=num("endTime"),
+        delta_t=num("deltaT"),
+        flow_type=flow_type,
+        flow=flow,
+        has_mesh=has_mesh(root),
+        sets=tuple(sets),
+        written_times=times,
+    )

@@ -1,0 +1,885 @@
+"""The numpy reference run straight from a case's files, without OpenFOAM.
+
+:func:`run_reference` reads an imposed linear-flow case (``flow { type
+linear; }``) and does what fiberIcoFoam does with it, using
+:mod:`foamfiber.reference` for every fibre step:
+
+- fibre sets from ``constant/fiberCloudProperties`` (``fiberDefaults`` merged
+  under each set), shapes ``straight``, ``zigzag`` and ``file``, placements
+  ``points`` and ``box``; ``box`` draws with a bit-exact copy of OpenFOAM
+  v1912's ``Random`` (:class:`foamfiber.OpenFOAMRandom`), so the fibres start
+  where the solver puts them (checked against the state fiberIcoFoam writes at
+  the start time); ``initialVelocity zero | fluid``;
+- a start time that holds a written fibre state is a restart, as in the
+  solver: the state is read instead;
+- the force terms, ``cD``, ``externalForce``, ``rotationalInertia``,
+  ``solver``, ``tikhonovAlpha``, ``scheme``; ``rhoFluid``, ``g`` and ``nu`` of
+  ``constant/transportProperties``;
+- OpenFOAM's time loop: steps of ``deltaT`` while ``t < endTime - deltaT/2``,
+  each split into ``ceil(deltaT/dt_fibre)`` fibre steps for ``timeStep`` types
+  ``fixed`` and ``responseTime``, the write times of ``writeControl``
+  ``timeStep``, ``runTime`` or ``adjustableRunTime`` with the time names of
+  ``timePrecision`` (general format);
+- walls: a fibre with a segment centre outside the mesh is removed, stuck or
+  rebounded (``wallInteraction``) as in fiberCloud.C.
+
+Limits (documented choices): the domain is the axis-aligned bounding box of
+the mesh points (``constant/polyMesh/points``, else the blockMeshDict
+vertices times ``scale``/``convertToMeters``), which is exact for the box
+tutorials; every boundary counts as a wall (the solver counts a fibre leaving
+through a non-wall patch as escaped instead of removed; it is removed either
+way); stuck fibres are not moved again, as in the solver.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import re
+import shutil
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+from typing import Any, Literal
+
+import numpy as np
+from numpy.typing import NDArray
+
+from foamfiber import reference as ref
+from foamfiber._case import case_path, read_dictionary
+from foamfiber._random import OpenFOAMRandom
+from foamfiber._results import (
+    FiberSetState,
+    Results,
+    assemble_series,
+    read_field,
+    read_state,
+)
+from foamfiber._validate import merged_set, validate_case
+
+__all__ = ["ReferenceCase", "ReferenceSet", "reference_case", "run_reference"]
+
+FloatArray = NDArray[np.float64]
+Initial = Literal["auto", "dictionary", "state"]
+
+_SMALL = 1e-15  # OpenFOAM's SMALL (double precision)
+
+
+@dataclass(eq=False)
+class ReferenceSet:
+    """One fibre set of a reference run (mutable: the run advances it).
+
+    Attributes
+    ----------
+    name : str
+        Set name.
+    index : int
+        Position in ``fiberSets`` (the ``setId``).
+    fibers : foamfiber.reference.FiberSet
+        Current state, ``F`` fibres of ``N`` segments.
+    fiber_id : ndarray of int, shape (F,)
+        Fibre identifiers.
+    status : ndarray of int, shape (F,)
+        0 free, 1 stuck.
+    options : foamfiber.reference.Options
+        Model options (``external_force`` None; see ``external_force``).
+    external_force : ndarray, shape (N, 3), or None
+        External force per segment [N].
+    reynolds : ndarray, shape (F, N)
+        Segment Reynolds numbers of the last step.
+    joint_force : ndarray, shape (F, N, 3)
+        Joint force at each segment's end of the last step [N].
+    n_removed, n_escaped, next_id : int
+        Counters of the solver's ``uniform/fiberCloudState``.
+    d_template, l_template, rho_template : ndarray, shape (N,)
+        Segment diameter [m], length [m] and density [kg/m^3].
+
+    """
+
+    name: str
+    index: int
+    fibers: ref.FiberSet
+    fiber_id: NDArray[np.int64]
+    status: NDArray[np.int64]
+    options: ref.Options
+    external_force: FloatArray | None
+    reynolds: FloatArray
+    joint_force: FloatArray
+    n_removed: int = 0
+    n_escaped: int = 0
+    next_id: int = 0
+    d_template: FloatArray = field(default_factory=lambda: np.zeros(0))
+    l_template: FloatArray = field(default_factory=lambda: np.zeros(0))
+    rho_template: FloatArray = field(default_factory=lambda: np.zeros(0))
+
+    def state(self) -> FiberSetState:
+        """Return the current state as read from a written time."""
+        f = self.fibers
+        return FiberSetState(
+            name=self.name,
+            fiber_id=self.fiber_id.copy(),
+            status=self.status.copy(),
+            centre=np.array(f.r),
+            axis=np.array(f.z),
+            velocity=np.array(f.v),
+            omega=np.array(f.w),
+            joint_force=self.joint_force.copy(),
+            reynolds=self.reynolds.copy(),
+            d=np.array(f.d[0]) if f.n_fibers else np.array(self.d_template),
+            length=np.array(f.l[0]) if f.n_fibers else np.array(self.l_template),
+        )
+
+
+@dataclass(eq=False)
+class ReferenceCase:
+    """Everything a reference run of a case needs (see :func:`reference_case`).
+
+    Attributes
+    ----------
+    case : Path
+        Case folder.
+    flow : foamfiber.reference.LinearFlow
+        The imposed flow.
+    fluid : foamfiber.reference.Fluid
+        ``rhoFluid`` and ``nu``.
+    sets : list of ReferenceSet
+        The fibre sets at the start time.
+    start_time, end_time, delta_t : float
+        Time controls [s].
+    start_name : str
+        Name of the start time folder.
+    start_index : int
+        Time index at the start (0, or the index of a restart).
+    restart : bool
+        Whether the start state was read from the start time folder.
+    write_control : str
+        ``none``, ``timeStep``, ``runTime`` or ``adjustableRunTime``.
+    write_interval : float
+        Steps or seconds.
+    time_precision : int
+        ``timePrecision`` of the time names.
+    time_step : tuple of (str, float)
+        ``("flow", 0)``, ``("fixed", deltaT)`` or ``("responseTime", factor)``.
+    wall_interaction : str
+        ``rebound``, ``stick`` or ``remove``.
+    domain : tuple of ndarray
+        Lower and upper corners of the domain box [m], each shape (3,).
+
+    """
+
+    case: Path
+    flow: ref.LinearFlow
+    fluid: ref.Fluid
+    sets: list[ReferenceSet]
+    start_time: float
+    end_time: float
+    delta_t: float
+    start_name: str
+    start_index: int
+    restart: bool
+    write_control: str
+    write_interval: float
+    time_precision: int
+    time_step: tuple[str, float]
+    wall_interaction: str
+    domain: tuple[FloatArray, FloatArray]
+
+    def time_name(self, t: float) -> str:
+        """OpenFOAM's time name of ``t`` (general format, ``timePrecision`` digits)."""
+        return f"{t:.{self.time_precision}g}"
+
+
+# --------------------------------------------------------------------------- #
+# building the fibre sets (fiberSet::createFibers)
+# --------------------------------------------------------------------------- #
+def _per_segment(entries: Mapping[str, Any], key: str, n: int) -> FloatArray:
+    v = entries[key]
+    arr = np.asarray(v, dtype=np.float64)
+    return np.full(n, float(arr)) if arr.ndim == 0 else arr.reshape(n)
+
+
+def _expand(text: str, case: Path) -> Path:
+    s = os.path.expandvars(text.strip().strip('"'))
+    for tag, sub in (("<constant>", case / "constant"), ("<system>", case / "system")):
+        s = s.replace(tag, str(sub))
+    s = s.replace("<case>", str(case))
+    p = Path(s)
+    return p if p.is_absolute() else case / p
+
+
+def _file_fibers(
+    path: Path, n: int, length: FloatArray, set_name: str
+) -> tuple[FloatArray, FloatArray]:
+    text = re.sub(r"//[^\n]*", " ", path.read_text())
+    try:
+        values = np.array(text.split(), dtype=np.float64)
+    except ValueError as exc:
+        raise ValueError(
+            f"{path}: fibre set {set_name}: expected numbers 'rx ry rz zx zy zz'"
+        ) from exc
+    per = 6 * n
+    if values.size == 0 or values.size % per:
+        raise ValueError(
+            f"{path}: fibre set {set_name}: {values.size} numbers is not a multiple of 6 N = {per}"
+        )
+    rows = values.reshape(-1, n, 6)
+    r = rows[..., :3].copy()
+    z = rows[..., 3:].copy()
+    norm = np.sqrt(z[..., 0] * z[..., 0] + z[..., 1] * z[..., 1] + z[..., 2] * z[..., 2])
+    if np.any(~(norm > 0)):
+        raise ValueError(f"{path}: fibre set {set_name}: zero axis")
+    z /= norm[..., None]
+    if n > 1:
+        gap = np.linalg.norm(
+            (r[:, 1:] - 0.5 * length[1:, None] * z[:, 1:])
+            - (r[:, :-1] + 0.5 * length[:-1, None] * z[:, :-1]),
+            axis=-1,
+        )
+        lim = 1e-6 * 0.5 * (length[:-1] + length[1:])
+        bad = np.argwhere(gap > lim)
+        if bad.size:
+            f, j = bad[0]
+            raise ValueError(
+                f"{path}: fibre set {set_name}, fibre {f}: joint {j + 1} is open by "
+                f"{gap[f, j]:.3g} m (more than 1e-6 l)"
+            )
+    return r, z
+
+
+def _shape_fibers(
+    entries: Mapping[str, Any],
+    n: int,
+    d: FloatArray,
+    length: FloatArray,
+    rho: FloatArray,
+    set_name: str,
+) -> tuple[FloatArray, FloatArray]:
+    """Centres and axes of the fibres of a straight or zigzag set, shape (F, N, 3)."""
+    direction = [float(x) for x in entries["direction"]]
+    mag = math.sqrt(direction[0] ** 2 + direction[1] ** 2 + direction[2] ** 2)
+    u = np.array([x / mag for x in direction])
+    axes = np.tile(u, (n, 1))
+    if entries["shape"] == "zigzag":
+        angle = float(entries["angle"]) * math.pi / 180.0
+        nrm = np.asarray(entries.get("normal", [0.0, 0.0, 1.0]), dtype=np.float64)
+        b = np.cross(nrm, u)
+        b = b / math.sqrt(b[0] ** 2 + b[1] ** 2 + b[2] ** 2)
+        c, s = math.cos(angle / 2), math.sin(angle / 2)
+        for i in range(n):
+            axes[i] = c * u + ((1 if i % 2 == 0 else -1) * s) * b
+    # Centres relative to the centre of mass (docs/model.md section 7), in the
+    # solver's order of operations
+    m = [rho[i] * math.pi * d[i] * d[i] * length[i] / 4.0 for i in range(n)]
+    q = np.zeros((n, 3))
+    for i in range(n - 1):
+        q[i + 1] = q[i] + (length[i] / 2) * axes[i] + (length[i + 1] / 2) * axes[i + 1]
+    qc = np.zeros(3)
+    m_tot = 0.0
+    for i in range(n):
+        qc = qc + m[i] * q[i]
+        m_tot += m[i]
+    qc = qc / m_tot
+
+    pl = entries["placement"]
+    if pl["type"] == "box":
+        count = int(pl["count"])
+        lo = [float(x) for x in pl["min"]]
+        hi = [float(x) for x in pl["max"]]
+        rng = OpenFOAMRandom(int(pl.get("seed", 1)))
+        centres = np.array(
+            [[lo[k] + rng.sample01() * (hi[k] - lo[k]) for k in range(3)] for _ in range(count)]
+        ).reshape(count, 3)
+    else:
+        centres = np.asarray(pl["points"], dtype=np.float64).reshape(-1, 3)
+    r = (q - qc)[None, :, :] + centres[:, None, :]
+    z = np.broadcast_to(axes, r.shape).copy()
+    return r, z
+
+
+def _options(entries: Mapping[str, Any], g: FloatArray) -> tuple[ref.Options, FloatArray | None]:
+    forces = entries["forces"]
+    forces = [forces] if isinstance(forces, str) else [str(f) for f in forces]
+    n = int(entries["segments"])
+    ext = None
+    if "externalForce" in forces:
+        e = np.asarray(entries["externalForce"], dtype=np.float64)
+        ext = np.broadcast_to(e.reshape(-1, 3), (n, 3)).copy()
+    opts = ref.Options(
+        viscous_drag="viscousDrag" in forces,
+        dynamic_drag="dynamicDrag" in forces,
+        c_d=float(entries.get("cD", 1.0)),
+        strain_torque="strainTorque" in forces,
+        rotational_inertia=str(entries.get("rotationalInertia", "cylinder")),  # type: ignore[arg-type]
+        gravity=g if "gravity" in forces else None,
+        external_force=None,
+        solver=str(entries.get("solver", "direct")),  # type: ignore[arg-type]
+        tikhonov_alpha=float(entries.get("tikhonovAlpha", 0.0)),
+        scheme=str(entries.get("scheme", "projected")),  # type: ignore[arg-type]
+    )
+    return opts, ext
+
+
+def _domain(case: Path) -> tuple[FloatArray, FloatArray]:
+    points = case / "constant" / "polyMesh" / "points"
+    if points.is_file():
+        p = read_field(points)
+    else:
+        bm = case / "system" / "blockMeshDict"
+        if not bm.is_file():
+            raise FileNotFoundError(
+                f"{case}: no mesh points and no system/blockMeshDict: cannot tell the domain"
+            )
+        d = read_dictionary(bm)
+        scale = float(d.get("scale", d.get("convertToMeters", 1.0)))
+        p = np.asarray(d["vertices"], dtype=np.float64).reshape(-1, 3) * scale
+    return np.asarray(p.min(axis=0), dtype=float), np.asarray(p.max(axis=0), dtype=float)
+
+
+def _nu(case: Path) -> float:
+    tp = read_dictionary(case / "constant" / "transportProperties")
+    nu = tp["nu"]
+    return float(getattr(nu, "value", nu))
+
+
+def _start(case: Path, control: Mapping[str, Any]) -> tuple[float, str]:
+    start_from = control.get("startFrom", "startTime")
+    if start_from == "startTime":
+        t = float(control.get("startTime", 0))
+        prec = int(control.get("timePrecision", 6))
+        # the folder OpenFOAM would find for this time
+        name = f"{t:.{prec}g}"
+        for p in case.iterdir():
+            try:
+                if p.is_dir() and abs(float(p.name) - t) <= 1e-12 * max(1.0, abs(t)):
+                    name = p.name
+                    break
+            except ValueError:
+                continue
+        return t, name
+    times = []
+    for p in case.iterdir():
+        try:
+            times.append((float(p.name), p.name))
+        except ValueError:
+            continue
+    if not times:
+        raise FileNotFoundError(f"{case}: startFrom {start_from} but no time folder")
+    times.sort()
+    return times[0] if start_from == "firstTime" else times[-1]
+
+
+def reference_case(
+    case: str | os.PathLike[str],
+    *,
+    initial: Initial = "auto",
+    cloud: str = "fiberCloud",
+) -> ReferenceCase:
+    """Set up a reference run of a case (its fibres at the start time, controls).
+
+    Parameters
+    ----------
+    case
+        Case folder with ``flow { type linear; }``.
+    initial
+        ``auto``: as the solver, the state written at the start time when there
+        is one (a restart), else the fibres built from the dictionary;
+        ``dictionary``: always build them; ``state``: always read them.
+    cloud
+        Cloud name.
+
+    Returns
+    -------
+    ReferenceCase
+        The set-up (the run is :func:`run_reference`).
+
+    Raises
+    ------
+    InvalidParameterError
+        If the case is invalid.
+    ValueError
+        If the flow is not linear or the case is not supported.
+
+    """
+    root = case_path(case)
+    validate_case(root)
+    props = read_dictionary(root / "constant" / f"{cloud}Properties")
+    control = read_dictionary(root / "system" / "controlDict")
+    flow = props["flow"]
+    if flow.get("type") != "linear":
+        raise ValueError(
+            f"{root}: the reference needs an imposed linear flow (flow.type linear); "
+            f"this case has flow.type {flow.get('type')}"
+        )
+    wc = str(control.get("writeControl", "timeStep"))
+    wc = "adjustableRunTime" if wc == "adjustable" else wc
+    if wc not in ("none", "timeStep", "runTime", "adjustableRunTime"):
+        raise ValueError(f"{root}: controlDict.writeControl {wc} is not supported by the reference")
+    lin = ref.LinearFlow(
+        np.asarray(flow.get("U0", [0.0, 0.0, 0.0]), dtype=np.float64),
+        np.asarray(flow["G"], dtype=np.float64).reshape(3, 3),
+    )
+    fluid = ref.Fluid(rho_f=float(props["rhoFluid"]), nu=_nu(root))
+    g = np.asarray(props.get("g", [0.0, 0.0, 0.0]), dtype=np.float64).reshape(3)
+    start, start_name = _start(root, control)
+    has_state = (root / start_name / "lagrangian" / cloud / "fiberId").is_file()
+    if initial == "state" and not has_state:
+        raise FileNotFoundError(f"{root / start_name}: no fibre state to start from")
+    restart = has_state if initial == "auto" else initial == "state"
+    state = read_state(root, start_name, cloud) if restart else None
+    counters = _counters(root / start_name / "uniform" / f"{cloud}State") if restart else {}
+
+    sets: list[ReferenceSet] = []
+    for index, name in enumerate(props["fiberSets"]):
+        entries, _ = merged_set(props, name)
+        n = int(entries["segments"])
+        d = _per_segment(entries, "d", n)
+        length = _per_segment(entries, "l", n)
+        rho = _per_segment(entries, "rho", n)
+        opts, ext = _options(entries, g)
+        if state is not None:
+            if name not in state:
+                raise ValueError(
+                    f"{root / start_name}: fibre set {name} is not in the written state"
+                )
+            s = state[name]
+            r, z, v, w = s.centre, s.axis, s.velocity, s.omega
+            ids, status = s.fiber_id.astype(np.int64), s.status.astype(np.int64)
+            cnt = counters.get(name, {})
+            n_removed = cnt.get("nRemoved", 0)
+            n_escaped = cnt.get("nEscaped", 0)
+            next_id = cnt.get("nextId", int(ids.max()) + 1 if ids.size else 0)
+        else:
+            if entries["shape"] == "file":
+                r, z = _file_fibers(_expand(str(entries["file"]), root), n, length, name)
+            else:
+                r, z = _shape_fibers(entries, n, d, length, rho, name)
+            if r.shape[0] and entries.get("initialVelocity", "zero") == "fluid":
+                at = lin.at(r)
+                v, w = at.u, at.Omega
+            else:
+                v = w = np.zeros(r.shape)
+            ids = np.arange(r.shape[0], dtype=np.int64)
+            status = np.zeros(r.shape[0], np.int64)
+            n_removed = n_escaped = 0
+            next_id = int(r.shape[0])
+        n_f = r.shape[0]
+        fibers = ref.make_fibers(
+            r.reshape(n_f, n, 3),
+            z.reshape(n_f, n, 3),
+            d=np.broadcast_to(d, (n_f, n)),
+            l=np.broadcast_to(length, (n_f, n)),
+            rho=np.broadcast_to(rho, (n_f, n)),
+            v=v.reshape(n_f, n, 3),
+            w=w.reshape(n_f, n, 3),
+        )
+        sets.append(
+            ReferenceSet(
+                name=name,
+                index=index,
+                fibers=fibers,
+                fiber_id=ids,
+                status=status,
+                options=opts,
+                external_force=ext,
+                reynolds=np.zeros((n_f, n)),
+                joint_force=np.zeros((n_f, n, 3)),
+                n_removed=n_removed,
+                n_escaped=n_escaped,
+                next_id=next_id,
+                d_template=d,
+                l_template=length,
+                rho_template=rho,
+            )
+        )
+
+    ts = props.get("timeStep") or {"type": "flow"}
+    ts_type = str(ts.get("type", "flow"))
+    ts_value = float(ts.get("deltaT", 0.0) if ts_type == "fixed" else ts.get("factor", 0.0))
+    start_index = 0
+    if restart:
+        tfile = root / start_name / "uniform" / "time"
+        if tfile.is_file():
+            start_index = int(read_dictionary(tfile).get("index", 0))
+    return ReferenceCase(
+        case=root,
+        flow=lin,
+        fluid=fluid,
+        sets=sets,
+        start_time=start,
+        end_time=float(control["endTime"]),
+        delta_t=float(control["deltaT"]),
+        start_name=start_name,
+        start_index=start_index,
+        restart=restart,
+        write_control=wc,
+        write_interval=float(control["writeInterval"]),
+        time_precision=int(control.get("timePrecision", 6)),
+        time_step=(ts_type, ts_value),
+        wall_interaction=str(props.get("wallInteraction", "rebound")),
+        domain=_domain(root),
+    )
+
+
+def _counters(path: Path) -> dict[str, dict[str, int]]:
+    if not path.is_file():
+        return {}
+    d = read_dictionary(path)
+    return {
+        k: {kk: int(vv) for kk, vv in v.items()} for k, v in d.items() if isinstance(v, Mapping)
+    }
+
+
+# --------------------------------------------------------------------------- #
+# the run (fiberCloud::evolve, stepSet)
+# --------------------------------------------------------------------------- #
+def _min_response_time(s: ReferenceSet, fluid: ref.Fluid) -> float:
+    if not s.options.viscous_drag:
+        return -1.0
+    rf = ref.segment_resistance(s.l_template, s.d_template)
+    m = s.rho_template * math.pi * s.d_template * s.d_template * s.l_template / 4.0
+    a = 3.0 * math.pi * fluid.eta * s.l_template * np.maximum(rf.YA, rf.XA)
+    return float(np.min(m / a))
+
+
+def _fiber_dt(rc: ReferenceCase, flow_dt: float) -> float:
+    kind, value = rc.time_step
+    if kind == "fixed":
+        return min(value, flow_dt)
+    if kind == "responseTime":
+        tau = min(_min_response_time(s, rc.fluid) for s in rc.sets) if rc.sets else math.inf
+        return min(value * tau, flow_dt)
+    return flow_dt
+
+
+def _advance_set(s: ReferenceSet, rc: ReferenceCase, dt: float, t_name: str, sub: int) -> None:
+    """One fibre step of every free fibre of a set, then the wall check."""
+    fib = s.fibers
+    free = np.flatnonzero(s.status == 0)
+    if free.size == 0:
+        return
+    n = fib.n_segments
+    part = ref.make_fibers(
+        fib.r[free],
+        fib.z[free],
+        d=fib.d[free],
+        l=fib.l[free],
+        rho=fib.rho[free],
+        v=fib.v[free],
+        w=fib.w[free],
+    )
+    opts = s.options
+    if s.external_force is not None:
+        opts = replace(opts, external_force=np.broadcast_to(s.external_force, (free.size, n, 3)))
+    new, diag = ref.step(part, rc.flow.at(part.r), dt, opts, rc.fluid)
+    finite = np.all(np.isfinite(new.r) & np.isfinite(new.z), axis=(1, 2)) & np.all(
+        np.isfinite(new.v) & np.isfinite(new.w), axis=(1, 2)
+    )
+    if not finite.all():
+        bad = int(s.fiber_id[free[np.flatnonzero(~finite)[0]]])
+        raise RuntimeError(
+            f"fibre set {s.name}, fibre {bad}: the fibre step gave a non-finite state "
+            f"(NaN or Inf) at time {t_name}, sub-step {sub + 1} (dt = {dt:g} s)"
+        )
+    r, z = np.array(fib.r), np.array(fib.z)
+    v, w = np.array(fib.v), np.array(fib.w)
+    r[free], z[free], v[free], w[free] = new.r, new.z, new.v, new.w
+    s.reynolds[free] = diag.reynolds
+    xend = np.zeros((free.size, n, 3))
+    xend[:, :-1] = diag.joint_forces
+    s.joint_force[free] = xend
+
+    lo, hi = rc.domain
+    outside = np.any((new.r < lo) | (new.r > hi), axis=-1)  # (free, N)
+    remove: list[int] = []
+    for k in np.flatnonzero(outside.any(axis=1)):
+        f = int(free[k])
+        if rc.wall_interaction == "remove":
+            remove.append(f)
+            continue
+        # back to the positions before the step (velocities kept)
+        r[f], z[f] = fib.r[f], fib.z[f]
+        if rc.wall_interaction == "stick":
+            v[f] = 0.0
+            w[f] = 0.0
+            s.status[f] = 1
+            continue
+        # rebound: reflect the mass-averaged velocity normal to the exit face
+        i = int(np.flatnonzero(outside[k])[0])
+        p = new.r[k, i]
+        dist = np.maximum(lo - p, p - hi)
+        axis = int(np.argmax(dist))
+        normal = np.zeros(3)
+        normal[axis] = 1.0 if p[axis] > hi[axis] else -1.0
+        m = fib.mass[f]
+        vn = float((m[:, None] * v[f]).sum(axis=0) @ normal / m.sum())
+        if vn > 0:
+            v[f] = v[f] - 2.0 * vn * normal
+    keep = np.ones(fib.n_fibers, bool)
+    keep[remove] = False
+    s.n_removed += len(remove)
+    s.fibers = ref.make_fibers(
+        r[keep], z[keep], d=fib.d[keep], l=fib.l[keep], rho=fib.rho[keep], v=v[keep], w=w[keep]
+    )
+    s.fiber_id = s.fiber_id[keep]
+    s.status = s.status[keep]
+    s.reynolds = s.reynolds[keep]
+    s.joint_force = s.joint_force[keep]
+
+
+def _check_inside(rc: ReferenceCase) -> None:
+    lo, hi = rc.domain
+    for s in rc.sets:
+        if not s.fibers.n_fibers:
+            continue
+        out = np.argwhere(np.any((s.fibers.r < lo) | (s.fibers.r > hi), axis=-1))
+        if out.size:
+            f, i = out[0]
+            raise ValueError(
+                f"fibre set {s.name}, fibre {int(s.fiber_id[f])}: segment {i} starts outside "
+                f"the mesh, at {tuple(float(x) for x in s.fibers.r[f, i])}; move the placement "
+                "(min/max/points) inside the domain"
+            )
+
+
+# --------------------------------------------------------------------------- #
+# output in the solver's layout
+# --------------------------------------------------------------------------- #
+_BANNER = (
+    "/*--------------------------------*- C++ -*----------------------------------*\\\n"
+    "  foamfiber.reference: numpy run of the fibre model (foamfiber reference)\n"
+    "\\*---------------------------------------------------------------------------*/\n"
+)
+_DIVIDER = "// * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * //\n"
+
+
+def _header(cls: str, location: str, obj: str) -> str:
+    return (
+        _BANNER
+        + "FoamFile\n{\n    version     2.0;\n    format      ascii;\n"
+        + f'    class       {cls};\n    location    "{location}";\n'
+        + f"    object      {obj};\n}}\n"
+        + _DIVIDER
+        + "\n\n"
+    )
+
+
+def _write_field(path: Path, location: str, values: NDArray[Any], cls: str) -> None:
+    rows = (
+        [f"({x!r} {y!r} {z!r})" for x, y, z in values.tolist()]
+        if cls == "vectorField"
+        else [repr(v) if isinstance(v, float) else str(v) for v in values.tolist()]
+    )
+    text = _header(cls, location, path.name) + f"{len(rows)}\n(\n" + "\n".join(rows)
+    path.write_text(text + ("\n" if rows else "") + ")\n\n// " + "*" * 73 + " //\n")
+
+
+def write_fiber_state(
+    folder: str | os.PathLike[str],
+    time_name: str,
+    sets: Sequence[ReferenceSet],
+    *,
+    cloud: str = "fiberCloud",
+) -> None:
+    """Write the fibre state of the sets at one time in fiberIcoFoam's layout.
+
+    Parameters
+    ----------
+    folder
+        The case-like output folder: writes ``<time>/lagrangian/<cloud>/*`` and
+        ``<time>/uniform/<cloud>State``.
+    time_name
+        The time folder name.
+    sets
+        The fibre sets (their current state).
+    cloud
+        Cloud name.
+
+    """
+    base = Path(folder) / time_name
+    lag = base / "lagrangian" / cloud
+    lag.mkdir(parents=True, exist_ok=True)
+    loc = f"{time_name}/lagrangian/{cloud}"
+
+    def cat(get: Any) -> NDArray[Any]:
+        parts = [get(s) for s in sets]
+        return np.concatenate(parts) if parts else np.zeros(0)
+
+    def seg(s: ReferenceSet) -> tuple[int, int]:
+        return s.fibers.n_fibers, s.fibers.n_segments
+
+    vec = {
+        "centre": lambda s: np.asarray(s.fibers.r).reshape(-1, 3),
+        "axis": lambda s: np.asarray(s.fibers.z).reshape(-1, 3),
+        "U": lambda s: np.asarray(s.fibers.v).reshape(-1, 3),
+        "omega": lambda s: np.asarray(s.fibers.w).reshape(-1, 3),
+        "jointForce": lambda s: s.joint_force.reshape(-1, 3),
+    }
+    for name, get in vec.items():
+        parts = [get(s) for s in sets]
+        arr = np.concatenate(parts) if parts else np.zeros((0, 3))
+        _write_field(lag / name, loc, arr.reshape(-1, 3), "vectorField")
+    lab = {
+        "setId": lambda s: np.full(seg(s)[0] * seg(s)[1], s.index, np.int64),
+        "fiberId": lambda s: np.repeat(s.fiber_id, seg(s)[1]),
+        "segmentId": lambda s: np.tile(np.arange(seg(s)[1]), seg(s)[0]),
+        "status": lambda s: np.repeat(s.status, seg(s)[1]),
+    }
+    for name, get in lab.items():
+        _write_field(lag / name, loc, cat(get).astype(np.int64), "labelField")
+    sca = {
+        "d": lambda s: np.asarray(s.fibers.d).reshape(-1),
+        "l": lambda s: np.asarray(s.fibers.l).reshape(-1),
+        "Re": lambda s: s.reynolds.reshape(-1),
+    }
+    for name, get in sca.items():
+        _write_field(lag / name, loc, cat(get).astype(np.float64), "scalarField")
+
+    uni = base / "uniform"
+    uni.mkdir(parents=True, exist_ok=True)
+    body = "".join(
+        f"{s.name}\n{{\n    nRemoved        {s.n_removed};\n    nEscaped        {s.n_escaped};\n"
+        f"    nextId          {s.next_id};\n}}\n\n"
+        for s in sets
+    )
+    names = " ".join(s.name for s in sets)
+    (uni / f"{cloud}State").write_text(
+        _header("dictionary", f"{time_name}/uniform", f"{cloud}State")
+        + body
+        + f"sets            {len(sets)} ( {names} );\n"
+    )
+
+
+def run_reference(
+    case: str | os.PathLike[str],
+    *,
+    out: str | os.PathLike[str] | None = None,
+    write: bool = True,
+    initial: Initial = "auto",
+    progress: bool = False,
+    cloud: str = "fiberCloud",
+) -> Results:
+    """Run the numpy reference of the fibre model on an imposed linear-flow case.
+
+    No OpenFOAM is needed: the fibres, options and time controls come from the
+    case files (see the module documentation for what is reproduced).
+
+    Parameters
+    ----------
+    case
+        Case folder with ``flow { type linear; }`` in
+        ``constant/fiberCloudProperties``.
+    out
+        Output folder, written in the solver's layout
+        (``<time>/lagrangian/<cloud>/``, ``<time>/uniform/<cloud>State``) with
+        copies of ``constant/fiberCloudProperties``, ``transportProperties`` and
+        ``system/controlDict``, so that :func:`foamfiber.read_results`,
+        :func:`foamfiber.export_fibers` and :func:`foamfiber.plot_time_series`
+        read it as a case; ``CASE/reference`` when None. Replaced if it exists.
+    write
+        Write the output folder; with False only the arrays are returned.
+    initial
+        Where the start state comes from: ``auto`` (as the solver), ``dictionary``
+        or ``state`` (see :func:`reference_case`).
+    progress
+        Show a tqdm bar of the time steps.
+    cloud
+        Cloud name.
+
+    Returns
+    -------
+    Results
+        The fibre state at every write time (and the start time), shapes
+        ``(T, F, N, ...)`` as :func:`foamfiber.read_results`.
+
+    Raises
+    ------
+    InvalidParameterError
+        If the case is invalid.
+    ValueError
+        If the case is not an imposed linear-flow case, or a fibre starts
+        outside the domain.
+    RuntimeError
+        If a fibre step gives a non-finite state.
+
+    """
+    rc = reference_case(case, initial=initial, cloud=cloud)
+    _check_inside(rc)
+    folder = Path(out).resolve() if out is not None else rc.case / "reference"
+    if write:
+        if folder == rc.case:
+            raise ValueError(f"{folder}: the reference must not write into the case itself")
+        if folder.exists():
+            shutil.rmtree(folder)
+        for rel in (
+            f"constant/{cloud}Properties",
+            "constant/transportProperties",
+            "system/controlDict",
+        ):
+            (folder / rel).parent.mkdir(parents=True, exist_ok=True)
+            shutil.copy2(rc.case / rel, folder / rel)
+
+    names: list[str] = []
+    states: list[dict[str, FiberSetState]] = []
+
+    def record(name: str) -> None:
+        names.append(name)
+        states.append({s.name: s.state() for s in rc.sets})
+        if write:
+            write_fiber_state(folder, name, rc.sets, cloud=cloud)
+
+    record(rc.start_name)
+
+    dt_flow = rc.delta_t
+    t = rc.start_time
+    index = rc.start_index
+    write_index = int((t - rc.start_time + 0.5 * dt_flow) / rc.write_interval)
+    n_steps = max(0, math.ceil((rc.end_time - 0.5 * dt_flow - t) / dt_flow))
+    bar = None
+    if progress:
+        from tqdm import tqdm
+
+        bar = tqdm(total=n_steps, desc="reference", unit="step")
+    while t < rc.end_time - 0.5 * dt_flow:
+        t = t + dt_flow
+        index += 1
+        if abs(t) < 10 * _SMALL * dt_flow:
+            t = 0.0
+        if rc.write_control == "none":
+            is_write = False
+        elif rc.write_control == "timeStep":
+            is_write = index % int(rc.write_interval) == 0
+        else:
+            wi = int(((t - rc.start_time) + 0.5 * dt_flow) / rc.write_interval)
+            is_write = wi > write_index
+            if is_write:
+                write_index = wi
+        n_sub = max(1, math.ceil(dt_flow / _fiber_dt(rc, dt_flow) - 1e-9))
+        dt = dt_flow / n_sub
+        name = rc.time_name(t)
+        for sub in range(n_sub):
+            for s in rc.sets:
+                _advance_set(s, rc, dt, name, sub)
+        if is_write:
+            record(name)
+        if bar is not None:
+            bar.update(1)
+    if bar is not None:
+        bar.close()
+
+    series = {}
+    for s in rc.sets:
+        series[s.name] = assemble_series(
+            s.name,
+            names,
+            [st[s.name] for st in states],
+            rho=s.rho_template,
+            rho_fluid=rc.fluid.rho_f,
+            gravity=s.options.gravity,
+            rotational_inertia=s.options.rotational_inertia,
+        )
+    return Results(
+        case=folder if write else rc.case,
+        times=np.array([float(x) for x in names]),
+        time_names=tuple(names),
+        sets=series,
+    )

@@ -1,0 +1,349 @@
+"""Running OpenFOAM applications on a case, with a live progress bar.
+
+An application runs as ``APP -case CASE [ARGS]`` in the given environment
+(the current one by default: source ``etc/bashrc`` first). Its output,
+standard error included, is written line by line to ``CASE/log.APP`` (an
+existing log is replaced) and scanned for ``Time = t`` lines, which move a
+tqdm progress bar of simulated time against ``endTime`` of the controlDict.
+
+Errors
+------
+``OpenFOAMNotFoundError``
+    ``blockMesh`` is not on ``PATH``: OpenFOAM is not installed, or
+    ``etc/bashrc`` is not sourced.
+``SolverNotBuiltError``
+    OpenFOAM is there but the application is not (for ``fiberIcoFoam``: the
+    project is not built, run ``./Allwmake``).
+``RunFailedError``
+    The application exited with a non-zero code; the message is one line (the
+    first line of OpenFOAM's FOAM FATAL ERROR when there is one), the
+    ``log_tail`` attribute holds the end of the log.
+"""
+
+from __future__ import annotations
+
+import os
+import re
+import shutil
+import subprocess
+import sys
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+from foamfiber._case import case_path, read_dictionary
+
+__all__ = [
+    "OpenFOAMNotFoundError",
+    "RunFailedError",
+    "RunResult",
+    "SolverNotBuiltError",
+    "has_mesh",
+    "run",
+    "run_case",
+]
+
+#: Applications built by this project (``./Allwmake``)
+PROJECT_APPLICATIONS = ("fiberIcoFoam",)
+
+_TIME_LINE = re.compile(r"^Time = (\S+)\s*$")
+_DEBIAN_OPENFOAM = Path("/usr/share/openfoam")
+
+
+class OpenFOAMNotFoundError(RuntimeError):
+    """OpenFOAM is not installed or its environment is not set (``etc/bashrc``)."""
+
+
+class SolverNotBuiltError(OpenFOAMNotFoundError):
+    """The application (for example ``fiberIcoFoam``) is not on ``PATH``."""
+
+
+class RunFailedError(RuntimeError):
+    """An OpenFOAM application exited with a non-zero code.
+
+    Attributes
+    ----------
+    app : str
+        The application.
+    returncode : int
+        Its exit code.
+    log : Path
+        The log file in the case.
+    log_tail : str
+        The last lines of the log.
+
+    """
+
+    def __init__(
+        self, message: str, *, app: str, returncode: int, log: Path, log_tail: str
+    ) -> None:
+        super().__init__(message)
+        self.app = app
+        self.returncode = returncode
+        self.log = log
+        self.log_tail = log_tail
+
+
+@dataclass(frozen=True)
+class RunResult:
+    """Outcome of one application run.
+
+    Attributes
+    ----------
+    app : str
+        The application.
+    returncode : int
+        Its exit code (0 unless ``check=False``).
+    log : Path
+        The log file, ``CASE/log.<app>``.
+    last_time : float or None
+        The last ``Time = `` value of the log [s], None when there was none.
+
+    """
+
+    app: str
+    returncode: int
+    log: Path
+    last_time: float | None
+
+
+def has_mesh(case: str | os.PathLike[str]) -> bool:
+    """Return whether a case has a mesh (``constant/polyMesh/faces``)."""
+    mesh = Path(case) / "constant" / "polyMesh"
+    return (mesh / "faces").is_file() or (mesh / "faces.gz").is_file()
+
+
+def _environment(env: Mapping[str, str] | None) -> dict[str, str]:
+    out = dict(os.environ if env is None else env)
+    # Debian's binaries need only WM_PROJECT_DIR (for etc/controlDict)
+    if "WM_PROJECT_DIR" not in out and _DEBIAN_OPENFOAM.is_dir():
+        out["WM_PROJECT_DIR"] = str(_DEBIAN_OPENFOAM)
+    return out
+
+
+def _find(app: str, env: Mapping[str, str]) -> str:
+    """Path of an application, or the documented error."""
+    path = env.get("PATH", "")
+    if os.sep in app:
+        if os.access(app, os.X_OK):
+            return app
+        raise SolverNotBuiltError(f"{app}: not an executable file")
+    found = shutil.which(app, path=path)
+    if found:
+        return found
+    if shutil.which("blockMesh", path=path) is None:
+        raise OpenFOAMNotFoundError(
+            f"OpenFOAM not found ('blockMesh' is not on PATH, needed for {app}): install "
+            "Debian's openfoam and source foamfiber's etc/bashrc"
+        )
+    if app in PROJECT_APPLICATIONS:
+        raise SolverNotBuiltError(
+            f"{app} not found on PATH: the project is not built (run ./Allwmake) or "
+            "foamfiber's etc/bashrc is not sourced"
+        )
+    raise SolverNotBuiltError(f"{app}: no such OpenFOAM application on PATH")
+
+
+def _fatal_reason(lines: Sequence[str]) -> str | None:
+    """Return the first line of the message of the last FOAM FATAL (IO) ERROR."""
+    for i in range(len(lines) - 1, -1, -1):
+        if "FOAM FATAL" not in lines[i]:
+            continue
+        after = lines[i].split("FOAM FATAL", 1)[1].partition(":")[2].strip()
+        if after:
+            return after
+        for line in lines[i + 1 :]:
+            if line.strip():
+                return line.strip()
+        return None
+    return None
+
+
+def _time_range(case: Path) -> tuple[float, float] | None:
+    try:
+        control = read_dictionary(case / "system" / "controlDict")
+        start = float(control.get("startTime", 0))
+        end = float(control["endTime"])
+    except (KeyError, TypeError, ValueError, FileNotFoundError):
+        return None
+    return start, end
+
+
+def run(
+    case: str | os.PathLike[str],
+    app: str | None = None,
+    *,
+    args: Sequence[str] = (),
+    env: Mapping[str, str] | None = None,
+    progress: bool = True,
+    check: bool = True,
+    validate: bool = True,
+    tail_lines: int = 20,
+) -> RunResult:
+    """Run one OpenFOAM application on a case.
+
+    Parameters
+    ----------
+    case
+        Case folder.
+    app
+        The application (``blockMesh``, ``fiberIcoFoam``, ``postProcess``, ...);
+        the ``application`` of ``system/controlDict`` when None.
+    args
+        Further arguments, e.g. ``["-func", "writeCellCentres"]``.
+    env
+        Environment of the run; ``os.environ`` when None (with
+        ``WM_PROJECT_DIR=/usr/share/openfoam`` added when missing).
+    progress
+        Show a tqdm bar of simulated time [s] against ``endTime`` (on stderr).
+    check
+        Raise :class:`RunFailedError` on a non-zero exit code.
+    validate
+        Check the case first (:func:`foamfiber.validate_case`) when ``app`` is
+        the controlDict's application: impossible parameters fail before the
+        solver starts.
+    tail_lines
+        Lines of the log kept in ``RunFailedError.log_tail``.
+
+    Returns
+    -------
+    RunResult
+        Exit code, log file, last simulated time.
+
+    Raises
+    ------
+    CaseNotFoundError
+        If the folder is not a case.
+    OpenFOAMNotFoundError
+        If OpenFOAM is not on ``PATH``.
+    SolverNotBuiltError
+        If the application is not on ``PATH``.
+    InvalidParameterError
+        If ``validate`` and the case is invalid.
+    RunFailedError
+        If ``check`` and the application fails.
+
+    """
+    from foamfiber._validate import validate_case
+
+    root = case_path(case)
+    control_app = str(read_dictionary(root / "system" / "controlDict").get("application", ""))
+    name = app or control_app
+    if not name:
+        raise ValueError(f"{root}: no application given and none in system/controlDict")
+    environ = _environment(env)
+    exe = _find(name, environ)
+    if validate and Path(name).name == control_app:
+        validate_case(root)
+    log = root / f"log.{Path(name).name}"
+    span = _time_range(root)
+    bar = None
+    last_time: float | None = None
+    tail: list[str] = []
+    with open(log, "w", encoding="utf-8", errors="replace") as fh:
+        proc = subprocess.Popen(
+            [exe, "-case", str(root), *args],
+            env=environ,
+            stdout=subprocess.PIPE,
+            stderr=subprocess.STDOUT,
+            stdin=subprocess.DEVNULL,
+            text=True,
+            errors="replace",
+            bufsize=1,
+        )
+        assert proc.stdout is not None
+        try:
+            for line in proc.stdout:
+                fh.write(line)
+                tail.append(line.rstrip("\n"))
+                if len(tail) > 400:
+                    del tail[:200]
+                m = _TIME_LINE.match(line)
+                if m is None:
+                    continue
+                try:
+                    t = float(m.group(1))
+                except ValueError:
+                    continue
+                last_time = t
+                if progress and span is not None and span[1] > span[0]:
+                    if bar is None:
+                        from tqdm import tqdm
+
+                        bar = tqdm(
+                            total=span[1] - span[0],
+                            desc=Path(name).name,
+                            unit="s",
+                            file=sys.stderr,
+                            mininterval=0.2 if sys.stderr.isatty() else 2.0,
+                            bar_format="{desc}: {percentage:3.0f}%|{bar}| "
+                            "t = {n:.4g}/{total:.4g} s [{elapsed}<{remaining}]",
+                        )
+                    done = min(max(t - span[0], 0.0), float(bar.total))
+                    if done > bar.n:
+                        bar.update(done - bar.n)
+        finally:
+            returncode = proc.wait()
+            if bar is not None:
+                bar.close()
+    if check and returncode != 0:
+        reason = _fatal_reason(tail) or (tail[-1].strip() if tail else "no output")
+        raise RunFailedError(
+            f"{Path(name).name} failed (exit code {returncode}) on {root}: {reason} (log: {log})",
+            app=Path(name).name,
+            returncode=returncode,
+            log=log,
+            log_tail="\n".join(tail[-tail_lines:]),
+        )
+    return RunResult(app=Path(name).name, returncode=returncode, log=log, last_time=last_time)
+
+
+def run_case(
+    case: str | os.PathLike[str],
+    *,
+    env: Mapping[str, str] | None = None,
+    progress: bool = True,
+) -> list[RunResult]:
+    """Run a case from start to end: ``0`` from ``0.orig``, blockMesh, the solver.
+
+    ``0`` is copied from ``0.orig`` when it is missing, ``blockMesh`` runs when
+    the case has no mesh, then the ``application`` of ``system/controlDict``.
+    The case is validated before anything runs, and every application is
+    looked up first, so that a missing solver fails before the mesh is made.
+
+    Parameters
+    ----------
+    case
+        Case folder.
+    env
+        Environment (see :func:`run`).
+    progress
+        Show the progress bar of the solver.
+
+    Returns
+    -------
+    list of RunResult
+        One per application run, in order.
+
+    Raises
+    ------
+    See :func:`run`.
+
+    """
+    from foamfiber._validate import validate_case
+
+    root = case_path(case)
+    validate_case(root)
+    control_app = str(read_dictionary(root / "system" / "controlDict").get("application", ""))
+    if not control_app:
+        raise ValueError(f"{root}: system/controlDict has no application")
+    environ = _environment(env)
+    apps = ([] if has_mesh(root) else ["blockMesh"]) + [control_app]
+    for a in apps:
+        _find(a, environ)
+    if not (root / "0").is_dir() and (root / "0.orig").is_dir():
+        shutil.copytree(root / "0.orig", root / "0")
+    return [
+        run(root, a, env=environ, progress=progress and a == control_app, validate=False)
+        for a in apps
+    ]

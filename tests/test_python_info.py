@@ -1,0 +1,76 @@
+"""``foamfiber info`` / case_info, and the set-up commands new, set, get.
+
+References: the tutorial's own dictionaries (counts of the placements, N,
+flow), and the written times of a reference run.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+import foamfiber as ff
+from foamfiber._cli import main
+
+
+def test_case_info_of_a_fresh_and_a_run_case(tmp_path: Path) -> None:
+    case = ff.new_case("imposedShear", tmp_path / "shear")
+    info = ff.case_info(case)
+    assert info.application == "fiberIcoFoam" and info.flow_type == "linear"
+    assert not info.has_mesh and info.written_times == ()
+    assert [
+        (s.name, s.n_fibers_initial, s.n_segments, s.shape, s.placement) for s in info.sets
+    ] == [
+        ("horizontal", 17, 7, "straight", "box"),
+        ("vertical", 17, 7, "straight", "box"),
+        ("zigzag", 16, 7, "zigzag", "box"),
+    ]
+    ff.set_parameters(
+        case,
+        {
+            "controlDict.endTime": 0.02,
+            "controlDict.writeInterval": 0.01,
+            "fiberSets.vertical.placement": "{ type points; points ((0.05 0.05 0.05)); }",
+        },
+    )
+    ff.run_reference(case)
+    ran = ff.case_info(case / "reference")
+    assert ran.written_times == ("0", "0.01", "0.02")
+    assert {s.name: s.n_fibers_last for s in ran.sets} == {
+        "horizontal": 17,
+        "vertical": 1,
+        "zigzag": 16,
+    }
+    text = ran.format()
+    assert "flow         linear, U0 (0 0 0), G (0 1 0 0 0 0 0 0 0)" in text
+    assert "vertical     1 fibres x 7 segments, straight, placement points" in text
+    assert "written      3 times with fibres: 0 0.01 0.02" in text
+
+
+def test_cli_new_set_get_info(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    dest = tmp_path / "c"
+    assert main(["new", "imposedShear", str(dest)]) == 0
+    assert capsys.readouterr().out.strip() == str(dest)
+    assert main(["new", "imposedShear", str(dest)]) == 1
+    assert "exists" in capsys.readouterr().err
+    assert (
+        main(
+            [
+                "set",
+                str(dest),
+                "flow.G=(0 10 0 0 0 0 0 0 0)",
+                "fiberSets.horizontal.d=2e-5",
+                "controlDict.endTime=0.1",
+            ]
+        )
+        == 0
+    )
+    assert main(["get", str(dest), "flow.G"]) == 0
+    assert capsys.readouterr().out.strip() == "(0 10 0 0 0 0 0 0 0)"
+    assert main(["get", str(dest), "fiberSets.horizontal.d"]) == 0
+    assert capsys.readouterr().out.strip() == "2e-05"
+    assert main(["validate", str(dest)]) == 0
+    assert main(["info", str(dest)]) == 0
+    out = capsys.readouterr().out
+    assert "G (0 10 0 0 0 0 0 0 0)" in out and "time         0 .. 0.1 s" in out

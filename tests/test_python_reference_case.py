@@ -1,0 +1,177 @@
+"""The numpy reference run from case files: fibre sets, Random, output layout.
+
+References, by test:
+- Rand48: glibc's ``srand48``/``lrand48`` (the same generator, called through
+  ctypes), and the libstdc++ ``generate_canonical`` formula
+  ``(g0 + g1 2^31) / 2^62``;
+- box placement: the initial state fiberIcoFoam writes to ``0/lagrangian``
+  (17 significant digits): equal to the last bit;
+- fibre geometry from the dictionary: exact chain geometry (end-to-end length
+  ``N l`` for straight fibres, the zigzag angle between neighbouring axes, the
+  centre of mass at the placement point);
+- output: :func:`foamfiber.read_results` of the written folder returns the
+  arrays :func:`foamfiber.run_reference` returned, bit for bit.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import ctypes.util
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import foamfiber as ff
+
+L = 1e-3  # segment length of the tutorial [m]
+N = 7
+
+
+@pytest.fixture()
+def case(tmp_path: Path) -> Path:
+    c = ff.new_case("imposedShear", tmp_path / "shear")
+    ff.set_parameters(
+        c,
+        {
+            "controlDict.endTime": 0.02,
+            "controlDict.deltaT": 1e-3,
+            "controlDict.writeInterval": 0.01,
+        },
+    )
+    return c
+
+
+def test_rand48_matches_glibc_lrand48() -> None:
+    libc = ctypes.CDLL(ctypes.util.find_library("c"))
+    libc.lrand48.restype = ctypes.c_long
+    for seed in (1, 2, 3, 123456, 2**31 - 1):
+        libc.srand48(ctypes.c_long(seed))
+        rng = ff.OpenFOAMRandom(seed)
+        assert [rng.raw31() for _ in range(50)] == [libc.lrand48() for _ in range(50)]
+
+
+def test_sample01_is_generate_canonical() -> None:
+    a, b = ff.OpenFOAMRandom(7), ff.OpenFOAMRandom(7)
+    for _ in range(100):
+        g0, g1 = b.raw31(), b.raw31()
+        x = a.sample01()
+        assert x == (float(g0) + float(g1) * 2.0**31) / 2.0**62
+        assert 0.0 <= x < 1.0
+
+
+def test_fibres_from_dictionary_have_the_exact_geometry(case: Path) -> None:
+    rc = ff.reference_case(case, initial="dictionary")
+    props = ff.read_dictionary(case / "constant" / "fiberCloudProperties")
+    assert [s.name for s in rc.sets] == list(props["fiberSets"])
+    for s in rc.sets:
+        f = s.fibers
+        pl = props["fiberSets"][s.name]["placement"]
+        assert f.n_fibers == pl["count"] and f.n_segments == N
+        start = f.r - 0.5 * L * f.z
+        end = f.r + 0.5 * L * f.z
+        assert np.abs(start[:, 1:] - end[:, :-1]).max() < 1e-15  # joints closed
+        com = f.r.mean(axis=1)  # uniform segments
+        assert np.all(com >= np.array(pl["min"]) - 1e-15)
+        assert np.all(com <= np.array(pl["max"]) + 1e-15)
+        if s.name == "zigzag":
+            cosines = np.einsum("fna,fna->fn", f.z[:, 1:], f.z[:, :-1])
+            np.testing.assert_allclose(cosines, math.cos(math.radians(90)), atol=1e-15)
+        else:
+            e2e = np.linalg.norm(end[:, -1] - start[:, 0], axis=-1)
+            np.testing.assert_allclose(e2e, N * L, rtol=1e-14)
+        # initialVelocity fluid: v = u(r) = G r, w = Omega
+        np.testing.assert_allclose(f.v, f.r @ rc.flow.G.T, rtol=0, atol=1e-18)
+        np.testing.assert_allclose(f.w, np.broadcast_to(rc.flow.angular_velocity, f.w.shape))
+
+
+def test_points_and_file_shapes(case: Path) -> None:
+    rng = np.random.default_rng(0)
+    # a shape file of 2 bent fibres: N lines "rx ry rz zx zy zz" each
+    rows = []
+    for c in ((0.03, 0.04, 0.05), (0.06, 0.05, 0.05)):
+        z = rng.normal(size=(N, 3))
+        z /= np.linalg.norm(z, axis=1, keepdims=True)
+        q = np.zeros((N, 3))
+        for i in range(N - 1):
+            q[i + 1] = q[i] + 0.5 * L * z[i] + 0.5 * L * z[i + 1]
+        r = q - q.mean(axis=0) + c
+        rows += [" ".join(repr(float(x)) for x in (*r[i], *z[i])) for i in range(N)]
+    (case / "constant" / "fibres.dat").write_text("\n".join(rows) + "\n")
+    ff.set_parameters(
+        case,
+        {
+            "fiberSets.horizontal.placement": "{ type points; points ((0.05 0.05 0.05) "
+            "(0.04 0.06 0.05)); }",
+            "fiberSets.vertical.shape": "file",
+            "fiberSets.vertical.file": '"<constant>/fibres.dat"',
+        },
+        validate=False,
+    )
+    # file shape takes no placement/direction: drop them with a full set dict
+    ff.set_parameters(case, {"fiberSets.vertical": '{ shape file; file "<constant>/fibres.dat"; }'})
+    rc = ff.reference_case(case, initial="dictionary")
+    sets = {s.name: s for s in rc.sets}
+    h = sets["horizontal"].fibers
+    np.testing.assert_allclose(
+        h.r.mean(axis=1), [[0.05, 0.05, 0.05], [0.04, 0.06, 0.05]], rtol=1e-15
+    )
+    v = sets["vertical"].fibers
+    want = np.array([[float(x) for x in ln.split()] for ln in rows]).reshape(2, N, 6)
+    np.testing.assert_array_equal(v.r, want[..., :3])
+    np.testing.assert_allclose(v.z, want[..., 3:], rtol=1e-15)
+
+
+def test_run_reference_without_openfoam(case: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setenv("PATH", "/nonexistent")  # no OpenFOAM application reachable
+    res = ff.run_reference(case)
+    assert res.time_names == ("0", "0.01", "0.02")
+    out = case / "reference"
+    assert res.case == out
+    again = ff.read_results(out)
+    assert again.time_names == res.time_names
+    for s in res:
+        t = again[s.name]
+        assert s.centre.shape == (3, s.n_fibers, N, 3)
+        np.testing.assert_array_equal(t.centre, s.centre)
+        np.testing.assert_array_equal(t.velocity, s.velocity)
+        np.testing.assert_array_equal(t.reynolds, s.reynolds)
+        np.testing.assert_array_equal(t.fiber_id, s.fiber_id)
+        assert np.all(s.reynolds[1:] > 0) and np.all(s.reynolds[0] == 0)
+    # the fibres moved with the shear u = (y, 0, 0): dx ~ y dt
+    h = res["horizontal"]
+    dx = h.centre[-1, :, :, 0] - h.centre[0, :, :, 0]
+    np.testing.assert_allclose(dx, h.centre[0, :, :, 1] * 0.02, rtol=1e-3)
+    # a written-arrays-only run
+    res2 = ff.run_reference(case, write=False)
+    np.testing.assert_array_equal(res2["zigzag"].centre, res["zigzag"].centre)
+
+
+def test_reference_needs_a_linear_flow(case: Path) -> None:
+    ff.set_parameters(case, {"flow": "{ type interpolated; }"})
+    with pytest.raises(ValueError, match="needs an imposed linear flow"):
+        ff.run_reference(case)
+
+
+def test_reference_rejects_fibres_outside(case: Path) -> None:
+    ff.set_parameters(case, {"fiberSets.horizontal.placement.min": "(0.2 0.015 0.05)"})
+    with pytest.raises(ValueError, match="starts outside the mesh"):
+        ff.run_reference(case, write=False)
+
+
+@pytest.mark.solver
+def test_box_placement_equals_solver_initial_state(case: Path, foam_env: dict[str, str]) -> None:
+    ff.set_parameters(case, {"controlDict.endTime": 1e-3, "controlDict.writeInterval": 1e-3})
+    ff.run_case(case, env=foam_env, progress=False)
+    written = ff.read_state(case, "0")
+    rc = ff.reference_case(case, initial="dictionary")
+    for s in rc.sets:
+        w = written[s.name]
+        np.testing.assert_array_equal(s.fiber_id, w.fiber_id)
+        for mine, theirs in ((s.fibers.r, w.centre), (s.fibers.z, w.axis)):
+            err = np.abs(mine - theirs).max() / np.abs(theirs).max()
+            assert err <= 2e-16, f"{s.name}: initial state differs by {err:.3g} (relative)"
+        np.testing.assert_allclose(s.fibers.v, w.velocity, rtol=1e-15, atol=1e-18)
+    # with a state at the start time the reference restarts from it, as the solver
+    assert ff.reference_case(case).restart

@@ -1,0 +1,221 @@
+"""Running OpenFOAM from Python and the command line, and the CLI's error paths.
+
+References: the documented messages and exit codes of ``foamfiber``
+(python/README.md, foamfiber._cli): 0 ok, 1 failure with a one-line reason
+``foamfiber <command>: <reason>`` on stderr (a failed run adds the end of its
+log), 2 usage; for failed runs the first line of OpenFOAM's FOAM FATAL ERROR.
+"""
+
+from __future__ import annotations
+
+import os
+import subprocess
+from pathlib import Path
+
+import pytest
+
+import foamfiber as ff
+from foamfiber._cli import main
+
+ROOT = Path(__file__).resolve().parents[1]
+APPBIN = ROOT / "platforms" / "linux64GccDPInt32Opt" / "bin"
+SUBCOMMANDS = (
+    "new",
+    "set",
+    "get",
+    "validate",
+    "run",
+    "info",
+    "export",
+    "plot",
+    "pictures",
+    "imposed-flow",
+    "reference",
+)
+
+
+@pytest.fixture()
+def case(tmp_path: Path) -> Path:
+    c = ff.new_case("imposedShear", tmp_path / "shear")
+    ff.set_parameters(c, {"controlDict.endTime": 0.02, "controlDict.writeInterval": 0.01})
+    return c
+
+
+def _use_env(monkeypatch: pytest.MonkeyPatch, env: dict[str, str], **changes: str) -> None:
+    for k, v in {**env, **changes}.items():
+        monkeypatch.setenv(k, v)
+
+
+def _stderr_lines(capsys: pytest.CaptureFixture[str]) -> list[str]:
+    return capsys.readouterr().err.strip().splitlines()
+
+
+@pytest.mark.solver
+def test_run_from_python_with_progress_and_log(
+    case: Path, foam_env: dict[str, str], capsys: pytest.CaptureFixture[str]
+) -> None:
+    mesh = ff.run(case, "blockMesh", env=foam_env, progress=False)
+    assert mesh.returncode == 0 and mesh.log == case / "log.blockMesh"
+    assert ff.has_mesh(case)
+    solver = ff.run(case, env=foam_env)  # the controlDict application
+    assert solver.app == "fiberIcoFoam" and solver.last_time == pytest.approx(0.02)
+    log = (case / "log.fiberIcoFoam").read_text()
+    assert "Time = 0.02" in log and log.rstrip().endswith("End")
+    assert "t = 0.02/0.02 s" in capsys.readouterr().err  # the tqdm bar
+    # any utility, with arguments
+    pp = ff.run(
+        case,
+        "postProcess",
+        args=["-func", "writeCellCentres", "-time", "0"],
+        env=foam_env,
+        progress=False,
+    )
+    assert pp.returncode == 0 and (case / "0" / "C").is_file()
+
+
+@pytest.mark.openfoam
+def test_failing_run_broken_control_dict(
+    case: Path,
+    foam_env: dict[str, str],
+    capsys: pytest.CaptureFixture[str],
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    ff.set_parameters(case, {"controlDict.writeControl": "bogus"}, validate=False)
+    # before anything runs: the validation names the entry and the allowed values
+    with pytest.raises(ff.InvalidParameterError, match="controlDict.writeControl = bogus"):
+        ff.run_case(case, env=foam_env)
+    assert not (case / "log.blockMesh").exists()
+    # an application run without validation: OpenFOAM's own error, the log kept
+    with pytest.raises(ff.RunFailedError) as err:
+        ff.run(case, "blockMesh", env=foam_env, progress=False)
+    msg = str(err.value)
+    assert msg.startswith(f"blockMesh failed (exit code 1) on {case}: bogus is not in enumeration")
+    assert err.value.returncode == 1 and "FOAM FATAL" in err.value.log_tail
+    assert (case / "log.blockMesh").is_file()
+    # the command line: one line, then the end of the log; exit code 1
+    _use_env(monkeypatch, foam_env)
+    assert main(["run", str(case), "--app", "blockMesh", "--no-progress"]) == 1
+    lines = _stderr_lines(capsys)
+    assert lines[0].startswith("foamfiber run: blockMesh failed (exit code 1) on ")
+    assert lines[1] == f"--- end of {case / 'log.blockMesh'} ---"
+    assert any("FOAM FATAL" in ln for ln in lines[2:])
+    assert main(["run", str(case), "--no-progress"]) == 1
+    assert _stderr_lines(capsys) == [
+        "foamfiber run: controlDict.writeControl = bogus: unknown; allowed: none, timeStep, "
+        "runTime, adjustable, adjustableRunTime, clockTime, cpuTime"
+    ]
+
+
+@pytest.mark.solver
+def test_failing_solver_run_cli(
+    case: Path,
+    foam_env: dict[str, str],
+    capsys: pytest.CaptureFixture[str],
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    # a fibre outside the mesh: valid parameters, the solver stops
+    ff.set_parameters(case, {"fiberSets.horizontal.placement.min": "(0.2 0.015 0.05)"})
+    _use_env(monkeypatch, foam_env)
+    assert main(["run", str(case), "--no-progress"]) == 1
+    lines = _stderr_lines(capsys)
+    assert lines[0].startswith(
+        f"foamfiber run: fiberIcoFoam failed (exit code 1) on {case}: Fibre set horizontal, "
+        "fibre 0: segment 0 starts outside the mesh, at ("
+    ), lines[0]
+    assert lines[0].endswith(f"(log: {case / 'log.fiberIcoFoam'})")
+    assert lines[1] == f"--- end of {case / 'log.fiberIcoFoam'} ---"
+    assert any("FOAM FATAL IO ERROR" in ln for ln in lines)
+
+
+@pytest.mark.openfoam
+def test_solver_not_built(
+    case: Path,
+    foam_env: dict[str, str],
+    capsys: pytest.CaptureFixture[str],
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    path = os.pathsep.join(p for p in foam_env["PATH"].split(os.pathsep) if Path(p) != APPBIN)
+    _use_env(monkeypatch, foam_env, PATH=path)
+    assert main(["run", str(case)]) == 1
+    assert _stderr_lines(capsys) == [
+        "foamfiber run: fiberIcoFoam not found on PATH: the project is not built "
+        "(run ./Allwmake) or foamfiber's etc/bashrc is not sourced"
+    ]
+    # nothing ran: the missing solver is found before blockMesh
+    assert not ff.has_mesh(case) and not list(case.glob("log.*"))
+    with pytest.raises(ff.SolverNotBuiltError):
+        ff.run(case, "fiberIcoFoam")
+
+
+def test_openfoam_missing(
+    case: Path, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
+) -> None:
+    monkeypatch.setenv("PATH", "/nonexistent")
+    assert main(["run", str(case)]) == 1
+    assert _stderr_lines(capsys) == [
+        "foamfiber run: OpenFOAM not found ('blockMesh' is not on PATH, needed for blockMesh): "
+        "install Debian's openfoam and source foamfiber's etc/bashrc"
+    ]
+    with pytest.raises(ff.OpenFOAMNotFoundError):
+        ff.run(case, "blockMesh")
+
+
+def test_missing_case(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    missing = tmp_path / "nothing"
+    for cmd in (["run"], ["info"], ["set"], ["reference"], ["validate"]):
+        argv = [*cmd, str(missing)] + (["flow.G=(0 1 0 0 0 0 0 0 0)"] if cmd == ["set"] else [])
+        assert main(argv) == 1, cmd
+        assert _stderr_lines(capsys) == [f"foamfiber {cmd[0]}: {missing}: no such case folder"]
+
+
+def test_invalid_parameter_cli(case: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    before = (case / "constant" / "fiberCloudProperties").read_bytes()
+    assert main(["set", str(case), "fiberSets.horizontal.d=-1"]) == 1
+    assert _stderr_lines(capsys) == ["foamfiber set: fiberSets.horizontal.d = -1: must be > 0"]
+    assert main(["set", str(case), "nonsense.key=1"]) == 1
+    assert "unknown first component 'nonsense'" in capsys.readouterr().err
+    assert (case / "constant" / "fiberCloudProperties").read_bytes() == before
+    # written anyway (--no-validate): validate and run refuse it, nothing runs
+    assert main(["set", str(case), "fiberSets.horizontal.d=-1", "--no-validate"]) == 0
+    assert main(["validate", str(case)]) == 1
+    assert main(["run", str(case)]) == 1
+    assert _stderr_lines(capsys)[-1] == "foamfiber run: fiberSets.horizontal.d = -1: must be > 0"
+    assert not list(case.glob("log.*"))
+
+
+def test_usage_errors_exit_2(case: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    for argv in (
+        [],
+        ["frobnicate"],
+        ["run"],
+        ["set", str(case), "flow.G"],
+        ["run", str(case), "--args", "-x"],
+        ["export", str(case), "--format", "xyz"],
+    ):
+        with pytest.raises(SystemExit) as exc:
+            main(argv)
+        assert exc.value.code == 2, argv
+        assert "error" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("command", SUBCOMMANDS)
+def test_help_on_every_subcommand(command: str, capsys: pytest.CaptureFixture[str]) -> None:
+    with pytest.raises(SystemExit) as exc:
+        main([command, "--help"])
+    assert exc.value.code == 0
+    assert capsys.readouterr().out.startswith(f"usage: foamfiber {command}")
+
+
+def test_installed_entry_point(tmp_path: Path) -> None:
+    exe = ROOT / ".venv" / "bin" / "foamfiber"
+    if not exe.is_file():
+        pytest.skip(f"no {exe}")
+    ok = subprocess.run([exe, "--version"], capture_output=True, text=True, check=False)
+    assert ok.returncode == 0 and ok.stdout.strip() == f"foamfiber {ff.__version__}"
+    bad = subprocess.run(
+        [exe, "info", str(tmp_path / "x")], capture_output=True, text=True, check=False
+    )
+    assert bad.returncode == 1
+    assert bad.stderr == f"foamfiber info: {tmp_path / 'x'}: no such case folder\n"
+    usage = subprocess.run([exe], capture_output=True, text=True, check=False)
+    assert usage.returncode == 2

@@ -21,7 +21,6 @@ from dataclasses import dataclass
 
 import numpy as np
 import pytest
-from scipy.integrate import quad
 from scipy.special import ellipk
 
 from foamfiber.reference import Fluid, Options, make_fibers, step
@@ -143,68 +142,29 @@ def test_energy_small_amplitude_within_half_percent(history: History) -> None:
     """Reference: E = const (4.12-4.15); |E/E0 - 1| < 0.5 % over 50 periods at theta0 = 0.05.
 
     Budget: the bounded symplectic-Euler oscillation, relative amplitude ~ omega0 dt/2
-    = 1.9e-3, plus the drift of test_energy_decay_rate (9/32) theta0^2 omega0^2 dt t =
-    8.5e-4 at t = 82 s: 2.8e-3 < 5e-3.
+    = 1.9e-3 < 5e-3 (no drift: test_energy_does_not_drift).
     """
     rel = np.abs(history.energy[:, 0] / history.e0[0] - 1)
     print(f"theta0=0.05: max |E/E0 - 1| = {rel.max():.2e}")
     assert rel.max() < 5e-3
 
 
-def predicted_decay_rate(theta0: float) -> float:
-    """Relative energy-decay rate of the scheme, -(1/E) dE/dt, to first order in dt.
-
-    Derivation (docs/model.md section 7): with the rods symmetric, v_1 = -(l/2) w x z_{n-1}
-    and the old velocity is tangent to z_{n-2}; eliminating X from (2.18), (2.20), (*)
-    gives omega_n = [1 - (3/4)(1 - cos delta)] omega_{n-1} + dt (torque)/(I + m l^2/4)
-    with delta = omega_{n-1} dt. The kinetic energy thus loses the fraction
-    (3/4) delta^2 per step: dE/dt = -(3/8) dt J <omega^4> per rod with
-    E = J omega0^2 (1 - cos theta0), omega^2 = 2 omega0^2 (cos theta - cos theta0).
+def test_energy_does_not_drift(history: History) -> None:
+    """Reference: E = const (4.12-4.15). With the velocity rebuild of docs/model.md
+    section 7 the scheme reduces, for the two-rod pendulum, to symplectic Euler in
+    the rod angle: the energy error oscillates with an amplitude of O(omega0 dt) and
+    does not grow. Asserted: the largest error over the last 5 periods is within
+    10 % of the largest over the first 5 (a drift of the old scheme's 2.9 % per 50
+    periods would show as a factor of about 10).
     """
-
-    def thetadot(th: float) -> float:
-        return math.sqrt(max(2 * OMEGA0**2 * (math.cos(th) - math.cos(theta0)), 0.0))
-
-    period = exact_period(theta0)
-    mean_w4 = 4 / period * quad(lambda th: thetadot(th) ** 3, 0, theta0)[0]
-    return 3 / 8 * DT * mean_w4 / (OMEGA0**2 * (1 - math.cos(theta0)))
-
-
-def test_energy_decay_rate(history: History) -> None:
-    """Reference: the decay rate derived in predicted_decay_rate (analytical, first order
-    in dt); measured from a straight-line fit of ln(period-mean energy); within 5 %.
-
-    The neglected terms are O(omega0 dt) = 0.4 % and the finite-amplitude effects are
-    in the integral, so 5 % is a margin for the fit only. At theta0 = 0.3 the
-    predicted loss over 50 periods is 2.9 %: the spec's scheme is *not* energy
-    conserving to first order (docs/model.md section 7, corrected).
-    """
-    for i, th0 in enumerate(THETA0[1:], start=1):
-        period = exact_period(th0)
-        n_per = round(period / DT)
-        n_full = (len(history.t) - 1) // n_per
-        e = (
-            history.energy[1 : 1 + n_full * n_per, i]
-            .reshape(n_full, n_per)
-            .mean(axis=1)
-        )
-        tm = history.t[1 : 1 + n_full * n_per].reshape(n_full, n_per).mean(axis=1)
-        slope = np.polyfit(tm, np.log(e), 1)[0]
-        pred = predicted_decay_rate(th0)
-        print(
-            f"theta0={th0}: decay rate measured {-slope:.4e} 1/s, predicted {pred:.4e} 1/s, "
-            f"loss over 50 periods {1 - e[-1] / history.e0[i]:.2%}"
-        )
-        assert abs(-slope / pred - 1) < 0.05
+    for i, th0 in enumerate(THETA0):
+        n5 = round(5 * exact_period(th0) / DT)
+        rel = np.abs(history.energy[:, i] / history.e0[i] - 1)
+        first, last = rel[1 : n5 + 1].max(), rel[-n5:].max()
+        print(f"theta0={th0}: max |E/E0 - 1| first 5 periods {first:.3e}, last 5 {last:.3e}")
+        assert last < 1.1 * first
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason=(
-        "the model.md scheme dissipates energy at relative rate ~ (9/32) theta0^2 omega0^2 dt: "
-        "3 % over 50 periods at theta0 = 0.3, dt = 1e-3 (would need dt <= 1.5e-4)"
-    ),
-)
 def test_energy_large_amplitude_within_half_percent(history: History) -> None:
     """Reference: E = const (4.12-4.15); brief's criterion 0.5 % over 50 periods at
     theta0 = 0.3, dt = 1e-3. Known to fail (see test_energy_decay_rate).

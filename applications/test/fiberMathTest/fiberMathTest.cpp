@@ -869,6 +869,19 @@ void referenceStep
         {
             st.r[i] = q[i] + cn - mq/mSum;
         }
+        // Velocity rebuild (section 7, step 4)
+        std::vector<Vec3> pv(N, Vec3::Zero());
+        Vec3 mp = Vec3::Zero();
+        for (int i = 1; i < N; ++i)
+        {
+            pv[i] = pv[i-1] + p[i-1].l/2*st.w[i-1].cross(st.z[i-1])
+              + p[i].l/2*st.w[i].cross(st.z[i]);
+            mp += m[i]*pv[i];
+        }
+        for (int i = 0; i < N; ++i)
+        {
+            st.v[i] = pv[i] + mv/mSum - mp/mSum;
+        }
     }
     else
     {

@@ -631,6 +631,29 @@ StepDiagnostics FiberStepper::step
         {
             store((load(r[i]) + cNew) - qBar, r[i]);
         }
+
+        // Velocity rebuild (section 7, step 4): the joints move together
+        // with the new axes, p_0 = 0,
+        // p_{i+1} = p_i + (l_i/2) w_i x z_i + (l_{i+1}/2) w_{i+1} x z_{i+1},
+        // v_i = p_i + sum_k m_k v_k / sum_k m_k - sum_k m_k p_k / sum_k m_k
+        const V3 vBar = invM*mv;
+        V3 p = zero3();
+        V3 mp = zero3();
+        V3 hwPrev = c[0].halfL*cross(load(w[0]), load(z[0]));
+        store(p, v[0]);
+        for (int i = 1; i < N; ++i)
+        {
+            const V3 hw = c[i].halfL*cross(load(w[i]), load(z[i]));
+            p += hwPrev + hw;
+            store(p, v[i]);
+            mp += c[i].m*p;
+            hwPrev = hw;
+        }
+        const V3 pBar = invM*mp;
+        for (int i = 0; i < N; ++i)
+        {
+            store((load(v[i]) + vBar) - pBar, v[i]);
+        }
     }
     else
     {

@@ -13,12 +13,27 @@ Modules
     Equivalent spheroid and resistance functions (thesis 2.7-2.8, 2.3.1).
 ``_model``
     State, options, the time step and diagnostics (thesis 2.1-2.31, B, ch. 4).
+``_elastic``
+    Elastic joints: frames, joint rotations, bending and twisting moments
+    (docs/model.md section 9, beyond the thesis).
+``_regimes``
+    Studies with elastic fibres: the largest stable time step and the
+    Forgacs-Mason regimes in simple shear.
 ``_scene``
     The scene / state text files shared with the C++ driver.
 """
 
 from __future__ import annotations
 
+from ._elastic import (
+    Elasticity,
+    JointState,
+    elastic_joint_state,
+    joint_stiffness,
+    parallel_transport_frames,
+    rotation_log,
+    second_moments,
+)
 from ._model import (
     Energies,
     FiberSet,
@@ -26,14 +41,28 @@ from ._model import (
     Fluid,
     LinearFlow,
     Options,
+    StartEnd,
     StepDiagnostics,
+    elastic_energy,
     energies,
     inertia_tensor,
     joint_gaps,
     make_fibers,
+    relative_rotations,
     run,
     step,
     straight_fibers,
+    with_frames,
+)
+from ._regimes import (
+    RegimeRow,
+    classify_rotation,
+    forgacs_mason_critical_ratio,
+    forgacs_mason_study,
+    format_regime_table,
+    is_stable,
+    largest_stable_dt,
+    stiffness_ratio,
 )
 from ._resistance import (
     COX_MIN_ASPECT_RATIO,
@@ -50,32 +79,51 @@ from ._scene import Scene, State, read_scene, read_state, write_scene, write_sta
 
 __all__ = [
     "COX_MIN_ASPECT_RATIO",
+    "Elasticity",
     "Energies",
     "FiberSet",
     "FlowAtCentres",
     "Fluid",
+    "JointState",
     "LinearFlow",
     "Options",
+    "RegimeRow",
     "ResistanceFunctions",
     "Scene",
+    "StartEnd",
     "State",
     "StepDiagnostics",
     "check_cox_validity",
+    "classify_rotation",
     "cox_aspect_ratio",
     "eccentricity",
+    "elastic_energy",
+    "elastic_joint_state",
     "energies",
+    "forgacs_mason_critical_ratio",
+    "forgacs_mason_study",
+    "format_regime_table",
     "inertia_tensor",
+    "is_stable",
     "jeffery_shape_factor",
     "joint_gaps",
+    "joint_stiffness",
+    "largest_stable_dt",
     "make_fibers",
+    "parallel_transport_frames",
     "read_scene",
     "read_state",
+    "relative_rotations",
     "resistance_from_aspect_ratio",
     "resistance_from_eccentricity",
+    "rotation_log",
     "run",
+    "second_moments",
     "segment_resistance",
     "step",
+    "stiffness_ratio",
     "straight_fibers",
+    "with_frames",
     "write_scene",
     "write_state",
 ]

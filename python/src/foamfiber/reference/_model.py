@@ -57,6 +57,12 @@ from typing import Literal, NamedTuple, get_args
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from ._elastic import (
+    Elasticity,
+    elastic_joint_state,
+    orthonormalised,
+    parallel_transport_frames,
+)
 from ._resistance import check_cox_validity, segment_resistance
 
 __all__ = [
@@ -66,19 +72,24 @@ __all__ = [
     "Fluid",
     "LinearFlow",
     "Options",
+    "StartEnd",
     "StepDiagnostics",
+    "elastic_energy",
     "energies",
     "inertia_tensor",
     "joint_gaps",
     "make_fibers",
+    "relative_rotations",
     "run",
     "step",
     "straight_fibers",
+    "with_frames",
 ]
 
 RotationalInertia = Literal["cylinder", "thinRod", "none"]
 Solver = Literal["direct", "tikhonov"]
 Scheme = Literal["projected", "thesis"]
+StartEnd = Literal["free", "pinned", "clamped"]
 
 FloatArray = NDArray[np.float64]
 
@@ -194,6 +205,15 @@ class Options:
         (used by ``solver="tikhonov"`` only; default 1e-6).
     scheme : {"projected", "thesis"}
         Position/orientation update (docs/model.md section 7).
+    external_torque : array_like of shape (F, N, 3) or None
+        Constant external torque per segment [N m] (``externalTorque``, section 9).
+    elastic : Elasticity or None
+        Elastic bending and twisting joints (``elasticJoints``, section 9); ``None``
+        (default): free joints, as in the thesis.
+    start_end : {"free", "pinned", "clamped"}
+        Condition at the start point of segment 0 (``startEnd``, section 9):
+        ``free`` (default), ``pinned`` (start point fixed, rotation free) or
+        ``clamped`` (segment 0 fixed: start point and frame).
 
     Notes
     -----
@@ -201,6 +221,10 @@ class Options:
     inertia, the direct solver and the projected scheme.
     ``rotational_inertia="none"`` requires ``viscous_drag`` (the rotational matrix
     ``K`` would be singular about the axis otherwise).
+    With ``elastic=None``, ``start_end="free"`` and no external torque the step is
+    bit for bit that of sections 4-8; ``elastic`` or a fixed start end select the
+    coupled solver of section 9, which needs ``solver="direct"`` and
+    ``scheme="projected"``.
 
     """
 
@@ -214,12 +238,16 @@ class Options:
     solver: Solver = "direct"
     tikhonov_alpha: float = 1e-6
     scheme: Scheme = "projected"
+    external_torque: FloatArray | None = None
+    elastic: Elasticity | None = None
+    start_end: StartEnd = "free"
 
     def __post_init__(self) -> None:
         for name, kind in (
             ("rotational_inertia", RotationalInertia),
             ("solver", Solver),
             ("scheme", Scheme),
+            ("start_end", StartEnd),
         ):
             if getattr(self, name) not in get_args(kind):
                 raise ValueError(
@@ -235,6 +263,24 @@ class Options:
                 raise ValueError(f"external_force must have shape (F, N, 3), got {ext.shape}")
             ext.setflags(write=False)
             object.__setattr__(self, "external_force", ext)
+        if self.external_torque is not None:
+            ext_t = np.array(self.external_torque, dtype=np.float64)
+            if ext_t.ndim != 3 or ext_t.shape[-1] != 3:
+                raise ValueError(f"external_torque must have shape (F, N, 3), got {ext_t.shape}")
+            ext_t.setflags(write=False)
+            object.__setattr__(self, "external_torque", ext_t)
+        if self.elastic is not None and not isinstance(self.elastic, Elasticity):
+            raise TypeError(f"elastic must be an Elasticity or None, got {type(self.elastic)}")
+        if self.coupled and (self.solver != "direct" or self.scheme != "projected"):
+            raise ValueError(
+                "elastic joints and fixed start ends need solver='direct' and "
+                "scheme='projected' (docs/model.md section 9)"
+            )
+
+    @property
+    def coupled(self) -> bool:
+        """Whether the step uses the coupled (section 9) solver."""
+        return self.elastic is not None or self.start_end != "free"
 
 
 @dataclass(frozen=True, kw_only=True, eq=False)
@@ -253,6 +299,11 @@ class FiberSet:
         Segment angular velocities [1/s].
     d, l, rho : array_like, broadcastable to (F, N)
         Segment diameter [m], length [m] and density [kg/m^3].
+    y : array_like, shape (F, N, 3), optional
+        Second material axis of each segment, unit and perpendicular to ``z``
+        (thesis 2.1; frame ``[y x z, y, z]``), needed by elastic joints
+        (docs/model.md section 9). ``None`` (default): no frames; :func:`step`
+        with elastic joints then starts from :func:`with_frames`.
 
     Notes
     -----
@@ -269,6 +320,7 @@ class FiberSet:
     d: FloatArray
     l: FloatArray  # noqa: E741
     rho: FloatArray
+    y: FloatArray | None = None
     _volume: FloatArray = field(init=False, repr=False)
     _mass: FloatArray = field(init=False, repr=False)
 
@@ -283,6 +335,14 @@ class FiberSet:
             object.__setattr__(self, name, _frozen_array(getattr(self, name), shape[:2], name))
         if np.any(~(self.d > 0)) or np.any(~(self.l > 0)) or np.any(~(self.rho >= 0)):
             raise ValueError("d and l must be positive and rho non-negative")
+        if self.y is not None:
+            object.__setattr__(self, "y", _frozen_array(self.y, shape, "y"))
+            zn = self.z / _norm(self.z)[..., None]
+            err = np.maximum(np.abs(_dot(self.y, zn)), np.abs(_norm(self.y) - 1.0))
+            if not np.all(err <= 1e-8):
+                raise ValueError(
+                    f"y must be unit and perpendicular to z (to 1e-8), worst {np.max(err)!r}"
+                )
         volume = 0.25 * math.pi * self.d * self.d * self.l
         mass = self.rho * volume
         volume.setflags(write=False)
@@ -322,13 +382,22 @@ class FiberSet:
 
     @classmethod
     def _trusted(
-        cls, r: FloatArray, z: FloatArray, v: FloatArray, w: FloatArray, like: FiberSet
+        cls,
+        r: FloatArray,
+        z: FloatArray,
+        v: FloatArray,
+        w: FloatArray,
+        like: FiberSet,
+        y: FloatArray | None = None,
     ) -> FiberSet:
         """Build a state sharing the parameters of ``like`` (fresh float64 arrays only)."""
         new = object.__new__(cls)
         for name, arr in (("r", r), ("z", z), ("v", v), ("w", w)):
             arr.setflags(write=False)
             object.__setattr__(new, name, arr)
+        if y is not None:
+            y.setflags(write=False)
+        object.__setattr__(new, "y", y)
         for name in ("d", "l", "rho", "_volume", "_mass"):
             object.__setattr__(new, name, getattr(like, name))
         return new
@@ -347,6 +416,7 @@ def make_fibers(
     rho: ArrayLike,
     v: ArrayLike | None = None,
     w: ArrayLike | None = None,
+    y: ArrayLike | None = None,
 ) -> FiberSet:
     """Build a :class:`FiberSet`, with zero velocities by default.
 
@@ -358,6 +428,8 @@ def make_fibers(
         Diameter [m], length [m], density [kg/m^3].
     v, w : array_like, shape (F, N, 3), optional
         Velocities [m/s] and angular velocities [1/s]; zero if omitted.
+    y : array_like, shape (F, N, 3), optional
+        Second frame axes [-] (see :class:`FiberSet`); none if omitted.
 
     Returns
     -------
@@ -374,7 +446,27 @@ def make_fibers(
         d=np.asarray(d, dtype=np.float64),
         l=np.asarray(l, dtype=np.float64),
         rho=np.asarray(rho, dtype=np.float64),
+        y=None if y is None else np.asarray(y, dtype=np.float64),
     )
+
+
+def with_frames(fibers: FiberSet) -> FiberSet:
+    """Return ``fibers`` with untwisted frames (parallel transport along each chain).
+
+    Parameters
+    ----------
+    fibers : FiberSet
+        Any state; its ``y``, if any, is replaced.
+
+    Returns
+    -------
+    FiberSet
+        Same state with ``y`` from :func:`parallel_transport_frames` (docs/model.md
+        section 9): the joint rotations are pure bends (no twist).
+
+    """
+    zn = fibers.z / _norm(fibers.z)[..., None]
+    return fibers.replace(y=parallel_transport_frames(zn))
 
 
 def straight_fibers(
@@ -525,6 +617,16 @@ class StepDiagnostics:
         new velocities and the fluid velocity at the old centres [-] (0 if ``nu = 0``).
     joint_forces : ndarray, shape (F, N-1, 3)
         Joint forces ``X_j``, ``j = 1..N-1`` [N].
+    max_frame_error : float
+        ``max(|y.z|, ||y| - 1|)`` over the segments of the new state [-] (0 without
+        frames; section 9).
+    joint_moments : ndarray, shape (F, N-1, 3), or None
+        Joint moments ``Y_j`` of the step (elastic plus damping, on segment ``j-1``
+        as ``+Y_j``) [N m]; ``None`` without elastic joints (section 9).
+    solved_velocity : ndarray, shape (F, N, 3), or None
+        Velocities from the solve of the step, before the velocity rebuild of
+        section 7 (they satisfy the discrete equations of motion and (*) with the
+        old axes) [m/s].
 
     """
 
@@ -533,6 +635,9 @@ class StepDiagnostics:
     max_constraint_residual: float
     reynolds: FloatArray
     joint_forces: FloatArray
+    max_frame_error: float = 0.0
+    joint_moments: FloatArray | None = None
+    solved_velocity: FloatArray | None = None
 
 
 class Energies(NamedTuple):
@@ -609,6 +714,19 @@ def _chain(z: FloatArray, l: FloatArray, c: FloatArray, m: FloatArray) -> FloatA
     q = np.zeros(z.shape)
     np.cumsum(half[:, :-1] + half[:, 1:], axis=1, out=q[:, 1:])
     return q + (c - _mass_average(m, q))[:, None, :]
+
+
+def _joint_velocities(w: FloatArray, z: FloatArray, l: FloatArray) -> FloatArray:  # noqa: E741
+    """Velocities of a rigidly jointed chain relative to segment 0 (section 7, step 4).
+
+    ``p_0 = 0``, ``p_{i+1} = p_i + (l_i/2) w_i x z_i + (l_{i+1}/2) w_{i+1} x z_{i+1}``:
+    the joints move together when every segment has velocity ``v_0 + p_i``;
+    shape ``(F, N, 3)`` [m/s].
+    """
+    hw = 0.5 * l[..., None] * np.cross(w, z)
+    p = np.zeros(z.shape)
+    np.cumsum(hw[:, :-1] + hw[:, 1:], axis=1, out=p[:, 1:])
+    return p
 
 
 def _thomas(q: FloatArray, s: FloatArray, t: FloatArray, rhs: FloatArray) -> FloatArray:
@@ -789,8 +907,15 @@ def step(
         rhs_r = t_c if rhs_r is None else rhs_r + t_c
     if torque_e is not None:
         rhs_r = torque_e if rhs_r is None else rhs_r + torque_e
+    if options.external_torque is not None:
+        ext_t = options.external_torque
+        if ext_t.shape != shape:
+            raise ValueError(f"external_torque has shape {ext_t.shape}, expected {shape}")
+        rhs_r = ext_t if rhs_r is None else rhs_r + ext_t
     if mat_k is None or rhs_r is None:  # pragma: no cover - excluded by Options
         raise ValueError("rotational equation is empty: select an inertia or viscous drag")
+    if options.coupled:
+        return _step_coupled(fibers, dt, options, fluid, u, zmat, p_mob, s_vel, mat_k, rhs_r)
     if options.rotational_inertia == "thinRod" and c_res is None:
         k_inv = (1.0 / mat_k[..., 0, 0])[..., None, None] * _EYE
     else:
@@ -827,6 +952,7 @@ def step(
         v_new, w_new = s_vel, b_ang
         residual = 0.0
 
+    v_solved = v_new
     # ---- positions and orientations (section 7) -------------------------------
     if options.scheme == "projected":
         # Rodrigues with k = w/|w|, a = |w| dt, written with sin(a)/|w| = dt sinc(a)
@@ -839,11 +965,21 @@ def step(
         z_new = z_new / _norm(z_new)[..., None]
         c_new = _mass_average(m, r + dt * v_new)
         r_new = _chain(z_new, l, c_new, m)
+        # velocity rebuild: the joints move together with the new axes, the
+        # centre-of-mass velocity is kept
+        p = _joint_velocities(w_new, z_new, l)
+        v_new = p + (_mass_average(m, v_new) - _mass_average(m, p))[:, None, :]
+        y_new = None
+        if fibers.y is not None:  # the frame turns with the axis (section 9)
+            y = fibers.y
+            y_new = c1 * y + c2 * np.cross(w_new, y) + (c3 * _dot(w_new, y)[..., None]) * w_new
+            y_new = orthonormalised(y_new, z_new)
     else:
         r_new = r + dt * v_new
         z_new = z - dt * _matvec(zmat, w_new)
+        y_new = None if fibers.y is None else fibers.y + dt * np.cross(w_new, fibers.y)
 
-    new = FiberSet._trusted(r_new, z_new, v_new, w_new, fibers)
+    new = FiberSet._trusted(r_new, z_new, v_new, w_new, fibers, y_new)
 
     # ---- diagnostics (section 8) ----------------------------------------------
     axis_err = float(np.max(np.abs(_norm(z_new) - 1.0)))
@@ -858,7 +994,185 @@ def step(
         reynolds = d * _norm(u - v0) / fluid.nu
     else:  # no fluid
         reynolds = np.zeros(d.shape)
-    return new, StepDiagnostics(axis_err, gap, residual, reynolds, x_joint)
+    return new, StepDiagnostics(
+        axis_err, gap, residual, reynolds, x_joint, _frame_error(y_new, z_new),
+        solved_velocity=v_solved,
+    )
+
+
+def _frame_error(y: FloatArray | None, z: FloatArray) -> float:
+    """``max(|y.z|, ||y| - 1|)`` (0 without frames)."""
+    if y is None:
+        return 0.0
+    return float(max(np.max(np.abs(_dot(y, z))), np.max(np.abs(_norm(y) - 1.0))))
+
+
+def _anchored_chain(z: FloatArray, l: FloatArray, first: FloatArray) -> FloatArray:  # noqa: E741
+    """Centres of a chain with axes ``z`` whose first centre is ``first`` (F, 3)."""
+    half = 0.5 * l[..., None] * z
+    q = np.zeros(z.shape)
+    np.cumsum(half[:, :-1] + half[:, 1:], axis=1, out=q[:, 1:])
+    return q + first[:, None, :]
+
+
+def _step_coupled(
+    fibers: FiberSet,
+    dt: float,
+    options: Options,
+    fluid: Fluid,
+    u: FloatArray,
+    zmat: FloatArray,
+    p_mob: FloatArray,
+    s_vel: FloatArray,
+    mat_k: FloatArray,
+    rhs_r: FloatArray,
+) -> tuple[FiberSet, StepDiagnostics]:
+    """Advance with elastic joints and/or a fixed start end (docs/model.md section 9).
+
+    Unknowns per fibre: ``p_i = (X_i, w_i)``, ``i = 0..N-1`` (``X_0`` the anchor
+    reaction, ``X_N = 0``), in a block-tridiagonal system with 6x6 blocks; the
+    velocities follow as ``v_i = s_i + P_i (X_{i+1} - X_i)``.
+    """
+    n_f, n_s = fibers.n_fibers, fibers.n_segments
+    r, z, v0, w0 = fibers.r, fibers.z, fibers.v, fibers.w
+    d, l = fibers.d, fibers.l  # noqa: E741
+    half_l = 0.5 * l
+    start = options.start_end
+    el = options.elastic
+
+    # ---- frames and joint moments at n-1 (sections 9.1-9.4) ------------------
+    y = fibers.y
+    if el is not None and y is None:
+        y = parallel_transport_frames(z / _norm(z)[..., None])
+    b_full = np.zeros((n_f, n_s + 1, 3, 3))  # B_j, zero at j = 0 and j = N
+    y_full = np.zeros((n_f, n_s + 1, 3))  # Y_j^0 (explicit part of the moment)
+    b_mat = None
+    if el is not None and n_s > 1 and y is not None:
+        joints = elastic_joint_state(y, z, d, l, el)
+        y_full[:, 1:-1] = joints.moment
+        if el.moments == "implicit":
+            b_mat = (dt + el.damping_time) * joints.tangent
+            b_full[:, 1:-1] = b_mat
+        elif el.damping_time > 0.0:
+            y_full[:, 1:-1] += el.damping_time * _matvec(joints.tangent, w0[:, 1:] - w0[:, :-1])
+
+    # ---- block-tridiagonal system in p_i = (X_i, w_i) (sections 9.5-9.6) ------
+    p = p_mob.copy()
+    s = s_vel.copy()
+    if start == "clamped":  # segment 0 does not move
+        p[:, 0] = 0.0
+        s[:, 0] = 0.0
+    hz = half_l[..., None, None] * zmat
+    a_blk = np.zeros((n_f, n_s, 6, 6))
+    d_blk = np.zeros((n_f, n_s, 6, 6))
+    c_blk = np.zeros((n_f, n_s, 6, 6))
+    rhs = np.zeros((n_f, n_s, 6))
+    # constraint rows of joint i (velocity of E_{i-1} = velocity of P_i):
+    # -P_{i-1} X_{i-1} - h_{i-1} Z_{i-1} w_{i-1} + (P_{i-1} + P_i) X_i - h_i Z_i w_i
+    #   - P_i X_{i+1} = s_i - s_{i-1}
+    d_blk[:, 1:, 0:3, 0:3] = p[:, :-1] + p[:, 1:]
+    d_blk[:, :, 0:3, 3:6] = -hz
+    a_blk[:, 1:, 0:3, 0:3] = -p[:, :-1]
+    a_blk[:, 1:, 0:3, 3:6] = -hz[:, :-1]
+    c_blk[:, :-1, 0:3, 0:3] = -p[:, :-1]
+    rhs[:, 1:, 0:3] = s[:, 1:] - s[:, :-1]
+    # rotational rows of segment i:
+    # -B_i w_{i-1} - h_i Z_i X_i + (K_i + B_i + B_{i+1}) w_i - h_i Z_i X_{i+1}
+    #   - B_{i+1} w_{i+1} = rhs_i + Y0_{i+1} - Y0_i
+    d_blk[:, :, 3:6, 0:3] = -hz
+    d_blk[:, :, 3:6, 3:6] = mat_k + b_full[:, :-1] + b_full[:, 1:]
+    a_blk[:, 1:, 3:6, 3:6] = -b_full[:, 1:-1]
+    c_blk[:, :-1, 3:6, 0:3] = -hz[:, :-1]
+    c_blk[:, :-1, 3:6, 3:6] = -b_full[:, 1:-1]
+    rhs[:, :, 3:6] = rhs_r + y_full[:, 1:] - y_full[:, :-1]
+    # the start point (row 0 of the constraint): a fixed segment -1 for "pinned"
+    if start == "pinned":  # P_0 X_0 - h_0 Z_0 w_0 - P_0 X_1 = s_0
+        d_blk[:, 0, 0:3, 0:3] = p[:, 0]
+        rhs[:, 0, 0:3] = s[:, 0]
+    else:  # X_0 = 0
+        d_blk[:, 0, 0:3, 3:6] = 0.0
+        d_blk[:, 0, 0:3, 0:3] = _EYE
+        d_blk[:, 0, 3:6, 0:3] = 0.0
+        c_blk[:, 0, 0:3, :] = 0.0
+    if start == "clamped":  # w_0 = 0
+        d_blk[:, 0, 3:6, :] = 0.0
+        d_blk[:, 0, 3:6, 3:6] = _EYE
+        c_blk[:, 0, 3:6, :] = 0.0
+        rhs[:, 0, 3:6] = 0.0
+    sol = _thomas(a_blk, d_blk, c_blk, rhs)
+    x_all = np.zeros((n_f, n_s + 1, 3))
+    x_all[:, :-1] = sol[..., 0:3]
+    w_new = sol[..., 3:6].copy()
+    v_new = s + _matvec(p, x_all[:, 1:] - x_all[:, :-1])
+    if start == "free":
+        x_all[:, 0] = 0.0
+
+    # residual of (*) with the old axes, and of the fixed start point
+    zw = half_l[..., None] * _matvec(zmat, w_new)  # -(l/2) w x z
+    res = (v_new[:, :-1] - zw[:, :-1]) - (v_new[:, 1:] + zw[:, 1:])
+    residual = float(np.max(_norm(res))) if n_s > 1 else 0.0
+    if start != "free":
+        residual = max(residual, float(np.max(_norm(v_new[:, 0] + zw[:, 0]))))
+    moments = None
+    if el is not None and n_s > 1:
+        moments = y_full[:, 1:-1].copy()
+        if b_mat is not None:
+            moments += _matvec(b_mat, w_new[:, 1:] - w_new[:, :-1])
+
+    # ---- exact rotation of the frames, chain rebuilt (sections 7 and 9.7) -----
+    angle = _norm(w_new) * dt
+    c1 = np.cos(angle)[..., None]
+    c2 = (dt * np.sinc(angle / math.pi))[..., None]
+    c3 = (0.5 * dt * dt * np.sinc(angle / (2.0 * math.pi)) ** 2)[..., None]
+    z_new = c1 * z - c2 * _matvec(zmat, w_new) + (c3 * _dot(w_new, z)[..., None]) * w_new
+    z_new = z_new / _norm(z_new)[..., None]
+    y_new = None
+    if y is not None:
+        y_new = c1 * y + c2 * np.cross(w_new, y) + (c3 * _dot(w_new, y)[..., None]) * w_new
+        y_new = orthonormalised(y_new, z_new)
+    if start == "clamped":
+        z_new[:, 0] = z[:, 0]
+        if y_new is not None and y is not None:
+            y_new[:, 0] = y[:, 0]
+    # Velocities rebuilt with the new axes (section 7, step 4)
+    v_solved = v_new
+    p = _joint_velocities(w_new, z_new, l)
+    if start == "free":
+        m = fibers.mass
+        r_new = _chain(z_new, l, _mass_average(m, r + dt * v_new), m)
+        v_new = p + (_mass_average(m, v_new) - _mass_average(m, p))[:, None, :]
+    elif start == "pinned":  # the start point P_0 stays
+        anchor = r[:, 0] - half_l[:, 0, None] * z[:, 0]
+        r_new = _anchored_chain(z_new, l, anchor + half_l[:, 0, None] * z_new[:, 0])
+        # P_0 at rest: v_0 = (l_0/2) w_0 x z_0
+        v_new = p + (0.5 * l[:, 0, None] * np.cross(w_new[:, 0], z_new[:, 0]))[:, None, :]
+    else:  # clamped: segment 0 stays, to the last bit
+        r_new = _anchored_chain(z_new, l, r[:, 0])
+        v_new = p + v_new[:, 0, None, :]
+    new = FiberSet._trusted(r_new, z_new, v_new, w_new, fibers, y_new)
+
+    # ---- diagnostics (section 8) ----------------------------------------------
+    axis_err = float(np.max(np.abs(_norm(z_new) - 1.0)))
+    if n_s > 1:
+        half_new = half_l[..., None] * z_new
+        gaps = _norm((r_new[:, 1:] - half_new[:, 1:]) - (r_new[:, :-1] + half_new[:, :-1]))
+        gap = float(np.max(gaps / (half_l[:, :-1] + half_l[:, 1:])))
+    else:
+        gap = 0.0
+    if fluid.nu > 0.0:
+        reynolds = d * _norm(u - v0) / fluid.nu
+    else:
+        reynolds = np.zeros(d.shape)
+    return new, StepDiagnostics(
+        axis_err,
+        gap,
+        residual,
+        reynolds,
+        x_all[:, 1:-1].copy(),
+        _frame_error(y_new, z_new),
+        moments,
+        v_solved,
+    )
 
 
 def run(
@@ -942,3 +1256,49 @@ def energies(fibers: FiberSet, options: Options, fluid: Fluid) -> Energies:
     else:
         e_x = -_dot(options.external_force, fibers.r)
     return Energies(e_t, e_r, e_g, e_x)
+
+
+def relative_rotations(fibers: FiberSet) -> FloatArray:
+    """Rotation vectors of the joints, ``theta_j = log(R_{j-1}^T R_j)`` (section 9).
+
+    Parameters
+    ----------
+    fibers : FiberSet
+        State with frames (``fibers.y``; untwisted frames from :func:`with_frames`
+        are used if it has none).
+
+    Returns
+    -------
+    ndarray, shape (F, N-1, 3)
+        ``theta_j`` in the material frame of segment ``j-1`` [rad]; pass it as
+        ``Elasticity(equilibrium=...)`` to make the current shape the equilibrium.
+
+    """
+    fib = fibers if fibers.y is not None else with_frames(fibers)
+    assert fib.y is not None
+    state = elastic_joint_state(fib.y, fib.z, fib.d, fib.l, Elasticity(young_modulus=0.0))
+    return state.theta
+
+
+def elastic_energy(fibers: FiberSet, options: Options) -> FloatArray:
+    """Elastic energy of the joints, ``1/2 dtheta^T K dtheta`` (section 9).
+
+    Parameters
+    ----------
+    fibers : FiberSet
+        State with frames (untwisted frames from :func:`with_frames` if it has none).
+    options : Options
+        Supplies ``options.elastic``.
+
+    Returns
+    -------
+    ndarray, shape (F, N-1)
+        Energy per joint [J] (zeros without elastic joints).
+
+    """
+    n_f, n_s = fibers.n_fibers, fibers.n_segments
+    if options.elastic is None or n_s < 2:
+        return np.zeros((n_f, max(n_s - 1, 0)))
+    fib = fibers if fibers.y is not None else with_frames(fibers)
+    assert fib.y is not None
+    return elastic_joint_state(fib.y, fib.z, fib.d, fib.l, options.elastic).energy

@@ -129,8 +129,20 @@ def write_scene(path: PathLike, scene: Scene, *, comment: str | None = None) -> 
     comment : str, optional
         Text written as ``#`` comment lines at the top.
 
+    Raises
+    ------
+    ValueError
+        If the options use section 9 of docs/model.md (elastic joints, a fixed
+        start end, an external torque), which the format does not carry; frames
+        (``fibers.y``) are not written.
+
     """
     o, fl, fib = scene.options, scene.flow, scene.fibers
+    if o.coupled or o.external_torque is not None:
+        raise ValueError(
+            "scene format 1 cannot carry elastic joints, fixed start ends or external "
+            "torques (docs/model.md section 9)"
+        )
     n_f, n_s = fib.n_fibers, fib.n_segments
     out: list[str] = []
     if comment:

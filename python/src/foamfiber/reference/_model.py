@@ -981,23 +981,39 @@ def step(
 
     new = FiberSet._trusted(r_new, z_new, v_new, w_new, fibers, y_new)
 
-    # ---- diagnostics (section 8) ----------------------------------------------
-    axis_err = float(np.max(np.abs(_norm(z_new) - 1.0)))
-    if n_s > 1:
-        half_new = half_l[..., None] * z_new
-        gaps = _norm((r_new[:, 1:] - half_new[:, 1:]) - (r_new[:, :-1] + half_new[:, :-1]))
-        gap = float(np.max(gaps / (half_l[:, :-1] + half_l[:, 1:])))
-    else:
-        gap = 0.0
-    if fluid.nu > 0.0:
-        # with the velocity the drag tensors were evaluated with (start of step)
-        reynolds = d * _norm(u - v0) / fluid.nu
-    else:  # no fluid
-        reynolds = np.zeros(d.shape)
+    axis_err, gap, reynolds = _invariants(r_new, z_new, half_l, d, u, v0, fluid)
     return new, StepDiagnostics(
         axis_err, gap, residual, reynolds, x_joint, _frame_error(y_new, z_new),
         solved_velocity=v_solved,
     )
+
+
+def _invariants(
+    r: FloatArray,
+    z: FloatArray,
+    half_l: FloatArray,
+    d: FloatArray,
+    u: FloatArray,
+    v0: FloatArray,
+    fluid: Fluid,
+) -> tuple[float, float, FloatArray]:
+    """Diagnostics of section 8 after a step.
+
+    Returns ``max ||z| - 1|``, the largest joint gap over the mean segment length,
+    and the segment Reynolds numbers (F, N) with the velocity ``v0`` the drag
+    tensors of the step were evaluated with (0 without fluid).
+    """
+    axis_err = float(np.max(np.abs(_norm(z) - 1.0)))
+    gap = 0.0
+    if z.shape[1] > 1:
+        half = half_l[..., None] * z
+        gaps = _norm((r[:, 1:] - half[:, 1:]) - (r[:, :-1] + half[:, :-1]))
+        gap = float(np.max(gaps / (half_l[:, :-1] + half_l[:, 1:])))
+    if fluid.nu > 0.0:
+        reynolds = d * _norm(u - v0) / fluid.nu
+    else:  # no fluid
+        reynolds = np.zeros(d.shape)
+    return axis_err, gap, reynolds
 
 
 def _frame_error(y: FloatArray | None, z: FloatArray) -> float:
@@ -1151,18 +1167,7 @@ def _step_coupled(
         v_new = p + v_new[:, 0, None, :]
     new = FiberSet._trusted(r_new, z_new, v_new, w_new, fibers, y_new)
 
-    # ---- diagnostics (section 8) ----------------------------------------------
-    axis_err = float(np.max(np.abs(_norm(z_new) - 1.0)))
-    if n_s > 1:
-        half_new = half_l[..., None] * z_new
-        gaps = _norm((r_new[:, 1:] - half_new[:, 1:]) - (r_new[:, :-1] + half_new[:, :-1]))
-        gap = float(np.max(gaps / (half_l[:, :-1] + half_l[:, 1:])))
-    else:
-        gap = 0.0
-    if fluid.nu > 0.0:
-        reynolds = d * _norm(u - v0) / fluid.nu
-    else:
-        reynolds = np.zeros(d.shape)
+    axis_err, gap, reynolds = _invariants(r_new, z_new, half_l, d, u, v0, fluid)
     return new, StepDiagnostics(
         axis_err,
         gap,

@@ -162,7 +162,13 @@ void Foam::fiberCloud::read(const dictionary& dict)
             {
                 const foamfiber::Vec3& r = s.r()[f*N + i];
                 const point p(r(0), r(1), r(2));
-                const label c = mesh_.findCell(p);
+                // Walk from the previous segment's cell (octree for the
+                // first segment, and when the walk leaves the mesh)
+                label exitFace = -1;
+                const label c =
+                    i == 0
+                  ? mesh_.findCell(p)
+                  : locate(p, s.cells()[f*N + i - 1], exitFace);
                 if (c < 0)
                 {
                     FatalIOErrorInFunction(setsDict)

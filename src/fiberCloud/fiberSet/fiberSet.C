@@ -12,6 +12,7 @@ License
 #include "FlatOutput.H"
 #include "Random.H"
 #include "IFstream.H"
+#include "DynamicList.H"
 #include "mathematicalConstants.H"
 #include "unitConversion.H"
 
@@ -210,7 +211,7 @@ void Foam::fiberSet::createFibers(const dictionary& dict, const Time& runTime)
                 << "Entry 'file' of fibre set " << name_ << ": cannot read "
                 << fName << nl << exit(FatalIOError);
         }
-        List<scalar> values;
+        DynamicList<scalar> values;
         while (true)
         {
             token tok(is);

@@ -1,0 +1,202 @@
+"""Regenerate docs/benchmarks.md and its plots (docs/benchmarks/*.png).
+
+Runs, in this order, each in this process (so the numbers of one section come
+from one run):
+
+    speed_vs_error.py --substeps   1. speed against error (pendulum, shear)
+    throughput.py                  2. core / numpy / fiberIcoFoam throughput
+    openfoam_parcels.py            3. against icoUncoupledKinematicParcelFoam
+    stability.py                   4. stability matrix of the hard cases
+    profile_fibres.py              5. callgrind profiles (needs valgrind)
+
+and writes the targets summary at the top of docs/benchmarks.md.
+
+    . etc/bashrc            # not needed: the scripts source it themselves
+    .venv/bin/python benchmarks/run_all.py [--quick] [--only NAME ...]
+
+About 4-5 minutes on 2 cores (--quick: about 1.5 minutes). Needs the build
+(./Allwmake) and Debian's OpenFOAM (icoFoam, blockMesh,
+icoUncoupledKinematicParcelFoam).
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import os
+import sys
+import time
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+
+import _common as C  # noqa: E402
+import openfoam_parcels  # noqa: E402
+import profile_fibres  # noqa: E402
+import speed_vs_error  # noqa: E402
+import stability  # noqa: E402
+import throughput  # noqa: E402
+
+SCRIPTS = {
+    "speed": (speed_vs_error, ["--substeps"]),
+    "throughput": (throughput, []),
+    "parcels": (openfoam_parcels, []),
+    "stability": (stability, []),
+    "profile": (profile_fibres, []),
+}
+
+
+def met(ok: bool | None) -> str:
+    return "-" if ok is None else ("**met**" if ok else "**missed**")
+
+
+def targets() -> str:
+    rows = []
+    par = openfoam_parcels.RESULTS.get("med")
+    if par:
+        rows.append((
+            "per segment-step <= 0.5 x OpenFOAM's parcel-step, interpolation included",
+            f"{C.fmt(par['ours'])} us vs {C.fmt(par['theirs'])} us (maxCo 0.3): "
+            f"{C.fmt(par['ratio'])} x; vs {C.fmt(par['theirs1'])} us (maxCo 1): "
+            f"{C.fmt(par['ratio1'])} x",
+            f"{met(par['ratio'] <= 0.5)} against the tutorial's maxCo 0.3; "
+            f"{met(par['ratio1'] <= 0.5)} against maxCo 1"))
+    core = throughput.RESULTS.get("core")
+    if core:
+        big = [c for c in core if c[0] >= 10000]
+        worst = max(c[1] for c in big) if big else math.nan
+        rows.append((
+            "core alone <= 0.2 us per segment-step",
+            ", ".join(f"{C.fmt(c[1])} us ({c[0]} fibres)" for c in core),
+            met(worst <= 0.2) + " at 1e4-1e5 fibres"))
+        lin = core[-1][1] / core[1][1] if len(core) > 2 else math.nan
+        solver = throughput.RESULTS.get("solver") or []
+        txt = f"core: us per segment-step at {core[-1][0]} / at {core[1][0]} fibres = " \
+              f"{C.fmt(lin)}"
+        ok = lin <= 1.25
+        if len(solver) >= 2:
+            s_lin = solver[-1]["us_total"] / solver[-2]["us_total"]
+            txt += (f"; fiberIcoFoam fibre step: at {solver[-1]['n']} / at {solver[-2]['n']} "
+                    f"fibres = {C.fmt(s_lin)}")
+            ok = ok and s_lin <= 1.25
+        rows.append(("cost linear in fibre count to 1e5 fibres (per segment-step constant "
+                     "within 25 %)", txt, met(ok)))
+    rat = speed_vs_error.RESULTS.get("ratios")
+    if rat:
+        parts, oks = [], []
+        for name, med, mn, n_exact, bound, unreach, *_ in rat:
+            t = f"{name}: "
+            if n_exact:
+                t += f"{C.fmt(med)} x (smallest {C.fmt(mn)}, {n_exact} points)"
+                oks.append(mn >= 5)
+            if math.isfinite(bound):
+                t += f"{'; ' if n_exact else ''}at least {C.fmt(bound)} x"
+                if not n_exact:
+                    oks.append(bound >= 5)
+            t += f"; default points the thesis never reaches: {unreach}"
+            k, n = (int(x) for x in unreach.split(" of "))
+            if not n_exact and not math.isfinite(bound) and k == n > 0:
+                t += " (every thesis run diverged)"
+                oks.append(True)
+            parts.append(t)
+        rows.append(("at a given error >= 5x cheaper than the thesis scheme as published",
+                     "; ".join(parts).replace(": ;", ":"),
+                     (met(all(oks)) if oks else "-")
+                     + (" (not for every measure: see section 1)" if oks and not all(oks)
+                        and any(oks) else "")))
+    if not rows:
+        return ""
+    return "## Targets\n\n" + C.table(["target", "measured (medians)", "status"], rows) + "\n"
+
+
+ANALYSIS = """## What dominates, and what would close the gaps
+
+This section is written by hand from the profiles (section 5) and the phase timings of
+the fiberCloud log line (sections 2b and 3); the numbers in the tables below are the
+measured ones.
+
+- **Core (target 0.2 us per segment-step).** callgrind counts about 1250 instructions
+  per segment-step in `FiberStepper::step`: about 80 % in the step body (resistance
+  tensors, the 3x3 inverses of M and K, the joint blocks P and R, the right-hand sides,
+  the Rodrigues update and the chain rebuild) and about 20 % in the block Thomas solve
+  (`solveSymmetricBlockTridiagonal`); the rest is inlined into `step`, so the profile
+  does not split it further. At about two instructions per cycle that is 0.14-0.24 us on
+  this machine depending on its load: on the target line rather than safely under it.
+  Closing the gap for good needs fewer instructions per segment, e.g. a
+  structure-of-arrays layout that steps 4-8 fibres of the same N at once so that the
+  compiler vectorises the 3x3 algebra (AVX-512 is available here), and, without
+  dynamic drag, forming A^v, C^v and their inverses from per-segment scalars and one
+  dyad instead of general 3x3 inverses.
+- **Fibre step in the solver (target 0.5x OpenFOAM's parcel-step).** Besides the core,
+  each segment is sampled (cellPoint U and grad(U) with one set of barycentric weights:
+  `cellPointWeights`, `pointToBarycentric`, `faceTriIs`; when the tetrahedron hint
+  misses, `cellTetIndices` allocates a `List`, hence `_int_free` and `doResize` in the
+  profile) and located by a face walk (`fiberCloud::locate`, which evaluates
+  `mag(Sf)` for every face of every cell it visits). Sample and locate together cost more
+  than the core (section 2b at 1e4 fibres; in section 5 about 1600 of 2850 instructions
+  per segment-step). Against the parcels at the tutorials' maxCo 0.3, which track each
+  parcel in several sub-steps per flow step, the target is met; against parcels at
+  maxCo 1 (about one tracking step per flow step, the closer like-for-like, since we
+  sample and locate once per fibre step) a segment-step costs about as much as a
+  parcel-step, and the target is missed. What would close it: precomputed unit face
+  normals (or the tetrahedron walk of the barycentric tracking) for the locate, no
+  allocation in the sampling, and the vectorised core above (the core alone is about
+  0.2x of a parcel-step at maxCo 1).
+- **Fixed cost per flow step.** With a solved flow the carrier flow is rebuilt every
+  step (point interpolation of U and of grad(U), `fvc::grad(U)`): the *other* column of
+  2b, about 2 ms per step on this mesh whatever the number of fibres; it is most of the
+  fibres' share at 1e2 fibres.
+- **Start-up** (excluded from all per-step numbers): the start-up column of 2b (mesh,
+  fibre placement, locating every segment, the initial output). The benchmarks place
+  fibres with `placement box`; a `shape file` is read in linear time since commit
+  13ed402 (before it, reading was quadratic and every segment was located by an octree
+  search, about 50 us per segment).
+- **Thesis scheme.** Per step it is 20-35 % cheaper than the projected scheme (no
+  rotation, no chain and velocity rebuild), but it is less accurate per step and, with
+  cylinder inertia, diverges once |z| has grown enough for the axial inertia to turn
+  negative (docs/model.md section 7), which happens sooner the smaller dt is (section
+  4). At equal error it is therefore far more expensive than the default, or never gets
+  there (section 1).
+"""
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--quick", action="store_true", help="each script's --quick (about 1.5 min)")
+    ap.add_argument("--only", nargs="*", choices=sorted(SCRIPTS), help="a subset")
+    ap.add_argument("--output", type=Path, default=C.DOCS / "benchmarks.md")
+    args = ap.parse_args(argv)
+    names = args.only or list(SCRIPTS)
+    sections = []
+    load0 = os.getloadavg()[0]
+    t0 = time.perf_counter()
+    for name in names:
+        mod, extra = SCRIPTS[name]
+        t = time.perf_counter()
+        sys.argv = [str(Path(mod.__file__)), *extra, *(["--quick"] if args.quick else [])]
+        sections.append(mod.main(sys.argv[1:]))
+        print(f"run_all: {name} done in {time.perf_counter() - t:.0f} s", file=sys.stderr,
+              flush=True)
+    cmd = "benchmarks/run_all.py" + (" --quick" if args.quick else "") + (
+        " --only " + " ".join(names) if args.only else "")
+    head = [
+        "# Benchmarks\n",
+        "Speed against error, throughput against OpenFOAM's own Lagrangian tracking, and "
+        "the stability of the hard cases: generated by `benchmarks/run_all.py` (see "
+        "benchmarks/README.md for what each script measures). Do not edit by hand.\n",
+        f"*Machine: {C.machine()}; commit `{C.commit()}`; command: `{cmd}`; "
+        f"{time.strftime('%Y-%m-%d %H:%M')}; {time.perf_counter() - t0:.0f} s in all; "
+        f"1-minute load average {load0:.2f} at the start, {os.getloadavg()[0]:.2f} at the end "
+        "(this run adds 1). "
+        "All numbers are medians of repeated measurements made side by side in the same "
+        "run; the machine is shared, so compare ratios rather than absolute times.*\n",
+    ]
+    text = "\n".join(head) + "\n" + targets() + "\n" + ANALYSIS + "\n" + "\n".join(sections)
+    args.output.parent.mkdir(parents=True, exist_ok=True)
+    args.output.write_text(text)
+    print(f"run_all: wrote {args.output}", file=sys.stderr)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -72,6 +72,7 @@ SourceFiles
 
 #include "dictionary.H"
 #include "labelList.H"
+#include "DynamicList.H"
 #include "scalarList.H"
 #include "vectorList.H"
 #include "fiberStepper.hpp"
@@ -150,8 +151,8 @@ private:
             std::vector<foamfiber::Vec3> Xend_;
 
             //- Per fibre: identifier within the set, and status
-            labelList fiberIds_;
-            labelList status_;
+            DynamicList<label> fiberIds_;
+            DynamicList<label> status_;
 
         //- Fibres removed at walls / escaped through other patches
         label nRemoved_;

@@ -79,7 +79,9 @@ def copy_tutorial(name: str, dst: Path) -> Path:
     shutil.copytree(
         TUTORIALS / name,
         case,
-        ignore=shutil.ignore_patterns("[1-9]*", "log.*", "VTK", "images", "polyMesh"),
+        ignore=shutil.ignore_patterns(
+            "0", "[1-9]*", "log.*", "VTK", "images", "polyMesh", "case.foam", "runs"
+        ),
     )
     shutil.copytree(case / "0.orig", case / "0")
     return case

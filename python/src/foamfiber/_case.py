@@ -203,7 +203,7 @@ def new_case(
                     skip.add(n)
                 elif (
                     n.startswith(("log.", "processor", "PyFoam"))
-                    or n in {"VTK", "images", "postProcessing", "case.foam"}
+                    or n in {"VTK", "images", "postProcessing", "case.foam", "runs"}
                     or n.endswith((".foam", ".logfile", ".analyzed"))
                 ):
                     skip.add(n)

@@ -45,6 +45,8 @@ void Foam::fiberCloud::read(const dictionary& dict)
             << exit(FatalIOError);
     }
 
+    magSf_ = mag(mesh_.faceAreas());
+
     const scalar rhoFluid = fiberInput::readPositive(dict, "rhoFluid", true);
     const vector g = dict.getOrDefault<vector>("g", Zero);
 
@@ -237,7 +239,7 @@ Foam::label Foam::fiberCloud::locate
         label bestFace = -1;
         for (const label facei : cells[c])
         {
-            const scalar d = ((p - Cf[facei]) & Sf[facei])/mag(Sf[facei]);
+            const scalar d = ((p - Cf[facei]) & Sf[facei])/magSf_[facei];
             const scalar outside = own[facei] == c ? d : -d;
             if (outside > best)
             {
@@ -507,6 +509,7 @@ Foam::fiberCloud::fiberCloud
     writeLog_(true),
     sets_(),
     needGradient_(false),
+    magSf_(),
     flowBuf_(),
     rOld_(),
     zOld_(),

@@ -162,6 +162,9 @@ private:
         //- Whether any set needs Omega and E
         bool needGradient_;
 
+        //- |S_f| of every face, for the locate walk (the mesh is static)
+        scalarField magSf_;
+
         // Work arrays (largest set, in segments; or largest N)
 
             //- Flow at the segment centres of a set

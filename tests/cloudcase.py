@@ -73,8 +73,8 @@ fiberSets
     (case / "constant" / "fiberCloudProperties").write_text(text)
 
 
-def copy_tutorial(name: str, dst: Path) -> Path:
-    """Copy a tutorial into ``dst``, with ``0`` restored from ``0.orig``."""
+def copy_tutorial(name: str, dst: Path, *, restore_zero: bool = True) -> Path:
+    """Copy a tutorial into ``dst`` without its run output; ``0`` restored from ``0.orig``."""
     case = dst / name
     shutil.copytree(
         TUTORIALS / name,
@@ -83,8 +83,15 @@ def copy_tutorial(name: str, dst: Path) -> Path:
             "0", "[1-9]*", "log.*", "VTK", "images", "polyMesh", "case.foam", "runs"
         ),
     )
-    shutil.copytree(case / "0.orig", case / "0")
+    if restore_zero:
+        shutil.copytree(case / "0.orig", case / "0")
     return case
+
+
+def coarsen_cavity(case: Path, cells: int) -> None:
+    """Replace the cavity tutorial's 100x100 mesh by ``cells`` x ``cells``."""
+    bm = case / "system" / "blockMeshDict"
+    bm.write_text(bm.read_text().replace("(100 100 1)", f"({cells} {cells} 1)"))
 
 
 def run(

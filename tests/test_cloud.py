@@ -18,7 +18,14 @@ import pytest
 
 from foamfiber._results import read_state, written_times
 
-from cloudcase import copy_tutorial, fiber_set, run, set_control, write_cloud_properties
+from cloudcase import (
+    coarsen_cavity,
+    copy_tutorial,
+    fiber_set,
+    run,
+    set_control,
+    write_cloud_properties,
+)
 
 pytestmark = pytest.mark.solver
 
@@ -99,8 +106,7 @@ def test_restart_reproduces_uninterrupted_run(
     else:
         case = copy_tutorial("cavity", tmp_path)
         # 20x20 cells, short run; binary output so that U and phi restart exactly
-        bm = case / "system" / "blockMeshDict"
-        bm.write_text(bm.read_text().replace("(100 100 1)", "(20 20 1)"))
+        coarsen_cavity(case, 20)
         set_control(
             case, endTime="0.4", deltaT="0.02", writeControl="timeStep", writeInterval="10",
             writeFormat="binary",
@@ -218,8 +224,7 @@ def test_commented_example_dictionary_runs(tmp_path: Path, foam_env: dict[str, s
     import shutil
 
     case = copy_tutorial("cavity", tmp_path)
-    bm = case / "system" / "blockMeshDict"
-    bm.write_text(bm.read_text().replace("(100 100 1)", "(20 20 1)"))
+    coarsen_cavity(case, 20)
     set_control(case, endTime="0.02", deltaT="0.004", writeControl="timeStep", writeInterval="5")
     root = Path(__file__).resolve().parents[1]
     shutil.copy(root / "etc" / "caseDicts" / "fiberCloudProperties", case / "constant")
@@ -239,8 +244,7 @@ def test_fast_cellpoint_equals_openfoam_cellpoint(
     import shutil
 
     case = copy_tutorial("cavity", tmp_path)
-    bm = case / "system" / "blockMeshDict"
-    bm.write_text(bm.read_text().replace("(100 100 1)", "(30 30 1)"))
+    coarsen_cavity(case, 30)
     set_control(case, endTime="0.4", deltaT="0.01", writeControl="timeStep", writeInterval="40")
     sets = fiber_set(
         "fibers",

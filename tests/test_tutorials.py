@@ -6,7 +6,6 @@ runs are not part of the suite (see each tutorial's README for them).
 
 from __future__ import annotations
 
-import shutil
 import subprocess
 from pathlib import Path
 
@@ -15,19 +14,9 @@ import pytest
 
 from foamfiber._results import read_state, written_times
 
-from cloudcase import TUTORIALS, set_control
+from cloudcase import coarsen_cavity, copy_tutorial, set_control
 
 pytestmark = pytest.mark.solver
-
-
-def _copy(name: str, tmp_path: Path) -> Path:
-    case = tmp_path / name
-    shutil.copytree(
-        TUTORIALS / name,
-        case,
-        ignore=shutil.ignore_patterns("[1-9]*", "0", "log.*", "VTK", "images", "runs"),
-    )
-    return case
 
 
 def _allrun(case: Path, env: dict[str, str], *args: str) -> str:
@@ -48,9 +37,8 @@ def _png_ok(path: Path) -> None:
 
 
 def test_cavity_smoke(tmp_path: Path, foam_env: dict[str, str]) -> None:
-    case = _copy("cavity", tmp_path)
-    bm = case / "system" / "blockMeshDict"
-    bm.write_text(bm.read_text().replace("(100 100 1)", "(20 20 1)"))
+    case = copy_tutorial("cavity", tmp_path, restore_zero=False)
+    coarsen_cavity(case, 20)
     set_control(case, endTime="0.04", writeInterval="0.02", deltaT="0.004")
     _allrun(case, foam_env)
     assert written_times(case) == ["0", "0.02", "0.04"]
@@ -66,7 +54,7 @@ def test_cavity_smoke(tmp_path: Path, foam_env: dict[str, str]) -> None:
 
 
 def test_imposed_shear_smoke(tmp_path: Path, foam_env: dict[str, str]) -> None:
-    case = _copy("imposedShear", tmp_path)
+    case = copy_tutorial("imposedShear", tmp_path, restore_zero=False)
     _allrun(case, foam_env, "-steps", "5", "100y", "yx")
     for flow, end in (("100y", "0.01"), ("yx", "0.7")):
         run = case / "runs" / flow
@@ -78,7 +66,7 @@ def test_imposed_shear_smoke(tmp_path: Path, foam_env: dict[str, str]) -> None:
 
 
 def test_imposed_shear_rejects_unknown_flow(tmp_path: Path, foam_env: dict[str, str]) -> None:
-    case = _copy("imposedShear", tmp_path)
+    case = copy_tutorial("imposedShear", tmp_path, restore_zero=False)
     proc = subprocess.run(
         ["./Allrun", "200y"], cwd=case, env=foam_env, capture_output=True, text=True
     )
@@ -87,7 +75,7 @@ def test_imposed_shear_rejects_unknown_flow(tmp_path: Path, foam_env: dict[str, 
 
 
 def test_pendulum_smoke(tmp_path: Path, foam_env: dict[str, str]) -> None:
-    case = _copy("pendulum", tmp_path)
+    case = copy_tutorial("pendulum", tmp_path, restore_zero=False)
     set_control(case, endTime="0.1", writeInterval="0.02")
     out = _allrun(case, foam_env)
     assert "total energy" in out

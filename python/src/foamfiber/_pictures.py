@@ -18,35 +18,19 @@ from pathlib import Path
 
 import numpy as np
 
+from foamfiber._case import _is_time_name
+
 # Must be set before vtk is imported: skip the X display probe, render via EGL.
 os.environ.setdefault("VTK_DEFAULT_OPENGL_WINDOW", "vtkEGLRenderWindow")
 
-__all__ = ["PLOT_QUANTITIES", "plot_time_series", "render_flow", "written_times"]
+__all__ = ["PLOT_QUANTITIES", "plot_time_series", "render_flow"]
 
 
-def written_times(case: Path) -> list[float]:
-    """Return the written times of a case, sorted.
-
-    Parameters
-    ----------
-    case
-        Case folder.
-
-    Returns
-    -------
-    list of float
-        Times [s] of the time folders (``0`` included), ascending.
-
-    """
-    times = []
-    for p in Path(case).iterdir():
-        if not p.is_dir():
-            continue
-        try:
-            times.append(float(p.name))
-        except ValueError:
-            continue
-    return sorted(times)
+def _time_folders(case: Path) -> list[float]:
+    """Return the times [s] of every time folder of a case (``0`` included), ascending."""
+    return sorted(
+        float(p.name) for p in Path(case).iterdir() if p.is_dir() and _is_time_name(p.name)
+    )
 
 
 def _nearest(times: Sequence[float], t: float) -> float:
@@ -161,7 +145,7 @@ def render_flow(
     case = Path(case).resolve()
     if not (case / "constant" / "polyMesh" / "boundary").is_file():
         raise FileNotFoundError(f"{case}: no mesh (constant/polyMesh); run blockMesh first")
-    available = [t for t in written_times(case) if t > 0 or times is not None]
+    available = [t for t in _time_folders(case) if t > 0 or times is not None]
     if not available:
         raise FileNotFoundError(f"{case}: no written time after 0; run the solver first")
     wanted = available if times is None else [_nearest(available, t) for t in times]

@@ -26,10 +26,13 @@ Units: SI throughout (m, m/s, 1/s, N, J, kg); angles in radians.
 
 from __future__ import annotations
 
+import gzip
+import os
 import re
-from collections.abc import Callable, Iterator, Sequence
+from collections.abc import Callable, Iterator, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -38,6 +41,7 @@ __all__ = [
     "FiberSetSeries",
     "FiberSetState",
     "Results",
+    "initial_state_root",
     "read_field",
     "read_results",
     "read_state",
@@ -45,6 +49,23 @@ __all__ = [
 ]
 
 _HEADER_END = re.compile(rb"^// \*.*$", re.MULTILINE)
+
+#: Lagrangian fields read for every set, by :class:`FiberSetState` attribute
+#: (the others are read from them: ``setId``, ``fiberId``, ``segmentId``, ``status``)
+REQUIRED_FIELDS: tuple[str, ...] = (
+    "centre",
+    "axis",
+    "U",
+    "omega",
+    "jointForce",
+    "setId",
+    "fiberId",
+    "segmentId",
+    "status",
+    "d",
+    "l",
+    "Re",
+)
 
 #: Lagrangian fields written for sets with elastic joints only, and the
 #: :class:`FiberSetState` attribute each is read into
@@ -55,14 +76,41 @@ OPTIONAL_FIELDS: dict[str, str] = {
     "anchorForce": "anchor_force",
 }
 
+FieldReader = Callable[[Path], "NDArray[np.float64] | NDArray[np.int64]"]
 
-def written_times(case: Path, cloud: str = "fiberCloud") -> list[str]:
-    """Return the names of the time folders holding a fibre state, by time.
+
+def _file(folder: Path, name: str) -> Path | None:
+    """``folder/name``, or ``folder/name.gz`` (``writeCompression on``), or None."""
+    for p in (folder / name, folder / f"{name}.gz"):
+        if p.is_file():
+            return p
+    return None
+
+
+def _complete(time_dir: Path, cloud: str) -> bool:
+    """Whether a time folder holds a complete fibre state.
+
+    The cloud writes its state dictionary ``uniform/<cloud>State`` last, so
+    a folder with ``fiberId`` but no state dictionary is an interrupted write.
+    """
+    return (
+        _file(time_dir / "lagrangian" / cloud, "fiberId") is not None
+        and _file(time_dir / "uniform", f"{cloud}State") is not None
+    )
+
+
+def written_times(case: str | os.PathLike[str], cloud: str = "fiberCloud") -> list[str]:
+    """Return the names of the time folders holding a complete fibre state, by time.
+
+    The solver does not write into the start time (OpenFOAM's convention):
+    the first name is the first written time, not the start time (see
+    :func:`initial_state_root` for the state at the start).
 
     Parameters
     ----------
     case
-        Case folder.
+        Case folder (or a folder holding time folders, such as
+        :func:`initial_state_root`).
     cloud
         Cloud name.
 
@@ -78,9 +126,33 @@ def written_times(case: Path, cloud: str = "fiberCloud") -> list[str]:
             value = float(p.name)
         except ValueError:
             continue
-        if (p / "lagrangian" / cloud / "fiberId").is_file():
+        if _complete(p, cloud):
             out.append((value, p.name))
     return [name for _, name in sorted(out)]
+
+
+def initial_state_root(case: str | os.PathLike[str], cloud: str = "fiberCloud") -> Path:
+    """Return the folder where ``checkFiberCloud -writeInitialState`` writes the initial state.
+
+    ``<case>/postProcessing/<cloud>/initialState``: it holds a folder named
+    by the start time, laid out as a written time folder, so that
+    ``read_state(case, start, root=initial_state_root(case))`` reads the
+    cloud as constructed at the start, before any step.
+
+    Parameters
+    ----------
+    case
+        Case folder.
+    cloud
+        Cloud name.
+
+    Returns
+    -------
+    Path
+        The folder (it need not exist).
+
+    """
+    return Path(case) / "postProcessing" / cloud / "initialState"
 
 
 def _split_header(raw: bytes) -> tuple[dict[str, str], bytes]:
@@ -89,59 +161,97 @@ def _split_header(raw: bytes) -> tuple[dict[str, str], bytes]:
         raise ValueError("no OpenFOAM header end line ('// * * *')")
     head = raw[: m.start()].decode(errors="replace")
     fields = dict(re.findall(r"^\s*(\w+)\s+([^;]+);", head, re.MULTILINE))
-    return fields, raw[m.end() :]
+    return {k: v.strip().strip('"') for k, v in fields.items()}, raw[m.end() :]
 
 
-def read_field(path: Path) -> NDArray[np.float64] | NDArray[np.int64]:
-    """Read a lagrangian IOField written by OpenFOAM (ascii or binary).
+_NCOMP = {"scalarField": 1, "labelField": 1, "vectorField": 3}
+_BRACKETS = bytes.maketrans(b"()", b"  ")
+
+
+def read_field(path: str | os.PathLike[str]) -> NDArray[np.float64] | NDArray[np.int64]:
+    """Read a lagrangian IOField written by OpenFOAM.
+
+    Every form the solver writes: ``writeFormat ascii`` or ``binary``,
+    ``writeCompression on`` (a ``.gz`` file), and the compact uniform form
+    ``N{value}``.
 
     Parameters
     ----------
     path
-        File of class ``scalarField``, ``labelField`` or ``vectorField``.
+        File of class ``scalarField``, ``labelField`` or ``vectorField``
+        (``.gz`` is decompressed).
 
     Returns
     -------
     numpy.ndarray
-        Shape ``(n,)`` for scalars and labels (int64), ``(n, 3)`` for vectors.
+        Shape ``(n,)`` for scalars (float64) and labels (int64), ``(n, 3)``
+        for vectors.
 
     Raises
     ------
     ValueError
-        If the file is not such a field.
+        If the file is not such a field, naming the file.
 
     """
-    raw = Path(path).read_bytes()
+    path = Path(path)
+    raw = path.read_bytes()
+    if path.suffix == ".gz":
+        raw = gzip.decompress(raw)
+    try:
+        return _parse_field(raw)
+    except ValueError as e:
+        raise ValueError(f"{path}: {e}") from None
+
+
+def _parse_field(raw: bytes) -> NDArray[np.float64] | NDArray[np.int64]:
     header, body = _split_header(raw)
     cls = header.get("class", "")
-    ncomp = {"scalarField": 1, "labelField": 1, "vectorField": 3}.get(cls)
+    ncomp = _NCOMP.get(cls)
     if ncomp is None:
-        raise ValueError(f"{path}: unsupported class '{cls}'")
+        raise ValueError(f"unsupported class '{cls}' (allowed: {', '.join(_NCOMP)})")
     is_label = cls == "labelField"
     body = body.lstrip()
     # Uniform compact form: N{value}
     m = re.match(rb"(\d+)\s*\{\s*(.*?)\s*\}", body, re.DOTALL)
     if m:
         n = int(m.group(1))
-        vals = np.array(m.group(2).strip(b"()").split(), dtype=float)
+        vals = np.array(m.group(2).translate(_BRACKETS).split(), dtype=float)
         arr = np.tile(vals, (n, 1)) if ncomp == 3 else np.full(n, vals[0])
         return arr.astype(np.int64) if is_label else arr
     m = re.match(rb"(\d+)\s*\(", body)
     if m is None:
-        raise ValueError(f"{path}: no list 'N (' found")
+        raise ValueError("no list 'N (' found")
     n = int(m.group(1))
     data = body[m.end() :]
-    if header.get("format", "ascii").strip() == "binary":
-        dtype = np.int32 if is_label else np.float64
+    if header.get("format", "ascii") == "binary":
+        arch = header.get("arch", "")
+        label64 = "label=64" in arch
+        dtype = (np.int64 if label64 else np.int32) if is_label else np.float64
+        if "scalar=32" in arch and not is_label:
+            dtype = np.float32
         count = n * ncomp
-        arr = np.frombuffer(data[: count * np.dtype(dtype).itemsize], dtype=dtype)
-        arr = arr.astype(np.int64) if is_label else arr.copy()
+        nbytes = count * np.dtype(dtype).itemsize
+        if len(data) < nbytes:
+            raise ValueError(f"binary list of {n} entries truncated")
+        buf = np.frombuffer(data[:nbytes], dtype=dtype)
+        arr = buf.astype(np.int64) if is_label else buf.astype(np.float64)
     else:
-        text = data[: data.rfind(b")")].replace(b"(", b" ").replace(b")", b" ")
-        arr = np.array(text.split(), dtype=np.int64 if is_label else np.float64)
+        text = data[: data.rfind(b")")].translate(_BRACKETS)
+        if is_label:
+            arr = np.array(text.split(), dtype=np.int64)
+        else:
+            arr = np.fromstring(text, dtype=np.float64, sep=" ")  # the C parser
     if arr.size != n * ncomp:
-        raise ValueError(f"{path}: {arr.size} numbers for {n} entries of {ncomp}")
+        raise ValueError(f"{arr.size} numbers for {n} entries of {ncomp}")
     return arr.reshape(n, 3) if ncomp == 3 else arr
+
+
+def _foamlib_field(path: Path) -> NDArray[np.float64] | NDArray[np.int64]:
+    """The same as :func:`read_field` through foamlib's public API (for the benchmark)."""
+    from foamlib import FoamFile
+
+    v = np.asarray(FoamFile(path)[None])
+    return v.astype(np.int64) if v.dtype.kind in "iu" else v.astype(np.float64)
 
 
 @dataclass(frozen=True)
@@ -161,7 +271,7 @@ class FiberSetState:
     axis
         Unit segment axes (start to end point), shape ``(F, N, 3)``.
     velocity
-        Segment velocities [m/s], shape ``(F, N, 3)``.
+        Segment velocities [m/s] (field ``U``), shape ``(F, N, 3)``.
     omega
         Segment angular velocities [1/s], shape ``(F, N, 3)``.
     joint_force
@@ -189,6 +299,12 @@ class FiberSetState:
     anchor_force
         Reaction ``X_0`` at the pinned start point (``startEnd pinned``) [N],
         shape ``(F, N, 3)``, zero except on segment 0; None when not written.
+    n_removed
+        Fibres of the set removed at walls (``wallInteraction remove``) up to
+        this time, from the state dictionary's counter ``nRemoved``.
+    n_escaped
+        Fibres of the set that left the domain through an open boundary up to
+        this time (counter ``nEscaped``).
 
     """
 
@@ -207,6 +323,8 @@ class FiberSetState:
     joint_moment: NDArray[np.float64] | None = None
     theta0: NDArray[np.float64] | None = None
     anchor_force: NDArray[np.float64] | None = None
+    n_removed: int = 0
+    n_escaped: int = 0
 
     @property
     def n_fibers(self) -> int:
@@ -225,26 +343,33 @@ class FiberSetState:
         ``N-1``; inner points are the mid-points of the end of segment ``i-1``
         and the start of segment ``i`` (they coincide when the joints close).
         """
-        half = 0.5 * self.length[None, :, None] * self.axis
-        start = self.centre - half
-        end = self.centre + half
+        start, end = self.segment_ends()
         inner = 0.5 * (end[:, :-1] + start[:, 1:])
         return np.concatenate([start[:, :1], inner, end[:, -1:]], axis=1)
 
+    def segment_ends(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """Start and end point of every segment, ``r -/+ l z / 2`` [m], each ``(F, N, 3)``."""
+        half = 0.5 * self.length[None, :, None] * self.axis
+        return self.centre - half, self.centre + half
+
     def joint_gaps(self) -> NDArray[np.float64]:
         """Joint gaps ``|P_{i+1} - E_i|`` [m], shape ``(F, N - 1)``."""
-        half = 0.5 * self.length[None, :, None] * self.axis
-        return np.linalg.norm(
-            (self.centre[:, 1:] - half[:, 1:]) - (self.centre[:, :-1] + half[:, :-1]), axis=-1
-        )
+        start, end = self.segment_ends()
+        return np.asarray(np.linalg.norm(start[:, 1:] - end[:, :-1], axis=-1))
 
     def end_to_end(self) -> NDArray[np.float64]:
         """End-to-end length of each fibre [m], shape ``(F,)``."""
         j = self.joints()
-        return np.linalg.norm(j[:, -1] - j[:, 0], axis=-1)
+        return np.asarray(np.linalg.norm(j[:, -1] - j[:, 0], axis=-1))
 
 
-def read_state(case: Path, time: str, cloud: str = "fiberCloud") -> dict[str, FiberSetState]:
+def read_state(
+    case: str | os.PathLike[str],
+    time: str,
+    cloud: str = "fiberCloud",
+    *,
+    root: str | os.PathLike[str] | None = None,
+) -> dict[str, FiberSetState]:
     """Read the fibre state written at one time, grouped by fibre set.
 
     Parameters
@@ -255,6 +380,10 @@ def read_state(case: Path, time: str, cloud: str = "fiberCloud") -> dict[str, Fi
         Time folder name, e.g. ``"0.1"``.
     cloud
         Cloud name.
+    root
+        Folder holding the time folder; ``case`` when None. The initial state
+        that ``checkFiberCloud -writeInitialState`` writes is read with
+        ``root=initial_state_root(case)`` and ``time`` the start time's name.
 
     Returns
     -------
@@ -264,41 +393,44 @@ def read_state(case: Path, time: str, cloud: str = "fiberCloud") -> dict[str, Fi
     Raises
     ------
     FileNotFoundError
-        If no fibre state is written at that time.
+        If no complete fibre state is written at that time (no
+        ``lagrangian/<cloud>/fiberId`` or no ``uniform/<cloud>State``, either
+        possibly ``.gz``).
+    ValueError
+        If a field is unreadable or its size does not match ``setId``.
 
     """
-    folder = Path(case) / time / "lagrangian" / cloud
-    if not (folder / "fiberId").is_file():
-        raise FileNotFoundError(f"{folder}: no fibre state written at time {time}")
-    state_file = Path(case) / time / "uniform" / f"{cloud}State"
-    names = _set_names(state_file)
-    flags = _set_flags(state_file, names)
-    f = {
-        k: read_field(folder / k)
-        for k in (
-            "centre",
-            "axis",
-            "U",
-            "omega",
-            "jointForce",
-            "setId",
-            "fiberId",
-            "segmentId",
-            "status",
-            "d",
-            "l",
-            "Re",
+    return _read_state(Path(case) if root is None else Path(root), time, cloud, read_field)
+
+
+def _read_state(
+    base: Path, time: str, cloud: str, reader: FieldReader
+) -> dict[str, FiberSetState]:
+    folder = base / time / "lagrangian" / cloud
+    state_file = _file(base / time / "uniform", f"{cloud}State")
+    if _file(folder, "fiberId") is None or state_file is None:
+        missing = folder / "fiberId" if state_file is not None else f"uniform/{cloud}State"
+        raise FileNotFoundError(
+            f"{base / time}: no complete fibre state written at time {time} (no {missing})"
         )
-    }
+    names, counters = _read_state_dict(state_file)
+    f: dict[str, NDArray[Any]] = {}
+    for k in REQUIRED_FIELDS:
+        p = _file(folder, k)
+        if p is None:
+            raise FileNotFoundError(f"{folder / k}: field missing from the fibre state")
+        f[k] = reader(p)
     total = f["setId"].shape[0]
+    for k in REQUIRED_FIELDS:
+        if f[k].shape[0] != total:
+            raise ValueError(f"{folder / k}: {f[k].shape[0]} values for {total} segments (setId)")
     optional = {}
     for k in OPTIONAL_FIELDS:
-        if (folder / k).is_file():
-            a = read_field(folder / k).astype(np.float64)
+        p = _file(folder, k)
+        if p is not None:
+            a = reader(p).astype(np.float64)
             if a.shape[0] != total:
-                raise ValueError(
-                    f"{folder / k}: {a.shape[0]} values for {total} segments (field setId)"
-                )
+                raise ValueError(f"{p}: {a.shape[0]} values for {total} segments (field setId)")
             optional[k] = a
     out: dict[str, FiberSetState] = {}
     for si, name in enumerate(names):
@@ -312,6 +444,7 @@ def read_state(case: Path, time: str, cloud: str = "fiberCloud") -> dict[str, Fi
         ) -> NDArray[np.float64]:
             return a[sel].reshape((nf, ns) + a.shape[1:])
 
+        sd = counters.get(name, {})
         out[name] = FiberSetState(
             name=name,
             fiber_id=f["fiberId"][sel][::n_seg] if n_seg else np.zeros(0, np.int64),
@@ -324,9 +457,29 @@ def read_state(case: Path, time: str, cloud: str = "fiberCloud") -> dict[str, Fi
             reynolds=shaped(f["Re"]),
             d=f["d"][sel][:n_seg],
             length=f["l"][sel][:n_seg],
-            **_optional_blocks(optional, shaped, sel.size, flags.get(name, {})),
+            n_removed=int(sd.get("nRemoved", 0)),
+            n_escaped=int(sd.get("nEscaped", 0)),
+            **_optional_blocks(optional, shaped, sel.size, _flags(sd, name)),
         )
     return out
+
+
+def _read_state_dict(path: Path) -> tuple[list[str], dict[str, dict[str, Any]]]:
+    """Set names and per-set entries of ``uniform/<cloud>State`` (foamlib; ``.gz`` too)."""
+    from foamlib import FoamFile
+
+    d = FoamFile(path).as_dict()
+    names = d.get("sets")
+    if not isinstance(names, list) or not all(isinstance(n, str) for n in names):
+        raise ValueError(f"{path}: no 'sets' list of set names")
+    return [str(n) for n in names], {
+        str(k): dict(v) for k, v in d.items() if isinstance(v, Mapping)
+    }
+
+
+def _flags(sd: Mapping[str, Any], name: str) -> dict[str, bool]:
+    """The ``frames`` and ``theta0`` switches of one set in the state dictionary (if any)."""
+    return {k: bool(sd[k]) for k in ("frames", "theta0") if k in sd}
 
 
 def _optional_blocks(
@@ -358,27 +511,6 @@ def _optional_blocks(
     if "theta0" in optional and flags.get("theta0", frames):
         out["theta0"] = shaped(optional["theta0"])
     return out
-
-
-def _set_flags(path: Path, names: Sequence[str]) -> dict[str, dict[str, bool]]:
-    """Per set the ``frames`` and ``theta0`` switches of the state dictionary (if any)."""
-    text = path.read_text()
-    out: dict[str, dict[str, bool]] = {}
-    for name in names:
-        m = re.search(rf"^\s*{re.escape(name)}\s*\{{([^}}]*)\}}", text, re.MULTILINE)
-        if m is None:
-            continue
-        sw = dict(re.findall(r"^\s*(frames|theta0)\s+(\w+)\s*;", m.group(1), re.MULTILINE))
-        out[name] = {k: v in ("1", "true", "yes", "on") for k, v in sw.items()}
-    return out
-
-
-def _set_names(path: Path) -> list[str]:
-    text = path.read_text()
-    m = re.search(r"^sets\s+\d*\s*\(([^)]*)\)\s*;", text, re.MULTILINE)
-    if m is None:
-        raise ValueError(f"{path}: no 'sets' entry")
-    return m.group(1).split()
 
 
 # --------------------------------------------------------------------------- #

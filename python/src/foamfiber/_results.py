@@ -226,9 +226,11 @@ def _parse_field(raw: bytes) -> NDArray[np.float64] | NDArray[np.int64]:
     if header.get("format", "ascii") == "binary":
         arch = header.get("arch", "")
         label64 = "label=64" in arch
-        dtype = (np.int64 if label64 else np.int32) if is_label else np.float64
-        if "scalar=32" in arch and not is_label:
-            dtype = np.float32
+        dtype: np.dtype[Any] = np.dtype(
+            (np.int64 if label64 else np.int32)
+            if is_label
+            else (np.float32 if "scalar=32" in arch else np.float64)
+        )
         count = n * ncomp
         nbytes = count * np.dtype(dtype).itemsize
         if len(data) < nbytes:
@@ -247,7 +249,7 @@ def _parse_field(raw: bytes) -> NDArray[np.float64] | NDArray[np.int64]:
 
 
 def _foamlib_field(path: Path) -> NDArray[np.float64] | NDArray[np.int64]:
-    """The same as :func:`read_field` through foamlib's public API (for the benchmark)."""
+    """Read a field as :func:`read_field` does, through foamlib's public API (benchmark)."""
     from foamlib import FoamFile
 
     v = np.asarray(FoamFile(path)[None])
@@ -403,9 +405,7 @@ def read_state(
     return _read_state(Path(case) if root is None else Path(root), time, cloud, read_field)
 
 
-def _read_state(
-    base: Path, time: str, cloud: str, reader: FieldReader
-) -> dict[str, FiberSetState]:
+def _read_state(base: Path, time: str, cloud: str, reader: FieldReader) -> dict[str, FiberSetState]:
     folder = base / time / "lagrangian" / cloud
     state_file = _file(base / time / "uniform", f"{cloud}State")
     if _file(folder, "fiberId") is None or state_file is None:
@@ -459,7 +459,7 @@ def _read_state(
             length=f["l"][sel][:n_seg],
             n_removed=int(sd.get("nRemoved", 0)),
             n_escaped=int(sd.get("nEscaped", 0)),
-            **_optional_blocks(optional, shaped, sel.size, _flags(sd, name)),
+            **_optional_blocks(optional, shaped, sel.size, _flags(sd)),
         )
     return out
 
@@ -477,8 +477,8 @@ def _read_state_dict(path: Path) -> tuple[list[str], dict[str, dict[str, Any]]]:
     }
 
 
-def _flags(sd: Mapping[str, Any], name: str) -> dict[str, bool]:
-    """The ``frames`` and ``theta0`` switches of one set in the state dictionary (if any)."""
+def _flags(sd: Mapping[str, Any]) -> dict[str, bool]:
+    """Return a set's ``frames`` and ``theta0`` switches of the state dictionary (if any)."""
     return {k: bool(sd[k]) for k in ("frames", "theta0") if k in sd}
 
 
@@ -581,6 +581,12 @@ class FiberSetSeries:
         Reaction ``X_0`` at a pinned start point, on segment 0 [N], shape
         ``(T, F, N, 3)`` (zero on the other segments); None unless written at
         every time.
+    n_removed
+        Fibres removed at walls up to each time (state counter ``nRemoved``),
+        shape ``(T,)``; None when not known.
+    n_escaped
+        Fibres escaped through open boundaries up to each time (counter
+        ``nEscaped``), shape ``(T,)``; None when not known.
 
     """
 
@@ -606,6 +612,8 @@ class FiberSetSeries:
     joint_moment: NDArray[np.float64] | None = None
     theta0: NDArray[np.float64] | None = None
     anchor_force: NDArray[np.float64] | None = None
+    n_removed: NDArray[np.int64] | None = None
+    n_escaped: NDArray[np.int64] | None = None
 
     @property
     def n_times(self) -> int:
@@ -663,6 +671,8 @@ class FiberSetSeries:
             reynolds=self.reynolds[index, sel],
             d=self.d,
             length=self.length,
+            n_removed=0 if self.n_removed is None else int(self.n_removed[index]),
+            n_escaped=0 if self.n_escaped is None else int(self.n_escaped[index]),
             **{
                 attr: None if getattr(self, attr) is None else getattr(self, attr)[index, sel]
                 for attr in OPTIONAL_FIELDS.values()
@@ -687,7 +697,7 @@ class FiberSetSeries:
     def joint_gaps(self) -> NDArray[np.float64]:
         """Joint gaps ``|P_{i+1} - E_i|`` [m], shape ``(T, F, N - 1)``."""
         start, end = self._ends()
-        return np.linalg.norm(start[..., 1:, :] - end[..., :-1, :], axis=-1)
+        return np.asarray(np.linalg.norm(start[..., 1:, :] - end[..., :-1, :], axis=-1))
 
     def end_to_end_vector(self) -> NDArray[np.float64]:
         """Vector from the start of segment 0 to the end of segment ``N-1`` [m], ``(T, F, 3)``."""
@@ -696,7 +706,7 @@ class FiberSetSeries:
 
     def end_to_end(self) -> NDArray[np.float64]:
         """End-to-end length of each fibre [m], shape ``(T, F)``."""
-        return np.linalg.norm(self.end_to_end_vector(), axis=-1)
+        return np.asarray(np.linalg.norm(self.end_to_end_vector(), axis=-1))
 
     def orientation_angle(self) -> NDArray[np.float64]:
         """Angle of the end-to-end vector in the xy plane [rad], shape ``(T, F)``.
@@ -716,7 +726,7 @@ class FiberSetSeries:
         """
         a = (self.length[:, None] * self.axis).sum(axis=-2)
         with np.errstate(invalid="ignore", divide="ignore"):
-            return a / np.linalg.norm(a, axis=-1, keepdims=True)
+            return np.asarray(a / np.linalg.norm(a, axis=-1, keepdims=True))
 
     def translational_energy(self) -> NDArray[np.float64]:
         """Return the translational kinetic energy per fibre [J], shape ``(T, F)``.
@@ -724,7 +734,7 @@ class FiberSetSeries:
         ``sum_i m_i |v_i|^2 / 2``.
         """
         v2 = np.einsum("tfna,tfna->tfn", self.velocity, self.velocity)
-        return 0.5 * (self.mass * v2).sum(axis=-1)
+        return np.asarray(0.5 * (self.mass * v2).sum(axis=-1))
 
     def rotational_energy(self) -> NDArray[np.float64]:
         """Return the rotational kinetic energy per fibre [J], shape ``(T, F)``.
@@ -740,12 +750,12 @@ class FiberSetSeries:
         if self.rotational_inertia == "none":
             return np.where(self.present, 0.0, np.nan)
         if self.rotational_inertia == "thinRod":
-            return 0.5 * (m * self.length**2 / 12.0 * w2).sum(axis=-1)
+            return np.asarray(0.5 * (m * self.length**2 / 12.0 * w2).sum(axis=-1))
         r2 = 0.25 * self.d * self.d
         i_perp = m * (self.length**2 + 3.0 * r2) / 12.0
         i_ax = 0.5 * m * r2
         wz = np.einsum("tfna,tfna->tfn", self.omega, self.axis)
-        return 0.5 * (i_perp * w2 + (i_ax - i_perp) * wz * wz).sum(axis=-1)
+        return np.asarray(0.5 * (i_perp * w2 + (i_ax - i_perp) * wz * wz).sum(axis=-1))
 
     def kinetic_energy(self) -> NDArray[np.float64]:
         """Return the translational plus rotational kinetic energy per fibre [J], ``(T, F)``."""
@@ -761,7 +771,7 @@ class FiberSetSeries:
             return np.where(self.present, 0.0, np.nan)
         rho_f = self.rho_fluid or 0.0
         weight = self.mass - rho_f * self.volume
-        return -(weight * (self.centre @ self.gravity)).sum(axis=-1)
+        return np.asarray(-(weight * (self.centre @ self.gravity)).sum(axis=-1))
 
 
 @dataclass(frozen=True, eq=False)
@@ -798,20 +808,48 @@ class Results:
         return iter(self.sets.values())
 
 
-def _set_metadata(case: Path, name: str) -> dict[str, object]:
+def set_entries(props: Mapping[str, Any], name: str) -> dict[str, Any]:
+    """Return a fibre set's entries with ``fiberDefaults`` merged under them.
+
+    Parameters
+    ----------
+    props
+        The contents of ``constant/fiberCloudProperties``.
+    name
+        The fibre set (its keyword in ``fiberSets``).
+
+    Returns
+    -------
+    dict
+        The set's entries; its own entry overrides the default.
+
+    Raises
+    ------
+    KeyError
+        If there is no such set.
+
+    """
+    defaults = props.get("fiberDefaults")
+    merged = dict(defaults) if isinstance(defaults, Mapping) else {}
+    own = props["fiberSets"][name]
+    if isinstance(own, Mapping):
+        merged.update(own)
+    return merged
+
+
+def _set_metadata(case: Path, name: str) -> dict[str, Any]:
     """Densities, fluid density, gravity and inertia model of a set from the case."""
     path = case / "constant" / "fiberCloudProperties"
     if not path.is_file():
         return {}
     from foamfiber._case import read_dictionary
-    from foamfiber._validate import merged_set
 
     props = read_dictionary(path)
     try:
-        entries, _ = merged_set(props, name)
+        entries = set_entries(props, name)
     except (KeyError, TypeError):
         return {}
-    out: dict[str, object] = {
+    out: dict[str, Any] = {
         "rho_fluid": float(props["rhoFluid"]) if "rhoFluid" in props else None,
         "rotational_inertia": str(entries.get("rotationalInertia", "cylinder")),
     }
@@ -829,7 +867,7 @@ def assemble_series(
     name: str,
     time_names: Sequence[str],
     states: Sequence[FiberSetState],
-    **metadata: object,
+    **metadata: Any,
 ) -> FiberSetSeries:
     """Stack the states of one fibre set at several times into a series.
 
@@ -903,20 +941,28 @@ def assemble_series(
         d=np.asarray(d, dtype=float),
         length=np.asarray(length, dtype=float),
         rho=None if rho is None else np.asarray(rho, dtype=float),
-        rho_fluid=metadata.get("rho_fluid"),  # type: ignore[arg-type]
-        gravity=metadata.get("gravity"),  # type: ignore[arg-type]
+        rho_fluid=metadata.get("rho_fluid"),
+        gravity=metadata.get("gravity"),
         rotational_inertia=str(metadata.get("rotational_inertia", "cylinder")),
+        n_removed=np.array([st.n_removed for st in states], dtype=np.int64),
+        n_escaped=np.array([st.n_escaped for st in states], dtype=np.int64),
         **{attr: optional.get(attr) for attr in OPTIONAL_FIELDS.values()},
     )
 
 
 def read_results(
-    case: Path | str,
+    case: str | os.PathLike[str],
     *,
     cloud: str = "fiberCloud",
     times: Sequence[str] | None = None,
+    initial: bool = False,
 ) -> Results:
     """Read the fibre state at every written time of a case.
+
+    The solver does not write into the start time (OpenFOAM's convention), so
+    the series begins at the first written time. ``initial=True`` puts the
+    initial state that ``checkFiberCloud -writeInitialState`` writes
+    (:func:`initial_state_root`) in front, for a point at the start.
 
     Parameters
     ----------
@@ -925,7 +971,11 @@ def read_results(
     cloud
         Cloud name.
     times
-        Time folder names to read; every time with a fibre state when None.
+        Time folder names to read; every time with a complete fibre state
+        when None.
+    initial
+        Whether to begin with the initial state (when it is written, and
+        earlier than the first time read).
 
     Returns
     -------
@@ -940,15 +990,34 @@ def read_results(
         If the case has no written fibre state.
 
     """
+    return _read_results(case, cloud=cloud, times=times, initial=initial, reader=read_field)
+
+
+def _read_results(
+    case: str | os.PathLike[str],
+    *,
+    cloud: str,
+    times: Sequence[str] | None,
+    initial: bool,
+    reader: FieldReader,
+) -> Results:
     root = Path(case).resolve()
     if not root.is_dir():
         raise FileNotFoundError(f"{root}: no such case folder")
     names = list(times) if times is not None else written_times(root, cloud)
+    folders = [root] * len(names)
+    if initial:
+        init = initial_state_root(root, cloud)
+        first = written_times(init, cloud) if init.is_dir() else []
+        if first and (not names or float(first[0]) < float(names[0])):
+            names.insert(0, first[0])
+            folders.insert(0, init)
     if not names:
         raise FileNotFoundError(
-            f"{root}: no fibre state written (no <time>/lagrangian/{cloud}); run the solver first"
+            f"{root}: no fibre state written (no <time>/lagrangian/{cloud} with "
+            f"uniform/{cloud}State); run the solver first"
         )
-    states = [read_state(root, t, cloud) for t in names]
+    states = [_read_state(b, t, cloud, reader) for b, t in zip(folders, names, strict=True)]
     set_names = list(states[0])
     sets = {
         n: assemble_series(n, names, [s[n] for s in states], **_set_metadata(root, n))

@@ -837,29 +837,32 @@ def set_entries(props: Mapping[str, Any], name: str) -> dict[str, Any]:
     return merged
 
 
-def _set_metadata(case: Path, name: str) -> dict[str, Any]:
-    """Densities, fluid density, gravity and inertia model of a set from the case."""
+def _set_metadata(case: Path, names: Sequence[str]) -> dict[str, dict[str, Any]]:
+    """Per set its densities, fluid density, gravity and inertia model, from the case."""
     path = case / "constant" / "fiberCloudProperties"
     if not path.is_file():
         return {}
     from foamfiber._case import read_dictionary
 
     props = read_dictionary(path)
-    try:
-        entries = set_entries(props, name)
-    except (KeyError, TypeError):
-        return {}
-    out: dict[str, Any] = {
-        "rho_fluid": float(props["rhoFluid"]) if "rhoFluid" in props else None,
-        "rotational_inertia": str(entries.get("rotationalInertia", "cylinder")),
-    }
-    n = int(entries.get("segments", 0) or 0)
-    if "rho" in entries and n > 0:
-        out["rho"] = np.broadcast_to(np.asarray(entries["rho"], dtype=float), (n,)).copy()
-    forces = entries.get("forces", [])
-    forces = [forces] if isinstance(forces, str) else list(forces)
-    if "gravity" in forces:
-        out["gravity"] = np.asarray(props.get("g", [0.0, 0.0, 0.0]), dtype=float).reshape(3)
+    out: dict[str, dict[str, Any]] = {}
+    for name in names:
+        try:
+            entries = set_entries(props, name)
+        except (KeyError, TypeError):
+            continue
+        meta: dict[str, Any] = {
+            "rho_fluid": float(props["rhoFluid"]) if "rhoFluid" in props else None,
+            "rotational_inertia": str(entries.get("rotationalInertia", "cylinder")),
+        }
+        n = int(entries.get("segments", 0) or 0)
+        if "rho" in entries and n > 0:
+            meta["rho"] = np.broadcast_to(np.asarray(entries["rho"], dtype=float), (n,)).copy()
+        forces = entries.get("forces", [])
+        forces = [forces] if isinstance(forces, str) else list(forces)
+        if "gravity" in forces:
+            meta["gravity"] = np.asarray(props.get("g", [0.0, 0.0, 0.0]), dtype=float).reshape(3)
+        out[name] = meta
     return out
 
 
@@ -1019,9 +1022,9 @@ def _read_results(
         )
     states = [_read_state(b, t, cloud, reader) for b, t in zip(folders, names, strict=True)]
     set_names = list(states[0])
+    meta = _set_metadata(root, set_names)
     sets = {
-        n: assemble_series(n, names, [s[n] for s in states], **_set_metadata(root, n))
-        for n in set_names
+        n: assemble_series(n, names, [s[n] for s in states], **meta.get(n, {})) for n in set_names
     }
     return Results(
         case=root,

@@ -1,24 +1,27 @@
-"""Export of the fibres as polylines over time, for ParaView.
+"""Export of the fibres over time as a meshio ``.vtu`` series, for ParaView and meshio.
 
-One file per written time plus a collection that ParaView opens as one time
-series:
+The solver writes the fibres itself as VTK polydata,
+``VTK/<cloud>/<cloud>_<time>.vtp`` with one polyline per fibre (and
+``<cloud>.vtp.series``); this module writes what it does not: an
+unstructured grid per written time that meshio reads (meshio has no polyline
+cell), which also serves the output of :func:`foamfiber.run_reference`
+(no VTK of its own), with a ParaView ``.pvd`` collection.
 
-``vtu`` (meshio)
-    ``fibers_<time>.vtu``: an unstructured grid whose cells are the segments,
-    each a 2-node ``line`` between consecutive points along a fibre (meshio has
-    no polyline cell). Cell data: ``fiber_id``, ``set_id``, ``segment_id``
-    (int32), ``status`` (0 free, 1 stuck), ``Re`` [-], ``velocity`` [m/s],
-    ``omega`` [1/s], ``axis`` [-], ``joint_force`` [N], ``d`` [m], ``l`` [m].
-``vtp`` (pyvista)
-    ``fibers_<time>.vtp``: polydata with one true polyline per fibre through
-    its ``N + 1`` points. Cell data (per fibre): ``fiber_id``, ``set_id``,
-    ``status``, ``end_to_end`` [m]; point data: ``point_id`` (0 .. N along
-    the fibre).
+``fibers_<time>.vtu`` (one per written time)
+    Points: the ``2N`` segment end points of each fibre in order, the start
+    and end of each segment (``centre -/+ l axis / 2``) [m], as in the
+    solver's ``.vtp``. Cells: one 2-node ``line`` per segment.
+    Point data (the segment's value on both of its end points), under the
+    lagrangian field names: ``U`` [m/s], ``omega`` [1/s], ``axis`` [-],
+    ``centre`` [m], ``d`` [m], ``l`` [m], ``Re`` [-], ``jointForce`` [N],
+    ``segmentId``; with elastic joints also ``y`` [-], ``jointMoment`` [N m],
+    ``theta0`` [rad] and, with a pinned start, ``anchorForce`` [N] (where
+    written at every time). Cell data: ``fiberId``, ``setId``, ``status``
+    (0 free, 1 stuck).
+``fibers.pvd`` and ``fibers.vtu.series``
+    The time series, as a ParaView collection and as ParaView's JSON series.
 
-Both come with ``fibers.pvd`` (a ParaView collection) and a
-``fibers.<ext>.series`` file (ParaView's JSON time series). Points are the
-segment ends (:meth:`foamfiber.FiberSetSeries.joints`) [m]; fibres absent at a
-time (removed) are simply not in that time's file.
+Fibres absent at a time (removed, escaped) are not in that time's file.
 """
 
 from __future__ import annotations
@@ -26,16 +29,34 @@ from __future__ import annotations
 import json
 import os
 from pathlib import Path
-from typing import Literal
+from typing import Any, Literal
 
 import numpy as np
 from numpy.typing import NDArray
 
-from foamfiber._results import Results, read_results
+from foamfiber._results import OPTIONAL_FIELDS, FiberSetSeries, Results, read_results
 
-__all__ = ["export_fibers"]
+__all__ = ["CELL_ARRAYS", "POINT_ARRAYS", "export_fibers"]
 
-Format = Literal["vtu", "vtp"]
+Format = Literal["vtu"]
+
+#: Per-segment arrays (point data) by name, with the :class:`FiberSetSeries`
+#: attribute each comes from (I5: the lagrangian field names)
+POINT_ARRAYS: dict[str, str] = {
+    "U": "velocity",
+    "omega": "omega",
+    "axis": "axis",
+    "centre": "centre",
+    "d": "d",
+    "l": "length",
+    "Re": "reynolds",
+    "jointForce": "joint_force",
+    "segmentId": "",
+    **OPTIONAL_FIELDS,
+}
+
+#: Per-fibre arrays (cell data) by name
+CELL_ARRAYS: tuple[str, ...] = ("fiberId", "setId", "status")
 
 
 def _pvd(path: Path, entries: list[tuple[float, str]]) -> None:
@@ -54,122 +75,62 @@ def _series(path: Path, entries: list[tuple[float, str]]) -> None:
     path.write_text(json.dumps(doc, indent=2) + "\n")
 
 
-def _time_arrays(
-    results: Results, k: int
-) -> tuple[NDArray[np.float64], list[dict[str, NDArray[np.generic]]], list[int]]:
-    """Points and per-fibre blocks of all sets at time index k."""
-    points: list[NDArray[np.float64]] = []
-    blocks: list[dict[str, NDArray[np.generic]]] = []
-    counts: list[int] = []
-    for set_id, s in enumerate(results):
-        sel = s.present[k]
-        n_f, n = int(sel.sum()), s.n_segments
-        counts.append(n)
-        if n_f == 0:
-            continue
-        j = s.joints()[k, sel]  # (F, N+1, 3)
-        points.append(j.reshape(-1, 3))
-        blocks.append(
-            {
-                "n_fibers": np.array(n_f),
-                "n_segments": np.array(n),
-                "fiber_id": s.fiber_id[sel],
-                "set_id": np.full(n_f, set_id),
-                "status": s.status[k, sel],
-                "end_to_end": s.end_to_end()[k, sel],
-                "Re": s.reynolds[k, sel],
-                "velocity": s.velocity[k, sel],
-                "omega": s.omega[k, sel],
-                "axis": s.axis[k, sel],
-                "joint_force": s.joint_force[k, sel],
-                "d": np.broadcast_to(s.d, (n_f, n)),
-                "l": np.broadcast_to(s.length, (n_f, n)),
-            }
+def _set_arrays(
+    s: FiberSetSeries, k: int, set_id: int, names: list[str]
+) -> tuple[NDArray[np.float64], dict[str, NDArray[Any]], dict[str, NDArray[Any]]]:
+    """Points ``(2 F N, 3)``, point data and cell data ``(F N, ...)`` of one set at time k."""
+    sel = s.present[k]
+    n_f, n = int(sel.sum()), s.n_segments
+    start, end = s.state(k).segment_ends()  # (F, N, 3) each
+    points = np.stack([start, end], axis=2).reshape(-1, 3)
+    point: dict[str, NDArray[Any]] = {}
+    for name in names:
+        attr = POINT_ARRAYS[name]
+        if name == "segmentId":
+            seg: NDArray[Any] = np.broadcast_to(np.arange(n, dtype=np.int32), (n_f, n))
+        elif attr in ("d", "length"):
+            seg = np.broadcast_to(getattr(s, attr), (n_f, n))
+        elif getattr(s, attr) is None:
+            # a field of other sets (elastic joints): zero here, as the solver writes it
+            seg = np.zeros((n_f, n, 3))
+        else:
+            seg = getattr(s, attr)[k, sel]
+        # the segment's value on both of its end points
+        point[name] = np.repeat(seg.reshape((n_f * n, -1)), 2, axis=0).reshape(
+            (2 * n_f * n,) + seg.shape[2:]
         )
-    pts = np.concatenate(points) if points else np.zeros((0, 3))
-    return pts, blocks, counts
+    cell: dict[str, NDArray[Any]] = {
+        "fiberId": np.repeat(s.fiber_id[sel], n).astype(np.int32),
+        "setId": np.full(n_f * n, set_id, np.int32),
+        "status": np.repeat(s.status[k, sel], n).astype(np.int32),
+    }
+    return points, point, cell
 
 
-def _write_vtu(
-    path: Path, pts: NDArray[np.float64], blocks: list[dict[str, NDArray[np.generic]]]
-) -> None:
+def _write_vtu(path: Path, res: Results, k: int, names: list[str]) -> None:
     import meshio
 
-    conn: list[NDArray[np.int64]] = []
-    cell: dict[str, list[NDArray[np.generic]]] = {
-        k: []
-        for k in (
-            "fiber_id",
-            "set_id",
-            "segment_id",
-            "status",
-            "Re",
-            "velocity",
-            "omega",
-            "axis",
-            "joint_force",
-            "d",
-            "l",
-        )
-    }
-    base = 0
-    for b in blocks:
-        n_f, n = int(b["n_fibers"]), int(b["n_segments"])
-        first = base + (n + 1) * np.arange(n_f)[:, None] + np.arange(n)[None, :]  # (F, N)
-        conn.append(np.stack([first, first + 1], axis=-1).reshape(-1, 2))
-        base += n_f * (n + 1)
-        cell["fiber_id"].append(np.repeat(b["fiber_id"], n).astype(np.int32))
-        cell["set_id"].append(np.repeat(b["set_id"], n).astype(np.int32))
-        cell["segment_id"].append(np.tile(np.arange(n), n_f).astype(np.int32))
-        cell["status"].append(np.repeat(b["status"], n).astype(np.int32))
-        for key in ("Re", "d", "l"):
-            cell[key].append(np.asarray(b[key], dtype=np.float64).reshape(-1))
-        for key in ("velocity", "omega", "axis", "joint_force"):
-            cell[key].append(np.asarray(b[key], dtype=np.float64).reshape(-1, 3))
-    lines = np.concatenate(conn) if conn else np.zeros((0, 2), np.int64)
-    data = {
-        k: [np.concatenate(v) if v else np.zeros((0,) if k not in _VEC else (0, 3))]
-        for k, v in cell.items()
-    }
-    mesh = meshio.Mesh(pts, [("line", lines)], cell_data=data)
-    meshio.write(str(path), mesh, file_format="vtu")
-
-
-_VEC = {"velocity", "omega", "axis", "joint_force"}
-
-
-def _write_vtp(
-    path: Path, pts: NDArray[np.float64], blocks: list[dict[str, NDArray[np.generic]]]
-) -> None:
-    import pyvista as pv
-
-    lines: list[NDArray[np.int64]] = []
-    cell: dict[str, list[NDArray[np.generic]]] = {
-        "fiber_id": [],
-        "set_id": [],
-        "status": [],
-        "end_to_end": [],
-    }
-    point_id: list[NDArray[np.int64]] = []
-    base = 0
-    for b in blocks:
-        n_f, n = int(b["n_fibers"]), int(b["n_segments"])
-        ids = base + (n + 1) * np.arange(n_f)[:, None] + np.arange(n + 1)[None, :]
-        lines.append(np.concatenate([np.full((n_f, 1), n + 1), ids], axis=1).reshape(-1))
-        point_id.append(np.tile(np.arange(n + 1), n_f))
-        base += n_f * (n + 1)
-        cell["fiber_id"].append(np.asarray(b["fiber_id"], dtype=np.int32))
-        cell["set_id"].append(np.asarray(b["set_id"], dtype=np.int32))
-        cell["status"].append(np.asarray(b["status"], dtype=np.int32))
-        cell["end_to_end"].append(np.asarray(b["end_to_end"], dtype=np.float64))
-    if lines:
-        poly = pv.PolyData(pts.copy(), lines=np.concatenate(lines))
-        for k, v in cell.items():
-            poly.cell_data[k] = np.concatenate(v)
-        poly.point_data["point_id"] = np.concatenate(point_id).astype(np.int32)
+    pts, point, cell = [], [], []
+    for set_id, s in enumerate(res):
+        if not s.present[k].any():
+            continue
+        p, pd, cd = _set_arrays(s, k, set_id, names)
+        pts.append(p)
+        point.append(pd)
+        cell.append(cd)
+    if pts:
+        points = np.concatenate(pts)
+        pdata = {n: np.concatenate([b[n] for b in point]) for n in names}
+        cdata = {n: [np.concatenate([b[n] for b in cell])] for n in CELL_ARRAYS}
     else:
-        poly = pv.PolyData()
-    poly.save(str(path))
+        points = np.zeros((0, 3))
+        pdata = {
+            n: np.zeros((0, 3) if n not in ("d", "l", "Re", "segmentId") else 0) for n in names
+        }
+        cdata = {n: [np.zeros(0, np.int32)] for n in CELL_ARRAYS}
+    lines = np.arange(points.shape[0], dtype=np.int64).reshape(-1, 2)
+    mesh = meshio.Mesh(points, [("line", lines)], point_data=pdata, cell_data=cdata)
+    meshio.write(str(path), mesh, file_format="vtu")
 
 
 def export_fibers(
@@ -180,7 +141,7 @@ def export_fibers(
     cloud: str = "fiberCloud",
     results: Results | None = None,
 ) -> Path:
-    """Write the fibres of every written time as polylines for ParaView.
+    """Write the fibres of every written time as a meshio ``.vtu`` time series.
 
     Parameters
     ----------
@@ -189,8 +150,8 @@ def export_fibers(
     out
         Output folder; ``CASE/VTK/fibers`` when None.
     format
-        ``vtu`` (meshio, segments as 2-node lines) or ``vtp`` (pyvista, one
-        polyline per fibre); see the module documentation for the arrays.
+        ``vtu``, the only one: the solver writes the ``.vtp`` polylines
+        itself (``VTK/<cloud>/``). See the module documentation for the arrays.
     cloud
         Cloud name.
     results
@@ -199,31 +160,36 @@ def export_fibers(
     Returns
     -------
     Path
-        The ``fibers.pvd`` collection (``fibers.<format>.series`` is beside it).
+        The ``fibers.pvd`` collection (``fibers.vtu.series`` is beside it).
 
     Raises
     ------
     ValueError
-        If ``format`` is not ``vtu`` or ``vtp``.
+        If ``format`` is not ``vtu``.
     FileNotFoundError
         If the case has no written fibre state.
 
     """
-    if format not in ("vtu", "vtp"):
-        raise ValueError(f"format = {format!r}; allowed: vtu, vtp")
+    if format != "vtu":
+        raise ValueError(
+            f"format = {format!r}; allowed: vtu (the solver writes the fibres as .vtp "
+            f"polylines itself, in VTK/{cloud}/)"
+        )
     res = results if results is not None else read_results(case, cloud=cloud)
     folder = Path(out) if out is not None else Path(case) / "VTK" / "fibers"
     folder.mkdir(parents=True, exist_ok=True)
+    # the optional fields where some set has them
+    names = [
+        n
+        for n, attr in POINT_ARRAYS.items()
+        if n not in OPTIONAL_FIELDS or any(getattr(s, attr) is not None for s in res)
+    ]
     entries: list[tuple[float, str]] = []
     for k, (t, name) in enumerate(zip(res.times, res.time_names, strict=True)):
-        pts, blocks, _ = _time_arrays(res, k)
-        fname = f"fibers_{name}.{format}"
-        if format == "vtu":
-            _write_vtu(folder / fname, pts, blocks)
-        else:
-            _write_vtp(folder / fname, pts, blocks)
+        fname = f"fibers_{name}.vtu"
+        _write_vtu(folder / fname, res, k, names)
         entries.append((float(t), fname))
     pvd = folder / "fibers.pvd"
     _pvd(pvd, entries)
-    _series(folder / f"fibers.{format}.series", entries)
+    _series(folder / "fibers.vtu.series", entries)
     return pvd

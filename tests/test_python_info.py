@@ -1,11 +1,13 @@
 """``foamfiber info`` / case_info, and the set-up commands new, set, get.
 
 References: the tutorial's own dictionaries (counts of the placements, N,
-flow), and the written times of a reference run.
+flow), the written times of a reference run, and removed/escaped counters set
+by hand in a state dictionary.
 """
 
 from __future__ import annotations
 
+import re
 from pathlib import Path
 
 import pytest
@@ -74,3 +76,29 @@ def test_cli_new_set_get_info(tmp_path: Path, capsys: pytest.CaptureFixture[str]
     assert main(["info", str(dest)]) == 0
     out = capsys.readouterr().out
     assert "G (0 10 0 0 0 0 0 0 0)" in out and "time         0 .. 0.1 s" in out
+
+
+def test_info_shows_removed_and_escaped_counts(tmp_path: Path) -> None:
+    """The counters of the last state dictionary, here set by hand (the reference)."""
+    case = ff.new_case("imposedShear", tmp_path / "shear")
+    ff.set_parameters(case, {"controlDict.endTime": 0.02, "controlDict.writeInterval": 0.01})
+    ff.run_reference(case)
+    out = case / "reference"
+    last = ff.written_times(out)[-1]
+    state = out / last / "uniform" / "fiberCloudState"
+    text = state.read_text()
+    head, sep, tail = text.partition("horizontal")
+    tail = re.sub(r"nRemoved\s+0;", "nRemoved 3;", tail, count=1)
+    tail = re.sub(r"nEscaped\s+0;", "nEscaped 2;", tail, count=1)
+    state.write_text(head + sep + tail)
+    assert "nRemoved 3;" in state.read_text() and "nEscaped 2;" in state.read_text()
+    info = ff.case_info(out)
+    by_name = {s.name: s for s in info.sets}
+    assert (by_name["horizontal"].n_removed, by_name["horizontal"].n_escaped) == (3, 2)
+    assert (by_name["vertical"].n_removed, by_name["vertical"].n_escaped) == (0, 0)
+    text = info.format()
+    assert "17 at the last write (3 removed, 2 escaped)" in text
+    assert "17 at the last write (0 removed, 0 escaped)" in text
+    # nothing written: no counts
+    fresh = ff.case_info(case)
+    assert all(s.n_removed is None and s.n_escaped is None for s in fresh.sets)

@@ -10,10 +10,9 @@ from pathlib import Path
 from typing import Any
 
 from foamfiber._case import CLOUD_PROPERTIES, case_path, read_dictionary
-from foamfiber._results import read_state
+from foamfiber._results import read_state, set_entries
 from foamfiber._results import written_times as state_times
 from foamfiber._run import has_mesh
-from foamfiber._validate import merged_set
 
 __all__ = ["CaseInfo", "SetInfo", "case_info"]
 
@@ -33,6 +32,11 @@ class SetInfo:
         the fibres of the shape file); None when it cannot be told.
     n_fibers_last : int or None
         Fibres in the last written state; None when nothing is written.
+    n_removed, n_escaped : int or None
+        Fibres removed at walls (``wallInteraction remove``) and escaped
+        through open boundaries up to the last written time, from the
+        counters ``nRemoved`` and ``nEscaped`` of its state dictionary
+        ``uniform/<cloud>State``; None when nothing is written.
     shape : str
         ``straight``, ``zigzag`` or ``file``.
     placement : str
@@ -56,6 +60,8 @@ class SetInfo:
     forces: tuple[str, ...]
     elastic: str = ""
     start_end: str = "free"
+    n_removed: int | None = None
+    n_escaped: int | None = None
 
 
 @dataclass(frozen=True)
@@ -119,7 +125,12 @@ class CaseInfo:
             lines.append(f"flow         {self.flow_type}{extra}")
             lines.append(f"fibre sets   {len(self.sets)}")
             for s in self.sets:
-                last = "" if s.n_fibers_last is None else f", {s.n_fibers_last} at the last write"
+                last = (
+                    ""
+                    if s.n_fibers_last is None
+                    else f", {s.n_fibers_last} at the last write "
+                    f"({_n(s.n_removed)} removed, {_n(s.n_escaped)} escaped)"
+                )
                 lines.append(
                     f"  {s.name:<12} {_n(s.n_fibers_initial)} fibres x {_n(s.n_segments)} "
                     f"segments, {s.shape}, placement {s.placement}{last}; "
@@ -222,7 +233,7 @@ def case_info(case: str | os.PathLike[str], *, cloud: str = "fiberCloud") -> Cas
         for name, body in (props.get("fiberSets") or {}).items():
             if not isinstance(body, Mapping):
                 continue
-            entries, _ = merged_set(props, name)
+            entries = set_entries(props, name)
             seg = entries.get("segments")
             forces = entries.get("forces", [])
             forces = [forces] if isinstance(forces, str) else list(forces)
@@ -234,6 +245,8 @@ def case_info(case: str | os.PathLike[str], *, cloud: str = "fiberCloud") -> Cas
                     n_segments=int(seg) if isinstance(seg, int) else None,
                     n_fibers_initial=_initial_count(entries, root),
                     n_fibers_last=last[name].n_fibers if name in last else None,
+                    n_removed=last[name].n_removed if name in last else None,
+                    n_escaped=last[name].n_escaped if name in last else None,
                     shape=shape,
                     placement=str(pl.get("type", "?")) if isinstance(pl, Mapping) else "-",
                     forces=tuple(str(f) for f in forces),

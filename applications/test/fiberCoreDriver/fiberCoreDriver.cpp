@@ -32,7 +32,7 @@ Usage
     gravity <gx> <gy> <gz>            (or: gravity none)
     externalForce <0|1>
     solver <direct|tikhonov> <alpha>
-    scheme <projected|thesis>
+    scheme <projected|thesis|extrapolated>
     dt <dt> steps <nSteps>
     fibers <F> <N>
     F*N lines, fibre-major then segment:
@@ -440,11 +440,15 @@ Scene readScene(const std::string& fileName)
         {
             s.opts.scheme = Scheme::thesis;
         }
+        else if (w == "extrapolated")
+        {
+            s.opts.scheme = Scheme::extrapolated;
+        }
         else
         {
             tk.back();
             tk.fail("entry scheme: unknown scheme '" + w
-                + "' (projected or thesis)");
+                + "' (projected, thesis or extrapolated)");
         }
     }
 
@@ -739,6 +743,7 @@ int runScene
             in.Text = s.Text[f].data();
             in.joints = joints[f].data();
             in.theta0 = s.theta0[f].data();
+            in.sampler = &flow;     // the second-order scheme (7.1)
             const StepDiagnostics d = stepper.step
             (
                 in, s.dt,

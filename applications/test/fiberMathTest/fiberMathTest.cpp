@@ -1844,6 +1844,247 @@ void testCoupledNoAllocationAndValidation()
     report(threw, "elastic step without frames rejected", "");
 }
 
+
+
+// * * * * * * * * * * * Second-order scheme (7.1) * * * * * * * * * * * //
+
+void testExtrapolated()
+{
+    std::printf("second-order scheme extrapolated (docs/model.md 7.1)\n");
+
+    // Jeffery orbit of one massless segment in the shear plane against the
+    // analytic solution: z = (r cos psi, sin psi, 0)/|.|,
+    // psi = pi/2 - gammaDot r t/(r^2 + 1), r the Cox aspect ratio; the
+    // error at T/4 falls as dt^2 (ratio 4 per halving; >= 2^1.8 required)
+    {
+        ModelOptions o;
+        o.fluid = air;
+        o.terms.viscousDrag = true;
+        o.terms.strainTorque = true;
+        o.terms.rotationalInertia = RotationalInertia::none;
+        o.scheme = Scheme::extrapolated;
+        FiberStepper stepper(o);
+        const double gammaDot = 100.0;
+        const LinearFlow shear = LinearFlow::shear(gammaDot);
+        const double re = equivalentSpheroid(1e-3, 50e-6).re;
+        const double T = 2*pi*(re + 1/re)/gammaDot;
+        double err[2];
+        for (int k = 0; k < 2; ++k)
+        {
+            const int n = k ? 800 : 400;
+            const double dt = 0.25*T/n;
+            FiberState s;
+            s.resize(1);
+            s.z[0] = Vec3(0, 1, 0);
+            double rel = 0;
+            runFibre(stepper, shear, s, dt, n, rel);
+            const double psi = 0.5*pi - gammaDot*re*(0.25*T)/(re*re + 1);
+            const Vec3 zJ = Vec3(re*std::cos(psi), std::sin(psi), 0).normalized();
+            err[k] = (s.z[0] - zJ).norm();
+        }
+        checkBelow("Jeffery z at T/4, 400 steps", err[0], 1e-4);
+        const double order = std::log2(err[0]/err[1]);
+        report
+        (
+            order >= 1.8 && order < 2.5,
+            "Jeffery: order in dt >= 1.8",
+            fmt("%.3f", order)
+        );
+    }
+
+    // Relaxation of a resting segment (no dynamic drag) in a uniform flow
+    // along its axis: v = U (1 - exp(-t/tau)), tau = m/(3 pi eta l X^A)
+    {
+        ModelOptions o;
+        o.fluid = air;
+        o.terms.viscousDrag = true;
+        o.terms.rotationalInertia = RotationalInertia::cylinder;
+        o.scheme = Scheme::extrapolated;
+        FiberStepper stepper(o);
+        const std::vector<FiberParams> p(1, thesisSegment);
+        const std::vector<SegmentConstants> c = stepper.computeConstants(p);
+        const double tau = c[0].m/(c[0].aY + c[0].aXmY);
+        const Vec3 U(0.2, 0, 0);
+        double err[2];
+        for (int k = 0; k < 2; ++k)
+        {
+            const int n = k ? 40 : 20;
+            const double dt = 2*tau/n;
+            FiberState s;
+            s.resize(1);
+            s.z[0] = Vec3(1, 0, 0);
+            double rel = 0;
+            runFibre(stepper, LinearFlow(U, Mat3::Zero()), s, dt, n, rel);
+            err[k] = std::abs(s.v[0](0) - U(0)*(1 - std::exp(-2.0)))/U(0);
+        }
+        const double order = std::log2(err[0]/err[1]);
+        report
+        (
+            order >= 1.8 && order < 2.5,
+            "relaxation in a uniform flow: order in dt >= 1.8",
+            fmt("%.3f (error %.2e, %.2e)", order, err[0], err[1])
+        );
+        // dt = 10 tau: one step takes the error from 1 to
+        // R(-10) = 2/36 - 1/11 = -0.0354 (L-stable: R -> 0)
+        FiberState s;
+        s.resize(1);
+        s.z[0] = Vec3(1, 0, 0);
+        double rel = 0;
+        runFibre(stepper, LinearFlow(U, Mat3::Zero()), s, 10*tau, 1, rel);
+        checkAbs
+        (
+            "dt = 10 tau: (v - U)/(v0 - U) = 2/36 - 1/11",
+            (s.v[0](0) - U(0))/(-U(0)), 2.0/36 - 1.0/11, 1e-12
+        );
+    }
+
+    // A sampler of the linear flow gives the Taylor fallback to round-off;
+    // joints closed and |z| = 1 to round-off over 1000 steps of a
+    // 50-segment fibre; a stepper keeps no state between steps (two runs
+    // of 50 steps from the same state, one by a fresh stepper, equal one
+    // run of 100 to the last bit: restart exactness)
+    {
+        ModelOptions o = allTerms();
+        o.scheme = Scheme::extrapolated;
+        const int N = 50;
+        std::mt19937_64 rng(11);
+        const FiberState s0 = zigzagFibre(N, 0.3, rng);
+        const std::vector<FiberParams> p(N, thesisSegment);
+        const LinearFlow flow = generalFlow();
+        const std::vector<Vec3> F(N, Vec3(0, 0, 1e-10));
+        FiberStepper a(o);
+        const std::vector<SegmentConstants> c = a.computeConstants(p);
+        std::vector<SegmentFlow> fl(N);
+        auto run = [&](FiberStepper& st, FiberState& s, int n, bool sampler)
+        {
+            StepDiagnostics all;
+            for (int k = 0; k < n; ++k)
+            {
+                flow.evaluate(N, s.r.data(), fl.data());
+                FiberStepInput in(N, c.data(), fl.data());
+                in.Fext = F.data();
+                in.sampler = sampler ? &flow : nullptr;
+                all.combine
+                (
+                    st.step
+                    (
+                        in, 1e-4,
+                        FiberStateView(s.r.data(), s.z.data(), s.v.data(), s.w.data())
+                    )
+                );
+            }
+            return all;
+        };
+        FiberState s1 = s0, s2 = s0;
+        const StepDiagnostics d = run(a, s1, 1000, true);
+        run(a, s2, 1000, false);
+        double dr = 0, scale = 0;
+        for (int i = 0; i < N; ++i)
+        {
+            dr = std::max(dr, (s1.r[i] - s2.r[i]).norm());
+            scale = std::max(scale, s1.r[i].norm());
+        }
+        checkBelow("sampler = Taylor fallback in a linear flow (rel.)", dr/scale, 1e-12);
+        checkBelow("50 segments, 1000 steps: max ||z|-1|", d.maxAxisNormError, 1e-15);
+        checkBelow("50 segments, 1000 steps: max gap/l", d.maxJointGap, 1e-13);
+
+        FiberState one = s0, two = s0;
+        run(a, one, 100, true);
+        run(a, two, 50, true);
+        FiberStepper b(o);
+        run(b, two, 50, true);
+        bool same = true;
+        for (int i = 0; i < N; ++i)
+        {
+            same = same && one.r[i] == two.r[i] && one.z[i] == two.z[i]
+                && one.v[i] == two.v[i] && one.w[i] == two.w[i];
+        }
+        report(same, "50 + 50 steps (fresh stepper) = 100 steps, bit for bit", "");
+
+        // No heap allocation per step, free chain and coupled
+        const long before = allocationCount;
+#ifdef EIGEN_RUNTIME_NO_MALLOC
+        Eigen::internal::set_is_malloc_allowed(false);
+#endif
+        run(a, one, 100, true);
+        run(a, one, 100, false);
+#ifdef EIGEN_RUNTIME_NO_MALLOC
+        Eigen::internal::set_is_malloc_allowed(true);
+#endif
+        const long count = allocationCount - before;
+        report
+        (
+            count == 0, "extrapolated: no operator new in 200 steps",
+            fmt("%.0f allocations", double(count))
+        );
+    }
+
+    // Coupled: elastic joints, pinned start, implicit moments
+    {
+        ModelOptions o = allTerms();
+        o.scheme = Scheme::extrapolated;
+        o.terms.externalTorque = true;
+        o.elastic.active = true;
+        o.elastic.E = 1e10;
+        o.elastic.dampingTime = 1e-5;
+        o.startEnd = StartEnd::pinned;
+        FiberStepper stepper(o);
+        const int N = 7;
+        std::mt19937_64 rng(9);
+        FiberState s = zigzagFibre(N, 0.3, rng);
+        s.y = transportedFrames(s);
+        const std::vector<SegmentConstants> c =
+            stepper.computeConstants(std::vector<FiberParams>(N, thesisSegment));
+        const std::vector<JointConstants> jc = stepper.jointConstants(c);
+        std::vector<SegmentFlow> fl(N);
+        const std::vector<Vec3> F(N, Vec3(0, 0, 1e-10));
+        const std::vector<Vec3> T(N, Vec3(0, 0, 1e-14));
+        const LinearFlow flow = generalFlow();
+        flow.evaluate(N, s.r.data(), fl.data());
+        stepFibre(stepper, c, jc, nullptr, fl, &F, &T, 1e-4, s);
+        const Vec3 P0 = s.r[0] - 0.5*thesisSegment.l*s.z[0];
+        const long before = allocationCount;
+#ifdef EIGEN_RUNTIME_NO_MALLOC
+        Eigen::internal::set_is_malloc_allowed(false);
+#endif
+        StepDiagnostics d;
+        for (int n = 0; n < 100; ++n)
+        {
+            flow.evaluate(N, s.r.data(), fl.data());
+            d.combine(stepFibre(stepper, c, jc, nullptr, fl, &F, &T, 1e-4, s));
+        }
+#ifdef EIGEN_RUNTIME_NO_MALLOC
+        Eigen::internal::set_is_malloc_allowed(true);
+#endif
+        const long count = allocationCount - before;
+        report
+        (
+            count == 0, "extrapolated: no operator new in 100 coupled steps",
+            fmt("%.0f allocations", double(count))
+        );
+        checkBelow
+        (
+            "extrapolated: pinned start point fixed",
+            (s.r[0] - 0.5*thesisSegment.l*s.z[0] - P0).norm(), 1e-15
+        );
+        checkBelow("extrapolated: coupled joint gap", d.maxJointGap, 1e-13);
+        checkBelow("extrapolated: coupled frames", d.maxFrameError, 1e-14);
+
+        bool threw = false;
+        try
+        {
+            ModelOptions bad = o;
+            bad.scheme = Scheme::thesis;
+            FiberStepper st(bad);
+        }
+        catch (const std::invalid_argument&)
+        {
+            threw = true;
+        }
+        report(threw, "elastic joints with scheme thesis rejected", "");
+    }
+}
+
 } // End anonymous namespace
 
 
@@ -1878,6 +2119,7 @@ int main(int argc, char* argv[])
         testCantileverAndTorsion();
         testZeroStiffnessIsFreeChain();
         testCoupledNoAllocationAndValidation();
+        testExtrapolated();
     }
     catch (const std::exception& e)
     {

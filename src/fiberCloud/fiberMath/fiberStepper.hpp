@@ -106,6 +106,10 @@ struct FiberStepInput
     const JointConstants* joints;   //!< [N-1] with elastic joints
     const Vec3* theta0;             //!< [N-1] equilibrium rotations
                                     //!< (section 9.2); null: straight
+    const FlowSampler* sampler;     //!< scheme extrapolated: the flow at
+                                    //!< the half-step centres; null: the
+                                    //!< first-order Taylor expansion of
+                                    //!< flow about the old centres (7.1)
 
     FiberStepInput
     (
@@ -115,7 +119,7 @@ struct FiberStepInput
     )
     :
         N(N_), c(c_), flow(flow_), Fext(nullptr), Text(nullptr),
-        joints(nullptr), theta0(nullptr)
+        joints(nullptr), theta0(nullptr), sampler(nullptr)
     {}
 };
 
@@ -254,9 +258,20 @@ public:
     //  frames y turned with z (section 9.1; required with elastic joints).
     //  Without elastic joints and with a free start this is the step
     //  above, bit for bit (with y, if given, turned as well).
+    //  Scheme extrapolated (second order, docs/model.md 7.1): from the
+    //  state s, a = two projected steps of dt/2 (the second with the flow
+    //  at the centres after the first: in.sampler, or without one
+    //  u + E dr + Omega x dr, Omega and E unchanged), b = one projected
+    //  step of dt; then w = 2 w_a - w_b, z = (2 z_a - z_b)/|2 z_a - z_b|,
+    //  y = orthonormalised 2 y_a - y_b, centre of mass and its velocity
+    //  2 c_a - c_b (free start), and the chain and its velocities rebuilt
+    //  as in section 7 (from P_0 pinned; segment 0 kept clamped). Joint
+    //  forces, moments and the anchor force: 2 X_a - X_b (X_a of the
+    //  second half step); Reynolds numbers those of the old state.
     //  Throws std::invalid_argument for a missing input the options need,
     //  N < 1 or dt <= 0; elastic joints and fixed start ends need solver
-    //  direct and scheme projected (checked by the constructor).
+    //  direct and scheme projected or extrapolated (checked by the
+    //  constructor).
     StepDiagnostics step
     (
         const FiberStepInput& in,
@@ -320,6 +335,23 @@ private:
 
     void solveTikhonov(int n);
 
+    //- One step of the first-order scheme (projected or thesis;
+    //  extrapolated is stepped as projected)
+    StepDiagnostics stepOnce
+    (
+        const FiberStepInput& in,
+        double dt,
+        const FiberStateView& state
+    );
+
+    //- The second-order step of docs/model.md 7.1
+    StepDiagnostics stepExtrapolated
+    (
+        const FiberStepInput& in,
+        double dt,
+        const FiberStateView& state
+    );
+
     //- The coupled step of section 9.6 after the per-segment pass
     StepDiagnostics stepCoupled
     (
@@ -364,6 +396,15 @@ private:
     typedef Eigen::Matrix<double, 6, 1, Eigen::DontAlign> Vec6;
     std::vector<double> Gbuf_;          //!< [G_i | g_i], 6 x 8 row-major
     std::vector<Vec6> sol_;             //!< (X_i, w_i)
+
+    // Scheme extrapolated only (section 7.1): the state of the full step
+    // b, the start state, the flow at the half-step centres, and X, Y,
+    // X_0 of the second half step
+    std::vector<Vec3> rB_, zB_, vB_, wB_, yB_;
+    std::vector<Vec3> r0_, z0_, v0_;
+    std::vector<SegmentFlow> flowMid_;
+    std::vector<small::V3> Xa_;
+    std::vector<Vec3> Ya_;
 };
 
 } // End namespace foamfiber

@@ -89,6 +89,19 @@ struct SegmentFlow
 };
 
 
+//- The flow at given points, for the second-order scheme (docs/model.md
+//  7.1): the flow at the segment centres after the first half step
+class FlowSampler
+{
+public:
+    virtual ~FlowSampler() {}
+
+    //- The flow at the N points x[N] (the centres of one fibre's segments,
+    //  in order) into flow[N]
+    virtual void sample(int N, const Vec3* x, SegmentFlow* flow) const = 0;
+};
+
+
 //- Carrier fluid: density rho [kg/m^3], kinematic viscosity nu [m^2/s];
 //  dynamic viscosity eta = rho nu (docs/model.md section 2).
 struct Fluid
@@ -197,11 +210,14 @@ enum class Solver
 };
 
 
-//- Position and orientation update (docs/model.md section 7)
+//- Time step (docs/model.md section 7)
 enum class Scheme
 {
-    projected,  //!< exact rotation, centre-of-mass update, chain rebuild
-    thesis      //!< 2.30-2.31 as published
+    projected,      //!< exact rotation, centre-of-mass update, chain rebuild
+    thesis,         //!< 2.30-2.31 as published
+    extrapolated    //!< second order: Richardson extrapolation of projected
+                    //!< steps, 2 x (two half steps) - (one step), projected
+                    //!< back onto closed joints and unit axes (7.1)
 };
 
 

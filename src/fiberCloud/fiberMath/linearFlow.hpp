@@ -26,6 +26,8 @@ namespace foamfiber
 {
 
 class LinearFlow
+:
+    public FlowSampler
 {
 public:
 
@@ -68,6 +70,12 @@ public:
         {
             evaluate(r[i], f[i]);
         }
+    }
+
+    //- As evaluate: the FlowSampler of the second-order scheme (7.1)
+    void sample(int N, const Vec3* x, SegmentFlow* f) const override
+    {
+        evaluate(N, x, f);
     }
 
 private:

@@ -88,7 +88,7 @@ __all__ = [
 
 RotationalInertia = Literal["cylinder", "thinRod", "none"]
 Solver = Literal["direct", "tikhonov"]
-Scheme = Literal["projected", "thesis"]
+Scheme = Literal["projected", "thesis", "extrapolated"]
 StartEnd = Literal["free", "pinned", "clamped"]
 
 FloatArray = NDArray[np.float64]
@@ -203,8 +203,11 @@ class Options:
     tikhonov_alpha : float
         Tikhonov parameter relative to the largest entry of the joint matrix [-]
         (used by ``solver="tikhonov"`` only; default 1e-6).
-    scheme : {"projected", "thesis"}
-        Position/orientation update (docs/model.md section 7).
+    scheme : {"projected", "thesis", "extrapolated"}
+        Time step (docs/model.md section 7): ``projected`` (first order, the
+        default), ``thesis`` (2.30-2.31 as published) or ``extrapolated`` (second
+        order: Richardson extrapolation of two projected half steps and one full
+        step, projected back onto closed joints and unit axes; section 7.1).
     external_torque : array_like of shape (F, N, 3) or None
         Constant external torque per segment [N m] (``externalTorque``, section 9).
     elastic : Elasticity or None
@@ -224,7 +227,7 @@ class Options:
     With ``elastic=None``, ``start_end="free"`` and no external torque the step is
     bit for bit that of sections 4-8; ``elastic`` or a fixed start end select the
     coupled solver of section 9, which needs ``solver="direct"`` and
-    ``scheme="projected"``.
+    ``scheme="projected"`` or ``"extrapolated"``.
 
     """
 
@@ -271,10 +274,10 @@ class Options:
             object.__setattr__(self, "external_torque", ext_t)
         if self.elastic is not None and not isinstance(self.elastic, Elasticity):
             raise TypeError(f"elastic must be an Elasticity or None, got {type(self.elastic)}")
-        if self.coupled and (self.solver != "direct" or self.scheme != "projected"):
+        if self.coupled and (self.solver != "direct" or self.scheme == "thesis"):
             raise ValueError(
                 "elastic joints and fixed start ends need solver='direct' and "
-                "scheme='projected' (docs/model.md section 9)"
+                "scheme='projected' or 'extrapolated' (docs/model.md section 9)"
             )
 
     @property
@@ -772,12 +775,17 @@ def _tikhonov(
     return x.reshape(n_f, n_j, 3)
 
 
+FlowSampler = Callable[[FloatArray], FlowAtCentres]
+
+
 def step(
     fibers: FiberSet,
     flow_at_centres: tuple[ArrayLike, ArrayLike, ArrayLike],
     dt: float,
     options: Options,
     fluid: Fluid,
+    *,
+    sample: FlowSampler | None = None,
 ) -> tuple[FiberSet, StepDiagnostics]:
     """Advance all fibres by one time step (docs/model.md sections 4-8).
 
@@ -795,6 +803,14 @@ def step(
         Selected terms, inertia, solver, scheme.
     fluid : Fluid
         Fluid density and viscosity.
+    sample : callable, optional
+        ``sample(points)`` gives the flow at points ``(F, N, 3)`` [m] as a
+        :class:`FlowAtCentres` (e.g. ``LinearFlow.at``). Used by
+        ``scheme="extrapolated"`` only, for the flow at the centres after the
+        first half step; without it that flow is the first-order Taylor
+        expansion of ``flow_at_centres`` about the old centres,
+        ``u + (E + W) (r_half - r)``, ``W a = Omega x a``, with ``Omega`` and
+        ``E`` unchanged (exact in linear flows; docs/model.md section 7.1).
 
     Returns
     -------
@@ -809,6 +825,22 @@ def step(
         On bad shapes, ``dt <= 0``, or (with a drag term) a segment with
         ``l/d < exp(1.24**2)``.
 
+    """
+    if options.scheme == "extrapolated":
+        return _step_extrapolated(fibers, flow_at_centres, dt, options, fluid, sample)
+    return _step_single(fibers, flow_at_centres, dt, options, fluid)
+
+
+def _step_single(
+    fibers: FiberSet,
+    flow_at_centres: tuple[ArrayLike, ArrayLike, ArrayLike],
+    dt: float,
+    options: Options,
+    fluid: Fluid,
+) -> tuple[FiberSet, StepDiagnostics]:
+    """One step of the first-order scheme (``projected``, or ``thesis``); see :func:`step`.
+
+    ``scheme="extrapolated"`` is stepped here as ``projected``.
     """
     if not (dt > 0.0 and math.isfinite(dt)):
         raise ValueError(f"dt must be positive and finite, got {dt!r}")
@@ -954,7 +986,7 @@ def step(
 
     v_solved = v_new
     # ---- positions and orientations (section 7) -------------------------------
-    if options.scheme == "projected":
+    if options.scheme != "thesis":
         # Rodrigues with k = w/|w|, a = |w| dt, written with sin(a)/|w| = dt sinc(a)
         # and (1 - cos a)/|w|^2 = dt^2/2 sinc(a/2)^2 (no division, exact at w = 0)
         angle = _norm(w_new) * dt
@@ -1180,6 +1212,102 @@ def _step_coupled(
     )
 
 
+def _taylor_flow(
+    flow: tuple[FloatArray, FloatArray, FloatArray], dr: FloatArray
+) -> FlowAtCentres:
+    """Flow at the moved centres ``r + dr`` to first order (docs/model.md 7.1).
+
+    ``u + E dr + Omega x dr`` (``(E + W) dr``, ``W a = Omega x a``), ``Omega`` and
+    ``E`` unchanged; exact in a linear flow. Shapes as :class:`FlowAtCentres`.
+    """
+    u, om, e_rate = flow
+    return FlowAtCentres(u + _matvec(e_rate, dr) + np.cross(om, dr), om, e_rate)
+
+
+def _step_extrapolated(
+    fibers: FiberSet,
+    flow_at_centres: tuple[ArrayLike, ArrayLike, ArrayLike],
+    dt: float,
+    options: Options,
+    fluid: Fluid,
+    sample: FlowSampler | None,
+) -> tuple[FiberSet, StepDiagnostics]:
+    """Second-order step: Richardson extrapolation of the projected step (section 7.1).
+
+    ``a`` = two projected half steps (the second with the flow at the centres
+    after the first), ``b`` = one projected full step, both from ``fibers``;
+    ``2 a - b`` for the angular velocities, the axes (then normalised), the
+    frames (then orthonormalised), the centre of mass and its velocity (free
+    start); the chain and its velocities are rebuilt from the combined axes
+    and angular velocities as in section 7 (from ``P_0`` pinned, segment 0
+    kept clamped). Joint forces and moments: ``2 X_a - X_b`` with ``X_a`` of
+    the second half step. Reynolds numbers: those of the old state.
+    """
+    if not (dt > 0.0 and math.isfinite(dt)):
+        raise ValueError(f"dt must be positive and finite, got {dt!r}")
+    u0 = np.asarray(flow_at_centres[0], dtype=np.float64)
+    om0 = np.asarray(flow_at_centres[1], dtype=np.float64)
+    e0 = np.asarray(flow_at_centres[2], dtype=np.float64)
+    flow0 = (u0, om0, e0)
+    half = 0.5 * dt
+    a1, d1 = _step_single(fibers, flow0, half, options, fluid)
+    flow_mid = _taylor_flow(flow0, a1.r - fibers.r) if sample is None else sample(a1.r)
+    a, da = _step_single(a1, flow_mid, half, options, fluid)
+    b, db = _step_single(fibers, flow0, dt, options, fluid)
+
+    l = fibers.l  # noqa: E741
+    m = fibers.mass
+    half_l = 0.5 * l
+    start = options.start_end
+    w_new = 2.0 * a.w - b.w
+    z_new = 2.0 * a.z - b.z
+    z_new = z_new / _norm(z_new)[..., None]
+    y_new = None
+    if a.y is not None and b.y is not None:
+        y_new = orthonormalised(2.0 * a.y - b.y, z_new)
+    if start == "clamped":  # segment 0 stays, to the last bit
+        z_new[:, 0] = fibers.z[:, 0]
+        if y_new is not None and fibers.y is not None:
+            y_new[:, 0] = fibers.y[:, 0]
+    p = _joint_velocities(w_new, z_new, l)
+    if start == "free":
+        c_new = 2.0 * _mass_average(m, a.r) - _mass_average(m, b.r)
+        r_new = _chain(z_new, l, c_new, m)
+        v_bar = 2.0 * _mass_average(m, a.v) - _mass_average(m, b.v)
+        v_new = p + (v_bar - _mass_average(m, p))[:, None, :]
+    elif start == "pinned":  # the start point P_0 stays, at rest
+        anchor = fibers.r[:, 0] - half_l[:, 0, None] * fibers.z[:, 0]
+        r_new = _anchored_chain(z_new, l, anchor + half_l[:, 0, None] * z_new[:, 0])
+        v_new = p + (half_l[:, 0, None] * np.cross(w_new[:, 0], z_new[:, 0]))[:, None, :]
+    else:
+        r_new = _anchored_chain(z_new, l, fibers.r[:, 0])
+        v_new = p + (2.0 * a.v[:, 0] - b.v[:, 0])[:, None, :]
+    new = FiberSet._trusted(r_new, z_new, v_new, w_new, fibers, y_new)
+
+    axis_err, gap, reynolds = _invariants(
+        r_new, z_new, half_l, fibers.d, u0, fibers.v, fluid
+    )
+    moments = None
+    if da.joint_moments is not None and db.joint_moments is not None:
+        moments = 2.0 * da.joint_moments - db.joint_moments
+    solved = None
+    if da.solved_velocity is not None and db.solved_velocity is not None:
+        solved = 2.0 * da.solved_velocity - db.solved_velocity
+    residual = max(
+        d1.max_constraint_residual, da.max_constraint_residual, db.max_constraint_residual
+    )
+    return new, StepDiagnostics(
+        axis_err,
+        gap,
+        residual,
+        reynolds,
+        2.0 * da.joint_forces - db.joint_forces,
+        _frame_error(y_new, z_new),
+        moments,
+        solved,
+    )
+
+
 def run(
     fibers: FiberSet,
     flow: LinearFlow,
@@ -1220,7 +1348,7 @@ def run(
     state = fibers
     history: list[StepDiagnostics] = []
     for k in range(1, n_steps + 1):
-        state, diag = step(state, flow.at(state.r), dt, options, fluid)
+        state, diag = step(state, flow.at(state.r), dt, options, fluid, sample=flow.at)
         history.append(diag)
         if callback is not None:
             callback(k, state, diag)

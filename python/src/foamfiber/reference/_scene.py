@@ -16,7 +16,7 @@ non-blank character is ``#`` are comments, keywords in this order)::
     gravity <gx> <gy> <gz>            (or: gravity none)
     externalForce <0|1>
     solver <direct|tikhonov> <alpha>
-    scheme <projected|thesis>
+    scheme <projected|thesis|extrapolated>
     dt <dt> steps <nSteps>
     fibers <F> <N>
     F*N lines, fibre-major: d l rho rx ry rz zx zy zz vx vy vz wx wy wz Fx Fy Fz
@@ -62,7 +62,7 @@ import itertools
 import os
 from collections.abc import Iterator
 from dataclasses import dataclass
-from typing import cast
+from typing import cast, get_args
 
 import numpy as np
 from numpy.typing import NDArray
@@ -396,7 +396,7 @@ def read_scene(path: PathLike) -> Scene:
     solver = cast(Solver, rd.choice(("direct", "tikhonov")))
     alpha = rd.number()
     rd.expect("scheme")
-    scheme = cast(Scheme, rd.choice(("projected", "thesis")))
+    scheme = cast(Scheme, rd.choice(get_args(Scheme)))
     has_torque = False
     elastic: tuple[float, float, float, str] | None = None
     start_end: StartEnd = "free"

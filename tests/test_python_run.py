@@ -8,8 +8,12 @@ log), 2 usage; for failed runs the first line of OpenFOAM's FOAM FATAL ERROR.
 
 from __future__ import annotations
 
+import io
 import os
+import signal
 import subprocess
+import sys
+import time
 from pathlib import Path
 
 import pytest
@@ -219,3 +223,80 @@ def test_installed_entry_point(tmp_path: Path) -> None:
     assert bad.stderr == f"foamfiber info: {tmp_path / 'x'}: no such case folder\n"
     usage = subprocess.run([exe], capture_output=True, text=True, check=False)
     assert usage.returncode == 2
+
+
+def _processes_on(case: Path) -> list[int]:
+    """Pids of the processes whose command line names the case folder."""
+    found = []
+    for p in Path("/proc").iterdir():
+        try:
+            cmd = (p / "cmdline").read_bytes().split(b"\0")
+        except OSError:
+            continue
+        if p.name.isdigit() and str(case).encode() in cmd and int(p.name) != os.getpid():
+            found.append(int(p.name))
+    return found
+
+
+class _InterruptAt(io.StringIO):
+    """A log stream that raises KeyboardInterrupt at the n-th ``Time =`` line."""
+
+    def __init__(self, n: int) -> None:
+        super().__init__()
+        self.left = n
+
+    def write(self, s: str) -> int:
+        super().write(s)
+        if s.startswith("Time = "):
+            self.left -= 1
+            if self.left == 0:
+                raise KeyboardInterrupt
+        return len(s)
+
+
+@pytest.mark.solver
+def test_interrupt_terminates_the_solver_and_tees_the_log(
+    case: Path, foam_env: dict[str, str]
+) -> None:
+    # long enough never to end by itself (1e5 steps)
+    ff.set_parameters(case, {"controlDict.endTime": 100}, validate=False)
+    ff.run_application(case, "blockMesh", env=foam_env, progress=False)
+    stream = _InterruptAt(3)
+    start = time.monotonic()
+    with pytest.raises(KeyboardInterrupt):
+        ff.run_application(case, env=foam_env, log_to=stream, validate=False, stop_timeout=20)
+    assert time.monotonic() - start < 60
+    assert _processes_on(case) == [], "the solver outlived the interrupt"
+    log = (case / "log.fiberIcoFoam").read_text()
+    # the stream got the whole log, drained after SIGTERM: the solver's last words too
+    assert stream.getvalue() == log
+    assert sum(ln.startswith("Time = ") for ln in log.splitlines()) >= 3
+    assert "fiberIcoFoam: stopped by SIGTERM at time" in log, log[-500:]  # I4 of issue 12
+
+
+@pytest.mark.solver
+def test_sigint_to_python_running_the_solver(case: Path, foam_env: dict[str, str]) -> None:
+    """Jupyter's "interrupt kernel": SIGINT to Python only, not to the solver."""
+    ff.set_parameters(case, {"controlDict.endTime": 100}, validate=False)
+    ff.run_application(case, "blockMesh", env=foam_env, progress=False)
+    code = f"import foamfiber as ff\nff.run_application({str(case)!r}, validate=False)\n"
+    proc = subprocess.Popen(
+        [sys.executable, "-c", code], env=foam_env, stderr=subprocess.PIPE, text=True
+    )
+    log = case / "log.fiberIcoFoam"
+    deadline = time.monotonic() + 120
+    while not (log.is_file() and log.read_text().count("\nTime = ") >= 3):
+        assert proc.poll() is None, proc.stderr.read() if proc.stderr else ""
+        assert time.monotonic() < deadline, "the solver did not start"
+        time.sleep(0.1)
+    proc.send_signal(signal.SIGINT)
+    try:
+        _, err = proc.communicate(timeout=60)
+    except subprocess.TimeoutExpired:
+        proc.kill()
+        for pid in _processes_on(case):
+            os.kill(pid, signal.SIGKILL)
+        pytest.fail("the Python process hung after SIGINT")
+    assert proc.returncode != 0 and "KeyboardInterrupt" in err, err
+    assert _processes_on(case) == [], "the solver outlived the interrupt"
+    assert "fiberIcoFoam: stopped by SIGTERM at time" in log.read_text()

@@ -5,17 +5,19 @@ Set up, run and post-process fiberIcoFoam cases from Python (or from the
 
     import foamfiber as ff
 
-    case = ff.new_case("imposedShear", "shear")
-    ff.set_parameters(case, {"flow.G": [0, 10, 0, 0, 0, 0, 0, 0, 0],
-                             "controlDict.endTime": 0.2})
-    ff.run_case(case)                       # blockMesh, fiberIcoFoam
-    res = ff.read_results(case)             # (T, F, N, 3) arrays per fibre set
-    res["horizontal"].end_to_end()          # (T, F) [m]
-    ff.export_fibers(case)                  # VTK/fibers/fibers.pvd for ParaView
-    ff.plot_time_series(case)               # images/energy.png, ...
-    ref = ff.run_reference(case)            # the numpy model, no OpenFOAM
+    case = ff.FiberCase.new("imposedShear", "shear")   # a copy of a tutorial
+    case.set({"flow.G": "(0 10 0 0 0 0 0 0 0)", "controlDict.endTime": 0.2})
+    case.validate()                     # the solver's own checker (checkFiberCloud)
+    case.run()                          # blockMesh, fiberIcoFoam, progress bar
+    res = case.results()                # (T, F, N, 3) arrays per fibre set
+    res["horizontal"].end_to_end()      # (T, F) [m]
+    case.plot()                         # images/energy.png, ...
+    ref = case.reference()              # the numpy model from the solver's start
 
 Units are SI (m, s, kg, N, J); angles in radians unless a name says degrees.
+Each :class:`FiberCase` method is a module function of the same meaning
+(``case.run()`` is ``run_case(case)``, ``case.results()`` is
+``read_results(case)``, ...), importable from here for scripts.
 
 Subpackages
 -----------
@@ -29,6 +31,7 @@ from foamfiber._case import (
     CaseNotFoundError,
     get_parameter,
     list_tutorials,
+    merged_set,
     new_case,
     parse_value,
     read_dictionary,
@@ -36,18 +39,11 @@ from foamfiber._case import (
     tutorials_dir,
 )
 from foamfiber._export import export_fibers
+from foamfiber._fibercase import FiberCase
 from foamfiber._imposed import linear_flow_of, write_imposed_flow
 from foamfiber._info import CaseInfo, SetInfo, case_info
 from foamfiber._pictures import PLOT_QUANTITIES, plot_time_series, render_flow
-from foamfiber._random import OpenFOAMRandom
-from foamfiber._refcase import (
-    ReferenceCase,
-    ReferenceSet,
-    SetOptions,
-    reference_case,
-    run_reference,
-    set_options,
-)
+from foamfiber._refcase import initial_state, reference_case, run_reference
 from foamfiber._regimes_post import (
     SetRegime,
     case_regimes,
@@ -70,67 +66,60 @@ from foamfiber._run import (
     RunResult,
     SolverNotBuiltError,
     has_mesh,
-    run,
+    run_application,
     run_case,
 )
-from foamfiber._validate import (
-    FORCE_TERMS,
-    InvalidParameterError,
-    check_cloud_properties,
-    check_control_dict,
-    validate_case,
-)
+from foamfiber._validate import InvalidParameterError, validate_case
 
 __all__ = [
-    "FORCE_TERMS",
-    "PLOT_QUANTITIES",
     "CaseInfo",
     "CaseNotFoundError",
+    "FiberCase",
     "FiberSetSeries",
     "FiberSetState",
     "InvalidParameterError",
     "OpenFOAMNotFoundError",
-    "OpenFOAMRandom",
-    "ReferenceCase",
-    "ReferenceSet",
     "Results",
     "RunFailedError",
     "RunResult",
-    "SetInfo",
-    "SetOptions",
-    "SetRegime",
     "SolverNotBuiltError",
     "__version__",
-    "case_info",
-    "case_regimes",
-    "check_cloud_properties",
-    "check_control_dict",
-    "export_fibers",
-    "forgacs_mason_shape",
-    "get_parameter",
-    "has_mesh",
-    "linear_flow_of",
     "list_tutorials",
-    "new_case",
-    "parse_value",
-    "plot_time_series",
-    "read_dictionary",
-    "read_field",
     "read_results",
-    "read_state",
-    "reference_case",
-    "regime_table",
-    "render_flow",
-    "run",
-    "run_case",
-    "run_reference",
-    "set_options",
-    "set_parameters",
-    "tutorials_dir",
-    "validate_case",
-    "write_imposed_flow",
-    "write_shape_file",
-    "written_times",
 ]
+
+# module functions behind the FiberCase methods and the command line, for scripts
+_functions = (
+    PLOT_QUANTITIES,
+    SetInfo,
+    SetRegime,
+    case_info,
+    case_regimes,
+    export_fibers,
+    forgacs_mason_shape,
+    get_parameter,
+    has_mesh,
+    initial_state,
+    linear_flow_of,
+    merged_set,
+    new_case,
+    parse_value,
+    plot_time_series,
+    read_dictionary,
+    read_field,
+    read_state,
+    reference_case,
+    regime_table,
+    render_flow,
+    run_application,
+    run_case,
+    run_reference,
+    set_parameters,
+    tutorials_dir,
+    validate_case,
+    write_imposed_flow,
+    write_shape_file,
+    written_times,
+)
 
 __version__ = "0.1.0"

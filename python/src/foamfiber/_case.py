@@ -27,6 +27,7 @@ key                           entry
 
 from __future__ import annotations
 
+import difflib
 import os
 import re
 import shutil
@@ -41,6 +42,7 @@ __all__ = [
     "case_path",
     "get_parameter",
     "list_tutorials",
+    "merged_set",
     "new_case",
     "parse_value",
     "read_dictionary",
@@ -250,7 +252,7 @@ def read_dictionary(path: str | os.PathLike[str]) -> dict[str, Any]:
     if not p.is_file():
         raise FileNotFoundError(f"{p}: no such file")
     try:
-        data = foamlib.FoamFile(p).as_dict()
+        data: dict[str, Any] = dict(foamlib.FoamFile(p).as_dict())  # type: ignore[arg-type]
     except Exception as exc:  # foamlib's decode error: make it one line
         first = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
         raise ValueError(f"{p}: cannot be parsed ({first})") from exc
@@ -285,7 +287,8 @@ def parse_value(text: str) -> Any:
         raise ValueError("empty value")
     src = f"v {s}" if s.startswith("{") else f"v {s};"
     try:
-        return foamlib.FoamFile.loads(src)["v"]
+        parsed: Any = foamlib.FoamFile.loads(src)
+        return parsed["v"]
     except Exception as exc:
         raise ValueError(f"{text!r} is not an OpenFOAM value") from exc
 
@@ -341,6 +344,32 @@ def _normalise(value: Any) -> Any:
     return value
 
 
+def merged_set(props: Mapping[str, Any], name: str) -> tuple[dict[str, Any], set[str]]:
+    """Return a fibre set's dictionary with ``fiberDefaults`` merged under it.
+
+    Parameters
+    ----------
+    props
+        The contents of ``constant/fiberCloudProperties``.
+    name
+        The fibre set (its keyword in ``fiberSets``).
+
+    Returns
+    -------
+    entries : dict
+        The set's entries; a set's own entry overrides the default.
+    inherited : set of str
+        The keywords that come from ``fiberDefaults``.
+
+    """
+    defaults = props.get("fiberDefaults") or {}
+    own = props["fiberSets"][name]
+    merged = dict(defaults) if isinstance(defaults, Mapping) else {}
+    inherited = set(merged) - set(own)
+    merged.update(own)
+    return merged, inherited
+
+
 def get_parameter(case: str | os.PathLike[str], key: str) -> Any:
     """Return the value of one entry of a case.
 
@@ -381,14 +410,17 @@ def set_parameters(
     values: Mapping[str, Any],
     *,
     validate: bool = True,
-) -> None:
-    """Set entries of the case dictionaries, in place, after validating them.
+    env: Mapping[str, str] | None = None,
+) -> list[str]:
+    """Set entries of the case dictionaries in place, kept only if the case stays valid.
 
-    Every file is edited in a temporary copy first; the copies replace the
-    originals (atomically, per file) only when every edit succeeded and the
-    case as edited passes :func:`foamfiber.validate_case`. On any error the
-    case is left untouched. Comments, the banner and the other entries of
-    each file are kept (foamlib); an entry that does not exist yet is added.
+    The edited files replace the originals (atomically, per file); then the
+    case is checked by the solver's own checker (:func:`foamfiber.validate_case`,
+    which reads the files in place). When an edit fails or the checker refuses
+    the edited case, the original files are restored byte for byte (also on
+    KeyboardInterrupt). Comments, the banner, the alignment and the other
+    entries of each file are kept (foamlib); an entry that does not exist yet
+    is added.
 
     Parameters
     ----------
@@ -401,8 +433,14 @@ def set_parameters(
         (``"(0 10 0 0 0 0 0 0 0)"``, ``"fixed"``, ``"{ type fixed; deltaT 1e-4; }"``),
         tuples and lists become OpenFOAM lists.
     validate
-        Check the edited case (:func:`foamfiber.validate_case`) before
-        replacing the files.
+        Check the edited case with ``checkFiberCloud`` (needs the build).
+    env
+        Environment of the checker (see :func:`foamfiber.run`).
+
+    Returns
+    -------
+    list of str
+        The checker's warnings on the edited case.
 
     Raises
     ------
@@ -411,7 +449,7 @@ def set_parameters(
     FileNotFoundError
         If the file of a key does not exist in the case.
     InvalidParameterError
-        If the edited case is invalid (nothing is written then).
+        If the edited case is invalid (the files are restored then).
 
     """
     from foamfiber._validate import validate_case
@@ -425,32 +463,38 @@ def set_parameters(
         except ValueError as exc:
             raise ValueError(f"{key}: {exc}") from None
         edits.setdefault(rel, []).append((keywords, data))
-
-    temps: dict[Path, Path] = {}
-    try:
-        for rel, entries in edits.items():
-            path = root / rel
-            if not path.is_file():
-                raise FileNotFoundError(f"{path}: no such file")
-            tmp = path.with_name(f".{path.name}.foamfiber-edit")
-            shutil.copy2(path, tmp)
-            temps[path] = tmp
-            original = path.read_bytes()
-            contents = original
+    new: dict[Path, bytes] = {}
+    for rel, entries in edits.items():
+        path = root / rel
+        if not path.is_file():
+            raise FileNotFoundError(f"{path}: no such file")
+        scratch = path.with_name(f".{path.name}.foamfiber-edit")
+        original = path.read_bytes()
+        contents = original
+        try:
             for keywords, data in entries:
-                contents = _edit(contents, keywords, data, tmp)
-            if not _BLANK_WITH_SPACES.search(original):
-                # foamlib indents the blank line it adds before a new entry
-                contents = _BLANK_WITH_SPACES.sub(b"", contents)
-            tmp.write_bytes(contents)
-        if validate:
-            validate_case(root, files={p.relative_to(root).as_posix(): t for p, t in temps.items()})
-        for path, tmp in temps.items():
-            os.replace(tmp, path)
-        temps.clear()
-    finally:
-        for tmp in temps.values():
-            tmp.unlink(missing_ok=True)
+                contents = _edit(contents, keywords, data, scratch)
+        finally:
+            scratch.unlink(missing_ok=True)
+        if not _BLANK_WITH_SPACES.search(original):
+            # foamlib indents the blank line it adds before a new entry
+            contents = _BLANK_WITH_SPACES.sub(b"", contents)
+        new[path] = contents
+    old = {path: path.read_bytes() for path in new}
+    try:
+        for path, contents in new.items():
+            _write_atomic(path, contents)
+        return validate_case(root, env=env) if validate else []
+    except BaseException:
+        for path, contents in old.items():
+            _write_atomic(path, contents)
+        raise
+
+
+def _write_atomic(path: Path, contents: bytes) -> None:
+    tmp = path.with_name(f".{path.name}.foamfiber-edit")
+    tmp.write_bytes(contents)
+    os.replace(tmp, path)
 
 
 def _format(data: Any) -> str | None:
@@ -471,46 +515,41 @@ def _format(data: Any) -> str | None:
     return None
 
 
-_ENTRY = re.compile(rb"^([^\s{};]+)(\s+)(.*?)\s*;$", re.DOTALL)
-
-
-def _replace_value(contents: bytes, keywords: tuple[str, ...], data: Any) -> bytes | None:
-    """Replace the value of an existing one-value entry, keeping its spacing.
-
-    Returns None when foamlib must make the edit instead.
-    """
-    text = _format(data)
-    if text is None:
-        return None
-    try:  # foamlib's located parse (internal API: fall back to its public one)
-        from foamlib._files._parsing import ParsedFile
-
-        entry = ParsedFile(bytearray(contents))._parsed[keywords]
-        start, end = int(entry.start), int(entry.end)
-    except Exception:
-        return None
-    m = _ENTRY.match(contents[start:end])
-    if m is None or m.group(3).lstrip().startswith(b"{"):
-        return None
-    comments = _COMMENT.findall(m.group(3))
-    if not comments:
-        new = m.group(1) + m.group(2) + text.encode() + b";"
-        return contents[:start] + new + contents[end:]
-    # Comments inside the old value are kept: in the new list, or above the entry
-    line_start = contents.rfind(b"\n", 0, start) + 1
-    indent = re.match(rb"[ \t]*", contents[line_start:start]).group(0)  # type: ignore[union-attr]
-    inner = indent + b"    "
-    if text.startswith("(") and text.endswith(")"):
-        body = b"".join(inner + c.strip() + b"\n" for c in comments)
-        value = b"(\n" + body + inner + text[1:-1].encode() + b"\n" + indent + b")"
-        new = m.group(1) + m.group(2) + value + b";"
-    else:
-        above = b"".join(c.strip() + b"\n" + indent for c in comments)
-        new = above + m.group(1) + m.group(2) + text.encode() + b";"
-    return contents[:start] + new + contents[end:]
-
-
 _COMMENT = re.compile(rb"//[^\n]*|/\*.*?\*/", re.DOTALL)
+_ONE_ENTRY = re.compile(rb"([ \t]*)([^\s{};]+) (.*?;)(.*)$", re.DOTALL)
+_OLD_ENTRY = re.compile(rb"[ \t]*([^\s{};]+)(\s+)")
+
+
+def _keep_layout(old: bytes, new: bytes) -> bytes:
+    """Restore what foamlib's rewrite of an entry drops.
+
+    foamlib (public API) writes a replaced entry as ``keyword value;`` after a
+    blank line. For each replaced entry this keeps the old spacing between
+    keyword and value (the alignment), drops the added blank line, and keeps
+    the comments that were inside the old value (in the new list, else above).
+    """
+    a, b = old.splitlines(keepends=True), new.splitlines(keepends=True)
+    out: list[bytes] = []
+    for tag, i1, i2, j1, j2 in difflib.SequenceMatcher(None, a, b, autojunk=False).get_opcodes():
+        lines = b[j1:j2]
+        if tag == "replace":
+            while len(lines) > 1 and not lines[0].strip() and a[i1].strip():
+                lines = lines[1:]
+        m = _ONE_ENTRY.match(lines[0]) if tag == "replace" and len(lines) == 1 else None
+        o = _OLD_ENTRY.match(b"".join(a[i1:i2])) if m else None
+        if m is None or o is None or o.group(1) != m.group(2):
+            out += lines
+            continue
+        indent, key, value, rest = m.groups()
+        lost = [c.strip() for c in _COMMENT.findall(b"".join(a[i1:i2])) if c not in lines[0]]
+        inner = indent + b"    "
+        if lost and value.startswith(b"(") and value.endswith(b");"):
+            body = b"".join(inner + c + b"\n" for c in lost)
+            value = b"(\n" + body + inner + value[1:-2] + b"\n" + indent + b");"
+            lost = []
+        above = b"".join(indent + c + b"\n" for c in lost)
+        out.append(above + indent + key + o.group(2) + value + rest)
+    return b"".join(out)
 
 
 def _edit(contents: bytes, keywords: tuple[str, ...], data: Any, scratch: Path) -> bytes:
@@ -518,7 +557,8 @@ def _edit(contents: bytes, keywords: tuple[str, ...], data: Any, scratch: Path) 
     import foamlib
 
     if isinstance(data, Mapping):
-        existing = foamlib.FoamFile.loads(contents).get(keywords[0]) if keywords else None
+        existing: Any = foamlib.FoamFile.loads(contents) if keywords else None
+        existing = existing.get(keywords[0]) if keywords else None
         for k in keywords[1:]:
             existing = existing.get(k) if isinstance(existing, Mapping) else None
         if isinstance(existing, Mapping):
@@ -531,18 +571,14 @@ def _edit(contents: bytes, keywords: tuple[str, ...], data: Any, scratch: Path) 
                 ff = foamlib.FoamFile(scratch)
                 with ff:
                     for k in stale:
-                        del ff[(*keywords, k)]
+                        del ff[keywords + (k,)]
                 contents = scratch.read_bytes()
             return contents
 
-    replaced = _replace_value(contents, keywords, data)
-    if replaced is not None:
-        return replaced
     scratch.write_bytes(contents)
-    ff = foamlib.FoamFile(scratch)
-    with ff:
+    with foamlib.FoamFile(scratch) as ff:
         _set_entry(ff, keywords, data)
-    return scratch.read_bytes()
+    return _keep_layout(contents, scratch.read_bytes())
 
 
 def _set_entry(ff: Any, keywords: tuple[str, ...], data: Any) -> None:

@@ -7,7 +7,7 @@ new
 set, get
     Set / print entries of the case dictionaries (``flow.G=...``).
 validate
-    Check a case's parameters.
+    Check a case with the solver's checker (``checkFiberCloud``).
 run
     Run blockMesh (if there is no mesh) and the solver, or one application.
 info
@@ -18,14 +18,16 @@ plot
     Plot fibre quantities against time (PNG).
 pictures
     Render the flow and the fibres at written times (PNG, off screen).
-imposed-flow
+imposed-flow, imposed
     Write ``0/U = U0 + G x`` from the case's linear flow.
 reference
-    Run the numpy reference on an imposed linear-flow case (no OpenFOAM).
+    Run the numpy reference on an imposed linear-flow case from the solver's
+    initial state.
 
 Exit codes: 0 on success; 1 when the command fails, with a one-line reason
-on stderr (``foamfiber <command>: <reason>``; a failed run adds the end of its
-log below that line); 2 for a usage error (argparse); 130 when interrupted.
+on stderr (``foamfiber <command>: <reason>``; one such line per problem of an
+invalid case; a failed run adds the end of its log below that line); 2 for a
+usage error (argparse); 130 when interrupted.
 """
 
 from __future__ import annotations
@@ -61,10 +63,16 @@ class _UsageError(Exception):
     pass
 
 
+def _warn(command: str, warnings: list[str]) -> None:
+    for w in warnings:
+        print(f"foamfiber {command}: warning: {w}", file=sys.stderr)
+
+
 def _set(args: argparse.Namespace) -> int:
     from foamfiber._case import set_parameters
 
-    set_parameters(args.case, _assignments(args.assignments), validate=not args.no_validate)
+    values = _assignments(args.assignments)
+    _warn("set", set_parameters(args.case, values, validate=not args.no_validate))
     return 0
 
 
@@ -85,20 +93,27 @@ def _get(args: argparse.Namespace) -> int:
 def _validate(args: argparse.Namespace) -> int:
     from foamfiber._validate import validate_case
 
-    validate_case(args.case)
+    _warn("validate", validate_case(args.case))
     print(f"{Path(args.case)}: valid")
     return 0
 
 
 def _run(args: argparse.Namespace) -> int:
-    from foamfiber._run import run, run_case
+    from foamfiber._run import run_application, run_case
 
+    log_to = sys.stdout if args.log else None
     if args.app is None:
         if args.args:
             raise _UsageError("--args needs --app")
-        run_case(args.case, progress=not args.no_progress)
+        run_case(args.case, progress=not args.no_progress, log_to=log_to)
     else:
-        run(args.case, args.app, args=shlex.split(args.args or ""), progress=not args.no_progress)
+        run_application(
+            args.case,
+            args.app,
+            args=shlex.split(args.args or ""),
+            progress=not args.no_progress,
+            log_to=log_to,
+        )
     return 0
 
 
@@ -153,9 +168,7 @@ def _imposed(args: argparse.Namespace) -> int:
 def _reference(args: argparse.Namespace) -> int:
     from foamfiber._refcase import run_reference
 
-    res = run_reference(
-        args.case, out=args.out, initial=args.initial, progress=not args.no_progress
-    )
+    res = run_reference(args.case, out=args.out, progress=not args.no_progress)
     print(res.case)
     return 0
 
@@ -169,8 +182,8 @@ def _parser() -> argparse.ArgumentParser:
     parser.add_argument("--version", action="version", version=f"foamfiber {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
 
-    def add(name: str, help: str, description: str) -> argparse.ArgumentParser:
-        return sub.add_parser(name, help=help, description=description)
+    def add(name: str, help: str, description: str, *aliases: str) -> argparse.ArgumentParser:
+        return sub.add_parser(name, help=help, description=description, aliases=list(aliases))
 
     p = add(
         "new",
@@ -188,8 +201,8 @@ def _parser() -> argparse.ArgumentParser:
     p = add(
         "set",
         "set entries of the case dictionaries",
-        "Set entries in place (comments kept), after validating the edited case; "
-        "nothing is written when a value is invalid. Keys: flow.G, flow.U0, "
+        "Set entries in place (comments kept); the edit is kept only if checkFiberCloud "
+        "accepts the edited case, else the files are restored. Keys: flow.G, flow.U0, "
         "fiberSets.SET.KEY, fiberDefaults.KEY, timeStep.type, rhoFluid, g, "
         "wallInteraction, controlDict.KEY, transportProperties.nu, ... "
         'Values are OpenFOAM text: 2e-5, fixed, "(0 10 0 0 0 0 0 0 0)".',
@@ -211,8 +224,9 @@ def _parser() -> argparse.ArgumentParser:
     p = add(
         "validate",
         "check a case's parameters",
-        "Check system/controlDict and constant/fiberCloudProperties as fiberIcoFoam "
-        "would, and list every problem.",
+        "Check the case with the solver's own checker (checkFiberCloud: the cloud's "
+        "constructor, with the placement when there is a mesh) and print its errors and "
+        "warnings, one per line.",
     )
     p.add_argument("case", metavar="CASE", help="case folder")
     p.set_defaults(func=_validate)
@@ -234,6 +248,9 @@ def _parser() -> argparse.ArgumentParser:
         help='arguments of --app, one string (e.g. "-func writeCellCentres")',
     )
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.add_argument(
+        "--log", action="store_true", help="also print the log on stdout (no progress bar)"
+    )
     p.set_defaults(func=_run)
 
     p = add(
@@ -297,6 +314,7 @@ def _parser() -> argparse.ArgumentParser:
         "Write the linear flow of constant/fiberCloudProperties (or --U0/--G) into 0/U "
         "at the cell and boundary face centres (postProcess -func writeCellCentres), "
         "for a frozen interpolated flow and for the pictures.",
+        "imposed",
     )
     p.add_argument("case", metavar="CASE", help="case folder")
     p.add_argument("--U0", default=None, help='velocity at the origin, "(ux uy uz)" [m/s]')
@@ -311,17 +329,12 @@ def _parser() -> argparse.ArgumentParser:
     p = add(
         "reference",
         "run the numpy reference on an imposed linear-flow case",
-        "Run the numpy model of docs/model.md from the case files, without OpenFOAM, "
-        "and write the fibre states in the solver's layout to CASE/reference (or --out).",
+        "Run the numpy model of docs/model.md from the solver's initial state "
+        "(checkFiberCloud -writeInitialState, blockMesh first if there is no mesh) and "
+        "write the fibre states in the solver's layout to CASE/reference (or --out).",
     )
     p.add_argument("case", metavar="CASE", help="case folder with flow { type linear; }")
     p.add_argument("--out", type=Path, default=None, help="output folder (CASE/reference)")
-    p.add_argument(
-        "--initial",
-        choices=("auto", "dictionary", "state"),
-        default="auto",
-        help="start state: as the solver (auto), from the dictionary, or read",
-    )
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.set_defaults(func=_reference)
     return parser
@@ -347,6 +360,7 @@ def main(argv: list[str] | None = None) -> int:
 
     """
     from foamfiber._run import RunFailedError
+    from foamfiber._validate import InvalidParameterError
 
     parser = _parser()
     args = parser.parse_args(argv)
@@ -358,6 +372,10 @@ def main(argv: list[str] | None = None) -> int:
         print(f"foamfiber {args.command}: {_one_line(exc)}", file=sys.stderr)
         print(f"--- end of {exc.log} ---", file=sys.stderr)
         print(exc.log_tail, file=sys.stderr)
+        return 1
+    except InvalidParameterError as exc:  # one line per problem
+        for problem in exc.problems:
+            print(f"foamfiber {args.command}: {' '.join(problem.split())}", file=sys.stderr)
         return 1
     except KeyboardInterrupt:
         print(f"foamfiber {args.command}: interrupted", file=sys.stderr)

@@ -17,12 +17,13 @@ from __future__ import annotations
 import os
 from collections.abc import Mapping
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from foamfiber._case import CLOUD_PROPERTIES, case_path, read_dictionary, set_parameters
-from foamfiber._run import has_mesh, run
+from foamfiber._run import has_mesh, run_application
 
 __all__ = ["linear_flow_of", "write_imposed_flow"]
 
@@ -126,8 +127,8 @@ def write_imposed_flow(
             if p.is_file() and not (folder / p.name).exists():
                 (folder / p.name).write_bytes(p.read_bytes())
     if not has_mesh(root):
-        run(root, "blockMesh", env=env, progress=False, validate=False)
-    run(
+        run_application(root, "blockMesh", env=env, progress=False, validate=False)
+    run_application(
         root,
         "postProcess",
         args=["-func", "writeCellCentres", "-time", time],
@@ -142,7 +143,7 @@ def write_imposed_flow(
         U.internal_field = u0 + centres @ g.T
         boundary = C.boundary_field
         for patch in list(boundary):
-            entry = boundary[patch]
+            entry: Any = boundary[patch]
             if "value" not in entry:
                 continue
             xf = np.asarray(entry["value"], dtype=np.float64)

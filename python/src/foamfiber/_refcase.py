@@ -1,86 +1,75 @@
-"""The numpy reference run straight from a case's files, without OpenFOAM.
+"""The numpy reference run on a case's files, from the solver's initial state.
 
-:func:`run_reference` reads an imposed linear-flow case (``flow { type
-linear; }``) and does what fiberIcoFoam does with it, using
-:mod:`foamfiber.reference` for every fibre step:
+:func:`run_reference` runs an imposed linear-flow case (``flow { type
+linear; }``) as fiberIcoFoam does, with :mod:`foamfiber.reference` for every
+fibre step. The fibres at the start come from the solver itself:
+``checkFiberCloud -writeInitialState`` (``blockMesh`` first when the case has
+no mesh) writes the cloud as its constructor builds it (placement, shapes,
+frames, initial velocities, or the state of a restart from a written time) to
+``postProcessing/fiberCloud/initialState/<start>``, read with
+:func:`foamfiber.read_state`. What Python re-implements is what it is there
+to check:
 
-- fibre sets from ``constant/fiberCloudProperties`` (``fiberDefaults`` merged
-  under each set), shapes ``straight``, ``zigzag`` and ``file``, placements
-  ``points`` and ``box``; ``box`` draws with a bit-exact copy of OpenFOAM
-  v1912's ``Random`` (:class:`foamfiber.OpenFOAMRandom`), so the fibres start
-  where the solver puts them (checked against the state fiberIcoFoam writes at
-  the start time); ``initialVelocity zero | fluid``;
-- a start time that holds a written fibre state is a restart, as in the
-  solver: the state is read instead;
-- the force terms, ``cD``, ``externalForce``, ``rotationalInertia``,
-  ``solver``, ``tikhonovAlpha``, ``scheme``; ``rhoFluid``, ``g`` and ``nu`` of
-  ``constant/transportProperties``;
-- elastic joints (docs/model.md section 9): ``elasticJoints { E G dampingTime
-  equilibrium curvature moments }`` onto :class:`foamfiber.reference.Elasticity`
-  (``equilibrium straight``: none; ``initial``: the joint rotations of each
-  fibre's initial shape, read back as ``theta0`` on a restart; ``curvature``:
-  ``l_joint (kappa_x, kappa_y, tau)``), ``startEnd``, ``externalTorque``; the
-  frames ``y`` of sets with elastic joints from the 9-column shape file, else
-  by parallel transport (:func:`foamfiber.reference.parallel_transport_frames`),
-  or from the written field ``y`` on a restart (by parallel transport when
-  the state has none, as in the solver);
+- the model options of each set (:func:`set_options`: force terms, ``cD``,
+  ``externalForce``, ``externalTorque``, ``rotationalInertia``, ``solver``,
+  ``tikhonovAlpha``, ``scheme``, ``elasticJoints``, ``startEnd``), ``rhoFluid``,
+  ``g`` and ``nu``; the equilibrium ``theta0`` of elastic joints (``initial``:
+  as written in the state, ``curvature``: ``l_joint (kappa_x, kappa_y, tau)``);
 - OpenFOAM's time loop: steps of ``deltaT`` while ``t < endTime - deltaT/2``,
   each split into ``ceil(deltaT/dt_fibre)`` fibre steps for ``timeStep`` types
   ``fixed`` and ``responseTime``, the write times of ``writeControl``
   ``timeStep``, ``runTime`` or ``adjustableRunTime`` with the time names of
-  ``timePrecision`` (general format);
+  ``timePrecision`` (general format); nothing is written at the start time;
 - walls: a fibre with a segment centre outside the mesh is removed, stuck or
   rebounded (``wallInteraction``) as in fiberCloud.C (a rebounding fibre with
   a pinned or clamped start is stopped where it was).
 
 Limits (documented choices): the domain is the axis-aligned bounding box of
-the mesh points (``constant/polyMesh/points``, else the blockMeshDict
-vertices times ``scale``/``convertToMeters``), which is exact for the box
-tutorials; every boundary counts as a wall (the solver counts a fibre leaving
-through a non-wall patch as escaped instead of removed; it is removed either
-way); stuck fibres are not moved again, as in the solver. Of the fields of
-elastic joints the output has ``y``, ``jointMoment`` and ``theta0`` (and the
-per-set ``frames``/``theta0`` switches of the state dictionary), not the
-reaction ``anchorForce`` of a pinned start.
+the mesh points, which is exact for the box tutorials; every boundary counts
+as a wall (the solver counts a fibre leaving through a non-wall patch as
+escaped instead of removed); stuck fibres are not moved again, as in the
+solver. Of the fields of elastic joints the output has ``y``, ``jointMoment``
+and ``theta0``, not the reaction ``anchorForce`` of a pinned start.
 """
 
 from __future__ import annotations
 
 import math
 import os
-import re
 import shutil
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field, replace
 from pathlib import Path
-from typing import Any, Literal
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from foamfiber import reference as ref
-from foamfiber._case import case_path, read_dictionary
-from foamfiber._random import OpenFOAMRandom
+from foamfiber._case import case_path, merged_set, read_dictionary
 from foamfiber._results import (
     FiberSetState,
     Results,
     assemble_series,
+    initial_state_root,
     read_field,
     read_state,
+    written_times,
 )
-from foamfiber._validate import merged_set, validate_case
+from foamfiber._run import has_mesh, run_application
+from foamfiber._validate import InvalidParameterError, check
 
 __all__ = [
     "ReferenceCase",
     "ReferenceSet",
     "SetOptions",
+    "initial_state",
     "reference_case",
     "run_reference",
     "set_options",
 ]
 
 FloatArray = NDArray[np.float64]
-Initial = Literal["auto", "dictionary", "state"]
 
 _SMALL = 1e-15  # OpenFOAM's SMALL (double precision)
 
@@ -177,6 +166,8 @@ class ReferenceSet:
             frame_y=np.array(f.y) if elastic else None,
             joint_moment=self.joint_moment.copy() if elastic else None,
             theta0=self.theta0_per_segment() if eq_initial else None,
+            n_removed=self.n_removed,
+            n_escaped=self.n_escaped,
         )
 
 
@@ -257,114 +248,6 @@ def _expand(text: str, case: Path) -> Path:
     return p if p.is_absolute() else case / p
 
 
-def _file_fibers(
-    path: Path, n: int, length: FloatArray, set_name: str
-) -> tuple[FloatArray, FloatArray, FloatArray | None]:
-    """Centres, unit axes and frame axes (None for 6 columns) of a shape file, ``(F, N, 3)``.
-
-    A line holds one segment, ``rx ry rz zx zy zz`` or ``rx ry rz zx zy zz yx yy
-    yz`` (every line of a file alike); ``y`` is orthonormalised against ``z``.
-    """
-    lines = [ln.split() for ln in re.sub(r"//[^\n]*", " ", path.read_text()).splitlines()]
-    lines = [ln for ln in lines if ln]
-    cols = {len(ln) for ln in lines}
-    if not lines or len(cols) != 1 or not cols <= {6, 9}:
-        raise ValueError(
-            f"{path}: fibre set {set_name}: every line must have 6 numbers 'rx ry rz zx zy zz' "
-            f"or 9 'rx ry rz zx zy zz yx yy yz' (found {sorted(cols)} per line)"
-        )
-    ncol = cols.pop()
-    try:
-        values = np.array(lines, dtype=np.float64)
-    except ValueError as exc:
-        raise ValueError(f"{path}: fibre set {set_name}: expected numbers") from exc
-    if values.shape[0] % n:
-        raise ValueError(
-            f"{path}: fibre set {set_name}: {values.shape[0]} lines is not a multiple of "
-            f"N = {n} (one line per segment)"
-        )
-    rows = values.reshape(-1, n, ncol)
-    r = rows[..., :3].copy()
-    z = rows[..., 3:6].copy()
-    norm = np.sqrt(z[..., 0] * z[..., 0] + z[..., 1] * z[..., 1] + z[..., 2] * z[..., 2])
-    if np.any(~(norm > 0)):
-        raise ValueError(f"{path}: fibre set {set_name}: zero axis")
-    z /= norm[..., None]
-    y = None
-    if ncol == 9:
-        y = rows[..., 6:].copy()
-        y -= np.einsum("...a,...a->...", y, z)[..., None] * z
-        ynorm = np.linalg.norm(y, axis=-1)
-        if np.any(~(ynorm > 1e-12)):
-            raise ValueError(f"{path}: fibre set {set_name}: a frame axis y is parallel to z")
-        y /= ynorm[..., None]
-    if n > 1:
-        gap = np.linalg.norm(
-            (r[:, 1:] - 0.5 * length[1:, None] * z[:, 1:])
-            - (r[:, :-1] + 0.5 * length[:-1, None] * z[:, :-1]),
-            axis=-1,
-        )
-        lim = 1e-6 * 0.5 * (length[:-1] + length[1:])
-        bad = np.argwhere(gap > lim)
-        if bad.size:
-            f, j = bad[0]
-            raise ValueError(
-                f"{path}: fibre set {set_name}, fibre {f}: joint {j + 1} is open by "
-                f"{gap[f, j]:.3g} m (more than 1e-6 l)"
-            )
-    return r, z, y
-
-
-def _shape_fibers(
-    entries: Mapping[str, Any],
-    n: int,
-    d: FloatArray,
-    length: FloatArray,
-    rho: FloatArray,
-    set_name: str,
-) -> tuple[FloatArray, FloatArray]:
-    """Centres and axes of the fibres of a straight or zigzag set, shape (F, N, 3)."""
-    direction = [float(x) for x in entries["direction"]]
-    mag = math.sqrt(direction[0] ** 2 + direction[1] ** 2 + direction[2] ** 2)
-    u = np.array([x / mag for x in direction])
-    axes = np.tile(u, (n, 1))
-    if entries["shape"] == "zigzag":
-        angle = float(entries["angle"]) * math.pi / 180.0
-        nrm = np.asarray(entries.get("normal", [0.0, 0.0, 1.0]), dtype=np.float64)
-        b = np.cross(nrm, u)
-        b = b / math.sqrt(b[0] ** 2 + b[1] ** 2 + b[2] ** 2)
-        c, s = math.cos(angle / 2), math.sin(angle / 2)
-        for i in range(n):
-            axes[i] = c * u + ((1 if i % 2 == 0 else -1) * s) * b
-    # Centres relative to the centre of mass (docs/model.md section 7), in the
-    # solver's order of operations
-    m = [rho[i] * math.pi * d[i] * d[i] * length[i] / 4.0 for i in range(n)]
-    q = np.zeros((n, 3))
-    for i in range(n - 1):
-        q[i + 1] = q[i] + (length[i] / 2) * axes[i] + (length[i + 1] / 2) * axes[i + 1]
-    qc = np.zeros(3)
-    m_tot = 0.0
-    for i in range(n):
-        qc = qc + m[i] * q[i]
-        m_tot += m[i]
-    qc = qc / m_tot
-
-    pl = entries["placement"]
-    if pl["type"] == "box":
-        count = int(pl["count"])
-        lo = [float(x) for x in pl["min"]]
-        hi = [float(x) for x in pl["max"]]
-        rng = OpenFOAMRandom(int(pl.get("seed", 1)))
-        centres = np.array(
-            [[lo[k] + rng.sample01() * (hi[k] - lo[k]) for k in range(3)] for _ in range(count)]
-        ).reshape(count, 3)
-    else:
-        centres = np.asarray(pl["points"], dtype=np.float64).reshape(-1, 3)
-    r = (q - qc)[None, :, :] + centres[:, None, :]
-    z = np.broadcast_to(axes, r.shape).copy()
-    return r, z
-
-
 @dataclass(frozen=True)
 class SetOptions:
     """The model options of one fibre set, as read from its dictionary.
@@ -395,7 +278,8 @@ class SetOptions:
 
 def _per_segment_vectors(value: Any, n: int) -> FloatArray:
     e = np.asarray(value, dtype=np.float64)
-    return np.broadcast_to(e.reshape(-1, 3), (n, 3)).copy()
+    out: FloatArray = np.broadcast_to(e.reshape(-1, 3), (n, 3)).copy()
+    return out
 
 
 def set_options(entries: Mapping[str, Any], g: ArrayLike = (0.0, 0.0, 0.0)) -> SetOptions:
@@ -472,70 +356,78 @@ def _equilibrium(
 
 
 def _domain(case: Path) -> tuple[FloatArray, FloatArray]:
-    points = case / "constant" / "polyMesh" / "points"
-    if points.is_file():
-        p = read_field(points)
-    else:
-        bm = case / "system" / "blockMeshDict"
-        if not bm.is_file():
-            raise FileNotFoundError(
-                f"{case}: no mesh points and no system/blockMeshDict: cannot tell the domain"
-            )
-        d = read_dictionary(bm)
-        scale = float(d.get("scale", d.get("convertToMeters", 1.0)))
-        p = np.asarray(d["vertices"], dtype=np.float64).reshape(-1, 3) * scale
+    p = read_field(case / "constant" / "polyMesh" / "points")
     return np.asarray(p.min(axis=0), dtype=float), np.asarray(p.max(axis=0), dtype=float)
 
 
 def _nu(case: Path) -> float:
-    tp = read_dictionary(case / "constant" / "transportProperties")
-    nu = tp["nu"]
+    nu = read_dictionary(case / "constant" / "transportProperties")["nu"]
     return float(getattr(nu, "value", nu))
 
 
-def _start(case: Path, control: Mapping[str, Any]) -> tuple[float, str]:
-    start_from = control.get("startFrom", "startTime")
-    if start_from == "startTime":
-        t = float(control.get("startTime", 0))
-        prec = int(control.get("timePrecision", 6))
-        # the folder OpenFOAM would find for this time
-        name = f"{t:.{prec}g}"
-        for p in case.iterdir():
-            try:
-                if p.is_dir() and abs(float(p.name) - t) <= 1e-12 * max(1.0, abs(t)):
-                    name = p.name
-                    break
-            except ValueError:
-                continue
-        return t, name
-    times = []
-    for p in case.iterdir():
-        try:
-            times.append((float(p.name), p.name))
-        except ValueError:
-            continue
-    if not times:
-        raise FileNotFoundError(f"{case}: startFrom {start_from} but no time folder")
-    times.sort()
-    return times[0] if start_from == "firstTime" else times[-1]
+def initial_state(
+    case: str | os.PathLike[str],
+    *,
+    env: Mapping[str, str] | None = None,
+    cloud: str = "fiberCloud",
+) -> tuple[str, dict[str, FiberSetState]]:
+    """Return the solver's fibre state at the start time (``checkFiberCloud -writeInitialState``).
+
+    ``blockMesh`` runs first when the case has no mesh. The state is written to
+    ``postProcessing/<cloud>/initialState/<start>`` (replaced) and read back.
+
+    Parameters
+    ----------
+    case
+        Case folder.
+    env
+        Environment (see :func:`foamfiber.run_application`).
+    cloud
+        Cloud name.
+
+    Returns
+    -------
+    start_name : str
+        Name of the start time.
+    state : dict of str to FiberSetState
+        The fibre sets as the cloud's constructor builds them (or reads them,
+        on a restart from a written time).
+
+    Raises
+    ------
+    InvalidParameterError
+        If the checker refuses the case.
+
+    """
+    root = case_path(case)
+    if not has_mesh(root):
+        run_application(root, "blockMesh", env=env, progress=False, validate=False)
+    folder = initial_state_root(root, cloud)
+    shutil.rmtree(folder, ignore_errors=True)
+    errors, _, _ = check(root, env=env, args=["-writeInitialState"])
+    if errors:
+        raise InvalidParameterError(errors)
+    names = written_times(folder, cloud) if folder.is_dir() else []
+    if len(names) != 1:
+        wrote = names or "no state"
+        raise RuntimeError(f"{folder}: checkFiberCloud -writeInitialState wrote {wrote}")
+    return names[0], read_state(root, names[0], cloud, root=folder)
 
 
 def reference_case(
     case: str | os.PathLike[str],
     *,
-    initial: Initial = "auto",
+    env: Mapping[str, str] | None = None,
     cloud: str = "fiberCloud",
 ) -> ReferenceCase:
-    """Set up a reference run of a case (its fibres at the start time, controls).
+    """Set up a reference run of a case: the solver's initial state, the options, the controls.
 
     Parameters
     ----------
     case
         Case folder with ``flow { type linear; }``.
-    initial
-        ``auto``: as the solver, the state written at the start time when there
-        is one (a restart), else the fibres built from the dictionary;
-        ``dictionary``: always build them; ``state``: always read them.
+    env
+        Environment of ``blockMesh`` and ``checkFiberCloud``.
     cloud
         Cloud name.
 
@@ -553,10 +445,9 @@ def reference_case(
 
     """
     root = case_path(case)
-    validate_case(root)
     props = read_dictionary(root / "constant" / f"{cloud}Properties")
     control = read_dictionary(root / "system" / "controlDict")
-    flow = props["flow"]
+    flow = props.get("flow") or {}
     if flow.get("type") != "linear":
         raise ValueError(
             f"{root}: the reference needs an imposed linear flow (flow.type linear); "
@@ -566,126 +457,71 @@ def reference_case(
     wc = "adjustableRunTime" if wc == "adjustable" else wc
     if wc not in ("none", "timeStep", "runTime", "adjustableRunTime"):
         raise ValueError(f"{root}: controlDict.writeControl {wc} is not supported by the reference")
+    start_name, state = initial_state(root, env=env, cloud=cloud)
     lin = ref.LinearFlow(
         np.asarray(flow.get("U0", [0.0, 0.0, 0.0]), dtype=np.float64),
         np.asarray(flow["G"], dtype=np.float64).reshape(3, 3),
     )
     fluid = ref.Fluid(rho_f=float(props["rhoFluid"]), nu=_nu(root))
     g = np.asarray(props.get("g", [0.0, 0.0, 0.0]), dtype=np.float64).reshape(3)
-    start, start_name = _start(root, control)
-    has_state = (root / start_name / "lagrangian" / cloud / "fiberId").is_file()
-    if initial == "state" and not has_state:
-        raise FileNotFoundError(f"{root / start_name}: no fibre state to start from")
-    restart = has_state if initial == "auto" else initial == "state"
-    state = read_state(root, start_name, cloud) if restart else None
-    counters = _counters(root / start_name / "uniform" / f"{cloud}State") if restart else {}
-
     sets: list[ReferenceSet] = []
     for index, name in enumerate(props["fiberSets"]):
         entries, _ = merged_set(props, name)
+        s = state[name]
         n = int(entries["segments"])
-        d = _per_segment(entries, "d", n)
-        length = _per_segment(entries, "l", n)
-        rho = _per_segment(entries, "rho", n)
         so = set_options(entries, g)
-        opts = so.options
-        y: FloatArray | None = None
-        theta0_state: FloatArray | None = None
-        if state is not None:
-            if name not in state:
-                raise ValueError(
-                    f"{root / start_name}: fibre set {name} is not in the written state"
-                )
-            s = state[name]
-            r, z, v, w = s.centre, s.axis, s.velocity, s.omega
-            if opts.elastic is not None:
-                # as the solver: frames by parallel transport when the state has none
-                y = s.frame_y
-                if y is None:
-                    y = ref.parallel_transport_frames(z) if s.n_fibers else np.zeros(z.shape)
-                theta0_state = s.theta0
-                if so.equilibrium == "initial" and theta0_state is None and s.n_fibers:
-                    raise ValueError(
-                        f"{root / start_name}: fibre set {name} has equilibrium initial but "
-                        f"the written state has no field theta0"
-                    )
-            ids, status = s.fiber_id.astype(np.int64), s.status.astype(np.int64)
-            cnt = counters.get(name, {})
-            n_removed = cnt.get("nRemoved", 0)
-            n_escaped = cnt.get("nEscaped", 0)
-            next_id = cnt.get("nextId", int(ids.max()) + 1 if ids.size else 0)
-        else:
-            if entries["shape"] == "file":
-                r, z, y = _file_fibers(_expand(str(entries["file"]), root), n, length, name)
-            else:
-                r, z = _shape_fibers(entries, n, d, length, rho, name)
-            if opts.elastic is None:
-                y = None
-            elif y is None:
-                y = ref.parallel_transport_frames(z) if r.shape[0] else np.zeros(r.shape)
-            if r.shape[0] and entries.get("initialVelocity", "zero") == "fluid":
-                at = lin.at(r)
-                v, w = at.u, at.Omega
-            else:
-                v = w = np.zeros(r.shape)
-            ids = np.arange(r.shape[0], dtype=np.int64)
-            status = np.zeros(r.shape[0], np.int64)
-            n_removed = n_escaped = 0
-            next_id = int(r.shape[0])
-        n_f = r.shape[0]
+        n_f = s.n_fibers
+        y = s.frame_y if so.options.elastic is not None else None
         fibers = ref.make_fibers(
-            r.reshape(n_f, n, 3),
-            z.reshape(n_f, n, 3),
-            d=np.broadcast_to(d, (n_f, n)),
-            l=np.broadcast_to(length, (n_f, n)),
-            rho=np.broadcast_to(rho, (n_f, n)),
-            v=v.reshape(n_f, n, 3),
-            w=w.reshape(n_f, n, 3),
+            s.centre,
+            s.axis,
+            d=np.broadcast_to(s.d, (n_f, n)),
+            l=np.broadcast_to(s.length, (n_f, n)),
+            rho=np.broadcast_to(_per_segment(entries, "rho", n), (n_f, n)),
+            v=s.velocity,
+            w=s.omega,
             y=None if y is None else np.asarray(y).reshape(n_f, n, 3),
         )
+        ids = s.fiber_id.astype(np.int64)
         sets.append(
             ReferenceSet(
                 name=name,
                 index=index,
                 fibers=fibers,
                 fiber_id=ids,
-                status=status,
-                options=opts,
+                status=s.status.astype(np.int64),
+                options=so.options,
                 external_force=so.external_force,
                 reynolds=np.zeros((n_f, n)),
                 joint_force=np.zeros((n_f, n, 3)),
                 external_torque=so.external_torque,
-                theta0=_equilibrium(so, fibers, theta0_state),
+                theta0=_equilibrium(so, fibers, s.theta0),
                 joint_moment=np.zeros((n_f, n, 3)),
                 equilibrium=so.equilibrium,
-                n_removed=n_removed,
-                n_escaped=n_escaped,
-                next_id=next_id,
-                d_template=d,
-                l_template=length,
-                rho_template=rho,
+                n_removed=s.n_removed,
+                n_escaped=s.n_escaped,
+                next_id=int(ids.max()) + 1 if ids.size else 0,
+                d_template=np.asarray(s.d, dtype=float),
+                l_template=np.asarray(s.length, dtype=float),
+                rho_template=_per_segment(entries, "rho", n),
             )
         )
-
     ts = props.get("timeStep") or {"type": "flow"}
     ts_type = str(ts.get("type", "flow"))
     ts_value = float(ts.get("deltaT", 0.0) if ts_type == "fixed" else ts.get("factor", 0.0))
-    start_index = 0
-    if restart:
-        tfile = root / start_name / "uniform" / "time"
-        if tfile.is_file():
-            start_index = int(read_dictionary(tfile).get("index", 0))
+    tfile = root / start_name / "uniform" / "time"
+    start_index = int(read_dictionary(tfile).get("index", 0)) if tfile.is_file() else 0
     return ReferenceCase(
         case=root,
         flow=lin,
         fluid=fluid,
         sets=sets,
-        start_time=start,
+        start_time=float(start_name),
         end_time=float(control["endTime"]),
         delta_t=float(control["deltaT"]),
         start_name=start_name,
         start_index=start_index,
-        restart=restart,
+        restart=tfile.is_file(),
         write_control=wc,
         write_interval=float(control["writeInterval"]),
         time_precision=int(control.get("timePrecision", 6)),
@@ -693,15 +529,6 @@ def reference_case(
         wall_interaction=str(props.get("wallInteraction", "rebound")),
         domain=_domain(root),
     )
-
-
-def _counters(path: Path) -> dict[str, dict[str, int]]:
-    if not path.is_file():
-        return {}
-    d = read_dictionary(path)
-    return {
-        k: {kk: int(vv) for kk, vv in v.items()} for k, v in d.items() if isinstance(v, Mapping)
-    }
 
 
 # --------------------------------------------------------------------------- #
@@ -832,21 +659,6 @@ def _advance_set(s: ReferenceSet, rc: ReferenceCase, dt: float, t_name: str, sub
         s.theta0 = s.theta0[keep]
 
 
-def _check_inside(rc: ReferenceCase) -> None:
-    lo, hi = rc.domain
-    for s in rc.sets:
-        if not s.fibers.n_fibers:
-            continue
-        out = np.argwhere(np.any((s.fibers.r < lo) | (s.fibers.r > hi), axis=-1))
-        if out.size:
-            f, i = out[0]
-            raise ValueError(
-                f"fibre set {s.name}, fibre {int(s.fiber_id[f])}: segment {i} starts outside "
-                f"the mesh, at {tuple(float(x) for x in s.fibers.r[f, i])}; move the placement "
-                "(min/max/points) inside the domain"
-            )
-
-
 # --------------------------------------------------------------------------- #
 # output in the solver's layout
 # --------------------------------------------------------------------------- #
@@ -913,7 +725,7 @@ def write_fiber_state(
     def seg(s: ReferenceSet) -> tuple[int, int]:
         return s.fibers.n_fibers, s.fibers.n_segments
 
-    vec = {
+    vec: dict[str, Callable[[ReferenceSet], FloatArray]] = {
         "centre": lambda s: np.asarray(s.fibers.r).reshape(-1, 3),
         "axis": lambda s: np.asarray(s.fibers.z).reshape(-1, 3),
         "U": lambda s: np.asarray(s.fibers.v).reshape(-1, 3),
@@ -985,14 +797,16 @@ def run_reference(
     *,
     out: str | os.PathLike[str] | None = None,
     write: bool = True,
-    initial: Initial = "auto",
     progress: bool = False,
+    env: Mapping[str, str] | None = None,
     cloud: str = "fiberCloud",
 ) -> Results:
     """Run the numpy reference of the fibre model on an imposed linear-flow case.
 
-    No OpenFOAM is needed: the fibres, options and time controls come from the
-    case files (see the module documentation for what is reproduced).
+    The fibres at the start are the solver's (``checkFiberCloud
+    -writeInitialState``, after ``blockMesh`` when there is no mesh); the steps,
+    sub-steps, walls and writes are the reference's own (see the module
+    documentation).
 
     Parameters
     ----------
@@ -1008,18 +822,17 @@ def run_reference(
         read it as a case; ``CASE/reference`` when None. Replaced if it exists.
     write
         Write the output folder; with False only the arrays are returned.
-    initial
-        Where the start state comes from: ``auto`` (as the solver), ``dictionary``
-        or ``state`` (see :func:`reference_case`).
     progress
         Show a tqdm bar of the time steps.
+    env
+        Environment of ``blockMesh`` and ``checkFiberCloud`` (the start state).
     cloud
         Cloud name.
 
     Returns
     -------
     Results
-        The fibre state at every write time (and the start time), shapes
+        The fibre state at every write time (not the start time), shapes
         ``(T, F, N, ...)`` as :func:`foamfiber.read_results`.
 
     Raises
@@ -1033,8 +846,7 @@ def run_reference(
         If a fibre step gives a non-finite state.
 
     """
-    rc = reference_case(case, initial=initial, cloud=cloud)
-    _check_inside(rc)
+    rc = reference_case(case, env=env, cloud=cloud)
     folder = Path(out).resolve() if out is not None else rc.case / "reference"
     if write:
         if folder == rc.case:
@@ -1057,8 +869,6 @@ def run_reference(
         states.append({s.name: s.state() for s in rc.sets})
         if write:
             write_fiber_state(folder, name, rc.sets, cloud=cloud)
-
-    record(rc.start_name)
 
     dt_flow = rc.delta_t
     t = rc.start_time

@@ -30,9 +30,8 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from foamfiber import reference as ref
-from foamfiber._case import case_path, read_dictionary
+from foamfiber._case import case_path, merged_set, read_dictionary
 from foamfiber._results import Results, read_results
-from foamfiber._validate import merged_set
 from foamfiber.reference import forgacs_mason_shape
 
 __all__ = [

@@ -27,9 +27,10 @@ import re
 import shutil
 import subprocess
 import sys
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any, TextIO
 
 from foamfiber._case import case_path, read_dictionary
 
@@ -39,12 +40,12 @@ __all__ = [
     "RunResult",
     "SolverNotBuiltError",
     "has_mesh",
-    "run",
+    "run_application",
     "run_case",
 ]
 
 #: Applications built by this project (``./Allwmake``)
-PROJECT_APPLICATIONS = ("fiberIcoFoam",)
+PROJECT_APPLICATIONS = ("fiberIcoFoam", "checkFiberCloud")
 
 _TIME_LINE = re.compile(r"^Time = (\S+)\s*$")
 _DEBIAN_OPENFOAM = Path("/usr/share/openfoam")
@@ -169,7 +170,7 @@ def _time_range(case: Path) -> tuple[float, float] | None:
     return start, end
 
 
-def run(
+def run_application(
     case: str | os.PathLike[str],
     app: str | None = None,
     *,
@@ -178,6 +179,8 @@ def run(
     progress: bool = True,
     check: bool = True,
     validate: bool = True,
+    log_to: TextIO | None = None,
+    stop_timeout: float = 30.0,
     tail_lines: int = 20,
 ) -> RunResult:
     """Run one OpenFOAM application on a case.
@@ -195,13 +198,21 @@ def run(
         Environment of the run; ``os.environ`` when None (with
         ``WM_PROJECT_DIR=/usr/share/openfoam`` added when missing).
     progress
-        Show a tqdm bar of simulated time [s] against ``endTime`` (on stderr).
+        Show a tqdm bar of simulated time [s] against ``endTime`` (on stderr),
+        unless ``log_to`` is given.
     check
         Raise :class:`RunFailedError` on a non-zero exit code.
     validate
         Check the case first (:func:`foamfiber.validate_case`) when ``app`` is
         the controlDict's application: impossible parameters fail before the
         solver starts.
+    log_to
+        Also write every line of the log to this stream (e.g. ``sys.stdout``).
+    stop_timeout
+        On KeyboardInterrupt the application gets SIGTERM (it finishes its
+        step and write, see fiberIcoFoam), then SIGKILL after this many
+        seconds [s]; its output is drained into the log and the exception
+        propagates.
     tail_lines
         Lines of the log kept in ``RunFailedError.log_tail``.
 
@@ -234,12 +245,22 @@ def run(
     environ = _environment(env)
     exe = _find(name, environ)
     if validate and Path(name).name == control_app:
-        validate_case(root)
+        validate_case(root, env=environ)
     log = root / f"log.{Path(name).name}"
     span = _time_range(root)
-    bar = None
+    bar: Any = None
     last_time: float | None = None
     tail: list[str] = []
+
+    def take(line: str) -> None:
+        fh.write(line)
+        if log_to is not None:
+            log_to.write(line)
+            log_to.flush()
+        tail.append(line.rstrip("\n"))
+        if len(tail) > 400:
+            del tail[:200]
+
     with open(log, "w", encoding="utf-8", errors="replace") as fh:
         proc = subprocess.Popen(
             [exe, "-case", str(root), *args],
@@ -250,38 +271,27 @@ def run(
             text=True,
             errors="replace",
             bufsize=1,
+            start_new_session=True,  # a terminal's Ctrl-C reaches Python only
         )
         assert proc.stdout is not None
         try:
             for line in proc.stdout:
-                fh.write(line)
-                tail.append(line.rstrip("\n"))
-                if len(tail) > 400:
-                    del tail[:200]
+                take(line)
                 m = _TIME_LINE.match(line)
                 if m is None:
                     continue
                 try:
-                    t = float(m.group(1))
+                    last_time = float(m.group(1))
                 except ValueError:
                     continue
-                last_time = t
-                if progress and span is not None and span[1] > span[0]:
-                    if bar is None:
-                        from tqdm import tqdm
-
-                        bar = tqdm(
-                            total=span[1] - span[0],
-                            desc=Path(name).name,
-                            unit="s",
-                            file=sys.stderr,
-                            mininterval=0.2 if sys.stderr.isatty() else 2.0,
-                            bar_format="{desc}: {percentage:3.0f}%|{bar}| "
-                            "t = {n:.4g}/{total:.4g} s [{elapsed}<{remaining}]",
-                        )
-                    done = min(max(t - span[0], 0.0), float(bar.total))
+                if progress and log_to is None and span is not None and span[1] > span[0]:
+                    bar = bar or _bar(Path(name).name, span[1] - span[0])
+                    done = min(max(last_time - span[0], 0.0), float(bar.total))
                     if done > bar.n:
                         bar.update(done - bar.n)
+        except BaseException:
+            _stop(proc, take, stop_timeout)
+            raise
         finally:
             returncode = proc.wait()
             if bar is not None:
@@ -298,27 +308,63 @@ def run(
     return RunResult(app=Path(name).name, returncode=returncode, log=log, last_time=last_time)
 
 
+def _bar(desc: str, total: float) -> Any:
+    from tqdm import tqdm
+
+    return tqdm(
+        total=total,
+        desc=desc,
+        unit="s",
+        file=sys.stderr,
+        mininterval=0.2 if sys.stderr.isatty() else 2.0,
+        bar_format="{desc}: {percentage:3.0f}%|{bar}| t = {n:.4g}/{total:.4g} s "
+        "[{elapsed}<{remaining}]",
+    )
+
+
+def _stop(proc: subprocess.Popen[str], take: Callable[[str], None], timeout: float) -> None:
+    """SIGTERM, drain the output (SIGKILL after ``timeout`` s), reap the process."""
+    if proc.poll() is None:
+        proc.terminate()
+    try:
+        rest, _ = proc.communicate(timeout=timeout)
+    except subprocess.TimeoutExpired:
+        proc.kill()
+        rest, _ = proc.communicate()
+    except BaseException:  # a second interrupt while stopping: do not leave it running
+        proc.kill()
+        proc.wait()
+        raise
+    for line in (rest or "").splitlines(keepends=True):
+        take(line)
+
+
 def run_case(
     case: str | os.PathLike[str],
     *,
     env: Mapping[str, str] | None = None,
     progress: bool = True,
+    log_to: TextIO | None = None,
 ) -> list[RunResult]:
     """Run a case from start to end: ``0`` from ``0.orig``, blockMesh, the solver.
 
-    ``0`` is copied from ``0.orig`` when it is missing, ``blockMesh`` runs when
-    the case has no mesh, then the ``application`` of ``system/controlDict``.
-    The case is validated before anything runs, and every application is
-    looked up first, so that a missing solver fails before the mesh is made.
+    The case is validated (``checkFiberCloud``, without the mesh) and every
+    application is looked up before anything runs, so that a bad entry or a
+    missing solver fails before the mesh is made. ``0`` is copied from
+    ``0.orig`` when it is missing, ``blockMesh`` runs when the case has no
+    mesh, then the ``application`` of ``system/controlDict`` (which the
+    solver checks again with the mesh: placement).
 
     Parameters
     ----------
     case
         Case folder.
     env
-        Environment (see :func:`run`).
+        Environment (see :func:`run_application`).
     progress
         Show the progress bar of the solver.
+    log_to
+        Also write the logs to this stream (see :func:`run_application`).
 
     Returns
     -------
@@ -327,23 +373,26 @@ def run_case(
 
     Raises
     ------
-    See :func:`run`.
+    See :func:`run_application`.
 
     """
     from foamfiber._validate import validate_case
 
     root = case_path(case)
-    validate_case(root)
+    environ = _environment(env)
+    validate_case(root, env=environ)
     control_app = str(read_dictionary(root / "system" / "controlDict").get("application", ""))
     if not control_app:
         raise ValueError(f"{root}: system/controlDict has no application")
-    environ = _environment(env)
     apps = ([] if has_mesh(root) else ["blockMesh"]) + [control_app]
     for a in apps:
         _find(a, environ)
     if not (root / "0").is_dir() and (root / "0.orig").is_dir():
         shutil.copytree(root / "0.orig", root / "0")
     return [
-        run(root, a, env=environ, progress=progress and a == control_app, validate=False)
+        run_application(
+            root, a, env=environ, progress=progress and a == control_app, validate=False,
+            log_to=log_to,
+        )
         for a in apps
     ]

@@ -1,0 +1,275 @@
+"""One table of bad (and borderline good) inputs through ``foamfiber validate`` and the solver.
+
+Reference: fiberIcoFoam itself. Every row is fed, on a meshed copy of a small
+case, once through the command line ``foamfiber validate`` (which asks
+``checkFiberCloud``, I1 of issue 12) and once through ``fiberIcoFoam`` (two
+flow steps); both must give the same verdict: accepted by both (exit 0), or
+refused by both (exit non-zero) with the same message (the checker's one-line
+message, flattened, is in the solver's FOAM FATAL error). Where the issue or
+the project brief fixes the verdict (issue 12's "why" list, the rules of
+``tests/test_check.py``), the row says so and that is asserted too: ``OK``, or
+the entry path the message must name.
+"""
+
+from __future__ import annotations
+
+import re
+import shutil
+import subprocess
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+from foamlib import FoamFile
+
+import foamfiber as ff
+from foamfiber._cli import main
+
+pytestmark = pytest.mark.solver
+
+CLOUD = "constant/fiberCloudProperties"
+OK = "ok"
+Edit = Callable[[Path], None]
+
+
+def _duplicate_set(case: Path) -> None:
+    """Write the set ``vertical`` a second time at the end of ``fiberSets``."""
+    path = case / CLOUD
+    text = path.read_text()
+    start = text.index("\n    vertical\n")
+    depth, i = 0, text.index("{", start)
+    while True:
+        depth += {"{": 1, "}": -1}.get(text[i], 0)
+        if depth == 0:
+            break
+        i += 1
+    block = text[start : i + 1]
+    end = text.rindex("}", 0, text.rindex("// ****") if "// ****" in text else len(text))
+    path.write_text(text[:end] + block + "\n" + text[end:])
+
+
+def _shape_file(header: bool, columns: int = 6) -> Edit:
+    """A file-shaped set ``horizontal``: one straight fibre of 7 segments along x."""
+
+    def edit(case: Path) -> None:
+        n, seg = 7, 1e-3
+        r = np.array([[0.03 + (i + 0.5) * seg, 0.05, 0.05] for i in range(n)])
+        z = np.tile([1.0, 0.0, 0.0], (n, 1))
+        rows = np.hstack([r, z])[:, :columns]
+        np.savetxt(case / "constant" / "fibre.dat", rows, header="rx ry rz zx zy zz" * header)
+        with FoamFile(case / CLOUD) as props:
+            del props["fiberSets", "horizontal", "placement"]  # the file gives the centres
+            props["fiberSets", "horizontal", "shape"] = "file"
+            props["fiberSets", "horizontal", "file"] = '"<constant>/fibre.dat"'
+
+    return edit
+
+
+def _set(case: Path, values: dict[str, Any]) -> None:
+    ff.set_parameters(case, values, validate=False)
+
+
+def _values(values: dict[str, Any]) -> Edit:
+    return lambda case: _set(case, values)
+
+
+ELASTIC = {
+    "fiberSets.horizontal.forces": "(viscousDrag strainTorque elasticJoints)",
+    "fiberSets.horizontal.elasticJoints": "{ E 1e9; }",
+    "fiberSets.horizontal.initialVelocity": "zero",
+}
+
+# id: (base case, edit, expected verdict: OK, a pattern (regular expression) of the
+# entry the message names, or None when only the agreement of the two paths is asserted)
+ROWS: dict[str, tuple[str, Edit, str | None]] = {
+    # issue 12, "why": the rows that drifted
+    "fastCellPoint false": ("cavity", _values({"flow.fastCellPoint": False}), OK),
+    "interpolation cellPointFoo": (
+        "cavity",
+        _values({"flow.interpolationSchemes.U": "cellPointFoo"}),
+        "interpolationSchemes",
+    ),
+    "rho 1e308": ("shear", _values({"fiberSets.horizontal.rho": 1e308}), "rho"),
+    "duplicate set name": ("shear", _duplicate_set, "vertical"),
+    "zigzag angle 400": ("shear", _values({"fiberSets.zigzag.angle": 400}), "angle"),
+    "zigzag angle 180": ("shear", _values({"fiberSets.zigzag.angle": 180}), "angle"),
+    "zigzag angle 0": ("shear", _values({"fiberSets.zigzag.angle": 0}), "angle"),
+    "zigzag angle 179": ("shear", _values({"fiberSets.zigzag.angle": 179}), OK),
+    "shape file with # header": ("shear", _shape_file(header=True), OK),
+    "shape file without header": ("shear", _shape_file(header=False), OK),
+    "shape file of 5 columns": ("shear", _shape_file(header=True, columns=5), "fibre.dat"),
+    "deltaT 1e-12 (sub-step cap)": (
+        "shear",
+        _values({"timeStep": "{ type fixed; deltaT 1e-12; }"}),
+        "timeStep",
+    ),
+    "elastic joints, direct": ("shear", _values(ELASTIC), OK),
+    "elastic joints, tikhonov": (
+        "shear",
+        _values({**ELASTIC, "fiberSets.horizontal.solver": "tikhonov"}),
+        "solver",
+    ),
+    "elastic joints, thesis scheme": (
+        "shear",
+        _values({**ELASTIC, "fiberSets.horizontal.scheme": "thesis"}),
+        "scheme",
+    ),
+    "pinned start, tikhonov": (
+        "shear",
+        _values(
+            {"fiberSets.horizontal.startEnd": "pinned", "fiberSets.horizontal.solver": "tikhonov"}
+        ),
+        "solver",
+    ),
+    "dt above the response time (warning only)": (
+        "shear",
+        _values({"controlDict.deltaT": 2e-3, "controlDict.endTime": 4e-3}),
+        OK,
+    ),
+    # the rules the Python validator had (each is a rule of the solver too)
+    "d <= 0": ("shear", _values({"fiberSets.horizontal.d": -1}), "d"),
+    "d per segment with a 0": (
+        "shear",
+        _values({"fiberSets.vertical.d": "(5e-5 5e-5 0 5e-5 5e-5 5e-5 5e-5)"}),
+        "d",
+    ),
+    "d of 3 values for 7 segments": (
+        "shear",
+        _values({"fiberSets.vertical.d": "(5e-5 5e-5 5e-5)"}),
+        "d",
+    ),
+    "segments 0": ("shear", _values({"fiberDefaults.segments": 0}), "segments"),
+    "l/d below the Cox limit": ("shear", _values({"fiberSets.zigzag.d": 5e-4}), None),
+    "unknown force": (
+        "shear",
+        _values({"fiberSets.horizontal.forces": "(viscousDrag lift)"}),
+        "forces",
+    ),
+    "unknown flow type": ("shear", _values({"flow.type": "potential"}), "type"),
+    "G of 8 numbers": ("shear", _values({"flow.G": "(0 1 0 0 0 0 0 0)"}), r"\bG\b"),
+    "unknown wall interaction": (
+        "shear",
+        _values({"wallInteraction": "bounce"}),
+        "wallInteraction",
+    ),
+    "unknown time step type": ("shear", _values({"timeStep.type": "adaptive"}), "type"),
+    "unknown shape": ("shear", _values({"fiberSets.horizontal.shape": "spiral"}), "shape"),
+    "unknown set keyword": ("shear", _values({"fiberSets.horizontal.colour": "red"}), None),
+    "negative count": ("shear", _values({"fiberSets.horizontal.placement.count": -3}), "count"),
+    "placement outside the mesh": (
+        "shear",
+        _values(
+            {
+                "fiberSets.horizontal.placement.min": "(2 2 2)",
+                "fiberSets.horizontal.placement.max": "(3 3 3)",
+            }
+        ),
+        None,
+    ),
+    "inertia none without viscous drag": (
+        "shear",
+        _values(
+            {
+                "fiberSets.vertical.rotationalInertia": "none",
+                "fiberSets.vertical.forces": "(gravity)",
+            }
+        ),
+        "[Rr]otational ?[Ii]nertia",
+    ),
+    "cD negative": ("shear", _values({"fiberDefaults.cD": -1}), "cD"),
+    "rhoFluid negative": ("shear", _values({"rhoFluid": -1}), "rhoFluid"),
+    "g of 2 numbers": ("shear", _values({"g": "(0 -9.81)"}), r"\bg\b"),
+    "unknown startEnd": ("shear", _values({"fiberSets.horizontal.startEnd": "glued"}), "startEnd"),
+    "endTime 0 (controlDict)": ("shear", _values({"controlDict.endTime": 0}), None),
+}
+
+
+def _meshed(name: str, root: Path) -> Path:
+    """A small meshed case, two flow steps, written at the end."""
+    if name == "shear":
+        case = ff.new_case("imposedShear", root / name)
+        _set(case, {"controlDict.endTime": 2e-3, "controlDict.writeInterval": 2e-3})
+    else:
+        case = ff.new_case("cavity", root / name)
+        _set(
+            case,
+            {
+                "blockMeshDict.blocks": "(hex (0 1 2 3 4 5 6 7) (20 20 1) simpleGrading (1 1 1))",
+                "controlDict.endTime": 8e-3,
+                "controlDict.writeInterval": 8e-3,
+            },
+        )
+    ff.run_application(case, "blockMesh", progress=False)
+    return case
+
+
+@pytest.fixture(scope="module")
+def bases(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Path]:
+    root = tmp_path_factory.mktemp("bases")
+    return {name: _meshed(name, root) for name in ("shear", "cavity")}
+
+
+def _time_name(name: str) -> bool:
+    try:
+        float(name)
+    except ValueError:
+        return False
+    return True
+
+
+def _flat(text: str) -> str:
+    return " ".join(text.split())
+
+
+def _solver(case: Path) -> tuple[int, str]:
+    proc = subprocess.run(
+        ["fiberIcoFoam", "-case", str(case)],
+        capture_output=True,
+        text=True,
+        check=False,
+        timeout=120,
+    )
+    return proc.returncode, proc.stdout + proc.stderr
+
+
+@pytest.mark.parametrize("row", list(ROWS))
+def test_same_verdict_from_validate_and_solver(
+    row: str, bases: dict[str, Path], tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    base, edit, expected = ROWS[row]
+    case = tmp_path / base
+    shutil.copytree(bases[base], case, symlinks=True)
+    edit(case)
+    capsys.readouterr()
+    checker_rc = main(["validate", str(case)])
+    err = capsys.readouterr().err
+    messages = [
+        ln.removeprefix("foamfiber validate: ")
+        for ln in err.splitlines()
+        if ln.startswith("foamfiber validate: ") and "warning: " not in ln
+    ]
+    solver_rc, log = _solver(case)
+    verdicts = (
+        "accepted" if checker_rc == 0 else "refused",
+        "accepted" if solver_rc == 0 else "refused",
+    )
+    assert verdicts[0] == verdicts[1], (
+        f"{row}: validate {verdicts[0]} ({messages}), fiberIcoFoam {verdicts[1]}:\n{log[-1500:]}"
+    )
+    if checker_rc != 0:
+        assert len(messages) >= 1, err
+        # the same message: the checker's line (without the location it appends) is
+        # in the solver's FOAM FATAL error, white space flattened
+        core = re.sub(r"\s*\(file .*$", "", messages[0])
+        assert _flat(core) in _flat(log), f"{row}: {core!r} not in the solver's log:\n{log[-1500:]}"
+        written = [p.name for p in case.iterdir() if _time_name(p.name) and p.name != "0"]
+        assert written == [], f"{row}: the refused run wrote {written}"
+    if expected == OK:
+        assert checker_rc == 0, f"{row}: refused: {messages}"
+    elif expected is not None:
+        assert checker_rc != 0, f"{row}: accepted, expected an error naming {expected}"
+        assert re.search(expected, messages[0]), (
+            f"{row}: {messages[0]!r} does not name {expected!r}"
+        )

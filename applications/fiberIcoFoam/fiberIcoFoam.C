@@ -41,6 +41,17 @@ Description
     icoUncoupledKinematicParcelFoam) or an analytic linear flow, the flow
     equations are not solved at all.
 
+    At a write time the flow fields are written first, then the fibre
+    cloud (its state dictionary last, which marks the time complete).
+
+    SIGINT and SIGTERM stop the run cleanly: the handler only sets a flag;
+    the time loop finishes the step and any write in progress, prints
+    "fiberIcoFoam: stopped by SIGINT at time <t>; last complete time <T>"
+    and exits with 128 + the signal number (130, 143). A second signal
+    while stopping ends the process at once (the default action).
+    <T> is the last time written completely in this run, or the start
+    time: the run restarts from it (docs/model.md, "Case life cycle").
+
     \heading Solver details
     The solver uses the PISO algorithm to solve the continuity equation:
 
@@ -75,6 +86,50 @@ Description
 #include "pisoControl.H"
 #include "fiberCloud.H"
 
+#include <csignal>
+
+// * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * //
+
+namespace
+{
+
+//- The stop signal received (0: none); set by the handler only
+volatile std::sig_atomic_t stopSignal = 0;
+
+extern "C" void requestStop(int sig)
+{
+    if (stopSignal)
+    {
+        // A second signal: the default action, at once
+        std::signal(sig, SIG_DFL);
+        std::raise(sig);
+        return;
+    }
+    stopSignal = sig;
+}
+
+//- Replace OpenFOAM's SIGINT handler (which re-raises the signal, killing
+//  the run mid-write) and the default SIGTERM action by requestStop
+void installStopHandlers()
+{
+    struct sigaction sa;
+    sa.sa_handler = requestStop;
+    sigemptyset(&sa.sa_mask);
+    sa.sa_flags = SA_RESTART;
+    for (const int sig : {SIGINT, SIGTERM})
+    {
+        if (sigaction(sig, &sa, nullptr) != 0)
+        {
+            FatalErrorInFunction
+                << "Cannot install the handler of signal " << sig
+                << Foam::exit(Foam::FatalError);
+        }
+    }
+}
+
+} // End anonymous namespace
+
+
 // * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * //
 
 int main(int argc, char *argv[])
@@ -89,6 +144,10 @@ int main(int argc, char *argv[])
 
     #include "addCheckCaseOptions.H"
     #include "setRootCaseLists.H"
+
+    // After argList, which installs OpenFOAM's handlers
+    installStopHandlers();
+
     #include "createTime.H"
     #include "createMesh.H"
 
@@ -102,7 +161,10 @@ int main(int argc, char *argv[])
 
     Info<< "\nStarting time loop\n" << endl;
 
-    while (runTime.loop())
+    // The last time written completely (the start: the restart point)
+    word lastComplete = runTime.timeName();
+
+    while (!stopSignal && runTime.loop())
     {
         Info<< "Time = " << runTime.timeName() << nl << endl;
 
@@ -115,9 +177,26 @@ int main(int argc, char *argv[])
         // Fibres: one-way coupled, moved through the new flow field
         fibers.evolve();
 
+        // The flow fields, then the cloud (its state dictionary last)
         runTime.write();
+        fibers.write();
+        if (runTime.writeTime())
+        {
+            lastComplete = runTime.timeName();
+        }
 
         runTime.printExecutionTime(Info);
+    }
+
+    if (stopSignal)
+    {
+        Info<< nl << "fiberIcoFoam: stopped by "
+            << (stopSignal == SIGINT ? "SIGINT" : "SIGTERM") << " at time "
+            << runTime.timeName() << "; last complete time " << lastComplete
+            << endl;
+        // Not a return from main: Debian's ~argList ends with
+        // UPstream::exit(0), which would hide the stop from the caller
+        UPstream::exit(128 + stopSignal);
     }
 
     Info<< "End\n" << endl;

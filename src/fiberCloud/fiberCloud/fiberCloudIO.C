@@ -5,9 +5,36 @@ License
     GPL-3.0-or-later, as OpenFOAM.
 
 Description
-    Output and restart of the fibre cloud: the lagrangian fields of the
-    segments in <time>/lagrangian/<cloudName>/, the counters in
-    <time>/uniform/<cloudName>State and the VTK polydata of the fibres.
+    Output, start and restart of the fibre cloud (docs/model.md, "Case life
+    cycle: start, restart, faults").
+
+    A written state is <time>/lagrangian/<cloudName>/ (one value per
+    segment in every field file, 17 significant digits, the time's
+    writeFormat and writeCompression) and, written last, the state
+    dictionary <time>/uniform/<cloudName>State (ascii, uncompressed, put in
+    place by a rename so that it is either whole or absent):
+    \verbatim
+    stateVersion    2;
+    sets            (horizontal vertical);  // set names, in setId order
+    nValues         119;                    // values in every field file
+    fields          (centre axis ... positions);   // the field files
+    horizontal                              // per set
+    {
+        fibers      17;         // fibres in the state (after removals)
+        segments    7;
+        nRemoved    0;          // removed at walls
+        nEscaped    0;          // left through an outlet
+        nextId      17;         // the next fibre id
+        frames      false;      // y written for the set (restart reads it)
+        theta0      false;      // theta0 written for the set
+    }
+    inputDictionary { ... }     // constant/<cloudName>Properties as run
+    \endverbatim
+    A state is complete when that dictionary exists, every file of
+    `fields` exists and every field has nValues values; only a complete
+    state is restarted from. Before a time folder is (re)written, its old
+    state dictionary and the optional fields not written now are removed,
+    so a write cut short (SIGKILL, full disk) leaves an incomplete state.
 
     With elastic joints (docs/model.md section 9) the fields y, jointMoment
     and, for equilibrium initial, theta0 are written for every segment of
@@ -20,6 +47,19 @@ Description
     9.1), as in foamfiber's reference; one with equilibrium initial
     restarted from a state without its theta0 is an error.
 
+    Dictionary against state, at a restart (checkInput): a change of the
+    set names, or in a set (after merging fiberDefaults) of segments, l,
+    shape, direction, angle, normal, file, placement or initialVelocity is
+    a FatalError listing every such change with the fix; any other changed
+    entry gets one warning line naming it, and the run uses the new value.
+
+    VTK/<cloudName>/<cloudName>_<time>.vtp: PolyData, one polyline cell
+    per fibre through the 2N end points of its segments in order (start
+    r - l/2 z and end r + l/2 z of each segment), every per-segment field
+    of the lagrangian output as point data under its lagrangian name (both
+    end points of a segment carry the segment's value; setId, fiberId and
+    status are cell data); <cloudName>.vtp.series lists the files by time.
+
 \*---------------------------------------------------------------------------*/
 
 #include "fiberCloud.H"
@@ -29,6 +69,8 @@ Description
 #include "IOField.H"
 #include "OFstream.H"
 #include "OSspecific.H"
+#include "OStringStream.H"
+#include "HashPtrTable.H"
 
 #include <algorithm>
 #include <utility>
@@ -39,6 +81,7 @@ namespace
 {
 
 using Foam::label;
+using Foam::word;
 
 // Sets the default precision for its lifetime
 class precisionGuard
@@ -71,57 +114,266 @@ inline foamfiber::Vec3 toVec3(const Foam::vector& a)
     return foamfiber::Vec3(a.x(), a.y(), a.z());
 }
 
-// Writes one cell-data array of a scalar or label per segment
-template<class Value>
-void writeScalarArray
+
+//- The version of the state dictionary's format (header of this file)
+const label stateVersion = 2;
+
+//- Label and scalar fields of the state (the others are vectors)
+const Foam::wordList labelFieldNames({"setId", "fiberId", "segmentId", "status"});
+const Foam::wordList scalarFieldNames({"d", "l", "Re"});
+
+//- Fields written only when some set needs them
+const Foam::wordList optionalFieldNames
+({
+    "y", "jointMoment", "theta0", "anchorForce"
+});
+
+//- Set entries a restart cannot change: they define the state
+const Foam::wordList stateDefiningEntries
+({
+    "segments", "l", "shape", "direction", "angle", "normal", "file",
+    "placement", "initialVelocity"
+});
+
+
+// Every per-segment field of the cloud, in write order: the one list the
+// lagrangian output and the VTK output are written from
+struct segmentFields
+{
+    std::vector<std::pair<word, Foam::vectorField>> vectors;
+    std::vector<std::pair<word, Foam::scalarField>> scalars;
+    std::vector<std::pair<word, Foam::labelField>> labels;
+    Foam::labelList cells;
+
+    Foam::wordList names() const
+    {
+        Foam::DynamicList<word> n;
+        for (const auto& f : vectors) n.append(f.first);
+        for (const auto& f : labels) n.append(f.first);
+        for (const auto& f : scalars) n.append(f.first);
+        return Foam::wordList(std::move(n));
+    }
+};
+
+
+segmentFields collect
 (
-    Foam::Ostream& os,
     const Foam::PtrList<Foam::fiberSet>& sets,
-    const char* name,
-    const char* type,
-    Value value
+    const bool anyFrames,
+    const bool anyTheta0,
+    const bool anyPinned
 )
 {
-    os  << "<DataArray type=\"" << type << "\" Name=\"" << name
-        << "\" format=\"ascii\">" << Foam::nl;
-    for (const Foam::fiberSet& s : sets)
+    using namespace Foam;
+
+    label n = 0;
+    for (const fiberSet& s : sets)
     {
+        n += s.r().size();
+    }
+
+    segmentFields out;
+    auto vec = [&](const char* name)
+    {
+        out.vectors.emplace_back(word(name), vectorField(n, Zero));
+        return out.vectors.size() - 1;
+    };
+    const std::size_t iCentre = vec("centre");
+    const std::size_t iAxis = vec("axis");
+    const std::size_t iU = vec("U");
+    const std::size_t iOmega = vec("omega");
+    const std::size_t iX = vec("jointForce");
+    const std::size_t iY = anyFrames ? vec("y") : 0;
+    const std::size_t iYm = anyFrames ? vec("jointMoment") : 0;
+    const std::size_t iTh = anyTheta0 ? vec("theta0") : 0;
+    const std::size_t iAnchor = anyPinned ? vec("anchorForce") : 0;
+    for (const word& name : labelFieldNames)
+    {
+        out.labels.emplace_back(name, labelField(n, 0));
+    }
+    for (const word& name : scalarFieldNames)
+    {
+        out.scalars.emplace_back(name, scalarField(n, 0));
+    }
+    out.cells.setSize(n);
+
+    label k = 0;
+    for (const fiberSet& s : sets)
+    {
+        const label N = s.nSegments();
         for (label f = 0; f < s.nFibers(); ++f)
         {
-            for (label i = 0; i < s.nSegments(); ++i)
+            for (label i = 0; i < N; ++i, ++k)
             {
-                os << value(s, f, i) << Foam::nl;
+                const label j = f*N + i;
+                out.vectors[iCentre].second[k] = toVector(s.r()[j]);
+                out.vectors[iAxis].second[k] = toVector(s.z()[j]);
+                out.vectors[iU].second[k] = toVector(s.v()[j]);
+                out.vectors[iOmega].second[k] = toVector(s.w()[j]);
+                out.vectors[iX].second[k] = toVector(s.Xend()[j]);
+                if (anyFrames && s.hasFrames())
+                {
+                    out.vectors[iY].second[k] = toVector(s.y()[j]);
+                    out.vectors[iYm].second[k] = toVector(s.jointMoment()[j]);
+                }
+                if (anyTheta0 && s.initialEquilibrium())
+                {
+                    out.vectors[iTh].second[k] = toVector(s.theta0()[j]);
+                }
+                if (anyPinned && s.pinned() && i == 0)
+                {
+                    out.vectors[iAnchor].second[k] =
+                        toVector(s.anchorForce()[f]);
+                }
+                out.labels[0].second[k] = s.index();
+                out.labels[1].second[k] = s.fiberIds()[f];
+                out.labels[2].second[k] = i;
+                out.labels[3].second[k] = s.status()[f];
+                out.scalars[0].second[k] = s.params()[i].d;
+                out.scalars[1].second[k] = s.params()[i].l;
+                out.scalars[2].second[k] = s.Re()[j];
+                out.cells[k] = s.cells()[j];
             }
         }
     }
-    os  << "</DataArray>" << Foam::nl;
+    return out;
 }
 
 
-// Writes one cell-data array of a vector per segment
-template<class Value>
-void writeVectorArray
+// Stops the run: a file could not be written
+void writeFailed(const Foam::fileName& file)
+{
+    FatalErrorInFunction
+        << "Cannot write " << file << Foam::nl
+        << "    Check that the folder is writable (and is a folder) and that"
+        << " the disk is not full; the state of this time is incomplete and"
+        << " is not restarted from" << Foam::nl << Foam::exit(Foam::FatalError);
+}
+
+
+// Checks a stream after writing: flushed and good, else FatalError
+void checkWritten(Foam::OFstream& os, const Foam::fileName& file)
+{
+    if (os.good())
+    {
+        os.flush();
+    }
+    if (!os.good())
+    {
+        writeFailed(file);
+    }
+}
+
+
+// Writes one field file as regIOobject::writeObject does (header, data,
+// end divider) into dir, with the given format and compression
+template<class Type>
+void writeFieldFile
 (
-    Foam::Ostream& os,
-    const Foam::PtrList<Foam::fiberSet>& sets,
-    const char* name,
-    Value value
+    const Foam::IOobject& io,
+    const Foam::Field<Type>& values,
+    const Foam::fileName& dir,
+    const Foam::IOstream::streamFormat fmt,
+    const Foam::IOstream::compressionType cmp
 )
 {
-    os  << "<DataArray type=\"Float64\" Name=\"" << name
-        << "\" NumberOfComponents=\"3\" format=\"ascii\">" << Foam::nl;
-    for (const Foam::fiberSet& s : sets)
+    using namespace Foam;
+    const IOField<Type> fld(io, values);
+    const fileName file(dir/io.name());
+    OFstream os(file, fmt, IOstream::currentVersion, cmp);
+    if (!os.good() || !fld.writeHeader(os))
     {
-        for (label f = 0; f < s.nFibers(); ++f)
+        writeFailed(file);
+    }
+    fld.writeData(os);
+    IOobject::writeEndDivider(os);
+    checkWritten(os, file);
+}
+
+
+// Writes text to file through file.tmp and a rename: whole or absent
+template<class Writer>
+void writeWhole(const Foam::fileName& file, Writer writer)
+{
+    using namespace Foam;
+    const fileName tmp(file + ".tmp");
+    {
+        OFstream os(tmp);
+        if (!os.good())
         {
-            for (label i = 0; i < s.nSegments(); ++i)
-            {
-                const foamfiber::Vec3 a = value(s, f, i);
-                os << a(0) << ' ' << a(1) << ' ' << a(2) << Foam::nl;
-            }
+            writeFailed(tmp);
+        }
+        writer(os);
+        checkWritten(os, tmp);
+    }
+    if (!mv(tmp, file))
+    {
+        writeFailed(file);
+    }
+}
+
+
+// The value of an entry as one line of text (17 digits: exact)
+Foam::string entryText(const Foam::entry& e)
+{
+    Foam::OStringStream os;
+    os.precision(17);
+    if (e.isDict())
+    {
+        e.dict().write(os, false);
+    }
+    else
+    {
+        const Foam::ITstream& is = e.stream();
+        forAll(is, i)
+        {
+            os << (i ? " " : "") << is[i];
         }
     }
-    os  << "</DataArray>" << Foam::nl;
+    Foam::string s(os.str());
+    s.replaceAll("\n", " ");
+    return s;
+}
+
+
+// Every entry path below which a and b differ: "path: was A, now B"
+void differences
+(
+    const Foam::dictionary& a,
+    const Foam::dictionary& b,
+    const Foam::string& path,
+    Foam::DynamicList<std::pair<Foam::string, Foam::string>>& out
+)
+{
+    using namespace Foam;
+    wordList keys(a.toc());
+    for (const word& k : b.toc())
+    {
+        if (!keys.found(k))
+        {
+            keys.append(k);
+        }
+    }
+    for (const word& k : keys)
+    {
+        const entry* ea = a.findEntry(k, keyType::LITERAL);
+        const entry* eb = b.findEntry(k, keyType::LITERAL);
+        const string p(path.empty() ? string(k) : string(path + "." + k));
+        if (ea && eb && ea->isDict() && eb->isDict())
+        {
+            differences(ea->dict(), eb->dict(), p, out);
+            continue;
+        }
+        const string ta(ea ? entryText(*ea) : string("(absent)"));
+        const string tb(eb ? entryText(*eb) : string("(absent)"));
+        if (ta != tb)
+        {
+            out.append
+            (
+                std::make_pair(p, string("was " + ta + ", now " + tb))
+            );
+        }
+    }
 }
 
 } // End anonymous namespace
@@ -131,154 +383,270 @@ void writeVectorArray
 
 bool Foam::fiberCloud::stateExists(const word& timeName) const
 {
-    return isFile
-    (
-        mesh_.time().path()/timeName/"lagrangian"/name_/"fiberId"
-    );
+    const fileName timeDir = mesh_.time().path()/timeName;
+    const fileName lagDir = timeDir/"lagrangian"/name_;
+    const fileName stateFile = timeDir/"uniform"/(name_ + "State");
+    const bool written = isFile(timeDir/"uniform"/"time");
+
+    // Why the state is not complete, empty when it is
+    string missing;
+    if (isFile(stateFile, false))
+    {
+        const IOdictionary state
+        (
+            IOobject
+            (
+                name_ + "State", timeName, "uniform", mesh_,
+                IOobject::MUST_READ, IOobject::NO_WRITE, false
+            )
+        );
+        if
+        (
+            state.getOrDefault<label>("stateVersion", 0) != stateVersion
+         || !state.found("fields")
+         || !state.found("nValues")
+        )
+        {
+            missing =
+                "its " + stateFile.name() + " has no stateVersion "
+              + Foam::name(stateVersion) + " with nValues and fields (not"
+                " written by this version of the solver)";
+        }
+        else
+        {
+            for (const word& f : state.get<wordList>("fields"))
+            {
+                if (!isFile(lagDir/f))
+                {
+                    missing = "no field file " + lagDir/f;
+                    break;
+                }
+            }
+        }
+        if (missing.empty())
+        {
+            return true;
+        }
+    }
+    else
+    {
+        const bool partial = isDir(lagDir)
+            && !readDir(lagDir, fileName::FILE).empty();
+        if (!written && !partial)
+        {
+            // The user's initial conditions: the sets come from the
+            // dictionary
+            return false;
+        }
+        missing = "no " + stateFile;
+    }
+
+    FatalErrorInFunction
+        << "Start time " << timeName << ": the folder " << timeDir
+        << (written ? " was written by a run" : " holds fibre output")
+        << " but has no complete state of the fibre cloud " << name_
+        << " (" << missing.c_str() << "): a run stopped during its write,"
+        << " or files were removed" << nl
+        << "    Remove the folder (rm -r " << timeDir << "), or start from an"
+        << " earlier written time or from the initial conditions"
+        << " (startFrom/startTime in system/controlDict)" << nl
+        << exit(FatalError);
+    return false;
 }
 
 
-void Foam::fiberCloud::writeState(const word& timeName) const
+void Foam::fiberCloud::checkInput
+(
+    const dictionary& stateInput,
+    const word& timeName
+) const
+{
+    const dictionary& dict = dictPtr_();
+    const fileName stateFile = timeName/"uniform"/(name_ + "State");
+    DynamicList<string> errors;
+    DynamicList<string> warnings;
+
+    // Entries outside the sets: warnings
+    {
+        dictionary a(stateInput), b(dict);
+        for (dictionary* d : {&a, &b})
+        {
+            d->remove("fiberSets");
+            d->remove("fiberDefaults");
+        }
+        DynamicList<std::pair<string, string>> diff;
+        differences(a, b, "", diff);
+        for (const auto& d : diff)
+        {
+            warnings.append(d.first + ": " + d.second);
+        }
+    }
+
+    // The sets, merged with fiberDefaults
+    const wordList before(stateInput.subDict("fiberSets").toc());
+    const wordList now(dict.subDict("fiberSets").toc());
+    if (before != now)
+    {
+        OStringStream a, b;
+        a << flatOutput(before);
+        b << flatOutput(now);
+        errors.append
+        (
+            "fiberSets: the sets were " + a.str() + ", now " + b.str()
+        );
+    }
+    for (const word& name : now)
+    {
+        if (!before.found(name))
+        {
+            continue;
+        }
+        DynamicList<std::pair<string, string>> diff;
+        differences
+        (
+            setDictionary(stateInput, name), setDictionary(dict, name),
+            "fiberSets." + name, diff
+        );
+        for (const auto& d : diff)
+        {
+            // fiberSets.<set>.<entry>...: the entry decides
+            const string rest(d.first.substr(11 + name.size()));
+            const word key(rest.substr(0, rest.find('.')));
+            (stateDefiningEntries.found(key) ? errors : warnings).append
+            (
+                d.first + ": " + d.second
+            );
+        }
+    }
+
+    for (const string& w : warnings)
+    {
+        WarningInFunction
+            << "Restart from " << timeName << ": the dictionary changed"
+            << " since the state was written, " << w.c_str()
+            << "; the run uses the new value" << endl;
+    }
+    if (errors.size())
+    {
+        OStringStream list;
+        for (const string& e : errors)
+        {
+            list<< "    " << e.c_str() << nl;
+        }
+        FatalIOErrorInFunction(dict)
+            << "Restart from " << timeName << ": the fibre sets of "
+            << dict.name() << " no longer match the state written at "
+            << timeName << " (" << stateFile << "):" << nl
+            << list.str().c_str()
+            << "    Set names, segments, l and the initial conditions (shape,"
+            << " direction, angle, normal, file, placement, initialVelocity)"
+            << " define the written state. Restore these entries to continue"
+            << " from " << timeName << ", or start the edited case from the"
+            << " initial conditions (startFrom startTime; with a start time"
+            << " without fibre state, e.g. 0; the later times are"
+            << " overwritten)" << nl << exit(FatalIOError);
+    }
+}
+
+
+void Foam::fiberCloud::writeStateTo(const fileName& timeDir) const
 {
     // 17 significant digits: a restart continues the same trajectory
     precisionGuard guard(17);
 
+    const Time& runTime = mesh_.time();
+    const word instance = timeDir.name();
     const fileName local = fileName("lagrangian")/name_;
-    const fileName dir = mesh_.time().path()/timeName/local;
-    mkDir(dir);
+    const fileName dir = timeDir/local;
+    const fileName uniformDir = timeDir/"uniform";
+    const fileName stateFile = uniformDir/(name_ + "State");
 
-    label n = 0;
-    for (const fiberSet& s : sets_)
+    if (!mkDir(dir) || !isDir(dir))
     {
-        n += s.r().size();
+        writeFailed(dir);
+    }
+    if (!mkDir(uniformDir) || !isDir(uniformDir))
+    {
+        writeFailed(uniformDir);
+    }
+    // The old state of this folder is gone before the new one is written:
+    // the state is complete only once its dictionary is back
+    rm(stateFile);
+    rm(stateFile + ".gz");
+
+    const segmentFields fields =
+        collect(sets_, anyFrames_, anyTheta0_, anyPinned_);
+    const label n = fields.cells.size();
+    const wordList names = fields.names();
+    for (const word& f : optionalFieldNames)
+    {
+        if (!names.found(f))
+        {
+            rm(dir/f);
+            rm(dir/f + ".gz");
+        }
     }
 
-    IOobject::writeOption noWrite = IOobject::NO_WRITE;
     auto io = [&](const word& field)
     {
         return IOobject
         (
-            field, timeName, local, mesh_, IOobject::NO_READ, noWrite, false
+            field, instance, local, mesh_, IOobject::NO_READ,
+            IOobject::NO_WRITE, false
         );
     };
-
-    IOField<vector> centre(io("centre"), n);
-    IOField<vector> axis(io("axis"), n);
-    IOField<vector> U(io("U"), n);
-    IOField<vector> omega(io("omega"), n);
-    IOField<vector> jointForce(io("jointForce"), n);
-    // Elastic joints (section 9): written when some set has them
-    IOField<vector> y(io("y"), anyFrames_ ? n : 0);
-    IOField<vector> jointMoment(io("jointMoment"), anyFrames_ ? n : 0);
-    IOField<vector> theta0(io("theta0"), anyTheta0_ ? n : 0);
-    IOField<vector> anchorForce(io("anchorForce"), anyPinned_ ? n : 0);
-    IOField<label> setId(io("setId"), n);
-    IOField<label> fiberId(io("fiberId"), n);
-    IOField<label> segmentId(io("segmentId"), n);
-    IOField<label> status(io("status"), n);
-    IOField<scalar> d(io("d"), n);
-    IOField<scalar> l(io("l"), n);
-    IOField<scalar> Re(io("Re"), n);
-    labelList cells(n);
-
-    label k = 0;
-    for (const fiberSet& s : sets_)
+    const IOstream::streamFormat fmt = runTime.writeFormat();
+    const IOstream::compressionType cmp = runTime.writeCompression();
+    for (const auto& f : fields.vectors)
     {
-        const label N = s.nSegments();
-        for (label f = 0; f < s.nFibers(); ++f)
-        {
-            for (label i = 0; i < N; ++i, ++k)
-            {
-                const label j = f*N + i;
-                centre[k] = toVector(s.r()[j]);
-                axis[k] = toVector(s.z()[j]);
-                U[k] = toVector(s.v()[j]);
-                omega[k] = toVector(s.w()[j]);
-                jointForce[k] = toVector(s.Xend()[j]);
-                setId[k] = s.index();
-                fiberId[k] = s.fiberIds()[f];
-                segmentId[k] = i;
-                status[k] = s.status()[f];
-                d[k] = s.params()[i].d;
-                l[k] = s.params()[i].l;
-                Re[k] = s.Re()[j];
-                cells[k] = s.cells()[j];
-                if (anyFrames_)
-                {
-                    y[k] = s.hasFrames() ? toVector(s.y()[j]) : Zero;
-                    jointMoment[k] =
-                        s.hasFrames() ? toVector(s.jointMoment()[j]) : Zero;
-                }
-                if (anyTheta0_)
-                {
-                    theta0[k] =
-                        s.initialEquilibrium() ? toVector(s.theta0()[j]) : Zero;
-                }
-                if (anyPinned_)
-                {
-                    anchorForce[k] =
-                        s.pinned() && i == 0
-                      ? toVector(s.anchorForce()[f]) : Zero;
-                }
-            }
-        }
+        writeFieldFile(io(f.first), f.second, dir, fmt, cmp);
     }
-
-    centre.write();
-    axis.write();
-    U.write();
-    omega.write();
-    jointForce.write();
-    setId.write();
-    fiberId.write();
-    segmentId.write();
-    status.write();
-    d.write();
-    l.write();
-    Re.write();
-    if (anyFrames_)
+    for (const auto& f : fields.labels)
     {
-        y.write();
-        jointMoment.write();
+        writeFieldFile(io(f.first), f.second, dir, fmt, cmp);
     }
-    if (anyTheta0_)
+    for (const auto& f : fields.scalars)
     {
-        theta0.write();
-    }
-    if (anyPinned_)
-    {
-        anchorForce.write();
+        writeFieldFile(io(f.first), f.second, dir, fmt, cmp);
     }
 
     // Legacy positions "(x y z) celli", which ParaView's reader needs
     {
-        IOobject posIO(io("positions"));
-        OFstream os(dir/"positions");
-        posIO.writeHeader(os, "Cloud<passiveParticle>");
+        const vectorField& centre = fields.vectors[0].second;
+        const fileName file(dir/"positions");
+        OFstream os(file);
+        if (!os.good() || !io("positions").writeHeader(os, "Cloud<passiveParticle>"))
+        {
+            writeFailed(file);
+        }
         os << n << nl << token::BEGIN_LIST << nl;
         forAll(centre, i)
         {
-            os << centre[i] << token::SPACE << cells[i] << nl;
+            os << centre[i] << token::SPACE << fields.cells[i] << nl;
         }
         os << token::END_LIST << nl;
         IOobject::writeEndDivider(os);
+        checkWritten(os, file);
     }
 
-    // Counters and set names, for the restart
-    IOdictionary state
-    (
-        IOobject
-        (
-            name_ + "State", timeName, "uniform", mesh_,
-            IOobject::NO_READ, IOobject::NO_WRITE, false
-        )
-    );
-    wordList names(sets_.size());
+    // Last: the state dictionary, which makes the state complete
+    dictionary state;
+    state.add("stateVersion", stateVersion);
+    wordList setNames(sets_.size());
     forAll(sets_, si)
     {
-        const fiberSet& s = sets_[si];
-        names[si] = s.name();
+        setNames[si] = sets_[si].name();
+    }
+    state.add("sets", setNames);
+    state.add("nValues", n);
+    wordList fileNames(names);
+    fileNames.append("positions");
+    state.add("fields", fileNames);
+    for (const fiberSet& s : sets_)
+    {
         dictionary sd;
+        sd.add("fibers", s.nFibers());
+        sd.add("segments", s.nSegments());
         sd.add("nRemoved", s.nRemoved());
         sd.add("nEscaped", s.nEscaped());
         sd.add("nextId", s.nextId());
@@ -287,44 +655,33 @@ void Foam::fiberCloud::writeState(const word& timeName) const
         sd.add("theta0", s.initialEquilibrium());
         state.add(s.name(), sd);
     }
-    state.add("sets", names);
-    mkDir(state.path());
-    state.regIOobject::write();
+    state.add
+    (
+        "inputDictionary", static_cast<const dictionary&>(dictPtr_())
+    );
+
+    const IOobject stateIO
+    (
+        name_ + "State", instance, "uniform", mesh_,
+        IOobject::NO_READ, IOobject::NO_WRITE, false
+    );
+    writeWhole
+    (
+        stateFile,
+        [&](OFstream& os)
+        {
+            stateIO.writeHeader(os, "dictionary");
+            state.write(os, false);
+            IOobject::writeEndDivider(os);
+        }
+    );
 }
 
 
 void Foam::fiberCloud::readState(const word& timeName)
 {
     const fileName local = fileName("lagrangian")/name_;
-    auto io = [&](const word& field)
-    {
-        return IOobject
-        (
-            field, timeName, local, mesh_,
-            IOobject::MUST_READ, IOobject::NO_WRITE, false
-        );
-    };
-
-    const IOField<vector> centre(io("centre"));
-    const IOField<vector> axis(io("axis"));
-    const IOField<vector> U(io("U"));
-    const IOField<vector> omega(io("omega"));
-    const IOField<label> setId(io("setId"));
-    const IOField<label> fiberId(io("fiberId"));
-    const IOField<label> segmentId(io("segmentId"));
-    const IOField<label> status(io("status"));
-
-    // Frames and equilibrium rotations (section 9), when written
     const fileName dir = mesh_.time().path()/timeName/local;
-    autoPtr<IOField<vector>> yPtr, theta0Ptr;
-    if (anyFrames_ && isFile(dir/"y"))
-    {
-        yPtr.reset(new IOField<vector>(io("y")));
-    }
-    if (anyTheta0_ && isFile(dir/"theta0"))
-    {
-        theta0Ptr.reset(new IOField<vector>(io("theta0")));
-    }
 
     const IOdictionary state
     (
@@ -334,7 +691,119 @@ void Foam::fiberCloud::readState(const word& timeName)
             IOobject::MUST_READ, IOobject::NO_WRITE, false
         )
     );
+
+    // The dictionary against the one the state was computed with
+    checkInput(state.subDict("inputDictionary"), timeName);
+
     const wordList names(state.get<wordList>("sets"));
+    const label n = state.get<label>("nValues");
+    const wordList fields(state.get<wordList>("fields"));
+
+    // Every field of the state, each with nValues values
+    auto io = [&](const word& field)
+    {
+        return IOobject
+        (
+            field, timeName, local, mesh_,
+            IOobject::MUST_READ, IOobject::NO_WRITE, false
+        );
+    };
+    HashPtrTable<IOField<vector>> vectors;
+    HashPtrTable<IOField<label>> labels;
+    HashPtrTable<IOField<scalar>> scalars;
+    auto damaged = [&](const word& f, const string& what)
+    {
+        FatalErrorInFunction
+            << "Start time " << timeName << ": " << dir/f << " " << what.c_str()
+            << ": the state is incomplete or damaged" << nl
+            << "    Remove the folder (rm -r " << mesh_.time().path()/timeName
+            << "), or start from an earlier written time or from the"
+            << " initial conditions (startFrom/startTime in"
+            << " system/controlDict)" << nl << exit(FatalError);
+    };
+    for (const word& f : fields)
+    {
+        if (f == "positions")
+        {
+            continue;
+        }
+        // A truncated file is a parse error: reported as a damaged state
+        label size = n;
+        const bool throwingIO = FatalIOError.throwExceptions();
+        const bool throwing = FatalError.throwExceptions();
+        string failure;
+        try
+        {
+            if (labelFieldNames.found(f))
+            {
+                labels.set(f, new IOField<label>(io(f)));
+                size = labels[f]->size();
+            }
+            else if (scalarFieldNames.found(f))
+            {
+                scalars.set(f, new IOField<scalar>(io(f)));
+                size = scalars[f]->size();
+            }
+            else
+            {
+                vectors.set(f, new IOField<vector>(io(f)));
+                size = vectors[f]->size();
+            }
+        }
+        catch (const Foam::error& err)
+        {
+            failure = "cannot be read (" + err.message() + ")";
+            failure.replaceAll("\n", " ");
+        }
+        FatalIOError.throwExceptions(throwingIO);
+        FatalError.throwExceptions(throwing);
+        if (!failure.empty())
+        {
+            damaged(f, failure);
+        }
+        if (size != n)
+        {
+            damaged
+            (
+                f,
+                "has " + Foam::name(size) + " values, the state "
+              + state.objectPath() + " has nValues " + Foam::name(n)
+            );
+        }
+    }
+    for (const word f : {"centre", "axis", "U", "omega"})
+    {
+        if (!vectors.found(f))
+        {
+            FatalIOErrorInFunction(state)
+                << "Restart from " << timeName << ": the state has no field "
+                << f << nl << exit(FatalIOError);
+        }
+    }
+    for (const word& f : labelFieldNames)
+    {
+        if (!labels.found(f))
+        {
+            FatalIOErrorInFunction(state)
+                << "Restart from " << timeName << ": the state has no field "
+                << f << nl << exit(FatalIOError);
+        }
+    }
+    const IOField<vector>& centre = *vectors["centre"];
+    const IOField<vector>& axis = *vectors["axis"];
+    const IOField<vector>& U = *vectors["U"];
+    const IOField<vector>& omega = *vectors["omega"];
+    const IOField<label>& setId = *labels["setId"];
+    const IOField<label>& fiberId = *labels["fiberId"];
+    const IOField<label>& segmentId = *labels["segmentId"];
+    const IOField<label>& status = *labels["status"];
+
+    // Frames and equilibrium rotations (section 9), when written
+    const IOField<vector>* yPtr =
+        anyFrames_ && vectors.found("y") ? vectors["y"] : nullptr;
+    const IOField<vector>* theta0Ptr =
+        anyTheta0_ && vectors.found("theta0") ? vectors["theta0"] : nullptr;
+
     if (names.size() != sets_.size())
     {
         FatalIOErrorInFunction(state)
@@ -343,7 +812,6 @@ void Foam::fiberCloud::readState(const word& timeName)
             << " sets" << nl << exit(FatalIOError);
     }
 
-    const label n = centre.size();
     for (fiberSet& s : sets_)
     {
         const label si = names.find(s.name());
@@ -356,26 +824,21 @@ void Foam::fiberCloud::readState(const word& timeName)
         }
         const label N = s.nSegments();
         const dictionary& sd = state.subDict(s.name());
-
-        // y and theta0 of this set: written for it (the flags; a state
-        // without them, e.g. written by foamfiber's reference, counts as
-        // having them where the field is) and used by the set
-        const IOField<vector>* yIn =
-            s.hasFrames() && sd.getOrDefault<bool>("frames", true)
-          ? yPtr.get() : nullptr;
-        const IOField<vector>* theta0In =
-            s.initialEquilibrium() && sd.getOrDefault<bool>("theta0", true)
-          ? theta0Ptr.get() : nullptr;
-        for (const IOField<vector>* fld : {yIn, theta0In})
+        if (sd.get<label>("segments") != N)
         {
-            if (fld && fld->size() != n)
-            {
-                FatalIOErrorInFunction(state)
-                    << "Restart from " << timeName << ": field "
-                    << fld->name() << " has " << fld->size() << " values for "
-                    << n << " segments" << nl << exit(FatalIOError);
-            }
+            FatalIOErrorInFunction(state)
+                << "Restart from " << timeName << ", fibre set " << s.name()
+                << ": the state has " << sd.get<label>("segments")
+                << " segments per fibre, the set " << N << nl
+                << exit(FatalIOError);
         }
+
+        // y and theta0 of this set: written for it and used by the set
+        const IOField<vector>* yIn =
+            s.hasFrames() && sd.get<bool>("frames") ? yPtr : nullptr;
+        const IOField<vector>* theta0In =
+            s.initialEquilibrium() && sd.get<bool>("theta0")
+          ? theta0Ptr : nullptr;
         if (s.initialEquilibrium() && !theta0In)
         {
             FatalIOErrorInFunction(state)
@@ -445,11 +908,17 @@ void Foam::fiberCloud::readState(const word& timeName)
                 th0.push_back(toVec3((*theta0In)[k]));
             }
         }
-        if (r.size() % N != 0)
+        if
+        (
+            r.size() % N != 0
+         || label(r.size()/N) != sd.get<label>("fibers")
+        )
         {
             FatalIOErrorInFunction(state)
                 << "Restart from " << timeName << ", set " << s.name()
-                << ": the last fibre is incomplete" << nl
+                << ": the fields hold " << label(r.size()) << " segments,"
+                << " the state " << sd.get<label>("fibers") << " fibres of "
+                << N << " segments: the state is damaged" << nl
                 << exit(FatalIOError);
         }
         s.setState
@@ -461,180 +930,195 @@ void Foam::fiberCloud::readState(const word& timeName)
         );
     }
 
-    Info<< "    Restart: read " << nFibers() << " fibres from " << timeName
-        << "/" << local << endl;
+    Info<< "    Restart: read " << nFibers() << " fibres from "
+        << (timeName/local).c_str() << endl;
+}
+
+
+Foam::string Foam::fiberCloud::faultCause
+(
+    const fiberSet& s,
+    const scalar dt
+) const
+{
+    OStringStream os;
+    os.precision(4);
+    const scalar tau = s.minResponseTime();
+    if (tau > 0)
+    {
+        // tau = m/A, the smallest translational response time (fiberSet)
+        os  << "dt = " << dt << " s is " << dt/tau << " x the smallest"
+            << " translational response time of set " << s.name()
+            << " (tau = m/A = " << tau << " s)";
+        if (dt > tau)
+        {
+            os  << ": reduce the fibre time step below tau (timeStep {"
+                << " type responseTime; factor 0.5; } or type fixed with a"
+                << " smaller deltaT)";
+        }
+        else
+        {
+            os  << ": the step is within the response time; check the"
+                << " state written before and the set's parameters (forces,"
+                << " external force, velocities of an edited state)";
+        }
+    }
+    else
+    {
+        os  << "set " << s.name() << " has no viscousDrag, so no response"
+            << " time limits dt = " << dt << " s; check its forces and"
+            << " parameters, or reduce the fibre time step (timeStep)";
+    }
+    if
+    (
+        s.hasFrames()
+     && s.options().elastic.moments == foamfiber::JointMoments::explicitMoments
+    )
+    {
+        os  << "; with explicit elastic moments dt must stay below the"
+            << " explicit stability limit 2/omega_max (docs/model.md 9.9),"
+            << " or use 'moments implicit'";
+    }
+    return os.str();
 }
 
 
 void Foam::fiberCloud::writeVTK(const word& timeName) const
 {
     const fileName dir = mesh_.time().path()/"VTK"/name_;
-    mkDir(dir);
+    if (!mkDir(dir) || !isDir(dir))
+    {
+        writeFailed(dir);
+    }
     const word fName = name_ + "_" + timeName + ".vtp";
 
-    label nPoints = 0, nCells = 0;
+    const segmentFields fields =
+        collect(sets_, anyFrames_, anyTheta0_, anyPinned_);
+    const label nSeg = fields.cells.size();
+    label nFib = 0;
     for (const fiberSet& s : sets_)
     {
-        nPoints += s.nFibers()*(s.nSegments() + 1);
-        nCells += s.nFibers()*s.nSegments();
+        nFib += s.nFibers();
     }
 
-    OFstream os(dir/fName);
-    os.precision(10);
-    os  << "<?xml version=\"1.0\"?>" << nl
-        << "<VTKFile type=\"PolyData\" version=\"0.1\""
-        << " byte_order=\"LittleEndian\">" << nl
-        << "<PolyData>" << nl
-        << "<Piece NumberOfPoints=\"" << nPoints << "\" NumberOfLines=\""
-        << nCells << "\">" << nl;
-
-    // Joints in order: start of segment 0, the joints, end of segment N-1
-    os  << "<Points>" << nl
-        << "<DataArray type=\"Float64\" NumberOfComponents=\"3\""
-        << " format=\"ascii\">" << nl;
-    for (const fiberSet& s : sets_)
-    {
-        const label N = s.nSegments();
-        for (label f = 0; f < s.nFibers(); ++f)
+    writeWhole
+    (
+        dir/fName,
+        [&](OFstream& os)
         {
-            for (label j = 0; j <= N; ++j)
+            os.precision(10);
+            os  << "<?xml version=\"1.0\"?>" << nl
+                << "<VTKFile type=\"PolyData\" version=\"0.1\""
+                << " byte_order=\"LittleEndian\">" << nl
+                << "<PolyData>" << nl
+                << "<Piece NumberOfPoints=\"" << 2*nSeg
+                << "\" NumberOfLines=\"" << nFib << "\">" << nl;
+
+            // Start and end point of every segment, in order
+            os  << "<Points>" << nl
+                << "<DataArray type=\"Float64\" NumberOfComponents=\"3\""
+                << " format=\"ascii\">" << nl;
+            for (const fiberSet& s : sets_)
             {
-                foamfiber::Vec3 p;
-                if (j == 0)
+                const label N = s.nSegments();
+                for (label k = 0; k < s.nFibers()*N; ++k)
                 {
-                    p = s.r()[f*N] - s.params()[0].l/2*s.z()[f*N];
+                    const scalar half = s.params()[k % N].l/2;
+                    const foamfiber::Vec3 a = s.r()[k] - half*s.z()[k];
+                    const foamfiber::Vec3 b = s.r()[k] + half*s.z()[k];
+                    os  << a(0) << ' ' << a(1) << ' ' << a(2) << nl
+                        << b(0) << ' ' << b(1) << ' ' << b(2) << nl;
                 }
-                else if (j == N)
-                {
-                    const label k = f*N + N - 1;
-                    p = s.r()[k] + s.params()[N-1].l/2*s.z()[k];
-                }
-                else
-                {
-                    const label a = f*N + j - 1, b = a + 1;
-                    p = 0.5*
-                    (
-                        s.r()[a] + s.params()[j-1].l/2*s.z()[a]
-                      + s.r()[b] - s.params()[j].l/2*s.z()[b]
-                    );
-                }
-                os << p(0) << ' ' << p(1) << ' ' << p(2) << nl;
             }
-        }
-    }
-    os  << "</DataArray>" << nl << "</Points>" << nl;
+            os  << "</DataArray>" << nl << "</Points>" << nl;
 
-    // One line cell per segment
-    os  << "<Lines>" << nl
-        << "<DataArray type=\"Int64\" Name=\"connectivity\""
-        << " format=\"ascii\">" << nl;
-    label p0 = 0;
-    for (const fiberSet& s : sets_)
-    {
-        for (label f = 0; f < s.nFibers(); ++f)
-        {
-            for (label i = 0; i < s.nSegments(); ++i)
+            // One polyline per fibre through its 2N points
+            os  << "<Lines>" << nl
+                << "<DataArray type=\"Int64\" Name=\"connectivity\""
+                << " format=\"ascii\">" << nl;
+            for (label p = 0; p < 2*nSeg; ++p)
             {
-                os << p0 + i << ' ' << p0 + i + 1 << nl;
+                os  << p << nl;
             }
-            p0 += s.nSegments() + 1;
-        }
-    }
-    os  << "</DataArray>" << nl
-        << "<DataArray type=\"Int64\" Name=\"offsets\" format=\"ascii\">"
-        << nl;
-    for (label c = 1; c <= nCells; ++c)
-    {
-        os << 2*c << nl;
-    }
-    os  << "</DataArray>" << nl << "</Lines>" << nl;
+            os  << "</DataArray>" << nl
+                << "<DataArray type=\"Int64\" Name=\"offsets\""
+                << " format=\"ascii\">" << nl;
+            label offset = 0;
+            for (const fiberSet& s : sets_)
+            {
+                for (label f = 0; f < s.nFibers(); ++f)
+                {
+                    offset += 2*s.nSegments();
+                    os  << offset << nl;
+                }
+            }
+            os  << "</DataArray>" << nl << "</Lines>" << nl;
 
-    // Per-segment fields
-    typedef const fiberSet& S;
-    os  << "<CellData Scalars=\"Re\" Vectors=\"U\">" << nl;
-    writeScalarArray(os, sets_, "setId", "Int32", [](S s, label, label) -> label { return s.index(); });
-    writeScalarArray
-    (
-        os, sets_, "fiberId", "Int32",
-        [](S s, label f, label) -> label { return s.fiberIds()[f]; }
-    );
-    writeScalarArray(os, sets_, "segmentId", "Int32", [](S, label, label i) -> label { return i; });
-    writeScalarArray
-    (
-        os, sets_, "Re", "Float64",
-        [](S s, label f, label i) -> double
-        {
-            return s.Re()[f*s.nSegments() + i];
-        }
-    );
-    writeScalarArray
-    (
-        os, sets_, "d", "Float64", [](S s, label, label i) -> double { return s.params()[i].d; }
-    );
-    writeVectorArray
-    (
-        os, sets_, "U", [](S s, label f, label i) -> foamfiber::Vec3
-        {
-            return s.v()[f*s.nSegments() + i];
-        }
-    );
-    writeVectorArray
-    (
-        os, sets_, "omega",
-        [](S s, label f, label i) -> foamfiber::Vec3
-        {
-            return s.w()[f*s.nSegments() + i];
-        }
-    );
-    writeVectorArray
-    (
-        os, sets_, "axis",
-        [](S s, label f, label i) -> foamfiber::Vec3
-        {
-            return s.z()[f*s.nSegments() + i];
-        }
-    );
-    writeVectorArray
-    (
-        os, sets_, "jointForce",
-        [](S s, label f, label i) -> foamfiber::Vec3
-        {
-            return s.Xend()[f*s.nSegments() + i];
-        }
-    );
-    if (anyFrames_)
-    {
-        // Frames and joint moments (section 9); zero for sets without
-        auto perSegment = []
-        (
-            const std::vector<foamfiber::Vec3>& a, S s, label f, label i
-        ) -> foamfiber::Vec3
-        {
-            if (a.empty())
+            // Per-segment fields on both end points of the segment
+            os  << "<PointData Scalars=\"Re\" Vectors=\"U\">" << nl;
+            for (const auto& f : fields.vectors)
             {
-                return foamfiber::Vec3::Zero();
+                os  << "<DataArray type=\"Float64\" Name=\"" << f.first
+                    << "\" NumberOfComponents=\"3\" format=\"ascii\">" << nl;
+                for (const vector& a : f.second)
+                {
+                    os  << a.x() << ' ' << a.y() << ' ' << a.z() << nl
+                        << a.x() << ' ' << a.y() << ' ' << a.z() << nl;
+                }
+                os  << "</DataArray>" << nl;
             }
-            return a[f*s.nSegments() + i];
-        };
-        writeVectorArray
-        (
-            os, sets_, "y",
-            [&](S s, label f, label i) -> foamfiber::Vec3
+            for (const auto& f : fields.scalars)
             {
-                return perSegment(s.y(), s, f, i);
+                os  << "<DataArray type=\"Float64\" Name=\"" << f.first
+                    << "\" format=\"ascii\">" << nl;
+                for (const scalar a : f.second)
+                {
+                    os  << a << nl << a << nl;
+                }
+                os  << "</DataArray>" << nl;
             }
-        );
-        writeVectorArray
-        (
-            os, sets_, "jointMoment",
-            [&](S s, label f, label i) -> foamfiber::Vec3
+            for (const auto& f : fields.labels)
             {
-                return perSegment(s.jointMoment(), s, f, i);
+                if (f.first != "segmentId")
+                {
+                    continue;   // the per-fibre labels are cell data
+                }
+                os  << "<DataArray type=\"Int32\" Name=\"" << f.first
+                    << "\" format=\"ascii\">" << nl;
+                for (const label a : f.second)
+                {
+                    os  << a << nl << a << nl;
+                }
+                os  << "</DataArray>" << nl;
             }
-        );
-    }
-    os  << "</CellData>" << nl
-        << "</Piece>" << nl << "</PolyData>" << nl << "</VTKFile>" << nl;
+            os  << "</PointData>" << nl;
+
+            // Per fibre: the value on its first segment
+            os  << "<CellData Scalars=\"fiberId\">" << nl;
+            for (const auto& f : fields.labels)
+            {
+                if (f.first == "segmentId")
+                {
+                    continue;
+                }
+                os  << "<DataArray type=\"Int32\" Name=\"" << f.first
+                    << "\" format=\"ascii\">" << nl;
+                label k = 0;
+                for (const fiberSet& s : sets_)
+                {
+                    for (label fi = 0; fi < s.nFibers(); ++fi)
+                    {
+                        os  << f.second[k] << nl;
+                        k += s.nSegments();
+                    }
+                }
+                os  << "</DataArray>" << nl;
+            }
+            os  << "</CellData>" << nl
+                << "</Piece>" << nl << "</PolyData>" << nl << "</VTKFile>"
+                << nl;
+        }
+    );
 
     // The time series: every <name>_<time>.vtp in the folder, by time
     const word prefix = name_ + "_";
@@ -656,17 +1140,23 @@ void Foam::fiberCloud::writeVTK(const word& timeName) const
         }
     }
     std::sort(series.begin(), series.end());
-    OFstream js(dir/(name_ + ".vtp.series"));
-    js.precision(12);
-    js  << "{" << nl << "  \"file-series-version\" : \"1.0\"," << nl
-        << "  \"files\" : [" << nl;
-    for (std::size_t i = 0; i < series.size(); ++i)
-    {
-        js  << "    { \"name\" : \"" << series[i].second.c_str()
-            << "\", \"time\" : " << series[i].first << " }"
-            << (i + 1 < series.size() ? "," : "") << nl;
-    }
-    js  << "  ]" << nl << "}" << nl;
+    writeWhole
+    (
+        dir/(name_ + ".vtp.series"),
+        [&](OFstream& js)
+        {
+            js.precision(12);
+            js  << "{" << nl << "  \"file-series-version\" : \"1.0\"," << nl
+                << "  \"files\" : [" << nl;
+            for (std::size_t i = 0; i < series.size(); ++i)
+            {
+                js  << "    { \"name\" : \"" << series[i].second.c_str()
+                    << "\", \"time\" : " << series[i].first << " }"
+                    << (i + 1 < series.size() ? "," : "") << nl;
+            }
+            js  << "  ]" << nl << "}" << nl;
+        }
+    );
 }
 
 

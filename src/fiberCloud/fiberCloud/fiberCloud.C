@@ -329,8 +329,6 @@ bool Foam::fiberCloud::stepSet
     const bool frames = s.hasFrames();
     std::copy(s.r().begin(), s.r().end(), rOld_.begin());
     std::copy(s.z().begin(), s.z().end(), zOld_.begin());
-    std::copy(s.v().begin(), s.v().end(), vOld_.begin());
-    std::copy(s.w().begin(), s.w().end(), wOld_.begin());
     if (frames)
     {
         std::copy(s.y().begin(), s.y().end(), yOld_.begin());
@@ -373,17 +371,8 @@ bool Foam::fiberCloud::stepSet
         }
         if (!finite)
         {
-            // Back to the last good state: this fibre and every fibre
-            // stepped before it in this pass
-            const label n = o + N;
-            std::copy(rOld_.begin(), rOld_.begin() + n, s.r().begin());
-            std::copy(zOld_.begin(), zOld_.begin() + n, s.z().begin());
-            std::copy(vOld_.begin(), vOld_.begin() + n, s.v().begin());
-            std::copy(wOld_.begin(), wOld_.begin() + n, s.w().begin());
-            if (frames)
-            {
-                std::copy(yOld_.begin(), yOld_.begin() + n, s.y().begin());
-            }
+            // The caller stops the run without writing: the last complete
+            // written time is the restart point
             badFiber = f;
             return false;
         }
@@ -616,16 +605,9 @@ Foam::fiberCloud::fiberCloud
     }
     Info<< nl << endl;
 
-    // The initial state, unless this is a restart from a written state
-    const word t0 = mesh_.time().timeName();
-    if (!stateExists(t0))
-    {
-        writeState(t0);
-        if (writeVTK_)
-        {
-            writeVTK(t0);
-        }
-    }
+    // Nothing is written at the start time (OpenFOAM's convention): a
+    // written state is always one a run computed, and an edited dictionary
+    // is never hidden by a state written from the previous one
 }
 
 
@@ -683,19 +665,19 @@ void Foam::fiberCloud::evolve()
             if (!stepSet(s, dt, diag, maxRe, bad))
             {
                 restoreFpEnv();
-                // Write the last good state first, then stop
-                const word t = mesh_.time().timeName();
-                writeState(t);
+                // Nothing is written: the last complete written time (or
+                // the start) is the restart point
+                const Time& runTime = mesh_.time();
                 FatalErrorInFunction
                     << "Fibre set " << s.name() << ", fibre "
                     << s.fiberIds()[bad] << ": the fibre step gave a"
-                    << " non-finite state (NaN or Inf) at time " << t
-                    << ", sub-step " << sub + 1 << " of " << nSub
-                    << " (dt = " << dt << " s)" << nl
-                    << "    The last good state is written to " << t
-                    << "/lagrangian/" << name_ << nl
-                    << "    Check the fibre parameters, or reduce the fibre"
-                    << " time step (timeStep)" << nl
+                    << " non-finite state (NaN or Inf) in the flow step to"
+                    << " time " << runTime.timeName() << ", sub-step "
+                    << sub + 1 << " of " << nSub << " (dt = " << dt << " s)"
+                    << nl << "    Likely cause: " << faultCause(s, dt).c_str()
+                    << nl << "    Nothing was written for this time; the"
+                    << " run restarts from the last written time"
+                    << " (startFrom latestTime) or from the start" << nl
                     << exit(FatalError);
             }
         }
@@ -735,14 +717,19 @@ void Foam::fiberCloud::evolve()
             << " x " << dt << " s; sample " << timeSample_ << ", core "
             << timeStep_ << ", locate " << timeLocate_ << ")" << endl;
     }
+}
 
-    if (mesh_.time().writeTime())
+
+void Foam::fiberCloud::write() const
+{
+    if (!active_ || !mesh_.time().writeTime())
     {
-        writeState(mesh_.time().timeName());
-        if (writeVTK_)
-        {
-            writeVTK(mesh_.time().timeName());
-        }
+        return;
+    }
+    writeStateTo(mesh_.time().timePath());
+    if (writeVTK_)
+    {
+        writeVTK(mesh_.time().timeName());
     }
 }
 

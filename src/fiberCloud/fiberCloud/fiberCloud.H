@@ -21,8 +21,10 @@ Description
     through a wall patch triggers the wall interaction; through any other
     patch the fibre escapes and is removed and counted.
 
-    Output at each write time, in <time>/lagrangian/<cloudName>/ (read by
-    ParaView's OpenFOAM reader and pyvista):
+    Output at each write time (never at the start time: the cloud writes
+    nothing on its own at start, as OpenFOAM's clouds), after the flow
+    fields, in <time>/lagrangian/<cloudName>/ (read by ParaView's OpenFOAM
+    reader and pyvista):
       positions       legacy positions "(x y z) celli" of the segment centres
       centre, axis, U, omega     r, z, velocity, angular velocity (vector)
       setId, fiberId, segmentId, status      (label)
@@ -38,13 +40,25 @@ Description
       anchorForce     with startEnd pinned: the reaction X_0 at the start
                       point on segment 0, zero elsewhere (9.5)
     written with 17 significant digits so that a restart continues the same
-    trajectory; <time>/uniform/<cloudName>State keeps the counters and, per
-    set, which of y and theta0 the restart reads back; and
-    VTK/<cloudName>/<cloudName>_<time>.vtp (fibres as connected line
-    segments, per-segment fields) with a .vtp.series file for ParaView.
+    trajectory. Last, <time>/uniform/<cloudName>State: the counters, per set
+    the fibre and segment counts and which of y and theta0 the restart reads
+    back, the list of field files with their length, and the dictionary
+    the state was computed with; a state without it (or with a field file
+    missing or short) is incomplete (fiberCloudIO.C). Then
+    VTK/<cloudName>/<cloudName>_<time>.vtp (one polyline per fibre through
+    the start and end points of its segments, per-segment fields as point
+    data, fiberId, setId, status as cell data) with a .vtp.series file for
+    ParaView. Every write failure is a FatalError.
 
-    A run restarted from a written time reads that state; without it the
-    fibre sets are created from the dictionary.
+    Start and restart (docs/model.md, "Case life cycle"): a start time with
+    a complete cloud state is a restart from it (the dictionary is compared
+    with the one of the state: set names, segment counts, segment lengths
+    and the initial conditions must match, other changes are warned about
+    and used); a start time written by a run (uniform/time) or with a
+    partial cloud state is a FatalError naming the folder; otherwise the
+    fibre sets are created from the dictionary. A non-finite fibre state
+    stops the run with a FatalError naming the set, fibre, time, sub-step,
+    dt and the likely cause, and writes nothing.
 
 Usage
     constant/fiberCloudProperties (every keyword; see also the tutorials):
@@ -231,17 +245,26 @@ private:
         //- Fibre time step for a flow step of deltaT
         scalar fiberDeltaT(const scalar flowDeltaT) const;
 
-        //- Whether <time>/lagrangian/<name>/ holds a fibre state
+        //- Whether time timeName holds a complete cloud state (a restart).
+        //  FatalError when it was written by a run (uniform/time) or holds
+        //  a partial cloud state but no complete one; false otherwise
         bool stateExists(const word& timeName) const;
 
-        //- Read the state written at time timeName
+        //- Read the state written at time timeName: every field checked
+        //  for its length, the dictionary compared with the state's
         void readState(const word& timeName);
 
-        //- Write positions, fields and the counters at time timeName
-        void writeState(const word& timeName) const;
+        //- Compare the dictionary with the one the state at timeName was
+        //  computed with: FatalError on a change of what the state fixes,
+        //  a warning naming each other change
+        void checkInput(const dictionary& stateInput, const word& timeName)
+            const;
 
         //- Write VTK/<name>/<name>_<timeName>.vtp and the .series file
         void writeVTK(const word& timeName) const;
+
+        //- The small likely-cause text of a non-finite step of set s
+        string faultCause(const fiberSet& s, const scalar dt) const;
 
 
 public:
@@ -287,9 +310,35 @@ public:
         //- Number of fibres in all sets
         label nFibers() const;
 
-        //- Advance the fibres over the flow time step just solved, and write
-        //  them at write times
+        //- Number of fibre sets
+        label nSets() const
+        {
+            return sets_.size();
+        }
+
+        //- The dictionary of fibre set setName in the cloud dictionary
+        //  cloudDict: fiberDefaults merged with fiberSets.<setName>
+        static dictionary setDictionary
+        (
+            const dictionary& cloudDict,
+            const word& setName
+        );
+
+        //- Advance the fibres over the flow time step just solved (writes
+        //  nothing)
         void evolve();
+
+        //- At a write time, write the cloud state into the time folder and
+        //  the VTK file (call after runTime.write(), so that the cloud's
+        //  state dictionary is the last file of the folder)
+        void write() const;
+
+        //- Write the cloud state as a time folder does: timeDir/lagrangian/
+        //  <name>/* and, last (marking the state complete),
+        //  timeDir/uniform/<name>State. FatalError on any write failure.
+        //  Used for every written time and by checkFiberCloud
+        //  -writeInitialState (timeDir need not be under the case's root)
+        void writeStateTo(const fileName& timeDir) const;
 };
 
 

@@ -8,6 +8,8 @@ from pathlib import Path
 
 import numpy as np
 
+from foamfiber._results import FiberSetState, initial_state_root, read_state
+
 ROOT = Path(__file__).resolve().parents[1]
 TUTORIALS = ROOT / "tutorials"
 
@@ -31,8 +33,39 @@ DEFAULT_SET = """
 """
 
 
+def _top_level_keywords(text: str) -> set[str]:
+    """Keywords of the top-level entries of a dictionary body ``text``."""
+    keys: set[str] = set()
+    depth, start = 0, True
+    for token in text.replace("{", " { ").replace("}", " } ").replace(";", " ; ").split():
+        if token == "{":
+            depth += 1
+        elif token == "}":
+            depth -= 1
+            start = depth == 0
+        elif token == ";":
+            start = depth == 0
+        elif start and depth == 0:
+            keys.add(token)
+            start = False
+    return keys
+
+
+def without_entries(base: str, body: str) -> str:
+    """``base`` without its one-line entries whose keyword ``body`` gives again (a
+    duplicate keyword is an error in the cloud's dictionary)."""
+    given = _top_level_keywords(body)
+    return "".join(
+        line + "\n"
+        for line in base.splitlines()
+        if not (line.split() and line.split()[0].rstrip(";") in given)
+    )
+
+
 def fiber_set(name: str, body: str, placement: str, *, base: str = DEFAULT_SET) -> str:
-    """Text of one entry of ``fiberSets``."""
+    """Text of one entry of ``fiberSets``: ``base`` with the entries that ``body``
+    gives again left out (a duplicate keyword is an error in the dictionary)."""
+    base = without_entries(base, body)
     return f"""
     {name}
     {{{base}{body}
@@ -53,17 +86,21 @@ def write_cloud_properties(
     time_step: str = "type flow;",
 ) -> None:
     """Write ``constant/fiberCloudProperties`` of a test scene."""
+    scene = without_entries(
+        f"""rhoFluid 1.2;
+timeStep {{ {time_step} }}
+wallInteraction remove;
+""",
+        extra,
+    )
     text = (
         HEADER
         + f"""
-rhoFluid 1.2;
 flow
 {{
 {flow}
 }}
-timeStep {{ {time_step} }}
-wallInteraction remove;
-{extra}
+{scene}{extra}
 fiberSets
 {{
 {sets}
@@ -141,6 +178,20 @@ def write_linear_U(case: Path, env: dict[str, str], U0: np.ndarray, G: np.ndarra
         U.boundary_field[patch] = {"type": "fixedValue", "value": U0 + xf @ G.T}
     for name in ("C", "Cx", "Cy", "Cz"):
         (case / "0" / name).unlink()
+
+
+def initial_state(case: Path, env: dict[str, str]) -> dict[str, FiberSetState]:
+    """The cloud as constructed at the start time, before any step.
+
+    The solver writes nothing into the start time (OpenFOAM's convention), so the
+    initial state is ``checkFiberCloud -writeInitialState``'s
+    ``postProcessing/fiberCloud/initialState/<start>`` (written by the cloud's
+    ``writeStateTo``, the writer of every time folder).
+    """
+    run(["checkFiberCloud", "-writeInitialState"], case, env)
+    root = initial_state_root(case)
+    (start,) = [p.name for p in root.iterdir()]
+    return read_state(case, start, root=root)
 
 
 def expect_clean_failure(case: Path, env: dict[str, str], message: str, label: str = "") -> None:

@@ -38,8 +38,10 @@ from cloudcase import (
     copy_tutorial,
     expect_clean_failure,
     fiber_set,
+    initial_state,
     run,
     set_control,
+    without_entries,
     write_cloud_properties,
 )
 
@@ -158,13 +160,11 @@ BAD_INPUTS = {
     ),
     "elasticJoints with solver tikhonov": (
         ELASTIC + " elasticJoints { E 1e9; } solver tikhonov; tikhonovAlpha 1e-8;",
-        "Fibre set bad: 'forces' elasticJoints need 'solver direct' and 'scheme projected'"
-        " (given: solver tikhonov, scheme projected)",
+        "; given: forces 2(viscousDrag elasticJoints), solver tikhonov, scheme projected, startEnd free",
     ),
     "startEnd pinned with scheme thesis": (
         "startEnd pinned; scheme thesis;",
-        "Fibre set bad: 'startEnd pinned' need 'solver direct' and 'scheme projected'"
-        " (given: solver direct, scheme thesis)",
+        "; given: forces 1(viscousDrag), solver direct, scheme thesis, startEnd pinned",
     ),
     "inherited elasticJoints without the term": (
         "DEFAULTS fiberDefaults { elasticJoints { E 1e9; } }",
@@ -221,7 +221,7 @@ def test_bad_shape_file_is_a_clear_error(
     )
     sets = f"""
     bad
-    {{{ELASTIC_BASE}        {body}
+    {{{without_entries(ELASTIC_BASE, body)}        {body}
     }}
 """
     _properties(box, sets)
@@ -272,7 +272,7 @@ def test_restart_with_elastic_joints_is_exact(
     shutil.copytree(case, restarted)
     run(["fiberIcoFoam"], case, foam_env)
     times = written_times(case)
-    assert times == ["0", "0.01", "0.02"], times
+    assert times == ["0.01", "0.02"], times
     log = (case / "log.fiberIcoFoam").read_text()
     assert "max frame error" in log
 
@@ -290,7 +290,7 @@ def test_restart_with_elastic_joints_is_exact(
             f"{field}: restart differs by {np.abs(a - b).max():.3g}"
         )
 
-    start, end = read_state(case, "0"), read_state(case, "0.02")
+    start, end = initial_state(case, foam_env), read_state(case, "0.02")
     flex0, flex = start["flexible"], end["flexible"]
     # theta0 of the initial zigzag (60 degrees a joint), kept across the restart
     assert flex0.theta0 is not None and flex.theta0 is not None
@@ -327,19 +327,22 @@ def test_restart_with_elastic_joints_is_exact(
 
 
 def test_restart_without_theta0_is_an_error(box: Path, foam_env: dict[str, str]) -> None:
-    _properties(box, _set(
-        "flexible",
+    # a state written with equilibrium straight (no theta0), restarted with
+    # equilibrium initial (a changed entry the restart warns about and uses)
+    flexible = (
         "shape zigzag; direction (1 0 0); angle 60;\n"
         "        forces (viscousDrag elasticJoints);\n"
-        "        elasticJoints { E 1e5; equilibrium initial; }",
-    ))
+        "        elasticJoints { E 1e5; equilibrium EQ; }"
+    )
+    _properties(box, _set("flexible", flexible.replace("EQ", "straight")))
     run(["fiberIcoFoam"], box, foam_env)
-    (box / "0.001" / "lagrangian" / "fiberCloud" / "theta0").unlink()
     shutil.rmtree(box / "0.002")
+    _properties(box, _set("flexible", flexible.replace("EQ", "initial")))
     set_control(box, startFrom="latestTime")
     proc = run(["fiberIcoFoam"], box, foam_env, check=False)
     out = proc.stdout + proc.stderr
     assert proc.returncode != 0
+    assert "fiberSets.flexible.elasticJoints.equilibrium: was straight, now initial" in out
     assert "fibre set flexible: 'equilibrium initial' needs the equilibrium rotations" in out
     assert not (box / "0.002").exists()
 
@@ -347,14 +350,15 @@ def test_restart_without_theta0_is_an_error(box: Path, foam_env: dict[str, str])
 def test_restart_without_frames_uses_parallel_transport(
     box: Path, foam_env: dict[str, str]
 ) -> None:
+    # a state written without elastic joints (no y), restarted with them
+    shape = "shape zigzag; direction (1 0 0); angle 60; normal (0 1 1);\n"
+    _properties(box, _set("flexible", shape + "        forces (viscousDrag);"))
+    run(["fiberIcoFoam"], box, foam_env)
+    shutil.rmtree(box / "0.002")
     _properties(box, _set(
         "flexible",
-        "shape zigzag; direction (1 0 0); angle 60; normal (0 1 1);\n"
-        "        forces (viscousDrag elasticJoints); elasticJoints { E 1e8; }",
+        shape + "        forces (viscousDrag elasticJoints); elasticJoints { E 1e8; }",
     ))
-    run(["fiberIcoFoam"], box, foam_env)
-    (box / "0.001" / "lagrangian" / "fiberCloud" / "y").unlink()
-    shutil.rmtree(box / "0.002")
     set_control(box, startFrom="latestTime")
     run(["fiberIcoFoam"], box, foam_env)
     log = (box / "log.fiberIcoFoam").read_text()
@@ -382,10 +386,10 @@ def test_initial_frames_from_shape_files(box: Path, foam_env: dict[str, str]) ->
             f'segments 4; shape file; file "<constant>/{f}";\n'
             "        forces (viscousDrag elasticJoints); elasticJoints { E 1e9; }"
         )
-        sets += f"\n    {name}\n    {{{ELASTIC_BASE}        {body}\n    }}\n"
+        sets += f"\n    {name}\n    {{{without_entries(ELASTIC_BASE, body)}        {body}\n    }}\n"
     _properties(box, sets)
     run(["fiberIcoFoam"], box, foam_env)
-    s = read_state(box, "0")
+    s = initial_state(box, foam_env)
     zr = s["nine"].axis[0]
     expected = y_given - np.einsum("ia,ia->i", y_given, zr)[:, None] * zr
     expected /= np.linalg.norm(expected, axis=1)[:, None]
@@ -430,7 +434,7 @@ def test_clamped_cantilever_under_gravity(box: Path, foam_env: dict[str, str]) -
         rho_fluid="1e-9",
     )
     run(["fiberIcoFoam"], box, foam_env)
-    s0, s = read_state(box, "0")["cantilever"], read_state(box, "12")["cantilever"]
+    s0, s = initial_state(box, foam_env)["cantilever"], read_state(box, "12")["cantilever"]
 
     weight = (RHO - rho_f) * np.pi * D**2 / 4 * L * g
     kb = E * (np.pi * D**4 / 64) / L
@@ -496,7 +500,7 @@ def test_pinned_fibre_hangs_vertically(box: Path, foam_env: dict[str, str]) -> N
         rho_fluid=str(rho_f),
     )
     run(["fiberIcoFoam"], box, foam_env)
-    s0, s = read_state(box, "0")["pendulum"], read_state(box, "40")["pendulum"]
+    s0, s = initial_state(box, foam_env)["pendulum"], read_state(box, "40")["pendulum"]
     np.testing.assert_allclose(s.axis[0], np.tile([0.0, -1.0, 0.0], (5, 1)), atol=1e-6)
     p0 = s0.centre[0, 0] - 0.5 * L * s0.axis[0, 0]
     p = s.centre[0, 0] - 0.5 * L * s.axis[0, 0]
@@ -529,7 +533,7 @@ def test_pinned_fibre_rebounding_from_a_wall_keeps_its_pin(
         extra="g (0 -9.81 0);\nwallInteraction rebound;",
     )
     run(["fiberIcoFoam"], box, foam_env)
-    s0, s = read_state(box, "0")["pinned"], read_state(box, "0.1")["pinned"]
+    s0, s = initial_state(box, foam_env)["pinned"], read_state(box, "0.1")["pinned"]
     p0 = s0.centre[0, 0] - 0.5 * L * s0.axis[0, 0]
     p = s.centre[0, 0] - 0.5 * L * s.axis[0, 0]
     assert np.abs(p - p0).max() < 1e-15

@@ -8,8 +8,42 @@ License
 
 #include "dictionaryChecks.H"
 #include "FlatOutput.H"
+#include "messageStream.H"
+
+// * * * * * * * * * * * * * * * Local Data  * * * * * * * * * * * * * * * * //
+
+namespace
+{
+    //- Prefix of warning lines (empty: OpenFOAM's IOWarning)
+    std::string warningPrefix_;
+
+    //- Warnings given so far
+    Foam::label nWarnings_ = 0;
+}
 
 // * * * * * * * * * * * * * * * * Functions * * * * * * * * * * * * * * * * //
+
+Foam::string Foam::fiberInput::entryFile
+(
+    const dictionary& dict,
+    const word& key
+)
+{
+    const entry* e = dict.findEntry(key, keyType::LITERAL);
+    return e ? string(e->name()) : string(dict.name());
+}
+
+
+Foam::label Foam::fiberInput::entryLine
+(
+    const dictionary& dict,
+    const word& key
+)
+{
+    const entry* e = dict.findEntry(key, keyType::LITERAL);
+    return e ? e->startLineNumber() : dict.startLineNumber();
+}
+
 
 void Foam::fiberInput::checkKeywords
 (
@@ -21,7 +55,7 @@ void Foam::fiberInput::checkKeywords
     {
         if (!allowed.found(e.keyword()))
         {
-            FatalIOErrorInFunction(dict)
+            FatalIOErrorInEntry(dict, e.keyword())
                 << "Unknown keyword '" << e.keyword() << "' in "
                 << dict.dictName() << nl
                 << "    Valid keywords: " << flatOutput(allowed) << nl
@@ -46,7 +80,7 @@ Foam::word Foam::fiberInput::readChoice
     }
     if (!valid.found(value))
     {
-        FatalIOErrorInFunction(dict)
+        FatalIOErrorInEntry(dict, key)
             << "Entry '" << key << "' in " << dict.dictName()
             << ": unknown value '" << value << "'" << nl
             << "    Valid values: " << flatOutput(valid) << nl
@@ -66,7 +100,7 @@ Foam::scalar Foam::fiberInput::readPositive
     const scalar value = dict.get<scalar>(key);
     if (!(allowZero ? value >= 0 : value > 0))
     {
-        FatalIOErrorInFunction(dict)
+        FatalIOErrorInEntry(dict, key)
             << "Entry '" << key << "' in " << dict.dictName() << " = "
             << value << ": must be " << (allowZero ? ">= 0" : "> 0") << nl
             << exit(FatalIOError);
@@ -84,6 +118,89 @@ Foam::scalar Foam::fiberInput::readPositiveOrDefault
 )
 {
     return dict.found(key) ? readPositive(dict, key, allowZero) : deflt;
+}
+
+
+Foam::word Foam::fiberInput::entryPath
+(
+    const dictionary& dict,
+    const word& key
+)
+{
+    // dict.name() is "<file>.<scope>": the scope follows the first '.'
+    // after the last '/' (OpenFOAM dictionary file names have no dots)
+    const std::string& name = dict.name();
+    const std::string::size_type slash = name.rfind('/');
+    const std::string::size_type dot =
+        name.find('.', slash == std::string::npos ? 0 : slash + 1);
+    std::string scope =
+        dot == std::string::npos ? std::string() : name.substr(dot + 1);
+    if (!key.empty())
+    {
+        scope = scope.empty() ? std::string(key) : scope + '.' + key;
+    }
+    return word(scope, false);
+}
+
+
+void Foam::fiberInput::setWarningPrefix(const std::string& prefix)
+{
+    warningPrefix_ = prefix;
+}
+
+
+Foam::label Foam::fiberInput::warning
+(
+    const dictionary& dict,
+    const std::string& message
+)
+{
+    ++nWarnings_;
+    if (warningPrefix_.empty())
+    {
+        IOWarningInFunction(dict) << message.c_str() << nl << endl;
+    }
+    else
+    {
+        // The file of dict: its name up to the scope
+        const std::string& name = dict.name();
+        const std::string::size_type slash = name.rfind('/');
+        const std::string::size_type dot =
+            name.find('.', slash == std::string::npos ? 0 : slash + 1);
+        Info<< warningPrefix_.c_str() << flatten(message).c_str()
+            << " (file \"" << name.substr(0, dot).c_str() << "\", line "
+            << dict.startLineNumber() << ")" << endl;
+    }
+    return nWarnings_;
+}
+
+
+Foam::label Foam::fiberInput::nWarnings()
+{
+    return nWarnings_;
+}
+
+
+std::string Foam::fiberInput::flatten(const std::string& message)
+{
+    std::string out;
+    out.reserve(message.size());
+    bool blank = false;
+    for (const char c : message)
+    {
+        if (c == '\n' || c == '\r' || c == '\t' || c == ' ')
+        {
+            blank = !out.empty();
+            continue;
+        }
+        if (blank)
+        {
+            out += ' ';
+            blank = false;
+        }
+        out += c;
+    }
+    return out;
 }
 
 

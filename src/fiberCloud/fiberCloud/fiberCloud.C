@@ -21,123 +21,40 @@ License
 
 void Foam::fiberCloud::read(const dictionary& dict)
 {
-    fiberInput::checkKeywords
-    (
-        dict,
-        wordList
-        ({
-            "active", "rhoFluid", "g", "flow", "timeStep", "wallInteraction",
-            "output", "fiberDefaults", "fiberSets"
-        })
-    );
-
-    active_ = dict.getOrDefault<bool>("active", true);
+    // Every rule that needs no mesh: fiberCloudSettings (also run by
+    // checkFiberCloud without a mesh)
+    settings_.reset(new fiberCloudSettings(dict));
+    active_ = settings_->active();
     if (!active_)
     {
         return;
     }
 
-    if (Pstream::parRun())
-    {
-        FatalIOErrorInFunction(dict)
-            << "fiberCloud does not run in parallel yet: run the case on one"
-            << " processor, or set 'active false;'" << nl
-            << exit(FatalIOError);
-    }
-
     magSf_ = mag(mesh_.faceAreas());
-
-    const scalar rhoFluid = fiberInput::readPositive(dict, "rhoFluid", true);
-    const vector g = dict.getOrDefault<vector>("g", Zero);
 
     flow_ = carrierFlow::New(dict.subDict("flow"), U_);
 
-    // Fibre time step
-    timeStepType_ = timeStepType::flow;
-    if (dict.found("timeStep"))
-    {
-        const dictionary& ts = dict.subDict("timeStep");
-        fiberInput::checkKeywords(ts, wordList({"type", "deltaT", "factor"}));
-        const word type = fiberInput::readChoice
-        (
-            ts, "type", wordList({"flow", "fixed", "responseTime"})
-        );
-        if (type == "fixed")
-        {
-            timeStepType_ = timeStepType::fixed;
-            fixedDeltaT_ = fiberInput::readPositive(ts, "deltaT");
-        }
-        else if (type == "responseTime")
-        {
-            timeStepType_ = timeStepType::responseTime;
-            responseFactor_ = fiberInput::readPositive(ts, "factor");
-        }
-    }
-
-    const word wall = fiberInput::readChoice
-    (
-        dict, "wallInteraction",
-        wordList({"rebound", "stick", "remove"}), "rebound"
-    );
-    wallInteraction_ =
-        wall == "rebound" ? wallInteraction::rebound
-      : wall == "stick" ? wallInteraction::stick
-      : wallInteraction::remove;
-
-    if (dict.found("output"))
-    {
-        const dictionary& out = dict.subDict("output");
-        fiberInput::checkKeywords(out, wordList({"vtk", "log"}));
-        writeVTK_ = out.getOrDefault<bool>("vtk", true);
-        writeLog_ = out.getOrDefault<bool>("log", true);
-    }
+    wallInteraction_ = settings_->wall();
+    writeVTK_ = settings_->writeVTK();
+    writeLog_ = settings_->writeLog();
 
     // The fibre sets
     const Time& runTime = mesh_.time();
     const bool restart = stateExists(runTime.timeName());
     const dictionary& setsDict = dict.subDict("fiberSets");
+    settings_->createSets(runTime, nu_, restart, sets_);
     label maxN = 0;
-    for (const entry& e : setsDict)
+    for (const fiberSet& s : sets_)
     {
-        if (!e.isDict())
-        {
-            FatalIOErrorInFunction(setsDict)
-                << "Entry '" << e.keyword() << "' of fiberSets is not a"
-                << " dictionary (each fibre set is a sub-dictionary)" << nl
-                << exit(FatalIOError);
-        }
-        // fiberDefaults: entries shared by every set, which a set overrides
-        dictionary setDict(dict.subOrEmptyDict("fiberDefaults"));
-        setDict.merge(e.dict());
-        setDict.name() = e.dict().name();
-        sets_.append
-        (
-            new fiberSet
-            (
-                e.keyword(), sets_.size(), setDict, runTime, rhoFluid, nu_,
-                g, restart
-            )
-        );
-        maxN = max(maxN, sets_.last().nSegments());
-        needGradient_ = needGradient_ || sets_.last().needsGradient();
-        anyFrames_ = anyFrames_ || sets_.last().hasFrames();
-        anyTheta0_ = anyTheta0_ || sets_.last().initialEquilibrium();
-        anyPinned_ = anyPinned_ || sets_.last().pinned();
-
-        if
-        (
-            timeStepType_ == timeStepType::responseTime
-         && sets_.last().minResponseTime() < 0
-        )
-        {
-            FatalIOErrorInFunction(dict)
-                << "Entry 'timeStep.type responseTime' needs viscousDrag in"
-                << " every fibre set; set " << e.keyword() << " has none"
-                << nl << "    Use 'type fixed; deltaT ...;' instead" << nl
-                << exit(FatalIOError);
-        }
+        maxN = max(maxN, s.nSegments());
+        needGradient_ = needGradient_ || s.needsGradient();
+        anyFrames_ = anyFrames_ || s.hasFrames();
+        anyTheta0_ = anyTheta0_ || s.initialEquilibrium();
+        anyPinned_ = anyPinned_ || s.pinned();
     }
 
+    // The sub-step cap and the warnings on the fibre time step, once
+    settings_->checkStart(runTime.deltaTValue(), sets_);
 
     if (restart)
     {
@@ -512,24 +429,17 @@ bool Foam::fiberCloud::stepSet
 
 Foam::scalar Foam::fiberCloud::fiberDeltaT(const scalar flowDeltaT) const
 {
-    switch (timeStepType_)
-    {
-        case timeStepType::fixed:
-            return min(fixedDeltaT_, flowDeltaT);
+    return settings_->fiberDeltaT(flowDeltaT, sets_);
+}
 
-        case timeStepType::responseTime:
-        {
-            scalar tau = GREAT;
-            for (const fiberSet& s : sets_)
-            {
-                tau = min(tau, s.minResponseTime());
-            }
-            return min(responseFactor_*tau, flowDeltaT);
-        }
 
-        default:
-            return flowDeltaT;
-    }
+Foam::dictionary Foam::fiberCloud::setDictionary
+(
+    const dictionary& cloudDict,
+    const word& setName
+)
+{
+    return fiberCloudSettings::setDictionary(cloudDict, setName);
 }
 
 
@@ -549,9 +459,7 @@ Foam::fiberCloud::fiberCloud
     dictPtr_(),
     active_(false),
     flow_(),
-    timeStepType_(timeStepType::flow),
-    fixedDeltaT_(0),
-    responseFactor_(0),
+    settings_(),
     wallInteraction_(wallInteraction::rebound),
     writeVTK_(true),
     writeLog_(true),
@@ -588,7 +496,8 @@ Foam::fiberCloud::fiberCloud
         return;
     }
 
-    dictPtr_.reset(new IOdictionary(io));
+    // Duplicate keywords are an error (fiberCloudSettings::readDictionary)
+    dictPtr_ = fiberCloudSettings::readDictionary(cloudName, mesh_);
     read(dictPtr_());
 
     if (!active_)
@@ -636,11 +545,8 @@ void Foam::fiberCloud::evolve()
     flow_->update(needGradient_);
 
     const scalar flowDt = mesh_.time().deltaTValue();
-    const label nSub = max
-    (
-        label(1),
-        label(std::ceil(flowDt/fiberDeltaT(flowDt) - 1e-9))
-    );
+    // FatalIOError beyond timeStep.maxSubSteps (the flow deltaT may change)
+    const label nSub = settings_->nSubSteps(flowDt, sets_);
     const scalar dt = flowDt/nSub;
 
     // OpenFOAM traps floating-point exceptions (FOAM_SIGFPE): hold them

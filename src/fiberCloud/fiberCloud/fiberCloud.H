@@ -112,6 +112,7 @@ SourceFiles
 #include "PtrList.H"
 #include "fiberSet.H"
 #include "carrierFlow.H"
+#include "fiberCloudSettings.H"
 
 // * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * //
 
@@ -127,20 +128,10 @@ class fiberCloud
 public:
 
     //- What happens when a segment centre reaches a wall patch
-    enum class wallInteraction
-    {
-        rebound,    //!< fibre kept where it was, normal velocity reflected
-        stick,      //!< fibre kept where it was, at rest, not moved again
-        remove      //!< fibre removed and counted
-    };
+    typedef fiberCloudSettings::wallInteraction wallInteraction;
 
     //- How the fibre time step is chosen
-    enum class timeStepType
-    {
-        flow,           //!< one fibre step per flow step
-        fixed,          //!< a given fibre time step
-        responseTime    //!< factor * smallest translational response time
-    };
+    typedef fiberCloudSettings::timeStepType timeStepType;
 
 
 private:
@@ -168,10 +159,9 @@ private:
         //- The flow at the segment centres
         autoPtr<carrierFlow> flow_;
 
-        //- Fibre time step control
-        timeStepType timeStepType_;
-        scalar fixedDeltaT_;
-        scalar responseFactor_;
+        //- Everything of the dictionary that needs no mesh (the time step
+        //  rules among it)
+        autoPtr<fiberCloudSettings> settings_;
 
         //- Wall interaction
         wallInteraction wallInteraction_;

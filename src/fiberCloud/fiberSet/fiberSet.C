@@ -17,7 +17,9 @@ License
 #include "mathematicalConstants.H"
 #include "unitConversion.H"
 
+#include <cmath>
 #include <stdexcept>
+#include <string>
 
 // * * * * * * * * * * * * * * * Local Functions * * * * * * * * * * * * * * //
 
@@ -38,6 +40,38 @@ const Foam::wordList forceNames
 const Foam::wordList elasticKeywords
 ({
     "E", "G", "dampingTime", "equilibrium", "curvature", "moments"
+});
+
+// The word choices of a set (one list of names each)
+
+const Foam::Enum<foamfiber::RotationalInertia> rotationalInertiaNames
+({
+    { foamfiber::RotationalInertia::cylinder, "cylinder" },
+    { foamfiber::RotationalInertia::thinRod, "thinRod" },
+    { foamfiber::RotationalInertia::none, "none" },
+});
+
+const Foam::Enum<foamfiber::Solver> solverNames
+({
+    { foamfiber::Solver::direct, "direct" },
+    { foamfiber::Solver::tikhonov, "tikhonov" },
+});
+
+//- Entry 'scheme' (docs/model.md 7): which scheme works with which options
+//  (e.g. elastic joints need projected or extrapolated) is decided by the
+//  core (FiberStepper's constructor), the one place of that rule
+const Foam::Enum<foamfiber::Scheme> schemeNames
+({
+    { foamfiber::Scheme::projected, "projected" },
+    { foamfiber::Scheme::thesis, "thesis" },
+    { foamfiber::Scheme::extrapolated, "extrapolated" },
+});
+
+const Foam::Enum<foamfiber::StartEnd> startEndNames
+({
+    { foamfiber::StartEnd::free, "free" },
+    { foamfiber::StartEnd::pinned, "pinned" },
+    { foamfiber::StartEnd::clamped, "clamped" },
 });
 
 } // End anonymous namespace
@@ -156,30 +190,19 @@ void Foam::fiberSet::readOptions(const dictionary& dict, const vector& g)
     t.externalForce = forces.found("externalForce");
     t.cD = fiberInput::readPositiveOrDefault(dict, "cD", 1.0, true);
 
-    const word inertia = fiberInput::readChoice
+    t.rotationalInertia = fiberInput::readEnum
     (
-        dict, "rotationalInertia",
-        wordList({"cylinder", "thinRod", "none"}), "cylinder"
+        dict, "rotationalInertia", rotationalInertiaNames,
+        RotationalInertia::cylinder
     );
-    t.rotationalInertia =
-        inertia == "cylinder" ? RotationalInertia::cylinder
-      : inertia == "thinRod" ? RotationalInertia::thinRod
-      : RotationalInertia::none;
 
-    const word solver = fiberInput::readChoice
-    (
-        dict, "solver", wordList({"direct", "tikhonov"}), "direct"
-    );
-    options_.solver = solver == "direct" ? Solver::direct : Solver::tikhonov;
+    options_.solver =
+        fiberInput::readEnum(dict, "solver", solverNames, Solver::direct);
     options_.tikhonovAlpha =
         fiberInput::readPositiveOrDefault(dict, "tikhonovAlpha", 0, true);
 
-    const word scheme = fiberInput::readChoice
-    (
-        dict, "scheme", wordList({"projected", "thesis"}), "projected"
-    );
     options_.scheme =
-        scheme == "projected" ? Scheme::projected : Scheme::thesis;
+        fiberInput::readEnum(dict, "scheme", schemeNames, Scheme::projected);
 
     // Constant force and torque per segment (docs/model.md 4, 9.6): given
     // exactly when the term is selected
@@ -202,37 +225,14 @@ void Foam::fiberSet::readOptions(const dictionary& dict, const vector& g)
     t.externalTorque = forces.found("externalTorque");
 
     // Condition at the start point P_0 (docs/model.md 9.5)
-    const word startEnd = fiberInput::readChoice
-    (
-        dict, "startEnd", wordList({"free", "pinned", "clamped"}), "free"
-    );
     options_.startEnd =
-        startEnd == "free" ? StartEnd::free
-      : startEnd == "pinned" ? StartEnd::pinned
-      : StartEnd::clamped;
+        fiberInput::readEnum(dict, "startEnd", startEndNames, StartEnd::free);
 
     readElasticJoints(dict);
 
-    // The coupled (X, w) system of section 9.6 is solved by block Thomas
-    // elimination and updated by the projected scheme only (9.8)
-    if
-    (
-        options_.coupled()
-     && (options_.solver != Solver::direct || options_.scheme != Scheme::projected)
-    )
-    {
-        FatalIOErrorInFunction(dict)
-            << "Fibre set " << name_ << ": "
-            << (options_.elastic.active ? "'forces' elasticJoints" : "")
-            << (options_.elastic.active && startEnd != "free" ? " and " : "")
-            << (startEnd != "free" ? "'startEnd " : "")
-            << (startEnd != "free" ? startEnd : word::null)
-            << (startEnd != "free" ? "'" : "")
-            << " need 'solver direct' and 'scheme projected'"
-            << " (given: solver " << solver << ", scheme " << scheme << ")"
-            << nl << "    See docs/model.md section 9.8" << nl
-            << exit(FatalIOError);
-    }
+    // Which solver and scheme the coupled system of elastic joints and fixed
+    // ends needs is checked by the core (FiberStepper's constructor, the
+    // one place of the rule; docs/model.md 9.8)
 }
 
 
@@ -461,15 +461,35 @@ void Foam::fiberSet::createFibers(const dictionary& dict, const Time& runTime)
                 << fName << nl << exit(FatalIOError);
         }
         // One segment per line: 6 columns "rx ry rz zx zy zz" or 9 with
-        // the frame axis "yx yy yz" (every line alike)
+        // the frame axis "yx yy yz" (every line alike); blank lines and
+        // comment lines starting with '#' or '//' (as numpy.savetxt writes
+        // its header) are skipped, a '//' comment may end a line
         DynamicList<scalar> values;
+        DynamicList<label> lineOf;      // line of each segment row
         label cols = 0;
+        label colsLine = 0;
         label lineNo = 0;
         std::string line;
+        auto where = [&](const label l) -> std::string
+        {
+            return "File " + fName + " (shape file of fibre set " + name_
+                + "), line " + std::to_string(l) + ": ";
+        };
         while (is.good())
         {
             is.getLine(line);
             ++lineNo;
+            const std::string::size_type first =
+                line.find_first_not_of(" \t\r");
+            if
+            (
+                first == std::string::npos
+             || line[first] == '#'
+             || line.compare(first, 2, "//") == 0
+            )
+            {
+                continue;
+            }
             line += '\n';     // ends a trailing // comment
             IStringStream ls(line);
             label n = 0;
@@ -480,11 +500,10 @@ void Foam::fiberSet::createFibers(const dictionary& dict, const Time& runTime)
                 {
                     break;
                 }
-                if (!tok.isNumber())
+                if (!tok.isNumber() || !std::isfinite(tok.number()))
                 {
                     FatalIOErrorInFunction(dict)
-                        << "File " << fName << " of fibre set " << name_
-                        << ", line " << lineNo << ": expected numbers"
+                        << where(lineNo).c_str() << "expected numbers"
                         << " 'rx ry rz zx zy zz [yx yy yz]', got " << tok
                         << nl << exit(FatalIOError);
                 }
@@ -498,23 +517,30 @@ void Foam::fiberSet::createFibers(const dictionary& dict, const Time& runTime)
             if ((n != 6 && n != 9) || (cols && n != cols))
             {
                 FatalIOErrorInFunction(dict)
-                    << "File " << fName << " of fibre set " << name_
-                    << ", line " << lineNo << ": " << n << " numbers; every"
-                    << " line has 6 'rx ry rz zx zy zz' or every line 9"
+                    << where(lineNo).c_str() << n << " numbers; every line"
+                    << " has 6 'rx ry rz zx zy zz' or every line 9"
                     << " 'rx ry rz zx zy zz yx yy yz'"
-                    << (cols ? " (earlier lines have " : "")
+                    << (cols ? " (line " : "")
+                    << (cols ? Foam::name(colsLine) : word::null)
+                    << (cols ? " has " : "")
                     << (cols ? Foam::name(cols) : word::null)
                     << (cols ? ")" : "") << nl << exit(FatalIOError);
             }
+            if (!cols)
+            {
+                colsLine = lineNo;
+            }
             cols = n;
+            lineOf.append(lineNo);
         }
         const label perFiber = cols*N_;
         if (values.empty() || values.size() % perFiber != 0)
         {
             FatalIOErrorInFunction(dict)
-                << "File " << fName << " of fibre set " << name_ << ": "
-                << values.size()/max(cols, label(1)) << " lines is not a"
-                << " multiple of N = " << N_ << nl << exit(FatalIOError);
+                << "File " << fName << " (shape file of fibre set " << name_
+                << "): " << lineOf.size() << " lines of numbers is not a"
+                << " multiple of N = " << N_ << " (one line per segment)"
+                << nl << exit(FatalIOError);
         }
         if (cols == 9 && !hasFrames())
         {
@@ -528,12 +554,13 @@ void Foam::fiberSet::createFibers(const dictionary& dict, const Time& runTime)
             for (label i = 0; i < N_; ++i)
             {
                 const label o = f*perFiber + cols*i;
+                const label l = lineOf[f*N_ + i];
                 r[i] = Vec3(values[o], values[o+1], values[o+2]);
                 z[i] = Vec3(values[o+3], values[o+4], values[o+5]);
                 if (!(z[i].norm() > 0))
                 {
                     FatalIOErrorInFunction(dict)
-                        << "File " << fName << ", fibre " << f << ", segment "
+                        << where(l).c_str() << "fibre " << f << ", segment "
                         << i << ": zero axis" << nl << exit(FatalIOError);
                 }
                 z[i].normalize();
@@ -544,7 +571,7 @@ void Foam::fiberSet::createFibers(const dictionary& dict, const Time& runTime)
                     if (!(yp.norm() > 1e-6*y[i].norm()))
                     {
                         FatalIOErrorInFunction(dict)
-                            << "File " << fName << ", fibre " << f
+                            << where(l).c_str() << "fibre " << f
                             << ", segment " << i << ": frame axis y = ("
                             << y[i](0) << ' ' << y[i](1) << ' ' << y[i](2)
                             << ") is zero or parallel to the axis z" << nl
@@ -561,10 +588,11 @@ void Foam::fiberSet::createFibers(const dictionary& dict, const Time& runTime)
                 if (gap.norm() > 1e-6*l)
                 {
                     FatalIOErrorInFunction(dict)
-                        << "File " << fName << ", fibre " << f << ": joint "
-                        << i + 1 << " is open by " << gap.norm() << " m"
-                        << " (more than 1e-6 l): the end of segment " << i
-                        << " must be the start of segment " << i + 1 << nl
+                        << where(lineOf[f*N_ + i + 1]).c_str() << "fibre "
+                        << f << ": joint " << i + 1 << " is open by "
+                        << gap.norm() << " m (more than 1e-6 l): the end of"
+                        << " segment " << i << " (line " << lineOf[f*N_ + i]
+                        << ") must be the start of segment " << i + 1 << nl
                         << exit(FatalIOError);
                 }
             }
@@ -585,8 +613,18 @@ void Foam::fiberSet::createFibers(const dictionary& dict, const Time& runTime)
     std::vector<Vec3> axes(N_, toVec3(dir));
     if (shape == "zigzag")
     {
-        const scalar angle =
-            degToRad(dict.get<scalar>("angle"));
+        // Angle between neighbouring segment axes, in (0, 180) deg: 0 is
+        // straight (use shape straight), 180 folds the fibre onto itself
+        const scalar angleDeg = dict.get<scalar>("angle");
+        if (!(angleDeg > 0 && angleDeg < 180))
+        {
+            FatalIOErrorInEntry(dict, "angle")
+                << "Entry 'fiberSets." << name_ << ".angle' = " << angleDeg
+                << " deg: the zigzag angle between neighbouring segment axes"
+                << " must be in (0, 180) deg, both excluded" << nl
+                << exit(FatalIOError);
+        }
+        const scalar angle = degToRad(angleDeg);
         vector n = dict.getOrDefault<vector>("normal", vector(0, 0, 1));
         vector b = n ^ dir;
         if (mag(b) < SMALL)
@@ -753,8 +791,58 @@ Foam::fiberSet::fiberSet
     catch (const std::invalid_argument& err)
     {
         FatalIOErrorInFunction(dict)
-            << "Fibre set " << name_ << ": " << err.what() << nl
+            << "Fibre set " << name_ << ": " << err.what()
+            << "; given: forces " << flatOutput(dict.get<wordList>("forces"))
+            << ", solver " << solverNames[options_.solver]
+            << ", scheme " << schemeNames[options_.scheme]
+            << ", startEnd " << startEndNames[options_.startEnd] << nl
             << exit(FatalIOError);
+    }
+
+    // Constants that cannot run: a mass, inertia or drag coefficient that
+    // overflows (e.g. rho 1e300 with a large d, l)
+    for (label i = 0; i < N_; ++i)
+    {
+        const foamfiber::SegmentConstants& c = constants_[i];
+        const double values[] =
+        {
+            c.m, c.volume, c.Iperp, c.Ipar, c.aY, c.aXmY, c.cY, c.cXmY,
+            c.hY, c.kA, c.kC, c.bodyForce(0), c.bodyForce(1), c.bodyForce(2)
+        };
+        const char* names[] =
+        {
+            "mass m = rho pi d^2 l/4", "volume pi d^2 l/4",
+            "moment of inertia I_perp", "moment of inertia I_par",
+            "drag coefficient 3 pi eta l Y^A", "drag coefficient 3 pi eta l X^A",
+            "rotational drag pi eta l^3 Y^C", "rotational drag pi eta l^3 X^C",
+            "strain torque pi eta l^3 Y^H", "dynamic drag C_D rho_f d l/2",
+            "dynamic drag C_D rho_f d l^3/24", "buoyant weight (m - rho_f V) g",
+            "buoyant weight (m - rho_f V) g", "buoyant weight (m - rho_f V) g"
+        };
+        for (std::size_t k = 0; k < sizeof(values)/sizeof(values[0]); ++k)
+        {
+            if (!std::isfinite(values[k]))
+            {
+                FatalIOErrorInFunction(dict)
+                    << "Fibre set " << name_ << ", segment " << i << ": the "
+                    << names[k] << " is not finite (" << values[k]
+                    << ") with d = " << c.d << ", l = " << c.l << ", rho = "
+                    << params_[i].rho << " (entries fiberSets." << name_
+                    << ".d, .l, .rho): the values overflow double precision"
+                    << nl << exit(FatalIOError);
+            }
+        }
+    }
+    for (const foamfiber::JointConstants& jc : joints_)
+    {
+        if (!std::isfinite(jc.kb) || !std::isfinite(jc.kt))
+        {
+            FatalIOErrorInFunction(dict)
+                << "Fibre set " << name_ << ": a joint stiffness is not"
+                << " finite (k_b = " << jc.kb << ", k_t = " << jc.kt
+                << "; entries fiberSets." << name_ << ".elasticJoints.E, G"
+                << " and d, l)" << nl << exit(FatalIOError);
+        }
     }
 
     if (!restart)
@@ -776,6 +864,61 @@ bool Foam::fiberSet::needsGradient() const
 {
     const foamfiber::ForceTerms& t = options_.terms;
     return t.viscousDrag || t.dynamicDrag || t.strainTorque;
+}
+
+
+Foam::scalar Foam::fiberSet::explicitStableDeltaT() const
+{
+    if
+    (
+        !hasFrames()
+     || options_.elastic.moments != foamfiber::JointMoments::explicitMoments
+     || N_ < 2
+    )
+    {
+        return -1;
+    }
+    // Symplectic Euler on the undamped joint modes is stable for
+    // omega dt < 2. The modes of a chain of N rotors of inertia I coupled by
+    // N-1 springs k solve K x = omega^2 I x with K = k L, L the path-graph
+    // Laplacian, whose largest eigenvalue is 4 sin^2((N-1) pi/(2N)): for a
+    // uniform free-free chain omega_max = 2 sqrt(k/I) sin((N-1) pi/(2N))
+    // (docs/model.md 9.9, benchmarks/elastic.py). For non-uniform segments
+    // the Rayleigh quotient bounds omega_max^2 <= (max k/min I) lambda_max(L)
+    // (so the limit below is a lower bound of the true one); a clamped start
+    // (one more spring to a fixed segment) raises lambda_max(L) towards 4:
+    // sin = 1 there. Both twisting (k_t, I_par) and bending (k_b, I_perp);
+    // a mode without inertia (I = 0: thinRod, none) has no such limit.
+    const scalar s =
+        options_.startEnd == foamfiber::StartEnd::clamped
+      ? 1
+      : Foam::sin((N_ - 1)*constant::mathematical::pi/(2*N_));
+    scalar kt = 0, kb = 0;
+    for (const foamfiber::JointConstants& jc : joints_)
+    {
+        kt = max(kt, jc.kt);
+        kb = max(kb, jc.kb);
+    }
+    scalar Ipar = GREAT, Iperp = GREAT;
+    for (const foamfiber::SegmentConstants& c : constants_)
+    {
+        Ipar = min(Ipar, c.Ipar);
+        Iperp = min(Iperp, c.Iperp);
+    }
+    scalar omega2 = 0;      // omega_max^2/(4 s^2)
+    if (Ipar > 0)
+    {
+        omega2 = max(omega2, kt/Ipar);
+    }
+    if (Iperp > 0)
+    {
+        omega2 = max(omega2, kb/Iperp);
+    }
+    if (!(omega2 > 0))
+    {
+        return -1;
+    }
+    return 2/(2*Foam::sqrt(omega2)*s);
 }
 
 

@@ -321,6 +321,12 @@ public:
             //- Whether a selected term needs Omega or E of the flow
             bool needsGradient() const;
 
+            //- Largest fibre time step at which explicit elastic moments
+            //  are stable, 2/omega_max of the highest joint mode (fiberSet.C,
+            //  docs/model.md 9.9; a lower bound for non-uniform segments);
+            //  -1 unless elasticJoints { moments explicit; }
+            scalar explicitStableDeltaT() const;
+
             //- Smallest translational response time m/(3 pi eta l max(X^A,Y^A))
             //  over the segments [s]; -1 without viscous drag
             scalar minResponseTime() const;

@@ -14,6 +14,7 @@ namespace Foam
 {
     defineTypeNameAndDebug(carrierFlow, 0);
     defineRunTimeSelectionTable(carrierFlow, dictionary);
+    defineMemberFunctionSelectionTable(carrierFlow, check, dictionary);
 }
 
 
@@ -28,6 +29,29 @@ Foam::carrierFlow::carrierFlow
     dict_(dict),
     U_(U)
 {}
+
+
+// * * * * * * * * * * * * * * * Static Functions  * * * * * * * * * * * * * //
+
+void Foam::carrierFlow::check(const dictionary& dict)
+{
+    const word modelType(dict.get<word>("type"));
+
+    auto iter = checkdictionaryMemberFunctionTablePtr_->cfind(modelType);
+
+    if (!iter.found())
+    {
+        FatalIOErrorInLookup
+        (
+            dict,
+            "carrierFlow (entry 'flow.type')",
+            modelType,
+            *checkdictionaryMemberFunctionTablePtr_
+        ) << exit(FatalIOError);
+    }
+
+    (*iter())(dict);
+}
 
 
 // * * * * * * * * * * * * * * * * * Selectors * * * * * * * * * * * * * * * //

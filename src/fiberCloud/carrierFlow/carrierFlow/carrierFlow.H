@@ -25,6 +25,12 @@ Description
     The gradient is asked for only when a selected term needs it (strain
     torque, or the fluid rotation of a rotational drag).
 
+    Every type has a static check(dict) holding every rule of its
+    dictionary that needs no mesh (keywords, values, scheme names), in a
+    member-function selection table: carrierFlow::check(dict) runs it
+    without a mesh (fiberCloudSettings, checkFiberCloud), and each type's
+    constructor calls its own check first.
+
 SourceFiles
     carrierFlow.C
 
@@ -35,6 +41,7 @@ SourceFiles
 
 #include "volFields.H"
 #include "runTimeSelectionTables.H"
+#include "memberFunctionSelectionTables.H"
 #include "autoPtr.H"
 #include "fiberTypes.hpp"
 
@@ -80,6 +87,17 @@ public:
             (dict, U)
         );
 
+        //- The static check(dict) of every type, by type name
+        declareMemberFunctionSelectionTable
+        (
+            void,
+            carrierFlow,
+            check,
+            dictionary,
+            (const dictionary& dict),
+            (dict)
+        );
+
 
     // Constructors
 
@@ -88,6 +106,13 @@ public:
 
         //- No copy construct
         carrierFlow(const carrierFlow&) = delete;
+
+
+    // Static Functions
+
+        //- Check the flow dictionary without a mesh: dict.type (FatalIOError
+        //  listing the valid types), then that type's check(dict)
+        static void check(const dictionary& dict);
 
 
     // Selectors

@@ -12,6 +12,7 @@ License
 #include "polyMeshTetDecomposition.H"
 #include "dictionaryChecks.H"
 #include "addToRunTimeSelectionTable.H"
+#include "addToMemberFunctionSelectionTable.H"
 
 // * * * * * * * * * * * * * * Static Data Members * * * * * * * * * * * * * //
 
@@ -21,7 +22,94 @@ namespace carrierFlows
 {
     defineTypeNameAndDebug(interpolated, 0);
     addToRunTimeSelectionTable(carrierFlow, interpolated, dictionary);
+    addToMemberFunctionSelectionTable
+    (
+        carrierFlow, interpolated, check, dictionary
+    );
 }
+}
+
+
+// * * * * * * * * * * * * * * Local Functions * * * * * * * * * * * * * * //
+
+namespace
+{
+
+// The scheme name of entry interpolationSchemes.<key> (default deflt),
+// checked against OpenFOAM's run-time selection table of interpolation<Type>
+template<class Type>
+Foam::word readScheme
+(
+    const Foam::dictionary& schemes,
+    const Foam::word& key,
+    const Foam::word& deflt
+)
+{
+    using namespace Foam;
+    const word name = schemes.getOrDefault<word>(key, deflt);
+    const auto& table = *interpolation<Type>::dictionaryConstructorTablePtr_;
+    if (!table.found(name))
+    {
+        FatalIOErrorInEntry(schemes, key)
+            << "Entry 'flow.interpolationSchemes." << key << "': unknown"
+            << " interpolation scheme '" << name << "'" << nl
+            << "    Valid schemes: " << flatOutput(table.sortedToc()) << nl
+            << exit(FatalIOError);
+    }
+    return name;
+}
+
+} // End anonymous namespace
+
+
+// * * * * * * * * * * * * * * * Static Functions  * * * * * * * * * * * * * //
+
+void Foam::carrierFlows::interpolated::check(const dictionary& dict)
+{
+    word UScheme, gradUScheme;
+    readSchemes(dict, UScheme, gradUScheme);
+}
+
+
+void Foam::carrierFlows::interpolated::readSchemes
+(
+    const dictionary& dict,
+    word& UScheme,
+    word& gradUScheme
+)
+{
+    fiberInput::checkKeywords
+    (
+        dict,
+        wordList({"type", "frozen", "interpolationSchemes", "fastCellPoint"})
+    );
+    dict.getOrDefault<bool>("frozen", false);
+    dict.getOrDefault<bool>("fastCellPoint", true);
+
+    UScheme = "cellPoint";
+    gradUScheme = word::null;
+    if (dict.found("interpolationSchemes"))
+    {
+        const dictionary& schemes = dict.subDict("interpolationSchemes");
+        fiberInput::checkKeywords(schemes, wordList({"U", "grad(U)"}));
+        UScheme = readScheme<vector>(schemes, "U", UScheme);
+        if (schemes.found("grad(U)"))
+        {
+            gradUScheme = readScheme<tensor>(schemes, "grad(U)", UScheme);
+        }
+    }
+    if (gradUScheme.empty())
+    {
+        gradUScheme = UScheme;
+        // The default for grad(U) must be a tensor scheme too
+        if (!interpolation<tensor>::dictionaryConstructorTablePtr_->found(UScheme))
+        {
+            FatalIOErrorInFunction(dict)
+                << "Entry 'flow.interpolationSchemes.U' = " << UScheme
+                << ": no tensor interpolation of that name for grad(U);"
+                << " give 'grad(U)' too" << nl << exit(FatalIOError);
+        }
+    }
 }
 
 
@@ -45,25 +133,10 @@ Foam::carrierFlows::interpolated::interpolated
     pointU_(),
     pointGradU_()
 {
-    fiberInput::checkKeywords
-    (
-        dict,
-        wordList({"type", "frozen", "interpolationSchemes", "fastCellPoint"})
-    );
+    // Every rule that needs no mesh (check)
+    readSchemes(dict, UScheme_, gradUScheme_);
 
-    if (dict.found("interpolationSchemes"))
-    {
-        const dictionary& schemes = dict.subDict("interpolationSchemes");
-        fiberInput::checkKeywords(schemes, wordList({"U", "grad(U)"}));
-        UScheme_ = schemes.getOrDefault<word>("U", UScheme_);
-        gradUScheme_ = schemes.getOrDefault<word>("grad(U)", word::null);
-    }
-    if (gradUScheme_.empty())
-    {
-        gradUScheme_ = UScheme_;
-    }
-
-    // Check the names now (the interpolators are built in update())
+    // The interpolators are built in update()
     UInterp_ = interpolation<vector>::New(UScheme_, U_);
     cellPoint_ =
         UScheme_ == "cellPoint" && gradUScheme_ == "cellPoint"

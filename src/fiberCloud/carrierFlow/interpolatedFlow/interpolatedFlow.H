@@ -101,6 +101,16 @@ class interpolated
 
     // Private Member Functions
 
+        //- Check dict (keywords, switches, the scheme names against
+        //  OpenFOAM's selection tables of interpolation<vector> and
+        //  interpolation<tensor>) and return the scheme names
+        static void readSchemes
+        (
+            const dictionary& dict,
+            word& UScheme,
+            word& gradUScheme
+        );
+
         //- cellPoint weights of p in celli (thesis 3, OpenFOAM's
         //  cellPointWeight): the tetrahedron (cell centre, triangle of a
         //  face) that contains p, tried first from hints[0..1], else
@@ -124,6 +134,12 @@ public:
     // Constructors
 
         interpolated(const dictionary& dict, const volVectorField& U);
+
+
+    // Static Functions
+
+        //- Every rule of the dictionary that needs no mesh
+        static void check(const dictionary& dict);
 
 
     //- Destructor

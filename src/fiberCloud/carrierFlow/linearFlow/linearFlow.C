@@ -8,8 +8,10 @@ License
 
 #include "linearFlow.H"
 #include "tensor.H"
+#include <cmath>
 #include "dictionaryChecks.H"
 #include "addToRunTimeSelectionTable.H"
+#include "addToMemberFunctionSelectionTable.H"
 
 // * * * * * * * * * * * * * * Static Data Members * * * * * * * * * * * * * //
 
@@ -19,7 +21,36 @@ namespace carrierFlows
 {
     defineTypeNameAndDebug(linear, 0);
     addToRunTimeSelectionTable(carrierFlow, linear, dictionary);
+    addToMemberFunctionSelectionTable(carrierFlow, linear, check, dictionary);
 }
+}
+
+
+// * * * * * * * * * * * * * * * Static Functions  * * * * * * * * * * * * * //
+
+void Foam::carrierFlows::linear::check(const dictionary& dict)
+{
+    fiberInput::checkKeywords(dict, wordList({"type", "U0", "G"}));
+    const vector U0 = dict.getOrDefault<vector>("U0", Zero);
+    const tensor G = dict.get<tensor>("G");
+    for (direction k = 0; k < vector::nComponents; ++k)
+    {
+        if (!std::isfinite(U0[k]))
+        {
+            FatalIOErrorInFunction(dict)
+                << "Entry 'flow.U0' = " << U0 << ": not finite" << nl
+                << exit(FatalIOError);
+        }
+    }
+    for (direction k = 0; k < tensor::nComponents; ++k)
+    {
+        if (!std::isfinite(G[k]))
+        {
+            FatalIOErrorInFunction(dict)
+                << "Entry 'flow.G' = " << G << ": not finite" << nl
+                << exit(FatalIOError);
+        }
+    }
 }
 
 
@@ -34,7 +65,7 @@ Foam::carrierFlows::linear::linear
     carrierFlow(dict, U),
     flow_()
 {
-    fiberInput::checkKeywords(dict, wordList({"type", "U0", "G"}));
+    check(dict);
 
     const vector U0 = dict.getOrDefault<vector>("U0", Zero);
     const tensor G = dict.get<tensor>("G");

@@ -69,6 +69,12 @@ public:
         linear(const dictionary& dict, const volVectorField& U);
 
 
+    // Static Functions
+
+        //- Every rule of the dictionary (none needs a mesh)
+        static void check(const dictionary& dict);
+
+
     //- Destructor
     virtual ~linear() = default;
 

@@ -1,0 +1,410 @@
+/*---------------------------------------------------------------------------*\
+  foamfiber: flexible fibres in OpenFOAM flows
+-------------------------------------------------------------------------------
+License
+    GPL-3.0-or-later, as OpenFOAM.
+
+\*---------------------------------------------------------------------------*/
+
+#include "fiberCloudSettings.H"
+#include "carrierFlow.H"
+#include "dictionaryChecks.H"
+#include "Time.H"
+#include "entry.H"
+#include "IFstream.H"
+
+#include <cmath>
+#include <sstream>
+
+// * * * * * * * * * * * * * * Static Data Members * * * * * * * * * * * * * //
+
+const Foam::Enum<Foam::fiberCloudSettings::wallInteraction>
+Foam::fiberCloudSettings::wallInteractionNames
+({
+    { wallInteraction::rebound, "rebound" },
+    { wallInteraction::stick, "stick" },
+    { wallInteraction::remove, "remove" },
+});
+
+
+const Foam::Enum<Foam::fiberCloudSettings::timeStepType>
+Foam::fiberCloudSettings::timeStepTypeNames
+({
+    { timeStepType::flow, "flow" },
+    { timeStepType::fixed, "fixed" },
+    { timeStepType::responseTime, "responseTime" },
+});
+
+
+// * * * * * * * * * * * * * * * Local Functions * * * * * * * * * * * * * * //
+
+namespace
+{
+
+// A number as text, as OpenFOAM writes it (6 significant digits)
+std::string num(const double x)
+{
+    std::ostringstream os;
+    os.precision(6);
+    os << x;
+    return os.str();
+}
+
+} // End anonymous namespace
+
+
+// * * * * * * * * * * * * * Private Member Functions  * * * * * * * * * * * //
+
+const Foam::dictionary& Foam::fiberCloudSettings::timeStepDict() const
+{
+    return dict_.isDict("timeStep") ? dict_.subDict("timeStep") : dict_;
+}
+
+
+// * * * * * * * * * * * * * * * * Constructors  * * * * * * * * * * * * * * //
+
+Foam::fiberCloudSettings::fiberCloudSettings(const dictionary& dict)
+:
+    dict_(dict),
+    active_(true),
+    rhoFluid_(0),
+    g_(Zero),
+    timeStepType_(timeStepType::flow),
+    fixedDeltaT_(0),
+    responseFactor_(0),
+    maxSubSteps_(defaultMaxSubSteps),
+    wallInteraction_(wallInteraction::rebound),
+    writeVTK_(true),
+    writeLog_(true)
+{
+    fiberInput::checkKeywords
+    (
+        dict,
+        wordList
+        ({
+            "active", "rhoFluid", "g", "flow", "timeStep", "wallInteraction",
+            "output", "fiberDefaults", "fiberSets"
+        })
+    );
+
+    active_ = dict.getOrDefault<bool>("active", true);
+    if (!active_)
+    {
+        return;
+    }
+
+    if (Pstream::parRun())
+    {
+        FatalIOErrorInFunction(dict)
+            << "fiberCloud does not run in parallel yet: run the case on one"
+            << " processor, or set 'active false;'" << nl
+            << exit(FatalIOError);
+    }
+
+    rhoFluid_ = fiberInput::readPositive(dict, "rhoFluid", true);
+    g_ = dict.getOrDefault<vector>("g", Zero);
+
+    // The flow: every rule that needs no mesh (the type, its keywords, the
+    // interpolation scheme names)
+    carrierFlow::check(dict.subDict("flow"));
+
+    // Fibre time step
+    if (dict.found("timeStep"))
+    {
+        const dictionary& ts = dict.subDict("timeStep");
+        fiberInput::checkKeywords
+        (
+            ts, wordList({"type", "deltaT", "factor", "maxSubSteps"})
+        );
+        timeStepType_ = fiberInput::readEnum(ts, "type", timeStepTypeNames);
+        if (timeStepType_ == timeStepType::fixed)
+        {
+            fixedDeltaT_ = fiberInput::readPositive(ts, "deltaT");
+        }
+        else if (timeStepType_ == timeStepType::responseTime)
+        {
+            responseFactor_ = fiberInput::readPositive(ts, "factor");
+        }
+        maxSubSteps_ = ts.getOrDefault<label>("maxSubSteps", maxSubSteps_);
+        if (maxSubSteps_ < 1)
+        {
+            FatalIOErrorInEntry(ts, "maxSubSteps")
+                << "Entry 'timeStep.maxSubSteps' = " << maxSubSteps_
+                << ": must be >= 1 (default " << label(defaultMaxSubSteps)
+                << ")" << nl << exit(FatalIOError);
+        }
+    }
+
+    wallInteraction_ = fiberInput::readEnum
+    (
+        dict, "wallInteraction", wallInteractionNames,
+        wallInteraction::rebound
+    );
+
+    if (dict.found("output"))
+    {
+        const dictionary& out = dict.subDict("output");
+        fiberInput::checkKeywords(out, wordList({"vtk", "log"}));
+        writeVTK_ = out.getOrDefault<bool>("vtk", true);
+        writeLog_ = out.getOrDefault<bool>("log", true);
+    }
+
+    if (dict.found("fiberDefaults") && !dict.isDict("fiberDefaults"))
+    {
+        FatalIOErrorInFunction(dict)
+            << "Entry 'fiberDefaults' is not a dictionary" << nl
+            << exit(FatalIOError);
+    }
+    // fiberSets is required
+    dict.subDict("fiberSets");
+}
+
+
+// * * * * * * * * * * * * * * * Static Functions  * * * * * * * * * * * * * //
+
+Foam::autoPtr<Foam::IOdictionary> Foam::fiberCloudSettings::readDictionary
+(
+    const word& cloudName,
+    const objectRegistry& obr
+)
+{
+    IOobject io
+    (
+        cloudName + "Properties",
+        obr.time().constant(),
+        obr,
+        IOobject::MUST_READ,
+        IOobject::NO_WRITE
+    );
+    if (!io.typeHeaderOk<IOdictionary>(true))
+    {
+        return nullptr;
+    }
+
+    // A duplicate keyword (e.g. two fibre sets of the same name) is an
+    // error with its line, not a silent replacement of the first entry: a
+    // first pass reads the file with entry::inputMode::ERROR (IOdictionary
+    // itself resets the mode to merge when it reads), then the IOdictionary
+    const entry::inputMode oldMode = entry::globalInputMode;
+    const bool oldThrow = FatalIOError.throwExceptions();
+    autoPtr<IOdictionary> dictPtr;
+    try
+    {
+        IFstream is(io.objectPath());
+        dictionary check;
+        check.name() = is.name();
+        entry::globalInputMode = entry::inputMode::ERROR;
+        check.read(is);
+        entry::globalInputMode = oldMode;
+        dictPtr.reset(new IOdictionary(io));
+    }
+    catch (const IOerror& err)
+    {
+        entry::globalInputMode = oldMode;
+        FatalIOError.throwExceptions(oldThrow);
+        const std::string msg = err.message();
+        const std::string dup = "duplicate entry: ";
+        if (msg.compare(0, dup.size(), dup) == 0)
+        {
+            FatalIOError
+            (
+                FUNCTION_NAME, __FILE__, __LINE__,
+                err.ioFileName(), err.ioStartLineNumber()
+            )   << "Duplicate entry '"
+                << fiberInput::flatten(msg.substr(dup.size())).c_str()
+                << "': a keyword (and so a fibre set name) may be given"
+                << " only once in a dictionary" << nl << exit(FatalIOError);
+        }
+        FatalIOError
+        (
+            err.functionName().c_str(), err.sourceFileName().c_str(),
+            err.sourceFileLineNumber(), err.ioFileName(),
+            err.ioStartLineNumber()
+        )   << msg.c_str() << nl << exit(FatalIOError);
+    }
+    entry::globalInputMode = oldMode;
+    FatalIOError.throwExceptions(oldThrow);
+    return dictPtr;
+}
+
+
+Foam::dictionary Foam::fiberCloudSettings::setDictionary
+(
+    const dictionary& cloudDict,
+    const word& setName
+)
+{
+    const dictionary& own = cloudDict.subDict("fiberSets").subDict(setName);
+    // fiberDefaults: entries shared by every set, which a set overrides
+    dictionary setDict(cloudDict.subOrEmptyDict("fiberDefaults"));
+    setDict.merge(own);
+    setDict.name() = own.name();
+    return setDict;
+}
+
+
+// * * * * * * * * * * * * * * * Member Functions  * * * * * * * * * * * * * //
+
+void Foam::fiberCloudSettings::createSets
+(
+    const Time& runTime,
+    const scalar nu,
+    const bool restart,
+    PtrList<fiberSet>& sets
+) const
+{
+    const dictionary& setsDict = dict_.subDict("fiberSets");
+    sets.clear();
+    for (const entry& e : setsDict)
+    {
+        if (!e.isDict())
+        {
+            FatalIOErrorInFunction(setsDict)
+                << "Entry '" << e.keyword() << "' of fiberSets is not a"
+                << " dictionary (each fibre set is a sub-dictionary)" << nl
+                << exit(FatalIOError);
+        }
+        const dictionary setDict(setDictionary(dict_, e.keyword()));
+        sets.append
+        (
+            new fiberSet
+            (
+                e.keyword(), sets.size(), setDict, runTime, rhoFluid_, nu,
+                g_, restart
+            )
+        );
+
+        if
+        (
+            timeStepType_ == timeStepType::responseTime
+         && sets.last().minResponseTime() < 0
+        )
+        {
+            FatalIOErrorInFunction(dict_)
+                << "Entry 'timeStep.type responseTime' needs viscousDrag in"
+                << " every fibre set; set " << e.keyword() << " has none"
+                << nl << "    Use 'type fixed; deltaT ...;' instead" << nl
+                << exit(FatalIOError);
+        }
+    }
+}
+
+
+Foam::scalar Foam::fiberCloudSettings::fiberDeltaT
+(
+    const scalar flowDt,
+    const PtrList<fiberSet>& sets
+) const
+{
+    switch (timeStepType_)
+    {
+        case timeStepType::fixed:
+            return min(fixedDeltaT_, flowDt);
+
+        case timeStepType::responseTime:
+        {
+            scalar tau = GREAT;
+            for (const fiberSet& s : sets)
+            {
+                tau = min(tau, s.minResponseTime());
+            }
+            return min(responseFactor_*tau, flowDt);
+        }
+
+        default:
+            return flowDt;
+    }
+}
+
+
+Foam::label Foam::fiberCloudSettings::nSubSteps
+(
+    const scalar flowDt,
+    const PtrList<fiberSet>& sets
+) const
+{
+    const scalar dt = fiberDeltaT(flowDt, sets);
+    // In floating point first: 1e-12 s steps of a 1e-4 s flow step do not
+    // fit a label
+    const double n = std::ceil(flowDt/dt - 1e-9);
+    if (!(n <= maxSubSteps_))
+    {
+        std::string how;
+        if (timeStepType_ == timeStepType::fixed)
+        {
+            how = "timeStep.deltaT = " + num(fixedDeltaT_) + " s";
+        }
+        else
+        {
+            how = "timeStep.factor = " + num(responseFactor_)
+                + " times the smallest response time";
+        }
+        FatalIOErrorInEntry
+        (
+            timeStepDict(),
+            timeStepType_ == timeStepType::fixed ? "deltaT" : "factor"
+        )
+            << "The fibre time step dt = " << dt << " s (" << how.c_str()
+            << ") needs " << num(n).c_str() << " sub-steps per flow step of "
+            << flowDt << " s, more than timeStep.maxSubSteps = "
+            << maxSubSteps_ << nl
+            << "    Use a fibre time step of at least "
+            << flowDt/maxSubSteps_ << " s (flow deltaT/maxSubSteps), a"
+            << " smaller flow deltaT, or raise timeStep.maxSubSteps" << nl
+            << exit(FatalIOError);
+    }
+    return max(label(1), label(n));
+}
+
+
+void Foam::fiberCloudSettings::checkStart
+(
+    const scalar flowDt,
+    const PtrList<fiberSet>& sets
+) const
+{
+    const label n = nSubSteps(flowDt, sets);
+    const scalar dt = flowDt/n;
+    const dictionary& setsDict = dict_.subDict("fiberSets");
+
+    for (const fiberSet& s : sets)
+    {
+        const dictionary& sd = setsDict.subDict(s.name());
+
+        // Translational response time m/lambda_max(A^v) (fiberSet.H)
+        const scalar tau = s.minResponseTime();
+        if (tau > 0 && dt > tau)
+        {
+            fiberInput::warning
+            (
+                sd,
+                "Fibre set " + s.name() + ": the fibre time step dt = "
+              + num(dt) + " s exceeds the set's smallest translational"
+                " response time m/A = " + num(tau) + " s (dt/tau = "
+              + num(dt/tau) + "); the fibre velocities relax within one"
+                " step and are not resolved. Use timeStep { type"
+                " responseTime; factor 0.5; } or a fixed deltaT below "
+              + num(tau) + " s"
+            );
+        }
+
+        // Explicit elastic moments: 2/omega_max (fiberSet.H)
+        const scalar dtEl = s.explicitStableDeltaT();
+        if (dtEl > 0 && dt > dtEl)
+        {
+            fiberInput::warning
+            (
+                sd,
+                "Fibre set " + s.name() + ": the fibre time step dt = "
+              + num(dt) + " s exceeds the stability limit of explicit"
+                " elastic moments 2/omega_max = " + num(dtEl) + " s ("
+              + num(dt/dtEl) + " times; docs/model.md 9.9): the joint"
+                " vibrations grow. Use elasticJoints { moments implicit; }"
+                " or a fixed deltaT below " + num(dtEl) + " s"
+            );
+        }
+    }
+}
+
+
+// ************************************************************************* //

@@ -1,29 +1,65 @@
 """Pictures of a case without a display: pyvista flow fields, matplotlib plots.
 
-:func:`render_flow`: the flow field of an OpenFOAM case is read with VTK's
-OpenFOAM reader, the fibres from the cloud's VTK polydata
-(``VTK/<cloud>/<cloud>_<time>.vtp``, or from the lagrangian state when the
-case writes no VTK), and both are rendered off screen through EGL (Mesa's
-llvmpipe), so no X server or xvfb is needed.
+:func:`render_flow`: the flow of an OpenFOAM case on the plane of the fibres
+(the magnitude of a cell field read with VTK's OpenFOAM reader or, for an
+imposed linear flow, the imposed ``|u| = |U0 + G x|`` computed on the mesh)
+and the fibres of the lagrangian state as tubes, one colour per fibre set
+with a legend, with a labelled colour bar, axes in metres and the time;
+rendered off screen through EGL (Mesa's llvmpipe), no X server or xvfb.
 
 :func:`plot_time_series`: matplotlib (Agg) plots of fibre quantities against
 time, one PNG per quantity.
+
+The solver writes nothing at the start time: the fibres at the start time
+come from the initial state of ``checkFiberCloud -writeInitialState``
+(:func:`foamfiber._results.initial_state_root`) when it is written, and the
+series of :func:`plot_time_series` begin with it then.
 """
 
 from __future__ import annotations
 
 import os
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
+from numpy.typing import NDArray
 
 from foamfiber._case import _is_time_name
+
+if TYPE_CHECKING:
+    import pyvista as pv
+
+    from foamfiber._results import FiberSetState
 
 # Must be set before vtk is imported: skip the X display probe, render via EGL.
 os.environ.setdefault("VTK_DEFAULT_OPENGL_WINDOW", "vtkEGLRenderWindow")
 
-__all__ = ["PLOT_QUANTITIES", "plot_time_series", "render_flow"]
+__all__ = ["FIBER_FIELDS", "PLOT_QUANTITIES", "plot_time_series", "render_flow"]
+
+#: Colours of the fibre sets, in the order of ``fiberSets``: away from viridis'
+#: blue-green-yellow of the flow and apart from each other (red, white, magenta,
+#: black, orange, light blue, brown, grey)
+SET_COLOURS: tuple[str, ...] = (
+    "#e41a1c",
+    "#ffffff",
+    "#ff33cc",
+    "#000000",
+    "#ff7f00",
+    "#a6cee3",
+    "#8c510a",
+    "#999999",
+)
+
+#: Per-segment fibre fields :func:`render_flow` can colour the fibres by
+#: (its magnitude for a vector), with the colour bar's label
+FIBER_FIELDS: dict[str, str] = {
+    "U": "|U| of the fibres [m/s]",
+    "omega": "|omega| of the fibres [1/s]",
+    "Re": "segment Reynolds number Re [-]",
+    "jointForce": "|joint force| [N]",
+}
 
 
 def _time_folders(case: Path) -> list[float]:
@@ -37,82 +73,121 @@ def _nearest(times: Sequence[float], t: float) -> float:
     return min(times, key=lambda x: abs(x - t))
 
 
-def _fibers_at(case: Path, cloud: str, t: float) -> Path | None:
-    folder = case / "VTK" / cloud
-    if not folder.is_dir():
-        return None
-    best: tuple[float, Path] | None = None
-    for p in folder.glob(f"{cloud}_*.vtp"):
-        try:
-            tp = float(p.stem[len(cloud) + 1 :])
-        except ValueError:
+def _same_time(a: float, b: float) -> bool:
+    return abs(a - b) <= 1e-9 * max(1.0, abs(a), abs(b))
+
+
+def fiber_state_at(
+    case: Path, t: float, cloud: str = "fiberCloud"
+) -> dict[str, FiberSetState] | None:
+    """Return the fibre state of a case at time ``t``, or None when none is written.
+
+    A written time of the case, or else the initial state of ``checkFiberCloud
+    -writeInitialState`` when its time is ``t``.
+
+    Parameters
+    ----------
+    case
+        Case folder.
+    t
+        Time [s].
+    cloud
+        Cloud name.
+
+    Returns
+    -------
+    dict of str to FiberSetState or None
+        By set name, in the order of ``fiberSets``.
+
+    """
+    from foamfiber._results import initial_state_root, read_state, written_times
+
+    for root in (case, initial_state_root(case, cloud)):
+        if not root.is_dir():
             continue
-        if abs(tp - t) <= 1e-9 * max(1.0, abs(t)) and (best is None or abs(tp - t) < best[0]):
-            best = (abs(tp - t), p)
-    return None if best is None else best[1]
+        for name in written_times(root, cloud):
+            if _same_time(float(name), t):
+                return read_state(case, name, cloud, root=root)
+    return None
 
 
-def _fibers_from_state(case: Path, cloud: str, t: float) -> object | None:
-    """Segments of the lagrangian state at time t as pyvista lines, or None."""
+def _fiber_tubes(
+    state: Mapping[str, FiberSetState], radius: float, lift: float
+) -> list[tuple[str, pv.PolyData]]:
+    """Per set (with fibres) a tube around the polyline of each fibre through its joints."""
     import pyvista as pv
 
-    from foamfiber._results import read_state
-    from foamfiber._results import written_times as state_times
-
-    names = [n for n in state_times(case, cloud) if abs(float(n) - t) <= 1e-9 * max(1.0, abs(t))]
-    if not names:
-        return None
-    points, lines, set_id, fiber_id, reynolds = [], [], [], [], []
-    base = 0
-    for k, s in enumerate(read_state(case, names[0], cloud).values()):
+    out = []
+    for name, s in state.items():
         if not s.n_fibers:
             continue
-        j = s.joints()
-        n_f, n = s.n_fibers, s.n_segments
-        points.append(j.reshape(-1, 3))
-        first = base + (n + 1) * np.arange(n_f)[:, None] + np.arange(n)[None, :]
-        lines.append(np.stack([np.full(first.shape, 2), first, first + 1], -1).reshape(-1))
-        set_id.append(np.full(n_f * n, k))
-        fiber_id.append(np.repeat(s.fiber_id, n))
-        reynolds.append(s.reynolds.reshape(-1))
-        base += n_f * (n + 1)
-    if not points:
+        j = s.joints()  # (F, N + 1, 3)
+        n_f, n_p = j.shape[0], j.shape[1]
+        pts = j.reshape(-1, 3) + np.array([0.0, 0.0, lift])
+        ids = np.arange(n_f * n_p).reshape(n_f, n_p)
+        lines = np.concatenate([np.full((n_f, 1), n_p), ids], axis=1).ravel()
+        poly = pv.PolyData(pts, lines=lines)
+        # per-point values of the segment fields: the mean of the adjacent segments
+        for field, attr in (
+            ("U", "velocity"),
+            ("omega", "omega"),
+            ("jointForce", "joint_force"),
+            ("Re", "reynolds"),
+        ):
+            v = np.asarray(getattr(s, attr), dtype=float)
+            mag = np.linalg.norm(v, axis=-1) if v.ndim == 3 else v  # (F, N)
+            per_point = np.concatenate(
+                [mag[:, :1], 0.5 * (mag[:, :-1] + mag[:, 1:]), mag[:, -1:]], axis=1
+            )
+            poly.point_data[field] = per_point.ravel()
+        out.append((name, poly.tube(radius=radius, n_sides=12)))
+    return out
+
+
+def _flow_kind(case: Path) -> str | None:
+    """``flow.type`` of the case's fibre dictionary, None without one."""
+    from foamfiber._case import CLOUD_PROPERTIES, read_dictionary
+
+    path = case / CLOUD_PROPERTIES
+    if not path.is_file():
         return None
-    poly = pv.PolyData(np.concatenate(points), lines=np.concatenate(lines))
-    poly.cell_data["setId"] = np.concatenate(set_id).astype(np.int32)
-    poly.cell_data["fiberId"] = np.concatenate(fiber_id).astype(np.int32)
-    poly.cell_data["Re"] = np.concatenate(reynolds)
-    return poly
+    flow = read_dictionary(path).get("flow")
+    return str(flow.get("type")) if isinstance(flow, Mapping) else None
 
 
 def render_flow(
-    case: Path,
+    case: Path | str,
     *,
     times: Sequence[float] | None = None,
     field: str = "U",
-    out_dir: Path | None = None,
+    out_dir: Path | str | None = None,
     window_size: tuple[int, int] = (1024, 1024),
     cloud: str = "fiberCloud",
     fiber_field: str = "setId",
     fiber_radius: float | None = None,
 ) -> list[Path]:
-    """Render a flow field and the fibres at written times, one PNG each.
+    """Render the flow and the fibres at written times, one PNG each.
 
     The flow is shown by the magnitude of ``field`` on the plane through the
-    fibres (normal to z; the middle of the mesh when there are none), the
-    fibres as tubes coloured by ``fiber_field``, seen along -z. The fibres
-    come from the cloud's VTK output, or from the lagrangian state when the
-    case writes no VTK (``output { vtk false; }``).
+    fibres (normal to z; the middle of the mesh when there are none), with a
+    colour bar labelled ``|U| [m/s]``; for an imposed linear flow (``flow {
+    type linear; }``) and ``field`` ``U`` by the imposed ``|u| = |U0 + G x|``
+    at the cell centres (the cloud's flow, whatever ``<time>/U`` holds). The
+    fibres are tubes seen along -z, coloured by set with a legend of the set
+    names (``fiber_field`` ``setId``) or by a segment field with a second
+    colour bar. Axes in metres frame the domain; the time is the title.
 
     Parameters
     ----------
     case
         OpenFOAM case folder with a mesh and written time folders.
     times
-        Times [s] to render; each is matched to the nearest written time.
-        All written times after 0 when None.
+        Times [s] to render; each is matched to the nearest time folder (or
+        to the start time of the initial state). All times with a written
+        fibre state when None (the initial state's time included).
     field
-        Cell field to colour by; its magnitude for a vector [field units].
+        Cell field to colour the flow by; its magnitude for a vector. Its
+        unit on the colour bar is m/s for ``U``, none for other fields.
     out_dir
         Folder for the pictures; ``case/images`` when None.
     window_size
@@ -120,8 +195,8 @@ def render_flow(
     cloud
         Name of the fibre cloud.
     fiber_field
-        Per-segment field of the fibres to colour them by (``setId``,
-        ``Re``, ``U``, ...).
+        ``setId`` (a colour per set, with a legend) or one of
+        :data:`FIBER_FIELDS`.
     fiber_radius
         Tube radius [m]; 0.4 % of the domain size when None (real fibres are
         far too thin to see at the scale of the flow).
@@ -134,21 +209,42 @@ def render_flow(
     Raises
     ------
     FileNotFoundError
-        If the case has no mesh or no written time after 0.
+        If the case has no mesh or no time to render.
     KeyError
         If ``field`` is not written at a requested time.
+    ValueError
+        If ``fiber_field`` is not ``setId`` nor one of :data:`FIBER_FIELDS`.
 
     """
     import pyvista as pv
 
+    from foamfiber._results import initial_state_root, written_times
+
+    if fiber_field != "setId" and fiber_field not in FIBER_FIELDS:
+        raise ValueError(
+            f"fiber_field = {fiber_field!r}; allowed: setId, {', '.join(FIBER_FIELDS)}"
+        )
     pv.OFF_SCREEN = True
     case = Path(case).resolve()
     if not (case / "constant" / "polyMesh" / "boundary").is_file():
         raise FileNotFoundError(f"{case}: no mesh (constant/polyMesh); run blockMesh first")
-    available = [t for t in _time_folders(case) if t > 0 or times is not None]
-    if not available:
-        raise FileNotFoundError(f"{case}: no written time after 0; run the solver first")
-    wanted = available if times is None else [_nearest(available, t) for t in times]
+    folders = _time_folders(case)
+    init = initial_state_root(case, cloud)
+    init_times = [float(n) for n in written_times(init, cloud)] if init.is_dir() else []
+    if times is None:
+        wanted = sorted({*init_times, *(float(n) for n in written_times(case, cloud))})
+    else:
+        avail = sorted({*folders, *init_times})
+        if not avail:
+            raise FileNotFoundError(f"{case}: no time folder; run the solver first")
+        wanted = [_nearest(avail, t) for t in times]
+    if not wanted:
+        raise FileNotFoundError(f"{case}: no written fibre state; run the solver first")
+    imposed = None
+    if field == "U" and _flow_kind(case) == "linear":
+        from foamfiber._imposed import linear_flow_of
+
+        imposed = linear_flow_of(case)
 
     foam = case / "case.foam"
     foam.touch(exist_ok=True)
@@ -157,49 +253,182 @@ def render_flow(
     out = Path(out_dir) if out_dir is not None else case / "images"
     out.mkdir(parents=True, exist_ok=True)
 
-    written: list[Path] = []
+    # the flow on the plane at every time first: one colour range for all pictures
+    scenes = []
     for t in wanted:
-        reader.set_active_time_value(t)
+        # the mesh (and field) of the nearest time folder; the start's for the initial state
+        reader.set_active_time_value(_nearest(folders, t) if folders else t)
         mesh = reader.read()["internalMesh"]
-        if field not in mesh.cell_data:
-            raise KeyError(f"{case}: field '{field}' not found at t = {t:g} s")
-        x0, x1, y0, y1, z0, z1 = mesh.bounds
-        size = max(x1 - x0, y1 - y0, z1 - z0)
-        fib_path = _fibers_at(case, cloud, t)
-        fibers = pv.read(str(fib_path)) if fib_path is not None else None
-        if fibers is None:
-            fibers = _fibers_from_state(case, cloud, t)
-        if fibers is not None and fibers.n_points:
-            zc = float(np.clip(np.median(fibers.points[:, 2]), z0, z1))
-        else:
-            zc = 0.5 * (z0 + z1)
-        plane = mesh.slice(normal="z", origin=(0.5 * (x0 + x1), 0.5 * (y0 + y1), zc))
-        plotter = pv.Plotter(off_screen=True, window_size=list(window_size))
-        plotter.add_mesh(
-            plane,
-            scalars=field,
-            cmap="viridis",
-            scalar_bar_args={"title": f"|{field}| [m/s]", "vertical": True},
-        )
-        if fibers is not None and fibers.n_cells:
-            # Lift the fibres just above the plane, towards the camera
-            fibers = fibers.translate((0.0, 0.0, 1e-3 * size), inplace=False)
-            radius = fiber_radius if fiber_radius is not None else 4e-3 * size
-            plotter.add_mesh(
-                fibers.tube(radius=radius, n_sides=12),
-                scalars=fiber_field if fiber_field in fibers.cell_data else None,
-                cmap="autumn",
-                show_scalar_bar=False,
-                color=None if fiber_field in fibers.cell_data else "white",
-            )
-        plotter.add_text(f"t = {t:g} s", position="upper_left", font_size=14)
-        plotter.view_xy()
-        plotter.camera.zoom(1.15)
+        if not isinstance(mesh, pv.UnstructuredGrid):
+            raise FileNotFoundError(f"{case}: no internal mesh read at t = {t:g} s")
+        state = fiber_state_at(case, t, cloud)
+        plane, label = _flow_plane(mesh, state, t=t, field=field, imposed=imposed, where=case)
+        scenes.append((t, mesh.bounds, plane, label, state))
+    lo = min(float(np.min(sc[2]["flow"])) for sc in scenes)
+    hi = max(float(np.max(sc[2]["flow"])) for sc in scenes)
+    if not hi > lo:  # a uniform field: a range above it, not a degenerate bar
+        hi = lo + (0.1 * abs(lo) if lo != 0 else 1.0)
+    written: list[Path] = []
+    for t, bounds, plane, label, state in scenes:
         path = out / f"{field}_t{t:g}.png"
-        plotter.screenshot(str(path))
-        plotter.close()
+        _render_one(
+            bounds,
+            plane,
+            state,
+            t=t,
+            label=label,
+            clim=(lo, hi),
+            path=path,
+            window_size=window_size,
+            fiber_field=fiber_field,
+            fiber_radius=fiber_radius,
+        )
         written.append(path)
     return written
+
+
+def _flow_plane(
+    mesh: pv.UnstructuredGrid,
+    state: Mapping[str, FiberSetState] | None,
+    *,
+    t: float,
+    field: str,
+    imposed: tuple[NDArray[np.float64], NDArray[np.float64]] | None,
+    where: Path,
+) -> tuple[pv.PolyData, str]:
+    """Return the z-plane through the fibres with the array ``flow``, and its colour-bar label."""
+    x0, x1, y0, y1, z0, z1 = mesh.bounds
+    if state:
+        zs = np.concatenate([s.centre[..., 2].ravel() for s in state.values()])
+        zc = float(np.clip(np.median(zs), z0, z1)) if zs.size else 0.5 * (z0 + z1)
+    else:
+        zc = 0.5 * (z0 + z1)
+    plane = mesh.slice(normal="z", origin=(0.5 * (x0 + x1), 0.5 * (y0 + y1), zc))
+    if imposed is not None:
+        # the imposed flow is known everywhere: its value at the points, interpolated
+        u0, g = imposed
+        xp = np.asarray(plane.points)
+        plane.point_data["flow"] = np.linalg.norm(u0[None, :] + xp @ g.T, axis=1)
+        return plane, r"$|\mathbf{u}| = |\mathbf{U}_0 + \mathbf{G}\,\mathbf{x}|$ [m/s]"
+    if field not in plane.cell_data:
+        raise KeyError(f"{where}: field '{field}' not found at t = {t:g} s")
+    raw = np.asarray(plane.cell_data[field], dtype=float)
+    plane.cell_data["flow"] = np.linalg.norm(raw, axis=1) if raw.ndim == 2 else raw
+    name = rf"$|\mathrm{{{field}}}|$" if raw.ndim == 2 else field
+    return plane, f"{name} [m/s]" if field == "U" else name
+
+
+def _render_one(
+    bounds: Sequence[float],
+    plane: pv.PolyData,
+    state: Mapping[str, FiberSetState] | None,
+    *,
+    t: float,
+    label: str,
+    clim: tuple[float, float],
+    path: Path,
+    window_size: tuple[int, int],
+    fiber_field: str,
+    fiber_radius: float | None,
+) -> None:
+    """Render the scene with pyvista (the domain exactly) and compose the figure in matplotlib."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    import pyvista as pv
+    from matplotlib.cm import ScalarMappable
+    from matplotlib.colors import Normalize
+    from matplotlib.lines import Line2D
+
+    x0, x1, y0, y1, z0, z1 = bounds
+    size = max(x1 - x0, y1 - y0, z1 - z0)
+    zc = float(np.mean(np.asarray(plane.points)[:, 2])) if plane.n_points else 0.5 * (z0 + z1)
+    lo, hi = clim
+    # the scene: exactly the domain's xy extent in the window
+    dx, dy = x1 - x0, y1 - y0
+    w, h = window_size
+    res_h = int(min(2000, max(400, 1.5 * h)))
+    res_w = int(min(2400, max(200, round(res_h * dx / dy))))
+    # Any: pyvista's decorated plotter methods do not type-check
+    plotter: Any = pv.Plotter(off_screen=True, window_size=[res_w, res_h])
+    plotter.set_background("white")
+    plotter.add_mesh(
+        plane,
+        scalars="flow",
+        cmap="viridis",
+        clim=(lo, hi),
+        lighting=False,
+        show_scalar_bar=False,
+    )
+    radius = fiber_radius if fiber_radius is not None else 4e-3 * size
+    handles: list[Line2D] = []
+    fiber_range: tuple[float, float] | None = None
+    if state:
+        tubes = _fiber_tubes(state, radius, lift=1e-3 * size)
+        if fiber_field == "setId":
+            for name, tube in tubes:
+                colour = SET_COLOURS[list(state).index(name) % len(SET_COLOURS)]
+                plotter.add_mesh(tube, color=colour, smooth_shading=True)
+                n = state[name].n_fibers
+                handles.append(Line2D([], [], color=colour, lw=4, label=f"{name} ({n} fibres)"))
+        elif tubes:
+            fvals = np.concatenate([tb.point_data[fiber_field] for _, tb in tubes])
+            flo, fhi = float(fvals.min()), float(fvals.max())
+            if not fhi > flo:
+                pad = 0.05 * abs(fhi) if fhi != 0 else 1.0
+                flo, fhi = flo - pad, fhi + pad
+            fiber_range = (flo, fhi)
+            for _, tube in tubes:
+                plotter.add_mesh(
+                    tube,
+                    scalars=fiber_field,
+                    cmap="autumn",
+                    clim=fiber_range,
+                    smooth_shading=True,
+                    show_scalar_bar=False,
+                )
+    plotter.view_xy()
+    plotter.enable_parallel_projection()
+    cam = plotter.camera
+    cam.focal_point = (0.5 * (x0 + x1), 0.5 * (y0 + y1), zc)
+    cam.position = (0.5 * (x0 + x1), 0.5 * (y0 + y1), zc + 10 * size)
+    cam.up = (0.0, 1.0, 0.0)
+    cam.parallel_scale = 0.5 * dy
+    cam.clipping_range = (size, 20 * size)
+    img = np.asarray(plotter.screenshot(return_img=True))
+    plotter.close()
+
+    # the figure: axes in metres, colour bar(s) with units, legend of the sets
+    dpi = 100
+    fig, ax = plt.subplots(figsize=(w / dpi, h / dpi), dpi=dpi, layout="constrained")
+    ax.imshow(img, extent=(x0, x1, y0, y1), origin="upper", interpolation="antialiased")
+    ax.set_xlim(x0, x1)
+    ax.set_ylim(y0, y1)
+    ax.set_aspect("equal")
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+    ax.set_title(f"t = {t:g} s")
+    bar = fig.colorbar(ScalarMappable(Normalize(lo, hi), cmap="viridis"), ax=ax, shrink=0.85)
+    bar.set_label(label)
+    if fiber_range is not None:
+        fbar = fig.colorbar(
+            ScalarMappable(Normalize(*fiber_range), cmap="autumn"), ax=ax, shrink=0.85
+        )
+        fbar.set_label(FIBER_FIELDS[fiber_field])
+    if handles:
+        fig.legend(
+            handles=handles,
+            loc="outside lower center",
+            ncol=min(4, len(handles)),
+            title="fibre sets",
+            frameon=True,
+            facecolor="0.6",  # white and black set colours both stand out on grey
+            edgecolor="0.4",
+            framealpha=1.0,
+        )
+    fig.savefig(path, dpi=dpi)
+    plt.close(fig)
 
 
 #: Quantities :func:`plot_time_series` can plot
@@ -223,7 +452,10 @@ def plot_time_series(
 ) -> list[Path]:
     """Plot fibre quantities against time, one PNG per quantity (matplotlib).
 
-    Per fibre set, over the fibres present at each time:
+    Per fibre set (a colour each, with a legend), over the fibres present at
+    each time; the initial state of ``checkFiberCloud -writeInitialState``
+    starts the series when it is written (the solver writes nothing at the
+    start time). Series of up to 40 times mark every point.
 
     ``energy``
         Total kinetic energy (translational + rotational, the set's inertia
@@ -279,14 +511,18 @@ def plot_time_series(
         raise ValueError(
             f"unknown quantity {', '.join(unknown)}; allowed: {', '.join(PLOT_QUANTITIES)}"
         )
-    res = results if isinstance(results, Results) else read_results(case, cloud=cloud)
+    res = results if isinstance(results, Results) else read_results(case, cloud=cloud, initial=True)
     out = Path(out_dir) if out_dir is not None else Path(case) / "images"
     out.mkdir(parents=True, exist_ok=True)
     dpi = 100
     written: list[Path] = []
     colours = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+    # markers on sparse series: every written time is a point of the curve
+    mk = "o" if res.times.size <= 40 else None
     for q in quantities:
-        fig, ax = plt.subplots(figsize=(size[0] / dpi, size[1] / dpi), dpi=dpi)
+        fig, ax = plt.subplots(
+            figsize=(size[0] / dpi, size[1] / dpi), dpi=dpi, layout="constrained"
+        )
         for k, s in enumerate(res):
             c = colours[k % len(colours)]
             t = s.times
@@ -298,11 +534,12 @@ def plot_time_series(
                         t,
                         np.nansum(s.kinetic_energy(), axis=1),
                         color=c,
+                        marker=mk,
                         label=f"{s.name}: kinetic",
                     )
                     pot = np.nansum(s.potential_energy(), axis=1)
                     if np.any(pot != 0):
-                        ax.plot(t, pot, "--", color=c, label=f"{s.name}: potential")
+                        ax.plot(t, pot, "--", color=c, marker=mk, label=f"{s.name}: potential")
                     ax.set_ylabel("energy of the set [J]")
                 elif q == "end_to_end":
                     e = 1e3 * s.end_to_end()
@@ -314,29 +551,28 @@ def plot_time_series(
                         alpha=0.2,
                         linewidth=0,
                     )
-                    ax.plot(t, np.nanmean(e, axis=1), color=c, label=s.name)
+                    ax.plot(t, np.nanmean(e, axis=1), color=c, marker=mk, label=s.name)
                     ax.set_ylabel("end-to-end length [mm]")
                 elif q == "orientation":
                     a = s.orientation_angle()
                     a = np.degrees(_unwrap_nan(a))
                     ax.plot(t, a, color=c, linewidth=0.5, alpha=0.5)
-                    ax.plot(t, np.nanmean(a, axis=1), color=c, linewidth=2, label=s.name)
+                    ax.plot(t, np.nanmean(a, axis=1), color=c, linewidth=2, marker=mk, label=s.name)
                     ax.set_ylabel("orientation in the xy plane [deg]")
                 elif q == "joint_gap":
                     if s.n_segments > 1:
                         lm = 0.5 * (s.length[:-1] + s.length[1:])
                         gap = np.nanmax(s.joint_gaps() / lm, axis=(1, 2))
-                        ax.semilogy(t, np.maximum(gap, 1e-18), color=c, label=s.name)
+                        ax.semilogy(t, np.maximum(gap, 1e-18), color=c, marker=mk, label=s.name)
                     ax.set_ylabel("largest joint gap / l [-]")
                 else:
-                    ax.plot(t, np.nanmax(s.reynolds, axis=(1, 2)), color=c, label=s.name)
+                    ax.plot(t, np.nanmax(s.reynolds, axis=(1, 2)), color=c, marker=mk, label=s.name)
                     ax.set_ylabel("largest segment Reynolds number [-]")
         ax.set_xlabel("time [s]")
         ax.set_title(f"{Path(res.case).name}: {q.replace('_', ' ')}")
         ax.grid(True, alpha=0.3)
         if ax.get_legend_handles_labels()[0]:
-            ax.legend(fontsize="small")
-        fig.tight_layout()
+            ax.legend(fontsize="small", title="fibre set")
         path = out / f"{q}.png"
         fig.savefig(path, dpi=dpi)
         plt.close(fig)

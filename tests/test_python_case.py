@@ -1,18 +1,17 @@
-"""Case set-up from Python: new_case, set/get_parameters, validation (no OpenFOAM).
+"""Case set-up from Python: new_case, set/get_parameters, FiberCase, validation.
 
 References, by test:
 - copy: the tutorial folder itself (same dictionaries, byte for byte);
 - edits: the original file, of which exactly the edited lines may differ
-  (comments, banner and alignment kept);
-- validation: the rules fiberIcoFoam applies (src/fiberCloud: fiberSet.C,
-  fiberCloud.C), each message naming the entry and the allowed values;
-- Cox limit: exp(1.24^2) = 4.6534 (docs/model.md section 3).
+  (comments, banner and alignment kept); foamlib reads the edited value back;
+- validation: the solver's checker (checkFiberCloud, tests marked ``solver``);
+  a refused edit leaves every file byte for byte as before. The table of bad
+  inputs through the checker and the solver is tests/test_python_validate.py.
 """
 
 from __future__ import annotations
 
 import difflib
-import math
 from pathlib import Path
 
 import numpy as np
@@ -58,6 +57,7 @@ def test_new_case_copies_dictionaries_and_restores_0(case: Path, tmp_path: Path)
         ff.new_case("noSuchTutorial", tmp_path / "x")
 
 
+@pytest.mark.solver  # the edit is validated by checkFiberCloud
 def test_set_parameters_edits_in_place(case: Path) -> None:
     cloud = (case / CLOUD).read_text()
     control = (case / "system" / "controlDict").read_text()
@@ -87,6 +87,7 @@ def test_set_parameters_edits_in_place(case: Path) -> None:
             assert line.split("//", 1)[1] in new_cloud
 
 
+@pytest.mark.solver
 def test_set_parameters_adds_entries_and_subdictionaries(case: Path) -> None:
     ff.set_parameters(
         case,
@@ -107,85 +108,60 @@ def test_set_parameters_adds_entries_and_subdictionaries(case: Path) -> None:
     ff.validate_case(case)
 
 
-# (assignment, part of the message) -- each is rejected before anything is written
-INVALID = {
-    "d <= 0": ({"fiberSets.horizontal.d": -1}, "fiberSets.horizontal.d = -1: must be > 0"),
-    "d per segment": (
-        {"fiberSets.vertical.d": "(5e-5 5e-5 0 5e-5 5e-5 5e-5 5e-5)"},
-        "fiberSets.vertical.d[2] = 0: must be > 0",
-    ),
-    "segments < 1": (
-        {"fiberDefaults.segments": 0},
-        "fiberDefaults.segments (fibre set horizontal) = 0: must be an integer >= 1",
-    ),
-    "l/d below the Cox limit": (
-        {"fiberSets.zigzag.d": 5e-4},
-        "l/d = 2 < exp(1.24^2) = 4.6534",
-    ),
-    "endTime <= 0": ({"controlDict.endTime": 0}, "controlDict.endTime = 0: must be > 0"),
-    "deltaT <= 0": ({"controlDict.deltaT": -1e-3}, "controlDict.deltaT = -0.001: must be > 0"),
-    "unknown force": (
-        {"fiberSets.horizontal.forces": "(viscousDrag lift)"},
-        "unknown force term 'lift'; allowed: viscousDrag, dynamicDrag, strainTorque, "
-        "gravity, externalForce",
-    ),
-    "unknown flow type": (
-        {"flow.type": "potential"},
-        "flow.type = potential: unknown; allowed: interpolated, linear",
-    ),
-    "G of 8 numbers": (
-        {"flow.G": "(0 1 0 0 0 0 0 0)"},
-        "flow.G = (0 1 0 0 0 0 0 0): must be 9 numbers",
-    ),
-    "unknown wall interaction": (
-        {"wallInteraction": "bounce"},
-        "wallInteraction = bounce: unknown; allowed: rebound, stick, remove",
-    ),
-    "unknown time step type": (
-        {"timeStep.type": "adaptive"},
-        "timeStep.type = adaptive: unknown; allowed: flow, fixed, responseTime",
-    ),
-    "unknown set keyword": (
-        {"fiberSets.horizontal.colour": "red"},
-        "fiberSets.horizontal: unknown keyword 'colour'",
-    ),
-    "negative count": (
-        {"fiberSets.horizontal.placement.count": -3},
-        "fiberSets.horizontal.placement.count = -3: must be an integer >= 0",
-    ),
-    "inertia none without viscous drag": (
-        {"fiberSets.vertical.rotationalInertia": "none", "fiberSets.vertical.forces": "(gravity)"},
-        "rotationalInertia = none: needs viscousDrag",
+# each is refused by the checker, and the edited files are restored
+REFUSED = {
+    "d <= 0": ({"fiberSets.horizontal.d": -1}, "-1: must be > 0"),
+    "unknown wall interaction": ({"wallInteraction": "bounce"}, "bounce"),
+    "an edit of two files": (
+        {"controlDict.endTime": 0.5, "fiberSets.zigzag.angle": 400},
+        "angle",
     ),
 }
 
 
-@pytest.mark.parametrize("what", sorted(INVALID))
-def test_invalid_parameter_is_rejected_and_nothing_written(case: Path, what: str) -> None:
-    values, message = INVALID[what]
+@pytest.mark.solver
+@pytest.mark.parametrize("what", sorted(REFUSED))
+def test_refused_edit_restores_the_files(case: Path, what: str) -> None:
+    values, message = REFUSED[what]
     before = {p: p.read_bytes() for p in (case / CLOUD, case / "system" / "controlDict")}
     with pytest.raises(ff.InvalidParameterError) as err:
         ff.set_parameters(case, values)
     assert message in str(err.value), str(err.value)
-    assert "\n" not in str(err.value)
+    assert all("\n" not in p for p in err.value.problems)
     for p, data in before.items():
         assert p.read_bytes() == data, f"{p} changed although the value was rejected"
+    assert not list(case.rglob(".*foamfiber-edit")), "temporary copies left behind"
 
 
-def test_cox_limit_value() -> None:
-    from foamfiber._validate import COX_LIMIT
-
-    assert COX_LIMIT == pytest.approx(math.exp(1.24**2))
-    assert f"{COX_LIMIT:.4f}" == "4.6534"
-
-
-def test_validate_lists_every_problem(case: Path) -> None:
-    ff.set_parameters(
-        case, {"fiberSets.horizontal.d": -1, "controlDict.endTime": -1}, validate=False
-    )
+@pytest.mark.solver
+def test_validate_reports_the_checker(case: Path) -> None:
+    assert ff.validate_case(case) == []
+    ff.set_parameters(case, {"fiberSets.horizontal.d": -1}, validate=False)
     with pytest.raises(ff.InvalidParameterError) as err:
         ff.validate_case(case)
-    assert len(err.value.problems) == 2, err.value.problems
+    assert len(err.value.problems) >= 1 and "fiberCloudProperties" in err.value.problems[0]
+    fc = ff.FiberCase(case)
+    with pytest.raises(ff.InvalidParameterError):
+        fc.validate()
+    fc["fiberSets.horizontal.d"] = 2e-5  # validated: the case is valid again
+    assert fc["fiberSets.horizontal.d"] == 2e-5 and fc.validate() == []
+
+
+def test_a_path_openfoam_would_mangle_is_refused(tmp_path: Path) -> None:
+    case = ff.new_case("imposedShear", tmp_path / "with space")
+    with pytest.raises(ff.InvalidParameterError, match="contains ' '"):
+        ff.validate_case(case)
+
+
+def test_fiber_case_object(tmp_path: Path) -> None:
+    fc = ff.FiberCase.new("imposedShear", tmp_path / "a")
+    assert fc.path == tmp_path / "a" and Path(fc) == fc.path and repr(fc).startswith("FiberCase(")
+    fc.set({"controlDict.endTime": 0.3}, validate=False)
+    copy = fc.clone(tmp_path / "b")
+    assert copy["controlDict.endTime"] == 0.3
+    assert fc.foam.path == fc.path and len(fc.foam) >= 1  # foamlib's view: time folders
+    with pytest.raises(ff.CaseNotFoundError):
+        ff.FiberCase(tmp_path / "missing")
 
 
 def test_keys_and_values() -> None:
@@ -220,6 +196,7 @@ def test_comments_inside_a_replaced_list_are_kept(tmp_path: Path) -> None:
     ff.set_parameters(
         case,
         {"blockMeshDict.blocks": "(hex (0 1 2 3 4 5 6 7) (20 20 1) simpleGrading (0.2 0.2 1))"},
+        validate=False,
     )
     after = path.read_text()
     diff = _changed_lines(before, after)
@@ -230,34 +207,15 @@ def test_comments_inside_a_replaced_list_are_kept(tmp_path: Path) -> None:
     assert ff.get_parameter(case, "blockMeshDict.blocks")[2] == [20, 20, 1]
 
 
-def test_check_functions_on_parsed_dictionaries(case: Path) -> None:
-    props = ff.read_dictionary(case / CLOUD)
-    assert ff.check_cloud_properties(props, case=case) == []
-    props["fiberSets"]["horizontal"]["segments"] = 2.5
-    props["flow"]["frozen"] = True  # not a keyword of the linear flow
-    problems = ff.check_cloud_properties(props)
-    assert problems == [
-        "flow: unknown keyword 'frozen'; allowed: type, U0, G",
-        "fiberSets.horizontal.segments = 2.5: must be an integer >= 1 (a fibre has at least "
-        "1 segment)",
-    ], problems
-    control = ff.read_dictionary(case / "system" / "controlDict")
-    assert ff.check_control_dict(control) == []
-    control.update(startTime=2, endTime=1, writeControl="timeStep", writeInterval=0.5)
-    assert ff.check_control_dict(control) == [
-        "controlDict.endTime = 1: must be > controlDict.startTime = 2",
-        "controlDict.writeInterval = 0.5: must be a whole number of steps with writeControl "
-        "timeStep",
-    ]
-
-
+@pytest.mark.solver
 def test_read_field_of_a_written_state(case: Path) -> None:
     ff.set_parameters(case, {"controlDict.endTime": 0.001, "controlDict.writeInterval": 0.001})
     ff.run_reference(case)
-    folder = case / "reference" / "0" / "lagrangian" / "fiberCloud"
+    assert not (case / "reference" / "0").exists()  # no output at the start time (I3)
+    folder = case / "reference" / "0.001" / "lagrangian" / "fiberCloud"
     centre = ff.read_field(folder / "centre")
     assert centre.shape == (50 * 7, 3) and centre.dtype == np.float64
     ids = ff.read_field(folder / "fiberId")
     assert ids.dtype == np.int64 and ids[:8].tolist() == [0] * 7 + [1]
     with pytest.raises(ValueError, match="unsupported class 'dictionary'"):
-        ff.read_field(case / "reference" / "0" / "uniform" / "fiberCloudState")
+        ff.read_field(case / "reference" / "0.001" / "uniform" / "fiberCloudState")

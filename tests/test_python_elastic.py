@@ -1,11 +1,11 @@
-"""Case tooling for elastic joints: validation, the reference from case files, results.
+"""Case tooling for elastic joints: the reference from case files, results.
+
+(The validation of ``elasticJoints``, ``startEnd`` and ``externalTorque`` is
+the solver's: rows of the table in tests/test_python_validate.py.)
 
 References, by test:
-- validation: the keyword spec of the elastic joints (``elasticJoints``,
-  ``startEnd``, ``externalTorque``; docs/model.md 9.8): each problem is one
-  line naming the entry (``fiberSets.<set>.elasticJoints.E``) and the allowed
-  values;
-- the reference from a case: :class:`foamfiber.reference.Options`,
+- the reference from a case (start state from checkFiberCloud):
+  :class:`foamfiber.reference.Options`,
   :class:`foamfiber.reference.Elasticity` and the frames built directly from
   the numbers of the dictionary and the shape files (9 columns: the given
   ``y`` orthonormalised; 6 columns and straight shapes:
@@ -19,7 +19,6 @@ References, by test:
 
 from __future__ import annotations
 
-import shutil
 from pathlib import Path
 from typing import Any
 
@@ -28,7 +27,8 @@ import pytest
 
 import foamfiber as ff
 from foamfiber import reference as ref
-from foamfiber._validate import check_cloud_properties
+
+pytestmark = pytest.mark.solver  # checkFiberCloud gives the start state
 
 N = 5
 SEG = 1e-3
@@ -38,9 +38,6 @@ SHEAR = 10.0
 DT = 1e-3
 
 
-# --------------------------------------------------------------------------- #
-# validation
-# --------------------------------------------------------------------------- #
 def _props(**set_entries: Any) -> dict[str, Any]:
     base: dict[str, Any] = {
         "segments": N,
@@ -60,132 +57,6 @@ def _props(**set_entries: Any) -> dict[str, Any]:
         "flow": {"type": "linear", "G": [0, 10, 0, 0, 0, 0, 0, 0, 0]},
         "fiberSets": {"a": base},
     }
-
-
-def test_valid_flexible_set_has_no_problems() -> None:
-    props = _props(
-        forces=["viscousDrag", "strainTorque", "elasticJoints", "externalTorque"],
-        elasticJoints={
-            "E": 1e10,
-            "G": 3.85e9,
-            "dampingTime": 0.0,
-            "equilibrium": "curvature",
-            "curvature": [10.0, 0.0, 1.0],
-            "moments": "explicit",
-        },
-        externalTorque=[[0, 0, 1e-12]] * N,
-        startEnd="clamped",
-    )
-    assert check_cloud_properties(props) == []
-    assert "elasticJoints" in ff.FORCE_TERMS and "externalTorque" in ff.FORCE_TERMS
-
-
-PROBLEMS: dict[str, tuple[dict[str, Any], str]] = {
-    "elastic dictionary missing": (
-        {"elasticJoints": None},
-        "fiberSets.a.elasticJoints: missing (elasticJoints is selected in forces",
-    ),
-    "elastic dictionary without the term": (
-        {"forces": ["viscousDrag"]},
-        "fiberSets.a.elasticJoints: given but fiberSets.a.forces does not select elasticJoints",
-    ),
-    "not a dictionary": (
-        {"elasticJoints": 1e9},
-        "fiberSets.a.elasticJoints = 1e+09: must be a dictionary",
-    ),
-    "E missing": ({"elasticJoints": {"G": 1e9}}, "fiberSets.a.elasticJoints.E: missing"),
-    "E negative": (
-        {"elasticJoints": {"E": -1.0}},
-        "fiberSets.a.elasticJoints.E = -1: must be >= 0",
-    ),
-    "G negative": (
-        {"elasticJoints": {"E": 1.0, "G": -2.0}},
-        "fiberSets.a.elasticJoints.G = -2: must be >= 0",
-    ),
-    "damping negative": (
-        {"elasticJoints": {"E": 1.0, "dampingTime": -1e-3}},
-        "fiberSets.a.elasticJoints.dampingTime = -0.001: must be >= 0",
-    ),
-    "unknown entry": (
-        {"elasticJoints": {"E": 1.0, "nu": 0.3}},
-        "fiberSets.a.elasticJoints: unknown keyword 'nu'; allowed: E, G, dampingTime, "
-        "equilibrium, curvature, moments",
-    ),
-    "unknown equilibrium": (
-        {"elasticJoints": {"E": 1.0, "equilibrium": "bent"}},
-        "fiberSets.a.elasticJoints.equilibrium = bent: unknown; allowed: straight, initial, "
-        "curvature",
-    ),
-    "unknown moments": (
-        {"elasticJoints": {"E": 1.0, "moments": "semi"}},
-        "fiberSets.a.elasticJoints.moments = semi: unknown; allowed: implicit, explicit",
-    ),
-    "curvature missing": (
-        {"elasticJoints": {"E": 1.0, "equilibrium": "curvature"}},
-        "fiberSets.a.elasticJoints.curvature: missing",
-    ),
-    "curvature not a vector": (
-        {"elasticJoints": {"E": 1.0, "equilibrium": "curvature", "curvature": [1, 2]}},
-        "fiberSets.a.elasticJoints.curvature = (1 2): must be a vector of 3 numbers",
-    ),
-    "curvature without equilibrium curvature": (
-        {"elasticJoints": {"E": 1.0, "curvature": [1, 0, 0]}},
-        "fiberSets.a.elasticJoints.curvature: given but fiberSets.a.elasticJoints.equilibrium "
-        "is straight",
-    ),
-    "unknown startEnd": (
-        {"startEnd": "fixed"},
-        "fiberSets.a.startEnd = fixed: unknown; allowed: free, pinned, clamped",
-    ),
-    "tikhonov with elastic joints": (
-        {"solver": "tikhonov"},
-        "fiberSets.a.solver = tikhonov: elasticJoints in fiberSets.a.forces need solver direct",
-    ),
-    "thesis scheme with a pinned start": (
-        {
-            "forces": ["viscousDrag"],
-            "elasticJoints": None,
-            "startEnd": "pinned",
-            "scheme": "thesis",
-        },
-        "fiberSets.a.scheme = thesis: fiberSets.a.startEnd = pinned need scheme projected",
-    ),
-    "external torque missing": (
-        {"forces": ["viscousDrag", "elasticJoints", "externalTorque"]},
-        "fiberSets.a.externalTorque: missing (externalTorque is selected in forces)",
-    ),
-    "external torque without the term": (
-        {"externalTorque": [0, 0, 1]},
-        "fiberSets.a.externalTorque: given but fiberSets.a.forces does not select externalTorque",
-    ),
-    "external torque of the wrong length": (
-        {
-            "forces": ["viscousDrag", "elasticJoints", "externalTorque"],
-            "externalTorque": [[0, 0, 1]] * (N - 1),
-        },
-        "fiberSets.a.externalTorque = ((0 0 1) (0 0 1) (0 0 1) (0 0 1)): must be one vector "
-        "(tx ty tz) [N m] or one per segment",
-    ),
-}
-
-
-@pytest.mark.parametrize("what", list(PROBLEMS))
-def test_validation_names_the_entry(what: str) -> None:
-    entries, message = PROBLEMS[what]
-    problems = check_cloud_properties(_props(**entries))
-    assert any(p.startswith(message) for p in problems), problems
-
-
-def test_validation_names_an_inherited_entry() -> None:
-    props = _props()
-    body = props["fiberSets"]["a"]
-    props["fiberDefaults"] = {"elasticJoints": {"E": -5.0}, "startEnd": "loose"}
-    del body["elasticJoints"]
-    problems = check_cloud_properties(props)
-    assert "fiberDefaults.elasticJoints (fibre set a).E = -5: must be >= 0" in problems
-    assert any(
-        p.startswith("fiberDefaults.startEnd (fibre set a) = loose: unknown") for p in problems
-    )
 
 
 # --------------------------------------------------------------------------- #
@@ -360,7 +231,7 @@ def _same_options(a: ref.Options, b: ref.Options, name: str) -> None:
 
 
 def test_reference_from_case_maps_the_flexible_sets(flexible: Path) -> None:
-    rc = ff.reference_case(flexible, initial="dictionary")
+    rc = ff.reference_case(flexible)
     direct = _direct()
     assert [s.name for s in rc.sets] == list(direct)
     for s in rc.sets:
@@ -395,9 +266,9 @@ def test_reference_from_case_maps_the_flexible_sets(flexible: Path) -> None:
 def test_reference_run_is_the_direct_step(flexible: Path) -> None:
     res = ff.run_reference(flexible, write=False)
     n_steps = round(0.02 / DT)
+    state = ff.reference_case(flexible).sets
     for name, (fib, opts) in _direct().items():
-        # the case's fibres (as the run builds them) stepped directly with the options
-        state = ff.reference_case(flexible, initial="dictionary").sets
+        # the case's fibres (the solver's start state) stepped directly with the options
         start = next(s for s in state if s.name == name).fibers
         flow = ref.LinearFlow.shear(SHEAR)
         fluid = ref.Fluid(rho_f=1000.0, nu=1.5e-5)
@@ -411,7 +282,8 @@ def test_reference_run_is_the_direct_step(flexible: Path) -> None:
             np.testing.assert_allclose(s.frame_y[-1], start.y, rtol=0, atol=1e-12, err_msg=name)
     curl = res["clampedCurl"]
     # clamped: segment 0 stays where it was, to the last bit
-    np.testing.assert_array_equal(curl.centre[:, :, 0], curl.centre[:1, :, 0].repeat(3, 0))
+    c0 = next(s for s in state if s.name == "clampedCurl").fibers.r[:, 0]
+    np.testing.assert_array_equal(curl.centre[:, :, 0], np.broadcast_to(c0, (2, *c0.shape)))
     bent = res["pinnedBent"]
     start_pt = bent.centre[:, :, 0] - 0.5 * SEG * bent.axis[:, :, 0]
     assert np.abs(start_pt - start_pt[0]).max() < 1e-15  # pinned start point
@@ -421,7 +293,7 @@ def test_reference_run_is_the_direct_step(flexible: Path) -> None:
 def test_results_read_the_elastic_fields(flexible: Path) -> None:
     res = ff.run_reference(flexible)
     back = ff.read_results(flexible / "reference")
-    assert back.time_names == res.time_names == ("0", "0.01", "0.02")
+    assert back.time_names == res.time_names == ("0.01", "0.02")
     for s in res:
         b = back[s.name]
         t, f, n = s.n_times, s.n_fibers, s.n_segments
@@ -443,62 +315,52 @@ def test_results_read_the_elastic_fields(flexible: Path) -> None:
         st = b.state(1)
         assert st.frame_y is not None and st.frame_y.shape == (f, n, 3)
     curl = back["clampedCurl"]
-    assert curl.theta0 is not None and curl.theta0.shape == (3, 1, N, 3)
+    assert curl.theta0 is not None and curl.theta0.shape == (2, 1, N, 3)
     assert np.all(curl.theta0[:, :, 0] == 0)
     np.testing.assert_allclose(curl.theta0[:, 0, 1:, 2], 0.1, atol=1e-4)  # the twist of the file
 
 
-def test_restart_keeps_the_initial_equilibrium(flexible: Path, tmp_path: Path) -> None:
-    ff.run_reference(flexible)
-    out = flexible / "reference"
-    # a restart from the written time 0.01 of the reference output, run to 0.02
-    restart = tmp_path / "restart"
-    shutil.copytree(out, restart)
-    shutil.rmtree(restart / "0.02")
-    shutil.copytree(flexible / "system", restart / "system", dirs_exist_ok=True)
-    shutil.copy2(flexible / "constant" / "curl.dat", restart / "constant")
-    shutil.copy2(flexible / "constant" / "bent.dat", restart / "constant")
-    ff.set_parameters(restart, {"controlDict.startFrom": "latestTime"})
-    rc = ff.reference_case(restart)
+def _solver_to(case: Path, t: float) -> None:
+    """Run fiberIcoFoam on the case to ``t`` (17 digits), then set it to restart from there."""
+    ff.set_parameters(case, {"controlDict.endTime": t, "controlDict.writePrecision": 17})
+    ff.run_case(case, progress=False)
+    ff.set_parameters(case, {"controlDict.startFrom": "latestTime", "controlDict.endTime": 0.02})
+
+
+def test_restart_keeps_the_initial_equilibrium(flexible: Path) -> None:
+    first = ff.reference_case(flexible)
+    theta0 = next(s for s in first.sets if s.name == "clampedCurl").theta0
+    full = ff.run_reference(flexible, write=False)
+    # a restart from the solver's written time 0.01, run to 0.02
+    _solver_to(flexible, 0.01)
+    rc = ff.reference_case(flexible)
     assert rc.restart and rc.start_name == "0.01"
     curl = next(s for s in rc.sets if s.name == "clampedCurl")
-    first = ff.reference_case(flexible, initial="dictionary")
-    theta0 = next(s for s in first.sets if s.name == "clampedCurl").theta0
     assert curl.theta0 is not None and theta0 is not None
     np.testing.assert_array_equal(curl.theta0, theta0)
-    # the restarted run ends where the straight run ended
-    again = ff.run_reference(restart, write=False)
-    full = ff.read_results(out)
+    # the restarted run ends where the straight run ended (the solver's state at 0.01
+    # is the reference's to round-off, tests/test_python_reference_vs_solver_elastic.py)
+    again = ff.run_reference(flexible, write=False)
+    assert again.time_names == ("0.02",)
     for s in again:
-        np.testing.assert_allclose(s.centre[-1], full[s.name].centre[-1], rtol=0, atol=1e-15)
+        np.testing.assert_allclose(s.centre[-1], full[s.name].centre[-1], rtol=1e-9)
 
 
-def test_restart_without_frames_uses_parallel_transport(flexible: Path) -> None:
-    ff.run_reference(flexible)
-    out = flexible / "reference"
-    (out / "0.01" / "lagrangian" / "fiberCloud" / "y").unlink()
-    for f in ("curl.dat", "bent.dat"):
-        shutil.copy2(flexible / "constant" / f, out / "constant")
-    shutil.copytree(flexible / "system", out / "system", dirs_exist_ok=True)
-    ff.set_parameters(out, {"controlDict.startFrom": "latestTime"})
-    shutil.rmtree(out / "0.02")
-    rc = ff.reference_case(out)
-    for s in rc.sets:
-        if s.elastic:
-            assert s.fibers.y is not None
-            np.testing.assert_array_equal(
-                s.fibers.y, ref.parallel_transport_frames(s.fibers.z), err_msg=s.name
-            )
-        else:
-            assert s.fibers.y is None
+def test_restart_without_frames_is_refused(flexible: Path) -> None:
+    """A written state without the frames y of elastic sets is not complete: the solver
+    (and so the reference, which starts from the solver's state) refuses to restart."""
+    _solver_to(flexible, 0.01)
+    (flexible / "0.01" / "lagrangian" / "fiberCloud" / "y").unlink()
+    with pytest.raises(ff.InvalidParameterError, match=r"0\.01.*no complete state.*y"):
+        ff.reference_case(flexible)
 
 
 def test_shape_file_column_errors(flexible: Path) -> None:
     bad = flexible / "constant" / "curl.dat"
     lines = bad.read_text().splitlines()
     bad.write_text("\n".join([lines[1] + " 0"] + lines[2:]) + "\n")
-    with pytest.raises(ValueError, match="every line must have 6 numbers"):
-        ff.reference_case(flexible, initial="dictionary")
+    with pytest.raises(ff.InvalidParameterError, match="curl.dat"):
+        ff.reference_case(flexible)
 
 
 def test_info_shows_the_elastic_options(flexible: Path) -> None:
@@ -539,8 +401,6 @@ def test_forgacs_mason_shape_is_the_study_fibre() -> None:
 
 
 def test_shape_file_round_trip(tmp_path: Path) -> None:
-    from foamfiber._refcase import _file_fibers
-
     r, z = ff.forgacs_mason_shape(6, 1e-3)
     y = ref.parallel_transport_frames(z[None])[0]
     for frames in (None, y):
@@ -550,13 +410,13 @@ def test_shape_file_round_trip(tmp_path: Path) -> None:
             np.stack([z, z]),
             frames if frames is None else np.stack([y, y]),
         )
-        rr, zz, yy = _file_fibers(path, 6, np.full(6, 1e-3), "s")
-        assert rr.shape == (2, 6, 3)
-        np.testing.assert_array_equal(rr[0], r)
-        np.testing.assert_allclose(zz[1], z, rtol=0, atol=3e-16)
-        assert (yy is None) == (frames is None)
-        if yy is not None:
-            np.testing.assert_allclose(yy[0], y, rtol=0, atol=3e-16)
+        rows = np.loadtxt(path, comments=("#", "//")).reshape(2, 6, -1)  # independent reader
+        np.testing.assert_array_equal(rows[0, :, :3], r)
+        np.testing.assert_array_equal(rows[1, :, :3], r + 0.01)
+        np.testing.assert_allclose(rows[1, :, 3:6], z, rtol=0, atol=3e-16)
+        assert rows.shape[-1] == (6 if frames is None else 9)
+        if frames is not None:
+            np.testing.assert_allclose(rows[0, :, 6:], y, rtol=0, atol=3e-16)
         ncols = {len(line.split()) for line in path.read_text().splitlines()}
         assert ncols == {6 if frames is None else 9}
 
@@ -592,7 +452,7 @@ def test_case_regimes_of_the_reference_run(short_flexible_shear: Path) -> None:
     np.testing.assert_allclose([g.stiffness_ratio for g in regimes], [1e-2, 2e-3, 3e-4], rtol=1e-5)
     assert [g.regime for g in regimes] == ["rigid rotation", "springy rotation", "snake turn"]
     g = regimes[1]
-    assert g.strain.shape == g.end_to_end.shape == (61,)
+    assert g.strain.shape == g.end_to_end.shape == (60,)  # written times, not the start
     np.testing.assert_allclose(g.strain[-1], 6.0)
     rows = ref.forgacs_mason_study(
         [x.stiffness_ratio for x in regimes], strain=6.0, strain_step=0.01

@@ -1,22 +1,19 @@
-"""The numpy reference run from case files: fibre sets, Random, output layout.
+"""The numpy reference on a case: the solver's initial state, restarts, output layout.
 
 References, by test:
-- Rand48: glibc's ``srand48``/``lrand48`` (the same generator, called through
-  ctypes), and the libstdc++ ``generate_canonical`` formula
-  ``(g0 + g1 2^31) / 2^62``;
-- box placement: the initial state fiberIcoFoam writes to ``0/lagrangian``
-  (17 significant digits): equal to the last bit;
-- fibre geometry from the dictionary: exact chain geometry (end-to-end length
-  ``N l`` for straight fibres, the zigzag angle between neighbouring axes, the
-  centre of mass at the placement point);
+- fibre geometry of the start state (written by ``checkFiberCloud
+  -writeInitialState``, the solver's own placement): exact chain geometry
+  (end-to-end length ``N l`` for straight fibres, the zigzag angle between
+  neighbouring axes, the centre of mass inside the placement box or at the
+  placement point, the rows of a shape file as written);
+- restart: the state fiberIcoFoam wrote at the restart time, bit for bit;
 - output: :func:`foamfiber.read_results` of the written folder returns the
-  arrays :func:`foamfiber.run_reference` returned, bit for bit.
+  arrays :func:`foamfiber.run_reference` returned, bit for bit; the shear
+  ``u = (y, 0, 0)`` moves a fibre by ``y dt``.
 """
 
 from __future__ import annotations
 
-import ctypes
-import ctypes.util
 import math
 from pathlib import Path
 
@@ -24,6 +21,8 @@ import numpy as np
 import pytest
 
 import foamfiber as ff
+
+pytestmark = pytest.mark.solver  # checkFiberCloud gives the start state
 
 L = 1e-3  # segment length of the tutorial [m]
 N = 7
@@ -43,26 +42,8 @@ def case(tmp_path: Path) -> Path:
     return c
 
 
-def test_rand48_matches_glibc_lrand48() -> None:
-    libc = ctypes.CDLL(ctypes.util.find_library("c"))
-    libc.lrand48.restype = ctypes.c_long
-    for seed in (1, 2, 3, 123456, 2**31 - 1):
-        libc.srand48(ctypes.c_long(seed))
-        rng = ff.OpenFOAMRandom(seed)
-        assert [rng.raw31() for _ in range(50)] == [libc.lrand48() for _ in range(50)]
-
-
-def test_sample01_is_generate_canonical() -> None:
-    a, b = ff.OpenFOAMRandom(7), ff.OpenFOAMRandom(7)
-    for _ in range(100):
-        g0, g1 = b.raw31(), b.raw31()
-        x = a.sample01()
-        assert x == (float(g0) + float(g1) * 2.0**31) / 2.0**62
-        assert 0.0 <= x < 1.0
-
-
 def test_fibres_from_dictionary_have_the_exact_geometry(case: Path) -> None:
-    rc = ff.reference_case(case, initial="dictionary")
+    rc = ff.reference_case(case)
     props = ff.read_dictionary(case / "constant" / "fiberCloudProperties")
     assert [s.name for s in rc.sets] == list(props["fiberSets"])
     for s in rc.sets:
@@ -111,7 +92,7 @@ def test_points_and_file_shapes(case: Path) -> None:
     )
     # file shape takes no placement/direction: drop them with a full set dict
     ff.set_parameters(case, {"fiberSets.vertical": '{ shape file; file "<constant>/fibres.dat"; }'})
-    rc = ff.reference_case(case, initial="dictionary")
+    rc = ff.reference_case(case)
     sets = {s.name: s for s in rc.sets}
     h = sets["horizontal"].fibers
     np.testing.assert_allclose(
@@ -123,55 +104,56 @@ def test_points_and_file_shapes(case: Path) -> None:
     np.testing.assert_allclose(v.z, want[..., 3:], rtol=1e-15)
 
 
-def test_run_reference_without_openfoam(case: Path, monkeypatch: pytest.MonkeyPatch) -> None:
-    monkeypatch.setenv("PATH", "/nonexistent")  # no OpenFOAM application reachable
+def test_run_reference_output(case: Path) -> None:
     res = ff.run_reference(case)
-    assert res.time_names == ("0", "0.01", "0.02")
+    assert res.time_names == ("0.01", "0.02")  # the solver's write times, not the start
     out = case / "reference"
-    assert res.case == out
+    assert res.case == out and not (out / "0").exists()
     again = ff.read_results(out)
     assert again.time_names == res.time_names
     for s in res:
         t = again[s.name]
-        assert s.centre.shape == (3, s.n_fibers, N, 3)
+        assert s.centre.shape == (2, s.n_fibers, N, 3)
         np.testing.assert_array_equal(t.centre, s.centre)
         np.testing.assert_array_equal(t.velocity, s.velocity)
         np.testing.assert_array_equal(t.reynolds, s.reynolds)
         np.testing.assert_array_equal(t.fiber_id, s.fiber_id)
-        assert np.all(s.reynolds[1:] > 0) and np.all(s.reynolds[0] == 0)
+        assert np.all(s.reynolds > 0)
     # the fibres moved with the shear u = (y, 0, 0): dx ~ y dt
     h = res["horizontal"]
     dx = h.centre[-1, :, :, 0] - h.centre[0, :, :, 0]
-    np.testing.assert_allclose(dx, h.centre[0, :, :, 1] * 0.02, rtol=1e-3)
+    np.testing.assert_allclose(dx, h.centre[0, :, :, 1] * 0.01, rtol=1e-3)
     # a written-arrays-only run
     res2 = ff.run_reference(case, write=False)
     np.testing.assert_array_equal(res2["zigzag"].centre, res["zigzag"].centre)
 
 
 def test_reference_needs_a_linear_flow(case: Path) -> None:
-    ff.set_parameters(case, {"flow": "{ type interpolated; }"})
+    ff.set_parameters(case, {"flow": "{ type interpolated; }"}, validate=False)
     with pytest.raises(ValueError, match="needs an imposed linear flow"):
         ff.run_reference(case)
 
 
-def test_reference_rejects_fibres_outside(case: Path) -> None:
-    ff.set_parameters(case, {"fiberSets.horizontal.placement.min": "(0.2 0.015 0.05)"})
-    with pytest.raises(ValueError, match="starts outside the mesh"):
+def test_reference_refuses_fibres_outside(case: Path) -> None:
+    ff.set_parameters(
+        case, {"fiberSets.horizontal.placement.min": "(0.2 0.015 0.05)"}, validate=False
+    )
+    with pytest.raises(ff.InvalidParameterError, match="outside the mesh"):
         ff.run_reference(case, write=False)
 
 
-@pytest.mark.solver
-def test_box_placement_equals_solver_initial_state(case: Path, foam_env: dict[str, str]) -> None:
-    ff.set_parameters(case, {"controlDict.endTime": 1e-3, "controlDict.writeInterval": 1e-3})
+def test_reference_restarts_from_a_written_time(case: Path, foam_env: dict[str, str]) -> None:
+    ff.set_parameters(case, {"controlDict.endTime": 0.01})
     ff.run_case(case, env=foam_env, progress=False)
-    written = ff.read_state(case, "0")
-    rc = ff.reference_case(case, initial="dictionary")
+    written = ff.read_state(case, "0.01")
+    ff.set_parameters(case, {"controlDict.startFrom": "latestTime", "controlDict.endTime": 0.02})
+    rc = ff.reference_case(case)
+    assert rc.restart and rc.start_name == "0.01" and rc.start_index == 10
     for s in rc.sets:
         w = written[s.name]
         np.testing.assert_array_equal(s.fiber_id, w.fiber_id)
-        for mine, theirs in ((s.fibers.r, w.centre), (s.fibers.z, w.axis)):
-            err = np.abs(mine - theirs).max() / np.abs(theirs).max()
-            assert err <= 2e-16, f"{s.name}: initial state differs by {err:.3g} (relative)"
-        np.testing.assert_allclose(s.fibers.v, w.velocity, rtol=1e-15, atol=1e-18)
-    # with a state at the start time the reference restarts from it, as the solver
-    assert ff.reference_case(case).restart
+        np.testing.assert_array_equal(s.fibers.r, w.centre)
+        np.testing.assert_array_equal(s.fibers.z, w.axis)
+        np.testing.assert_array_equal(s.fibers.v, w.velocity)
+    res = ff.run_reference(case, write=False)
+    assert res.time_names == ("0.02",)

@@ -3,9 +3,9 @@
 Reference: fiberIcoFoam itself, run on the same case (the tutorial shortened
 to 200 flow steps of 1 ms, written every 50 steps). Both implement
 docs/model.md, the numpy one (foamfiber.reference) with every option read from
-the case files and the placement drawn with a copy of OpenFOAM's Random, so
-the fibre positions must agree to round-off: 1e-9 relative asserted (measured
-4e-13 at worst), with the same fibres present, stuck or removed at every
+the case files, from the solver's initial state (checkFiberCloud
+-writeInitialState), so the fibre positions must agree to round-off: 1e-9
+relative asserted (measured 4e-13 at worst), with the same fibres present, stuck or removed at every
 written time. The variants cover the tutorial as it is (walls: stick) and
 rebound, removal, fixed fibre sub-steps, gravity, thin-rod inertia, the
 thesis scheme and the Tikhonov solver.
@@ -59,26 +59,17 @@ def test_reference_equals_solver(variant: str, tmp_path: Path, foam_env: dict[st
     ff.set_parameters(case, {**SHORT, **VARIANTS[variant]})
     ff.run_case(case, env=foam_env, progress=False)
     solver = ff.read_results(case)
-    # the command line, as a user runs it (no OpenFOAM needed); the start state
-    # is built from the dictionary although the solver wrote one at t = 0
+    # the command line, as a user runs it; the start state is the solver's
+    # (checkFiberCloud -writeInitialState), the steps, walls and writes the reference's
     proc = subprocess.run(
-        [
-            sys.executable,
-            "-m",
-            "foamfiber._cli",
-            "reference",
-            str(case),
-            "--no-progress",
-            "--initial",
-            "dictionary",
-        ],
+        [sys.executable, "-m", "foamfiber._cli", "reference", str(case), "--no-progress"],
         capture_output=True,
         text=True,
         check=False,
     )
     assert proc.returncode == 0, proc.stderr
     reference = ff.read_results(case / "reference")
-    assert reference.time_names == solver.time_names == ("0", "0.05", "0.1", "0.15", "0.2")
+    assert reference.time_names == solver.time_names == ("0.05", "0.1", "0.15", "0.2")
     moved = 0.0
     for s in solver:
         r = reference[s.name]

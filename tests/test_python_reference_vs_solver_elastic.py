@@ -178,17 +178,21 @@ def _inertia(case: Path) -> str:
 
 def test_reference_equals_solver_elastic(flexible_run: tuple[Path, ff.Results]) -> None:
     case, solver = flexible_run
-    reference = ff.run_reference(case, initial="dictionary")
-    assert solver.time_names == ("0", "0.05", "0.1", "0.15", "0.2", "0.25", "0.3")
+    reference = ff.run_reference(case)
+    assert solver.time_names == ("0.05", "0.1", "0.15", "0.2", "0.25", "0.3")
     inertia = _inertia(case)
     _compare(solver, reference, inertia, FRAME_TOL[inertia])
-    # the fibres moved and bent: a comparison of trajectories, not of rest states
+    # the fibres moved and bent from the start state: a comparison of trajectories,
+    # not of rest states (the start is the solver's, checkFiberCloud -writeInitialState)
+    _, start = ff.initial_state(case)
     zig = solver["zigzagStraight"]
     straight_end = zig.end_to_end()[-1] / zig.contour_length
-    assert np.all(straight_end > zig.end_to_end()[0] / zig.contour_length + 0.01)
-    curl = solver["initialClamped"]
-    np.testing.assert_array_equal(curl.centre[:, :, 0], curl.centre[:1, :, 0].repeat(7, 0))
-    assert np.abs(curl.centre[-1] - curl.centre[0]).max() > 1e-6  # bent by the flow
+    assert np.all(straight_end > start["zigzagStraight"].end_to_end() / zig.contour_length + 0.01)
+    curl, c0 = solver["initialClamped"], start["initialClamped"].centre
+    np.testing.assert_array_equal(
+        curl.centre[:, :, 0], np.broadcast_to(c0[:, 0], (6, *c0[:, 0].shape))
+    )
+    assert np.abs(curl.centre[-1] - c0).max() > 1e-6  # bent by the flow
     pin = solver["curvaturePinned"]
     p0 = pin.centre[:, :, 0] - 0.5 * SEG * pin.axis[:, :, 0]
     assert np.abs(p0 - p0[0]).max() < 1e-15
@@ -209,7 +213,7 @@ def test_solver_restart_keeps_frames_and_equilibrium(
     ff.run_case(restart, env=foam_env, progress=False)
     again = ff.read_results(restart)
     inertia = _inertia(case)
-    reference = ff.run_reference(case, initial="dictionary", write=False)
+    reference = ff.run_reference(case, write=False)
     _compare(again, reference, f"restart, {inertia}", FRAME_TOL[inertia])
     for s in again:
         full = solver[s.name]
@@ -266,7 +270,7 @@ fiberSets
     )
     ff.run_case(case, env=foam_env, progress=False)
     solver = ff.read_results(case)
-    reference = ff.run_reference(case, initial="dictionary", write=False)
+    reference = ff.run_reference(case, write=False)
     assert reference.time_names == solver.time_names
     for s in solver:
         r = reference[s.name]

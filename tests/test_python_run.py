@@ -58,16 +58,16 @@ def _stderr_lines(capsys: pytest.CaptureFixture[str]) -> list[str]:
 def test_run_from_python_with_progress_and_log(
     case: Path, foam_env: dict[str, str], capsys: pytest.CaptureFixture[str]
 ) -> None:
-    mesh = ff.run(case, "blockMesh", env=foam_env, progress=False)
+    mesh = ff.run_application(case, "blockMesh", env=foam_env, progress=False)
     assert mesh.returncode == 0 and mesh.log == case / "log.blockMesh"
     assert ff.has_mesh(case)
-    solver = ff.run(case, env=foam_env)  # the controlDict application
+    solver = ff.run_application(case, env=foam_env)  # the controlDict application
     assert solver.app == "fiberIcoFoam" and solver.last_time == pytest.approx(0.02)
     log = (case / "log.fiberIcoFoam").read_text()
     assert "Time = 0.02" in log and log.rstrip().endswith("End")
     assert "t = 0.02/0.02 s" in capsys.readouterr().err  # the tqdm bar
     # any utility, with arguments
-    pp = ff.run(
+    pp = ff.run_application(
         case,
         "postProcess",
         args=["-func", "writeCellCentres", "-time", "0"],
@@ -85,13 +85,13 @@ def test_failing_run_broken_control_dict(
     monkeypatch: pytest.MonkeyPatch,
 ) -> None:
     ff.set_parameters(case, {"controlDict.writeControl": "bogus"}, validate=False)
-    # before anything runs: the validation names the entry and the allowed values
-    with pytest.raises(ff.InvalidParameterError, match="controlDict.writeControl = bogus"):
+    # before anything runs: the checker names the value, the allowed values and the file
+    with pytest.raises(ff.InvalidParameterError, match="bogus.*adjustableRunTime.*controlDict"):
         ff.run_case(case, env=foam_env)
     assert not (case / "log.blockMesh").exists()
     # an application run without validation: OpenFOAM's own error, the log kept
     with pytest.raises(ff.RunFailedError) as err:
-        ff.run(case, "blockMesh", env=foam_env, progress=False)
+        ff.run_application(case, "blockMesh", env=foam_env, progress=False)
     msg = str(err.value)
     assert msg.startswith(f"blockMesh failed (exit code 1) on {case}: bogus is not in enumeration")
     assert err.value.returncode == 1 and "FOAM FATAL" in err.value.log_tail
@@ -104,10 +104,9 @@ def test_failing_run_broken_control_dict(
     assert lines[1] == f"--- end of {case / 'log.blockMesh'} ---"
     assert any("FOAM FATAL" in ln for ln in lines[2:])
     assert main(["run", str(case), "--no-progress"]) == 1
-    assert _stderr_lines(capsys) == [
-        "foamfiber run: controlDict.writeControl = bogus: unknown; allowed: none, timeStep, "
-        "runTime, adjustable, adjustableRunTime, clockTime, cpuTime"
-    ]
+    (line,) = _stderr_lines(capsys)  # one line per problem, here one
+    assert line.startswith("foamfiber run: bogus is not in enumeration"), line
+    assert "system/controlDict" in line
 
 
 @pytest.mark.solver
@@ -148,7 +147,7 @@ def test_solver_not_built(
     # nothing ran: the missing solver is found before blockMesh
     assert not ff.has_mesh(case) and not list(case.glob("log.*"))
     with pytest.raises(ff.SolverNotBuiltError):
-        ff.run(case, "fiberIcoFoam")
+        ff.run_application(case, "fiberIcoFoam")
 
 
 def test_openfoam_missing(
@@ -161,7 +160,7 @@ def test_openfoam_missing(
         "install Debian's openfoam and source foamfiber's etc/bashrc"
     ]
     with pytest.raises(ff.OpenFOAMNotFoundError):
-        ff.run(case, "blockMesh")
+        ff.run_application(case, "blockMesh")
 
 
 def test_missing_case(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
@@ -175,7 +174,9 @@ def test_missing_case(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> Non
 def test_invalid_parameter_cli(case: Path, capsys: pytest.CaptureFixture[str]) -> None:
     before = (case / "constant" / "fiberCloudProperties").read_bytes()
     assert main(["set", str(case), "fiberSets.horizontal.d=-1"]) == 1
-    assert _stderr_lines(capsys) == ["foamfiber set: fiberSets.horizontal.d = -1: must be > 0"]
+    (line,) = _stderr_lines(capsys)
+    assert line.startswith("foamfiber set: ") and "'d' of fibre set horizontal" in line, line
+    assert "-1: must be > 0" in line and "fiberCloudProperties" in line
     assert main(["set", str(case), "nonsense.key=1"]) == 1
     assert "unknown first component 'nonsense'" in capsys.readouterr().err
     assert (case / "constant" / "fiberCloudProperties").read_bytes() == before
@@ -183,7 +184,7 @@ def test_invalid_parameter_cli(case: Path, capsys: pytest.CaptureFixture[str]) -
     assert main(["set", str(case), "fiberSets.horizontal.d=-1", "--no-validate"]) == 0
     assert main(["validate", str(case)]) == 1
     assert main(["run", str(case)]) == 1
-    assert _stderr_lines(capsys)[-1] == "foamfiber run: fiberSets.horizontal.d = -1: must be > 0"
+    assert _stderr_lines(capsys)[-1].startswith("foamfiber run: Entry 'd' of fibre set horizontal")
     assert not list(case.glob("log.*"))
 
 

@@ -159,9 +159,10 @@ def case_regimes(
     -------
     list of SetRegime
         In the order of ``fiberSets``; sets without elastic joints are left out.
-        The minimum and the regime are taken over the written times after the
-        start (a sampled history: the minimum lies within half a write
-        interval of the true one).
+        The minimum and the regime are taken over the written times (the
+        solver writes none at the start; a sampled history: the minimum lies
+        within half a write interval of the true one); the strain is
+        ``gammadot (t - startTime)``.
 
     Raises
     ------
@@ -175,6 +176,7 @@ def case_regimes(
     nu = read_dictionary(root / "constant" / "transportProperties")["nu"]
     eta = float(props["rhoFluid"]) * float(getattr(nu, "value", nu))
     res = results if results is not None else read_results(root, cloud=cloud)
+    start = float(read_dictionary(root / "system" / "controlDict").get("startTime", 0))
     out = []
     for name in props["fiberSets"]:
         entries, _ = merged_set(props, name)
@@ -188,9 +190,8 @@ def case_regimes(
         contour = s.contour_length
         ratio = float(ref.stiffness_ratio(e_mod, d, contour, eta, shear))
         rl = s.end_to_end()[:, 0] / contour
-        strain = shear * (s.times - s.times[0])
-        after = slice(1, None) if rl.size > 1 else slice(None)
-        k = int(np.argmin(rl[after])) + (1 if rl.size > 1 else 0)
+        strain = shear * (s.times - start)  # the written times: all after the start
+        k = int(np.argmin(rl))
         out.append(
             SetRegime(
                 name=name,
@@ -201,7 +202,7 @@ def case_regimes(
                 min_end_to_end=float(rl[k]),
                 strain_at_min=float(strain[k]),
                 final_end_to_end=float(rl[-1]),
-                regime=ref.classify_rotation(rl[after]),
+                regime=ref.classify_rotation(rl),
             )
         )
     return out

@@ -380,13 +380,13 @@ def run_case(
 
     root = case_path(case)
     environ = _environment(env)
-    validate_case(root, env=environ)
     control_app = str(read_dictionary(root / "system" / "controlDict").get("application", ""))
     if not control_app:
         raise ValueError(f"{root}: system/controlDict has no application")
     apps = ([] if has_mesh(root) else ["blockMesh"]) + [control_app]
     for a in apps:
         _find(a, environ)
+    validate_case(root, env=environ)
     if not (root / "0").is_dir() and (root / "0.orig").is_dir():
         shutil.copytree(root / "0.orig", root / "0")
     return [

@@ -23,6 +23,7 @@ from cloudcase import (
     copy_tutorial,
     expect_clean_failure,
     fiber_set,
+    initial_state,
     run,
     set_control,
     write_cloud_properties,
@@ -88,7 +89,7 @@ def test_linear_flow_equals_frozen_interpolated_flow(
         err = np.abs(a[key] - b[key]).max() / scale
         assert err < 1e-8, f"{key}: relative difference {err:.3g}"
     # The fibres did move: not a comparison of two initial states
-    start = _all_state(lin, "0")
+    start = {f"{k}.centre": v.centre for k, v in initial_state(lin, foam_env).items()}
     assert np.abs(a["straight.centre"] - start["straight.centre"]).max() > 1e-4
 
 
@@ -126,8 +127,8 @@ def test_restart_reproduces_uninterrupted_run(
     run(["fiberIcoFoam"], case, foam_env)
 
     times = written_times(case)
-    assert len(times) == 3, times
-    mid, end = times[1], times[2]
+    assert len(times) == 2, times   # nothing written at the start time
+    mid, end = times[0], times[1]
     # Restart from the middle write time of the first run
     shutil.copytree(case / mid, restarted / mid)
     set_control(restarted, startFrom="latestTime")
@@ -175,40 +176,6 @@ def test_bad_input_is_a_clear_error(what: str, box: Path, foam_env: dict[str, st
         p.write_text(p.read_text().replace("wallInteraction remove;", ""))
     # Nothing written: no new time folder, 0/ untouched
     expect_clean_failure(box, foam_env, message, what)
-
-
-def test_non_finite_state_writes_last_good_state(box: Path, foam_env: dict[str, str]) -> None:
-    """A NaN in a step: FatalError naming the fibre, last good state written first.
-
-    The NaN is provoked through real input: a restart state whose first
-    segment moves at 1e200 m/s, so that the squared cross-flow speed of the
-    dynamic drag overflows to Inf and the joint solve returns NaN.
-    """
-    write_cloud_properties(
-        box, flow="type linear; G (0 1 0 0 0 0 0 0 0);",
-        sets=fiber_set("blowup", "shape straight; direction (0 1 0);", INTERIOR),
-    )
-    set_control(box, endTime="1e-4", writeInterval="1e-4")
-    run(["fiberIcoFoam"], box, foam_env)
-    first = box / "0.0001" / "lagrangian" / "fiberCloud" / "U"
-    lines = first.read_text().splitlines()
-    k = lines.index("(") + 1
-    lines[k] = "(1e200 0 0)"
-    first.write_text("\n".join(lines) + "\n")
-    written_before = first.read_text()
-
-    set_control(box, startFrom="latestTime", endTime="3e-4")
-    proc = run(["fiberIcoFoam"], box, foam_env, check=False)
-    out = proc.stdout + proc.stderr
-    assert proc.returncode != 0
-    assert "non-finite state" in out and "Fibre set blowup, fibre 0" in out, out[-2000:]
-    # The last good state is written at the failing time, and is finite
-    state = read_state(box, "0.0002")["blowup"]
-    assert np.isfinite(state.centre).all() and np.isfinite(state.axis).all()
-    assert state.velocity[0, 0, 0] == 1e200
-    # What was written before is untouched, and nothing later is written
-    assert first.read_text() == written_before
-    assert not (box / "0.0003").exists()
 
 
 def test_commented_example_dictionary_runs(tmp_path: Path, foam_env: dict[str, str]) -> None:
@@ -259,5 +226,5 @@ def test_fast_cellpoint_equals_openfoam_cellpoint(
     for key in a:
         err = np.abs(a[key] - b[key]).max() / np.abs(b[key]).max()
         assert err < 1e-12, f"{key}: {err:.3g}"
-    start = _all_state(case, "0")
+    start = {f"{k}.centre": v.centre for k, v in initial_state(case, foam_env).items()}
     assert np.abs(a["fibers.centre"] - start["fibers.centre"]).max() > 1e-4

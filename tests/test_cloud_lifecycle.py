@@ -1,0 +1,287 @@
+"""Case life cycle of fiberIcoFoam: start, restart, faults (issue 12, docs/model.md
+"Case life cycle: start, restart, faults").
+
+The rules under test, and why each expected value is what it is (none is taken from
+the code under test):
+- nothing is written into the start time; an edited dictionary rerun from the start
+  runs the edit (the placement count is the number of fibres created);
+- a restart reads only a complete state: a time folder written by a run without the
+  cloud's state dictionary, with a field file missing, truncated or of the wrong
+  length is an error naming the folder, and nothing is written;
+- a restart whose dictionary changed an entry that defines the state (the placement
+  here) is an error naming the entry; another changed entry (d here) is a warning
+  and the run uses the new value (the written d is the new one);
+- the initial state of ``checkFiberCloud -writeInitialState`` is a complete state:
+  a run restarted from it equals the fresh run bit for bit (the same arithmetic);
+- a non-finite state stops the run, names the set, the fibre and the likely cause,
+  and writes no time folder; the last complete time then restarts;
+- SIGINT and SIGTERM stop the run with exit 128 + signal and one line naming the
+  last complete time, which restarts;
+- an unwritable VTK folder stops the run (non-zero exit, message).
+Restart exactness (bit-identical trajectories) is tested in test_cloud.py and
+test_cloud_elastic.py.
+"""
+
+from __future__ import annotations
+
+import re
+import shutil
+import signal
+import subprocess
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from foamfiber._results import read_state, written_times
+
+from cloudcase import copy_tutorial, initial_state, run, set_control
+
+pytestmark = pytest.mark.solver
+
+STATE = Path("uniform") / "fiberCloudState"
+FIELDS = Path("lagrangian") / "fiberCloud"
+
+
+@pytest.fixture()
+def shear(tmp_path: Path, foam_env: dict[str, str]) -> Path:
+    """The imposedShear tutorial (50 fibres of 7 segments, linear flow), 20 steps."""
+    case = copy_tutorial("imposedShear", tmp_path)
+    set_control(case, endTime="0.02", deltaT="1e-3", writeInterval="0.01")
+    run(["blockMesh"], case, foam_env)
+    return case
+
+
+def _set_entry(case: Path, entry: str, value: str, env: dict[str, str]) -> None:
+    run(
+        ["foamDictionary", "-entry", entry, "-set", value,
+         str(case / "constant" / "fiberCloudProperties")],
+        case, env,
+    )
+
+
+def _fails(case: Path, env: dict[str, str], *messages: str) -> str:
+    """Run fiberIcoFoam, expect a non-zero exit, the messages and no new folder."""
+    def folders() -> list[str]:
+        return sorted(p.name for p in case.iterdir() if not p.name.startswith("log."))
+
+    before = folders()
+    proc = run(["fiberIcoFoam"], case, env, check=False)
+    out = proc.stdout + proc.stderr
+    assert proc.returncode != 0, out[-2000:]
+    for m in messages:
+        assert m in out, f"{m!r} not in:\n{out[-3000:]}"
+    assert folders() == before
+    return out
+
+
+# --------------------------------------------------------------------------- #
+# start
+# --------------------------------------------------------------------------- #
+def test_edit_then_rerun_runs_the_edit(tmp_path: Path, foam_env: dict[str, str]) -> None:
+    """The issue's row: new, run, set count=3, run runs 3 horizontal fibres, not 17."""
+    foamfiber = shutil.which("foamfiber", path=foam_env["PATH"])
+    assert foamfiber
+
+    def cli(*args: str) -> None:
+        proc = subprocess.run(
+            [foamfiber, *args], cwd=tmp_path, env=foam_env, capture_output=True, text=True,
+            check=False,
+        )
+        assert proc.returncode == 0, proc.stdout[-2000:] + proc.stderr[-2000:]
+
+    cli("new", "imposedShear", "s")
+    case = tmp_path / "s"
+    cli("run", "s")
+    assert not (case / "0" / "lagrangian").exists()
+    assert not (case / "0" / "uniform").exists()
+    last = written_times(case)[-1]
+    assert read_state(case, last)["horizontal"].n_fibers == 17
+    cli("set", "s", "fiberSets.horizontal.placement.count=3")
+    cli("run", "s")
+    assert read_state(case, written_times(case)[-1])["horizontal"].n_fibers == 3
+
+
+def test_initial_state_of_the_checker_restarts_exactly(
+    shear: Path, tmp_path: Path, foam_env: dict[str, str]
+) -> None:
+    """checkFiberCloud -writeInitialState writes a complete state: started from it, the
+    run equals the run from the dictionary bit for bit."""
+    restarted = tmp_path / "restarted"
+    shutil.copytree(shear, restarted)
+    run(["fiberIcoFoam"], shear, foam_env)
+    initial_state(restarted, foam_env)
+    state0 = restarted / "postProcessing" / "fiberCloud" / "initialState" / "0"
+    for part in ("lagrangian", "uniform"):
+        shutil.copytree(state0 / part, restarted / "0" / part)
+    run(["fiberIcoFoam"], restarted, foam_env)
+    assert "Restart: read 50 fibres from 0/lagrangian/fiberCloud" in (
+        restarted / "log.fiberIcoFoam"
+    ).read_text()
+    for field in ("centre", "axis", "U", "omega"):
+        a = (shear / "0.02" / FIELDS / field).read_text()
+        b = (restarted / "0.02" / FIELDS / field).read_text()
+        assert a == b, field
+
+
+# --------------------------------------------------------------------------- #
+# restart: only a complete state, and the dictionary against it
+# --------------------------------------------------------------------------- #
+def _first_half(case: Path, env: dict[str, str]) -> None:
+    """Run to 0.01 and set the case to continue from the latest time to 0.02."""
+    set_control(case, endTime="0.01")
+    run(["fiberIcoFoam"], case, env)
+    set_control(case, startFrom="latestTime", endTime="0.02")
+
+
+def test_restart_with_a_changed_dictionary(shear: Path, foam_env: dict[str, str]) -> None:
+    _first_half(shear, foam_env)
+    # a state-defining entry: error, naming the entry, the values and the fix
+    _set_entry(shear, "fiberSets/horizontal/placement/count", "3", foam_env)
+    _fails(
+        shear, foam_env,
+        "Restart from 0.01: the fibre sets of",
+        "fiberSets.horizontal.placement.count: was 17, now 3",
+        "start the edited case from the initial conditions",
+    )
+    # another entry: a warning naming it, and the run uses the new value
+    _set_entry(shear, "fiberSets/horizontal/placement/count", "17", foam_env)
+    _set_entry(shear, "fiberDefaults/d", "4e-05", foam_env)
+    run(["fiberIcoFoam"], shear, foam_env)
+    log = (shear / "log.fiberIcoFoam").read_text()
+    assert "fiberSets.horizontal.d: was 5.0000000000000002e-05, now 4.0000000000000003e-05;" \
+        " the run uses the new value" in log
+    assert "Restart: read 50 fibres" in log
+    assert np.all(read_state(shear, "0.02")["horizontal"].d == 4e-5)
+    assert np.all(read_state(shear, "0.01")["horizontal"].d == 5e-5)
+
+
+def test_run_folder_without_cloud_state_is_an_error(
+    shear: Path, foam_env: dict[str, str]
+) -> None:
+    """Before: the fibres were silently re-created at their initial positions."""
+    _first_half(shear, foam_env)
+    shutil.rmtree(shear / "0.01" / "lagrangian")
+    (shear / "0.01" / STATE).unlink()
+    _fails(
+        shear, foam_env,
+        "Start time 0.01: the folder",
+        "was written by a run but has no complete state of the fibre cloud fiberCloud",
+        "Remove the folder",
+    )
+
+
+DAMAGE = {
+    "state dictionary missing": (lambda d: (d / STATE).unlink(), "uniform/fiberCloudState)"),
+    "field file missing": (
+        lambda d: (d / FIELDS / "omega").unlink(), "no field file"
+    ),
+    "field file truncated": (
+        lambda d: (d / FIELDS / "axis").write_text((d / FIELDS / "axis").read_text()[:3000]),
+        "axis\" cannot be read",
+    ),
+    "field of the wrong length": (
+        lambda d: (d / FIELDS / "status").write_text(
+            (d / FIELDS / "status").read_text().replace("350{0}", "349{0}")
+        ),
+        "status\" has 349 values, the state",
+    ),
+}
+
+
+@pytest.mark.parametrize("damage", sorted(DAMAGE))
+def test_half_written_state_is_an_error(
+    damage: str, shear: Path, foam_env: dict[str, str]
+) -> None:
+    _first_half(shear, foam_env)
+    spoil, message = DAMAGE[damage]
+    spoil(shear / "0.01")
+    _fails(shear, foam_env, "Start time 0.01", message, "rm -r")
+
+
+# --------------------------------------------------------------------------- #
+# faults
+# --------------------------------------------------------------------------- #
+def test_non_finite_state_stops_without_writing(
+    shear: Path, foam_env: dict[str, str]
+) -> None:
+    """A NaN in a step: FatalError naming the fibre and the cause, nothing written.
+
+    The NaN is provoked through real input: a state whose first segment moves at
+    1e200 m/s, so that the squared cross-flow speed of the dynamic drag overflows
+    to Inf and the joint solve returns NaN. Before: the last good fibre state was
+    written into a new folder without U, p, phi, which did not restart.
+    """
+    _first_half(shear, foam_env)
+    velocity = shear / "0.01" / FIELDS / "U"
+    good = velocity.read_text()
+    lines = good.splitlines()
+    lines[lines.index("(") + 1] = "(1e200 0 0)"
+    velocity.write_text("\n".join(lines) + "\n")
+    out = _fails(
+        shear, foam_env,
+        "Fibre set horizontal, fibre 0: the fibre step gave a non-finite state",
+        "time 0.011, sub-step 1 of 1 (dt = 0.001 s)",
+        "Likely cause: dt = 0.001 s is",
+        "the smallest translational response time of set horizontal (tau = m/A =",
+        "Nothing was written for this time",
+    )
+    assert "0.011" not in [p.name for p in shear.iterdir()], out[-2000:]
+    # the last complete time restarts
+    velocity.write_text(good)
+    run(["fiberIcoFoam"], shear, foam_env)
+    assert written_times(shear)[-1] == "0.02"
+
+
+@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM], ids=["SIGINT", "SIGTERM"])
+def test_signal_stops_cleanly_and_restarts(
+    sig: signal.Signals, shear: Path, foam_env: dict[str, str]
+) -> None:
+    """Before: SIGINT killed the run (during a write it left a half folder)."""
+    set_control(shear, endTime="1000", writeInterval="0.005")
+    log = shear / "log.fiberIcoFoam"
+    with log.open("w") as out:
+        proc = subprocess.Popen(
+            ["fiberIcoFoam", "-case", str(shear)], env=foam_env, stdout=out,
+            stderr=subprocess.STDOUT,
+        )
+        try:
+            deadline = time.monotonic() + 60
+            while not (shear / "0.05" / STATE).is_file():
+                assert time.monotonic() < deadline and proc.poll() is None, log.read_text()
+                time.sleep(0.05)
+            proc.send_signal(sig)
+            returncode = proc.wait(timeout=60)
+        finally:
+            if proc.poll() is None:
+                proc.kill()
+                proc.wait()
+    text = log.read_text()
+    assert returncode == 128 + sig, text[-2000:]
+    m = re.search(
+        rf"fiberIcoFoam: stopped by {sig.name} at time (\S+); last complete time (\S+)\n",
+        text,
+    )
+    assert m, text[-2000:]
+    stopped, last = m.group(1), m.group(2)
+    times = written_times(shear)
+    assert times[-1] == last and float(last) <= float(stopped)
+    # every written time is complete; the last one restarts
+    for t in times:
+        read_state(shear, t)
+    end = f"{float(last) + 0.005:g}"
+    set_control(shear, startFrom="latestTime", endTime=end)
+    run(["fiberIcoFoam"], shear, foam_env)
+    assert written_times(shear)[-1] == end
+
+
+def test_unwritable_vtk_folder_is_an_error(shear: Path, foam_env: dict[str, str]) -> None:
+    """Before: the VTK output was skipped silently, exit 0. A file in place of the
+    folder makes it unwritable also for root (the tests may run as root)."""
+    (shear / "VTK").mkdir()
+    (shear / "VTK" / "fiberCloud").write_text("not a folder\n")
+    proc = run(["fiberIcoFoam"], shear, foam_env, check=False)
+    out = proc.stdout + proc.stderr
+    assert proc.returncode != 0
+    assert "Cannot write" in out and "VTK/fiberCloud" in out, out[-2000:]

@@ -128,6 +128,122 @@ ROWS: dict[str, tuple[str, Edit, str | None]] = {
         _values({"controlDict.deltaT": 2e-3, "controlDict.endTime": 4e-3}),
         OK,
     ),
+    # elastic joints, startEnd, externalTorque (docs/model.md 9.8)
+    "valid flexible set": (
+        "shear",
+        _values(
+            {
+                **ELASTIC,
+                "fiberSets.horizontal.forces": "(viscousDrag strainTorque elasticJoints "
+                "externalTorque)",
+                "fiberSets.horizontal.elasticJoints": "{ E 1e10; G 3.85e9; dampingTime 0; "
+                "equilibrium curvature; curvature (10 0 1); moments explicit; }",
+                "fiberSets.horizontal.externalTorque": "(0 0 1e-12)",
+                "fiberSets.horizontal.startEnd": "clamped",
+            }
+        ),
+        OK,
+    ),
+    "elasticJoints selected, no dictionary": (
+        "shear",
+        _values({"fiberSets.horizontal.forces": ELASTIC["fiberSets.horizontal.forces"]}),
+        "elasticJoints",
+    ),
+    "elasticJoints given, not selected": (
+        "shear",
+        _values({"fiberSets.horizontal.elasticJoints": "{ E 1e9; }"}),
+        None,
+    ),
+    "elasticJoints not a dictionary": (
+        "shear",
+        _values({**ELASTIC, "fiberSets.horizontal.elasticJoints": 1e9}),
+        "elasticJoints",
+    ),
+    "elastic E missing": (
+        "shear",
+        _values({**ELASTIC, "fiberSets.horizontal.elasticJoints": "{ G 1e9; }"}),
+        r"\bE\b",
+    ),
+    "elastic E negative": (
+        "shear",
+        _values({**ELASTIC, "fiberSets.horizontal.elasticJoints": "{ E -1; }"}),
+        r"\bE\b",
+    ),
+    "elastic G negative": (
+        "shear",
+        _values({**ELASTIC, "fiberSets.horizontal.elasticJoints": "{ E 1; G -2; }"}),
+        r"\bG\b",
+    ),
+    "elastic dampingTime negative": (
+        "shear",
+        _values({**ELASTIC, "fiberSets.horizontal.elasticJoints": "{ E 1; dampingTime -1e-3; }"}),
+        "dampingTime",
+    ),
+    "elastic unknown entry": (
+        "shear",
+        _values({**ELASTIC, "fiberSets.horizontal.elasticJoints": "{ E 1; nu 0.3; }"}),
+        None,
+    ),
+    "elastic unknown equilibrium": (
+        "shear",
+        _values({**ELASTIC, "fiberSets.horizontal.elasticJoints": "{ E 1; equilibrium bent; }"}),
+        "equilibrium",
+    ),
+    "elastic unknown moments": (
+        "shear",
+        _values({**ELASTIC, "fiberSets.horizontal.elasticJoints": "{ E 1; moments semi; }"}),
+        "moments",
+    ),
+    "elastic curvature missing": (
+        "shear",
+        _values(
+            {**ELASTIC, "fiberSets.horizontal.elasticJoints": "{ E 1; equilibrium curvature; }"}
+        ),
+        "curvature",
+    ),
+    "elastic curvature of 2 numbers": (
+        "shear",
+        _values(
+            {
+                **ELASTIC,
+                "fiberSets.horizontal.elasticJoints": "{ E 1; equilibrium curvature; "
+                "curvature (1 2); }",
+            }
+        ),
+        "curvature",
+    ),
+    "elastic curvature without equilibrium curvature": (
+        "shear",
+        _values({**ELASTIC, "fiberSets.horizontal.elasticJoints": "{ E 1; curvature (1 0 0); }"}),
+        None,
+    ),
+    "pinned start, thesis scheme": (
+        "shear",
+        _values(
+            {"fiberSets.horizontal.startEnd": "pinned", "fiberSets.horizontal.scheme": "thesis"}
+        ),
+        "scheme",
+    ),
+    "externalTorque selected, missing": (
+        "shear",
+        _values({"fiberSets.horizontal.forces": "(viscousDrag externalTorque)"}),
+        "externalTorque",
+    ),
+    "externalTorque given, not selected": (
+        "shear",
+        _values({"fiberSets.horizontal.externalTorque": "(0 0 1)"}),
+        None,
+    ),
+    "externalTorque of 4 vectors for 7 segments": (
+        "shear",
+        _values(
+            {
+                "fiberSets.horizontal.forces": "(viscousDrag externalTorque)",
+                "fiberSets.horizontal.externalTorque": "((0 0 1) (0 0 1) (0 0 1) (0 0 1))",
+            }
+        ),
+        "externalTorque",
+    ),
     # the rules the Python validator had (each is a rule of the solver too)
     "d <= 0": ("shear", _values({"fiberSets.horizontal.d": -1}), "d"),
     "d per segment with a 0": (

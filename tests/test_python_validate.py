@@ -50,7 +50,15 @@ def _duplicate_set(case: Path) -> None:
     path.write_text(text[:end] + block + "\n" + text[end:])
 
 
-def _shape_file(header: bool, columns: int = 6) -> Edit:
+def _duplicate_keyword(case: Path) -> None:
+    """Give the set ``vertical`` its ``d`` twice."""
+    path = case / CLOUD
+    text = path.read_text()
+    start = text.index("{", text.index("\n    vertical\n")) + 1
+    path.write_text(text[:start] + "\n        d 5e-5;\n        d 6e-5;" + text[start:])
+
+
+def _shape_file(header: bool, columns: int = 6, comment: str = "# ") -> Edit:
     """A file-shaped set ``horizontal``: one straight fibre of 7 segments along x."""
 
     def edit(case: Path) -> None:
@@ -58,7 +66,12 @@ def _shape_file(header: bool, columns: int = 6) -> Edit:
         r = np.array([[0.03 + (i + 0.5) * seg, 0.05, 0.05] for i in range(n)])
         z = np.tile([1.0, 0.0, 0.0], (n, 1))
         rows = np.hstack([r, z])[:, :columns]
-        np.savetxt(case / "constant" / "fibre.dat", rows, header="rx ry rz zx zy zz" * header)
+        np.savetxt(
+            case / "constant" / "fibre.dat",
+            rows,
+            header="rx ry rz zx zy zz" * header,
+            comments=comment,
+        )
         with FoamFile(case / CLOUD) as props:
             del props["fiberSets", "horizontal", "placement"]  # the file gives the centres
             props["fiberSets", "horizontal", "shape"] = "file"
@@ -81,8 +94,9 @@ ELASTIC = {
     "fiberSets.horizontal.initialVelocity": "zero",
 }
 
-# id: (base case, edit, expected verdict: OK, a pattern (regular expression) of the
-# entry the message names, or None when only the agreement of the two paths is asserted)
+# id: (base case, edit, expected verdict: OK, "warn:<pattern>" (accepted with a
+# warning matching it, by both), a pattern (regular expression) of the entry the
+# message names, or None when only the agreement of the two paths is asserted)
 ROWS: dict[str, tuple[str, Edit, str | None]] = {
     # issue 12, "why": the rows that drifted
     "fastCellPoint false": ("cavity", _values({"flow.fastCellPoint": False}), OK),
@@ -125,9 +139,27 @@ ROWS: dict[str, tuple[str, Edit, str | None]] = {
     ),
     "dt above the response time (warning only)": (
         "shear",
-        _values({"controlDict.deltaT": 2e-3, "controlDict.endTime": 4e-3}),
-        OK,
+        _values(  # m/A is about 0.04 s for these fibres in air
+            {
+                "controlDict.deltaT": 0.1,
+                "controlDict.endTime": 0.2,
+                "controlDict.writeInterval": 0.2,
+            }
+        ),
+        "warn:response time",
     ),
+    "explicit elastic moments past their limit (warning only)": (
+        "shear",
+        _values({**ELASTIC, "fiberSets.horizontal.elasticJoints": "{ E 1e10; moments explicit; }"}),
+        "warn:explicit elastic moments",
+    ),
+    "sub-step cap with responseTime": (
+        "shear",
+        _values({"timeStep": "{ type responseTime; factor 1e-9; }"}),
+        "timeStep|sub-steps",
+    ),
+    "duplicate keyword in a set": ("shear", _duplicate_keyword, r"\bd\b"),
+    "shape file with // comments": ("shear", _shape_file(header=True, comment="//"), OK),
     # elastic joints, startEnd, externalTorque (docs/model.md 9.8)
     "valid flexible set": (
         "shear",
@@ -366,6 +398,11 @@ def test_same_verdict_from_validate_and_solver(
         for ln in err.splitlines()
         if ln.startswith("foamfiber validate: ") and "warning: " not in ln
     ]
+    warnings = [
+        ln.removeprefix("foamfiber validate: warning: ")
+        for ln in err.splitlines()
+        if ln.startswith("foamfiber validate: warning: ")
+    ]
     solver_rc, log = _solver(case)
     verdicts = (
         "accepted" if checker_rc == 0 else "refused",
@@ -384,6 +421,13 @@ def test_same_verdict_from_validate_and_solver(
         assert written == [], f"{row}: the refused run wrote {written}"
     if expected == OK:
         assert checker_rc == 0, f"{row}: refused: {messages}"
+    elif expected is not None and expected.startswith("warn:"):
+        assert checker_rc == 0, f"{row}: refused: {messages}"
+        hits = [w for w in warnings if re.search(expected[5:], w)]
+        assert hits, f"{row}: no warning matching {expected[5:]!r}: {warnings}"
+        # the solver warns the same (its warning lines flattened)
+        core = re.sub(r"\s*\(file .*$", "", hits[0])
+        assert _flat(core) in _flat(log), f"{row}: {core!r} not in the solver's log"
     elif expected is not None:
         assert checker_rc != 0, f"{row}: accepted, expected an error naming {expected}"
         assert re.search(expected, messages[0]), (

@@ -38,7 +38,7 @@ def test_case_info_of_a_fresh_and_a_run_case(tmp_path: Path) -> None:
     )
     ff.run_reference(case)
     ran = ff.case_info(case / "reference")
-    assert ran.written_times == ("0", "0.01", "0.02")
+    assert ran.written_times == ("0.01", "0.02")  # nothing written at the start time
     assert {s.name: s.n_fibers_last for s in ran.sets} == {
         "horizontal": 17,
         "vertical": 1,
@@ -47,7 +47,7 @@ def test_case_info_of_a_fresh_and_a_run_case(tmp_path: Path) -> None:
     text = ran.format()
     assert "flow         linear, U0 (0 0 0), G (0 1 0 0 0 0 0 0 0)" in text
     assert "vertical     1 fibres x 7 segments, straight, placement points" in text
-    assert "written      3 times with fibres: 0 0.01 0.02" in text
+    assert "written      2 times with fibres: 0.01 0.02" in text
 
 
 def test_cli_new_set_get_info(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:

@@ -9,8 +9,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from foamfiber._case import CLOUD_PROPERTIES, case_path, read_dictionary
-from foamfiber._results import read_state, set_entries
+from foamfiber._case import CLOUD_PROPERTIES, case_path, merged_set, read_dictionary
+from foamfiber._results import read_state
 from foamfiber._results import written_times as state_times
 from foamfiber._run import has_mesh
 
@@ -233,7 +233,7 @@ def case_info(case: str | os.PathLike[str], *, cloud: str = "fiberCloud") -> Cas
         for name, body in (props.get("fiberSets") or {}).items():
             if not isinstance(body, Mapping):
                 continue
-            entries = set_entries(props, name)
+            entries, _ = merged_set(props, name)
             seg = entries.get("segments")
             forces = entries.get("forces", [])
             forces = [forces] if isinstance(forces, str) else list(forces)

@@ -249,6 +249,7 @@ def render_flow(
     foam = case / "case.foam"
     foam.touch(exist_ok=True)
     reader = pv.POpenFOAMReader(str(foam))
+    reader.reader.Use64BitFloatsOn()  # fields in double precision (points stay float32)
     reader.enable_all_cell_arrays()
     out = Path(out_dir) if out_dir is not None else case / "images"
     out.mkdir(parents=True, exist_ok=True)
@@ -417,16 +418,22 @@ def _render_one(
         )
         fbar.set_label(FIBER_FIELDS[fiber_field])
     if handles:
-        fig.legend(
-            handles=handles,
-            loc="outside lower center",
-            ncol=min(4, len(handles)),
-            title="fibre sets",
-            frameon=True,
-            facecolor="0.6",  # white and black set colours both stand out on grey
-            edgecolor="0.4",
-            framealpha=1.0,
-        )
+        # as many columns as fit the width: nothing clipped
+        for ncol in range(min(4, len(handles)), 0, -1):
+            leg = fig.legend(
+                handles=handles,
+                loc="outside lower center",
+                ncol=ncol,
+                title="fibre sets",
+                frameon=True,
+                facecolor="0.6",  # white and black set colours both stand out on grey
+                edgecolor="0.4",
+                framealpha=1.0,
+            )
+            fig.canvas.draw()
+            if ncol == 1 or leg.get_window_extent().width <= 0.98 * w:
+                break
+            leg.remove()
     fig.savefig(path, dpi=dpi)
     plt.close(fig)
 

@@ -808,47 +808,18 @@ class Results:
         return iter(self.sets.values())
 
 
-def set_entries(props: Mapping[str, Any], name: str) -> dict[str, Any]:
-    """Return a fibre set's entries with ``fiberDefaults`` merged under them.
-
-    Parameters
-    ----------
-    props
-        The contents of ``constant/fiberCloudProperties``.
-    name
-        The fibre set (its keyword in ``fiberSets``).
-
-    Returns
-    -------
-    dict
-        The set's entries; its own entry overrides the default.
-
-    Raises
-    ------
-    KeyError
-        If there is no such set.
-
-    """
-    defaults = props.get("fiberDefaults")
-    merged = dict(defaults) if isinstance(defaults, Mapping) else {}
-    own = props["fiberSets"][name]
-    if isinstance(own, Mapping):
-        merged.update(own)
-    return merged
-
-
 def _set_metadata(case: Path, names: Sequence[str]) -> dict[str, dict[str, Any]]:
     """Per set its densities, fluid density, gravity and inertia model, from the case."""
     path = case / "constant" / "fiberCloudProperties"
     if not path.is_file():
         return {}
-    from foamfiber._case import read_dictionary
+    from foamfiber._case import merged_set, read_dictionary
 
     props = read_dictionary(path)
     out: dict[str, dict[str, Any]] = {}
     for name in names:
         try:
-            entries = set_entries(props, name)
+            entries, _ = merged_set(props, name)
         except (KeyError, TypeError):
             continue
         meta: dict[str, Any] = {

@@ -160,7 +160,8 @@ BAD_INPUTS = {
     ),
     "elasticJoints with solver tikhonov": (
         ELASTIC + " elasticJoints { E 1e9; } solver tikhonov; tikhonovAlpha 1e-8;",
-        "; given: forces 2(viscousDrag elasticJoints), solver tikhonov, scheme projected, startEnd free",
+        "; given: forces 2(viscousDrag elasticJoints), solver tikhonov, scheme projected,"
+        " startEnd free",
     ),
     "startEnd pinned with scheme thesis": (
         "startEnd pinned; scheme thesis;",

@@ -10,7 +10,10 @@ from one run):
     profile_fibres.py              5. callgrind profiles (needs valgrind)
     elastic.py                     6. elastic joints: cost, largest stable step
 
-and writes the targets summary at the top of docs/benchmarks.md.
+and writes the targets summary at the top of docs/benchmarks.md. With --only,
+the sections of the scripts run (and their rows of the targets table) replace
+those of the existing docs/benchmarks.md; the other sections are kept as they
+were, with their own stamps.
 
     . etc/bashrc            # not needed: the scripts source it themselves
     .venv/bin/python benchmarks/run_all.py [--quick] [--only NAME ...]
@@ -47,6 +50,54 @@ SCRIPTS = {
     "profile": (profile_fibres, []),
     "elastic": (elastic, []),
 }
+
+
+def split_sections(text: str) -> tuple[str, dict[str, str], list[str]]:
+    """(text before the first numbered section, {"1": section text, ...}, order)."""
+    import re
+
+    parts = re.split(r"(?m)^(?=## \d+\. )", text)
+    head, sections, order = parts[0], {}, []
+    for part in parts[1:]:
+        key = part.split(".", 1)[0][3:]
+        sections[key] = part.rstrip("\n") + "\n"
+        order.append(key)
+    return head, sections, order
+
+
+def table_rows(text: str, title: str) -> list[str]:
+    """The body rows of the first Markdown table after the heading `title`."""
+    lines = text.splitlines()
+    try:
+        i = lines.index(title)
+    except ValueError:
+        return []
+    rows: list[str] = []
+    for line in lines[i + 1:]:
+        if line.startswith("|"):
+            rows.append(line)
+        elif rows:
+            break
+    return rows[2:]
+
+
+def splice(old: str, new_sections: list[str], new_targets: str) -> str:
+    """Replace, in the old page, the numbered sections given and the target rows given."""
+    head, sections, order = split_sections(old)
+    for sec in new_sections:
+        key = sec.split(".", 1)[0][3:]
+        if key not in sections:
+            order.append(key)
+        sections[key] = sec.rstrip("\n") + "\n"
+    order.sort(key=int)
+    new_rows = table_rows(new_targets, "## Targets")
+    names = {r.split("|")[1].strip() for r in new_rows}
+    kept = [r for r in table_rows(old, "## Targets") if r.split("|")[1].strip() not in names]
+    intro = head.partition("## Targets")[0].rstrip("\n") + "\n\n"
+    if kept or new_rows:
+        table = C.table(["target", "measured (medians)", "status"], [])
+        intro += "## Targets\n\n" + table + "\n" + "\n".join(kept + new_rows) + "\n\n"
+    return intro + ANALYSIS + "\n" + "\n".join(sections[k] for k in order)
 
 
 def met(ok: bool | None) -> str:
@@ -107,6 +158,16 @@ def targets() -> str:
                      (met(all(oks)) if oks else "-")
                      + (" (not for every measure: see section 1)" if oks and not all(oks)
                         and any(oks) else "")))
+    second = speed_vs_error.RESULTS.get("shear_target")
+    if second:
+        c_def, c_sec = second
+        ratio = c_def / c_sec
+        rows.append((
+            f"at a deviation of {C.fmt(speed_vs_error.SHEAR_TARGET)} l in the shear case, "
+            ">= 10x cheaper than the first-order default (scheme extrapolated, second order)",
+            f"default {C.fmt(c_def)}, second order {C.fmt(c_sec)} CPU s per simulated s: "
+            f"{C.fmt(ratio)} x",
+            met(ratio >= 10) if math.isfinite(ratio) else "-"))
     if not rows:
         return ""
     return "## Targets\n\n" + C.table(["target", "measured (medians)", "status"], rows) + "\n"
@@ -165,6 +226,15 @@ measured ones.
   `partialPivLu().inverse()` per block). What would cut it
   further: series for the logarithm and `beta` at the small joint angles of stiff
   fibres, a column-SIMD LU, and the vectorised multi-fibre layout above.
+- **Second-order scheme (`scheme extrapolated`, docs/model.md 7.1).** One step is
+  three projected steps plus an O(N) projection, about 3.3x the CPU time of a
+  projected step (section 1). On the shear fibre the first-order error of the default
+  grows with the simulated time while the second-order one stays small, so at the
+  errors users ask for it is much cheaper (the target row above); on the pendulum the
+  projected scheme is already second order in the period (symmetry) and the
+  extrapolation only multiplies the cost, so it loses there, which is why it is not the
+  default. What would cut it: sharing the per-segment resistance pass between the
+  full step and the first half step (they start from the same state).
 - **Thesis scheme.** Per step it is 20-35 % cheaper than the projected scheme (no
   rotation, no chain and velocity rebuild), but it is less accurate per step and, with
   cylinder inertia, diverges once |z| has grown enough for the axial inertia to turn
@@ -206,6 +276,18 @@ def main(argv: list[str] | None = None) -> int:
         "run; the machine is shared, so compare ratios rather than absolute times.*\n",
     ]
     text = "\n".join(head) + "\n" + targets() + "\n" + ANALYSIS + "\n" + "\n".join(sections)
+    if args.only and args.output.exists():
+        old = args.output.read_text()
+        first = old.split("\n## Targets", 1)
+        # the page head (stamp) of the first full run is kept, plus a note
+        note = (f"*Sections {', '.join(s.split('.', 1)[0][3:] for s in sections)} and their "
+                f"targets regenerated by `{cmd}` on {time.strftime('%Y-%m-%d %H:%M')} "
+                f"(commit `{C.commit()}`); the others are from the run stamped above.*\n")
+        old = first[0].rstrip("\n") + "\n\n" + note + ("\n## Targets" + first[1]
+                                                       if len(first) > 1 else "")
+        old = "\n".join(line for line in old.splitlines()
+                         if not line.startswith("*Sections ") or line == note.strip()) + "\n"
+        text = splice(old, sections, targets())
     args.output.parent.mkdir(parents=True, exist_ok=True)
     args.output.write_text(text)
     print(f"run_all: wrote {args.output}", file=sys.stderr)

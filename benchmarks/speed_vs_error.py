@@ -15,8 +15,9 @@ Two cases, both run by the C++ core through ``fiberCoreDriver`` (scene files):
   (``--substeps``) the same fibre in fiberIcoFoam with the analytic linear
   flow and n fibre sub-steps per flow step, its cost taken from the log line.
 
-Methods: scheme projected (default) or thesis (2.30-2.31 as published), solver
-direct (default) or tikhonov (alpha 1e-6). The cost is the CPU time per
+Methods: scheme projected (default), thesis (2.30-2.31 as published) or
+extrapolated (second order, docs/model.md 7.1), solver direct (default) or
+tikhonov (alpha 1e-6). The cost is the CPU time per
 simulated second: the CPU time of one step of that method (a long run minus a
 0-step run of the same scene, median of repeats, interleaved) divided by dt.
 
@@ -54,7 +55,9 @@ METHODS = [
     ("projected", "direct", "projected + direct (default)"),
     ("thesis", "direct", "thesis scheme 2.30-2.31 + direct"),
     ("projected", "tikhonov", "projected + Tikhonov (alpha 1e-6)"),
+    ("extrapolated", "direct", "extrapolated + direct (second order)"),
 ]
+SHEAR_TARGET = 1e-2  # deviation [l] of the second-order target
 DT_OUT = 0.01  # output interval of the trajectories [s]
 
 
@@ -342,6 +345,7 @@ STYLE = {
     ("projected", "direct"): dict(color="C0", marker="o"),
     ("thesis", "direct"): dict(color="C3", marker="s"),
     ("projected", "tikhonov"): dict(color="C2", marker="^", linestyle="--"),
+    ("extrapolated", "direct"): dict(color="C4", marker="v"),
 }
 
 
@@ -394,24 +398,28 @@ def pareto(x: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return np.array(fx), np.array(fy)
 
 
-def cost_ratio(rows: list[dict], costs: dict, key: str) -> dict:
-    """Cost of the thesis scheme over the default at equal error.
+def front(rows: list[dict], costs: dict, key: str,
+          scheme: str) -> tuple[np.ndarray, np.ndarray]:
+    """Pareto front (cost per simulated second, error) of a scheme, solver direct."""
+    sel = [r for r in rows if r["scheme"] == scheme and r["solver"] == "direct"
+           and not r["diverged"]]
+    return pareto(np.array([costs[scheme, "direct"] / r["dt"] for r in sel]),
+                  np.array([r[key] for r in sel]))
+
+
+def cost_ratio(rows: list[dict], costs: dict, key: str, base: str = "projected",
+               other: str = "thesis") -> dict:
+    """Cost of scheme `other` over scheme `base` at equal error.
 
     Each method's runs are reduced to its Pareto front (the cheapest run reaching
     each error). At every front point of either method whose error lies within
     the other front's range, the other's cost is interpolated log-log: an exact
-    ratio. A thesis point less accurate than the default's cheapest run gives a
-    lower bound (cost / cheapest default cost); a default point more accurate
-    than any thesis run is counted as unreachable for the thesis scheme.
+    ratio. An `other` point less accurate than the base's cheapest run gives a
+    lower bound (cost / cheapest base cost); a base point more accurate than any
+    `other` run is counted as unreachable for `other`.
     """
-    def front(scheme: str) -> tuple[np.ndarray, np.ndarray]:
-        sel = [r for r in rows if r["scheme"] == scheme and r["solver"] == "direct"
-               and not r["diverged"]]
-        return pareto(np.array([costs[scheme, "direct"] / r["dt"] for r in sel]),
-                      np.array([r[key] for r in sel]))
-
-    xa, ya = front("projected")
-    xb, yb = front("thesis")
+    xa, ya = front(rows, costs, key, base)
+    xb, yb = front(rows, costs, key, other)
     res = dict(median=math.nan, smallest=math.nan, exact=0, bound=math.nan, unreachable=0,
                best_default=float(ya.min()) if len(ya) else math.nan,
                best_thesis=float(yb.min()) if len(yb) else math.nan)
@@ -420,24 +428,49 @@ def cost_ratio(rows: list[dict], costs: dict, key: str) -> dict:
     if len(yb) < 1:  # every thesis run diverged
         res["unreachable"] = len(ya)
         return res
-    exact, lower = [], []
+    exact, lower, pairs = [], [], []
     for c_t, e_t in zip(xb, yb, strict=True):
         if ya.min() <= e_t <= ya.max():
             exact.append(c_t / C.loglog_interp(xa, ya, e_t) if len(ya) > 1 else c_t / xa[0])
+            pairs.append((float(e_t), exact[-1]))
         elif e_t > ya.max():
             lower.append(c_t / xa.min())
     for c_d, e_d in zip(xa, ya, strict=True):
         if yb.min() <= e_d <= yb.max():
             exact.append((C.loglog_interp(xb, yb, e_d) if len(yb) > 1 else xb[0]) / c_d)
+            pairs.append((float(e_d), exact[-1]))
         elif e_d < yb.min():
             res["unreachable"] += 1
     exact = [x for x in exact if math.isfinite(x)]
+    res["pairs"] = sorted(p for p in pairs if math.isfinite(p[1]))
     if exact:
         res.update(median=float(np.median(exact)), smallest=float(np.min(exact)),
-                   exact=len(exact))
+                   largest=float(np.max(exact)), exact=len(exact))
     if lower:
         res["bound"] = float(np.max(lower))
     return res
+
+
+def second_order_rows(measures: list[tuple[str, list[dict], dict, str]]) -> list[tuple]:
+    """Cost of the default over the second-order scheme at equal error, per measure:
+    the ratios at the front points (> 1: the second-order scheme is cheaper), the
+    errors where it is more expensive, and default points it does not reach."""
+    out = []
+    for name, rows, costs, key in measures:
+        res = cost_ratio(rows, costs, key, base="extrapolated", other="projected")
+        losses = [e for e, r in res.get("pairs", []) if r < 1]
+        where = ("nowhere" if not losses else
+                 f"{len(losses)} of {res['exact']} points, errors {C.fmt(min(losses))} "
+                 f"to {C.fmt(max(losses))}")
+        out.append((name, res["median"], res["smallest"], res.get("largest", math.nan),
+                    res["exact"], where, res["best_thesis"], res["best_default"]))
+    return out
+
+
+def at_error(rows: list[dict], costs: dict, key: str, scheme: str, err: float) -> float:
+    """Cost per simulated second of a scheme at the error err (log-log along its front)."""
+    x, y = front(rows, costs, key, scheme)
+    return C.loglog_interp(x, y, err)
 
 
 def main(argv: list[str] | None = None) -> str:
@@ -577,9 +610,36 @@ def main(argv: list[str] | None = None) -> str:
                         "lower bound", "default points the thesis never reaches",
                         "smallest error, default", "smallest error, thesis"], rat))
     out.append("\n" + C.stamp(cmd) + "\n")
+    out.append("### Cost at equal error: default / second-order scheme\n")
+    second = second_order_rows([
+        ("pendulum period error", p_rows, p_cost, "period"),
+        ("pendulum energy drift", p_rows, p_cost, "energy"),
+        ("shear trajectory deviation", s_rows, s_cost, "dev"),
+        ("shear deviation at t_end", s_rows, s_cost, "dev_end"),
+    ])
+    c_def = at_error(s_rows, s_cost, "dev", "projected", SHEAR_TARGET)
+    c_sec = at_error(s_rows, s_cost, "dev", "extrapolated", SHEAR_TARGET)
+    out.append(
+        "CPU time of the default (projected, first order) scheme divided by that of "
+        "`scheme extrapolated` (second order, docs/model.md 7.1) at the same error, "
+        "computed as above from the two Pareto fronts (> 1: the second-order scheme is "
+        "cheaper). *Loses at*: the front points where the ratio is below 1. One step of "
+        "the second-order scheme is three projected steps and a projection: "
+        f"{C.fmt(s_cost['extrapolated', 'direct'] / s_cost['projected', 'direct'])} x the "
+        f"default's CPU time per step on the shear fibre, "
+        f"{C.fmt(p_cost['extrapolated', 'direct'] / p_cost['projected', 'direct'])} x on "
+        "the pendulum.\n")
+    out.append(C.table(["error measure", "median ratio", "smallest ratio", "largest ratio",
+                        "exact ratios", "loses at", "smallest error, default",
+                        "smallest error, second order"], second))
+    out.append(
+        f"\nAt a deviation of {SHEAR_TARGET:g} l in the shear case (max over the run): "
+        f"default {C.fmt(c_def)} CPU s per simulated s, second order {C.fmt(c_sec)}: "
+        f"**{C.fmt(c_def / c_sec)} x** cheaper (target: at least 10).\n")
+    out.append("\n" + C.stamp(cmd) + "\n")
     text = "\n".join(out)
     RESULTS.update(p_rows=p_rows, s_rows=s_rows, p_cost=p_cost, s_cost=s_cost, ratios=rat,
-                   sub_rows=sub_rows)
+                   sub_rows=sub_rows, second=second, shear_target=(c_def, c_sec))
     return text
 
 

@@ -15,8 +15,9 @@ dt)`` steps, at most 50000. It also reports the largest dt without blow-up
 (finite and ``|w| < 1e4`` only), which is what the published (thesis) scheme
 can reach at all: it never keeps ``|z| = 1``.
 
-Options: the default (cylinder inertia, projected scheme, direct solver) and
-the thesis scheme (cylinder inertia, 2.30-2.31 as published).
+Options: the default (cylinder inertia, projected scheme, direct solver), the
+thesis scheme (cylinder inertia, 2.30-2.31 as published) and the second-order
+scheme (cylinder inertia, extrapolated, docs/model.md 7.1).
 
     .venv/bin/python benchmarks/stability.py [--quick]
 
@@ -95,7 +96,8 @@ def cases() -> list[Case]:
     ]
 
 
-OPTIONS = {"default (cylinder, projected)": "projected", "thesis scheme (cylinder)": "thesis"}
+OPTIONS = {"default (cylinder, projected)": "projected", "thesis scheme (cylinder)": "thesis",
+           "second order (cylinder, extrapolated)": "extrapolated"}
 
 
 def n_steps(dt: float, t_min: float) -> int:

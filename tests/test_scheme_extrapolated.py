@@ -336,3 +336,54 @@ def test_cpp_agrees_with_numpy_coupled(case: str, tmp_path: Path,
     if extra.get("start_end") == "pinned":
         p0 = fib.r[:, 0] - 0.5 * L * fib.z[:, 0]
         assert np.abs(cpp.r[:, 0] - 0.5 * L * cpp.z[:, 0] - p0).max() < 1e-15
+
+
+# --------------------------------------------------------------------------- #
+# stability matrix (docs/benchmarks.md section 4)
+# --------------------------------------------------------------------------- #
+def _response_time(aspect: float) -> float:
+    from foamfiber.reference import resistance_from_aspect_ratio
+
+    d = L / aspect
+    m = RHO * math.pi * d * d / 4 * L
+    ya = float(resistance_from_aspect_ratio(cox_aspect_ratio(aspect)).YA)
+    return m / (3 * math.pi * AIR.eta * L * ya)
+
+
+STABILITY_ROWS = {
+    "shear 100 1/s, thesis fibre": (GAMMA, None, 7, 20.0, False, 1e-4),
+    "dt = 10 response times, shear 100": (GAMMA, None, 7, 20.0, False,
+                                          10 * _response_time(20.0)),
+    "N = 50, shear 100": (GAMMA, None, 50, 20.0, False, 1e-4),
+    "l/d = 5, shear 100": (GAMMA, None, 7, 5.0, False, 1e-4),
+    "l/d = 5, shear 100, dt = 0.1 s (safeguard)": (GAMMA, None, 7, 5.0, False, 0.1),
+    "l/d = 5, shear 100, dt = 1 s (safeguard)": (GAMMA, None, 7, 5.0, False, 1.0),
+    "l/d = 100, shear 100": (GAMMA, None, 7, 100.0, False, 1e-4),
+    "l/d = 1000, shear 100": (GAMMA, None, 7, 1000.0, False, 1e-4),
+    "settling in still air": (0.0, (0.0, 0.0, 0.0), 7, 20.0, True, 1e-4),
+    "uniform flow (1, 0.5, 0)": (0.0, (1.0, 0.5, 0.0), 7, 20.0, False, 1e-4),
+}
+
+
+@pytest.mark.parametrize("row", list(STABILITY_ROWS))
+def test_stability_matrix(row: str, tmp_path: Path, foam_env: dict[str, str]) -> None:
+    """The rows of benchmarks/stability.py (bent fibre, all terms, cylinder inertia) in
+    scheme extrapolated, max(200, 0.05 s/dt) steps: finite, ||z|-1| < 1e-12, gaps
+    < 1e-6 l, final |w| < 1e4 1/s; plus l/d = 5 at dt = 0.1 and 1 s, where the
+    extrapolation without the safeguard of docs/model.md 7.1 blows up."""
+    rate, u0, n_seg, aspect, gravity, dt = STABILITY_ROWS[row]
+    s = np.linspace(0, 1, n_seg)
+    dirs = np.stack((np.cos(1.2 * s), np.sin(1.2 * s), 0.4 * np.sin(3 * s)), axis=-1)
+    z = dirs / np.linalg.norm(dirs, axis=-1, keepdims=True)
+    ends = np.array([-0.5 * n_seg * L, 1e-3, 0.0]) + np.cumsum(L * z, axis=0)
+    fib = make_fibers((ends - 0.5 * L * z)[None], z[None], d=L / aspect, l=L, rho=RHO)
+    flow = LinearFlow.shear(rate) if u0 is None else LinearFlow(np.array(u0))
+    opts = Options(gravity=np.array([0.0, 0.0, -9.81]) if gravity else None,
+                   scheme="extrapolated")
+    steps = int(min(50000, max(200, math.ceil(0.05 / dt))))
+    st = _driver(Scene(fibers=fib, flow=flow, dt=dt, n_steps=steps, options=opts, fluid=AIR),
+                 tmp_path, foam_env)
+    assert all(np.isfinite(a).all() for a in (st.r, st.z, st.v, st.w))
+    assert st.max_axis_error < 1e-12
+    assert st.max_joint_gap < 1e-6
+    assert float(np.abs(st.w).max()) < 1e4

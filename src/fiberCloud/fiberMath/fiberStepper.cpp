@@ -381,6 +381,11 @@ void FiberStepper::solveTikhonov(const int n)
 namespace
 {
 
+//- Scheme extrapolated (docs/model.md 7.1): largest difference [rad]
+//  between the two estimates, |z_a - z_b| and dt |w_a - w_b|, that is
+//  extrapolated; beyond it the step keeps the two half steps
+const double extrapolationLimit = 0.1;
+
 //- sin(a) and 1 - cos(a) to full precision; Taylor series (Horner) for
 //  |a| < 0.1 (truncation below 1e-18 relative), the library otherwise
 inline void sinOneMinusCos(const double a, double& sa, double& omc)
@@ -1126,6 +1131,31 @@ StepDiagnostics FiberStepper::stepExtrapolated
             )
         )
     );
+
+    // Safeguard: a step that does not resolve the rotation (the two
+    // estimates differ by more than extrapolationLimit rad in an axis or
+    // in dt times an angular velocity) keeps a, the two half steps
+    double gap = 0;
+    for (int i = 0; i < N; ++i)
+    {
+        gap = std::max(gap, (z[i] - zB_[i]).norm());
+        gap = std::max(gap, dt*(w[i] - wB_[i]).norm());
+    }
+    if (!(gap <= extrapolationLimit))
+    {
+        for (int k = 0; k + 1 < N; ++k)
+        {
+            X_[k] = Xa_[k];
+            if (moments)
+            {
+                Y_[k] = Ya_[k];
+            }
+        }
+        anchor_ = anchorA;
+        chainDiagnostics(N, c, r, z, diag);
+        diag.maxFrameError = frameError(N, y, z);
+        return diag;
+    }
 
     // Joint forces, moments, anchor force: 2 X_a - X_b
     for (int k = 0; k + 1 < N; ++k)

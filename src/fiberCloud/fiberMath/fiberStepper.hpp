@@ -267,7 +267,9 @@ public:
     //  2 c_a - c_b (free start), and the chain and its velocities rebuilt
     //  as in section 7 (from P_0 pinned; segment 0 kept clamped). Joint
     //  forces, moments and the anchor force: 2 X_a - X_b (X_a of the
-    //  second half step); Reynolds numbers those of the old state.
+    //  second half step); Reynolds numbers those of the old state. A step
+    //  that does not resolve the rotation (|z_a - z_b| or dt |w_a - w_b|
+    //  above 0.1 for a segment) keeps a, the two half steps.
     //  Throws std::invalid_argument for a missing input the options need,
     //  N < 1 or dt <= 0; elastic joints and fixed start ends need solver
     //  direct and scheme projected or extrapolated (checked by the

@@ -777,6 +777,10 @@ def _tikhonov(
 
 FlowSampler = Callable[[FloatArray], FlowAtCentres]
 
+#: ``scheme="extrapolated"``: largest difference [rad] between the two estimates,
+#: ``|z_a - z_b|`` and ``dt |w_a - w_b|``, that is extrapolated (docs/model.md 7.1)
+EXTRAPOLATION_LIMIT = 0.1
+
 
 def step(
     fibers: FiberSet,
@@ -1241,7 +1245,9 @@ def _step_extrapolated(
     start); the chain and its velocities are rebuilt from the combined axes
     and angular velocities as in section 7 (from ``P_0`` pinned, segment 0
     kept clamped). Joint forces and moments: ``2 X_a - X_b`` with ``X_a`` of
-    the second half step. Reynolds numbers: those of the old state.
+    the second half step. Reynolds numbers: those of the old state. A fibre for
+    which ``|z_a - z_b|`` or ``dt |w_a - w_b|`` exceeds ``EXTRAPOLATION_LIMIT`` at
+    a segment (the step does not resolve its rotation) takes ``a``.
     """
     if not (dt > 0.0 and math.isfinite(dt)):
         raise ValueError(f"dt must be positive and finite, got {dt!r}")
@@ -1282,17 +1288,34 @@ def _step_extrapolated(
     else:
         r_new = _anchored_chain(z_new, l, fibers.r[:, 0])
         v_new = p + (2.0 * a.v[:, 0] - b.v[:, 0])[:, None, :]
-    new = FiberSet._trusted(r_new, z_new, v_new, w_new, fibers, y_new)
-
-    axis_err, gap, reynolds = _invariants(
-        r_new, z_new, half_l, fibers.d, u0, fibers.v, fluid
-    )
     moments = None
     if da.joint_moments is not None and db.joint_moments is not None:
         moments = 2.0 * da.joint_moments - db.joint_moments
     solved = None
     if da.solved_velocity is not None and db.solved_velocity is not None:
         solved = 2.0 * da.solved_velocity - db.solved_velocity
+    forces = 2.0 * da.joint_forces - db.joint_forces
+
+    # Safeguard, per fibre: a step that does not resolve the rotation keeps a
+    # (the two half steps)
+    gap_f = np.maximum(np.max(_norm(a.z - b.z), axis=1), dt * np.max(_norm(a.w - b.w), axis=1))
+    keep = ~(gap_f <= EXTRAPOLATION_LIMIT)
+    if keep.any():
+        r_new[keep], z_new[keep], v_new[keep], w_new[keep] = (
+            a.r[keep], a.z[keep], a.v[keep], a.w[keep]
+        )
+        if y_new is not None and a.y is not None:
+            y_new[keep] = a.y[keep]
+        forces[keep] = da.joint_forces[keep]
+        if moments is not None and da.joint_moments is not None:
+            moments[keep] = da.joint_moments[keep]
+        if solved is not None and da.solved_velocity is not None:
+            solved[keep] = da.solved_velocity[keep]
+    new = FiberSet._trusted(r_new, z_new, v_new, w_new, fibers, y_new)
+
+    axis_err, gap, reynolds = _invariants(
+        r_new, z_new, half_l, fibers.d, u0, fibers.v, fluid
+    )
     residual = max(
         d1.max_constraint_residual, da.max_constraint_residual, db.max_constraint_residual
     )
@@ -1301,7 +1324,7 @@ def _step_extrapolated(
         gap,
         residual,
         reynolds,
-        2.0 * da.joint_forces - db.joint_forces,
+        forces,
         _frame_error(y_new, z_new),
         moments,
         solved,

@@ -174,7 +174,8 @@ def test_missing_case(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> Non
 def test_invalid_parameter_cli(case: Path, capsys: pytest.CaptureFixture[str]) -> None:
     before = (case / "constant" / "fiberCloudProperties").read_bytes()
     assert main(["set", str(case), "fiberSets.horizontal.d=-1"]) == 1
-    (line,) = _stderr_lines(capsys)
+    line, hint = _stderr_lines(capsys)
+    assert hint.startswith("foamfiber set: nothing changed: the edited case is refused")
     assert line.startswith("foamfiber set: ") and "'d' of fibre set horizontal" in line, line
     assert "-1: must be > 0" in line and "fiberCloudProperties" in line
     assert main(["set", str(case), "nonsense.key=1"]) == 1

@@ -70,9 +70,17 @@ def _warn(command: str, warnings: list[str]) -> None:
 
 def _set(args: argparse.Namespace) -> int:
     from foamfiber._case import set_parameters
+    from foamfiber._validate import InvalidParameterError
 
     values = _assignments(args.assignments)
-    _warn("set", set_parameters(args.case, values, validate=not args.no_validate))
+    try:
+        _warn("set", set_parameters(args.case, values, validate=not args.no_validate))
+    except InvalidParameterError as exc:
+        hint = (
+            "nothing changed: the edited case is refused (fix several entries in one "
+            "'foamfiber set', or write with --no-validate)"
+        )
+        raise InvalidParameterError([*exc.problems, hint]) from None
     return 0
 
 

@@ -10,14 +10,14 @@ length, and writes
 - regimes.md: the table, fiberIcoFoam and the reference side by side;
 - images/endToEnd.png: R/L against gammadot t for every S (matplotlib);
 - images/shapes.png: the fibre shapes at several gammadot t for one rigid, one
-  springy and one snake case (pyvista, off screen).
+  springy and one snake case, each about its centre, with a scale bar
+  (matplotlib).
 
 Usage: python plotRegimes.py [CASE]
 """
 
 from __future__ import annotations
 
-import os
 import sys
 import time
 from pathlib import Path
@@ -28,8 +28,6 @@ from foamfiber import read_results
 from foamfiber import reference as ref
 from foamfiber._case import read_dictionary
 from foamfiber._regimes_post import SetRegime, case_regimes, regime_table
-
-os.environ.setdefault("VTK_DEFAULT_OPENGL_WINDOW", "vtkEGLRenderWindow")
 
 SHAPE_STRAINS = (0.0, 3.5, 4.5, 5.0, 5.5, 6.5, 12.0)  # gammadot t of the shape panel
 REGIMES = ("rigid rotation", "springy rotation", "snake turn")
@@ -52,7 +50,7 @@ def plot_end_to_end(regimes: list[SetRegime], path: Path) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, ax = plt.subplots(figsize=(8, 5), dpi=120)
+    fig, ax = plt.subplots(figsize=(8, 5), dpi=120, layout="constrained")
     cmap = plt.get_cmap("viridis")
     for k, g in enumerate(regimes):
         ax.plot(
@@ -61,71 +59,78 @@ def plot_end_to_end(regimes: list[SetRegime], path: Path) -> None:
             color=cmap(k / max(1, len(regimes) - 1)),
             label=f"S = {g.stiffness_ratio:.2g} ({g.regime.split()[0]})",
         )
-    ax.axhline(0.99, color="0.6", lw=0.8, ls="--")
-    ax.axhline(0.7, color="0.6", lw=0.8, ls=":")
+    # the regime limits of docs/model.md 9.10
+    ax.axhline(0.99, color="0.4", lw=0.8, ls="--")
+    ax.axhline(0.7, color="0.4", lw=0.8, ls=":")
+    ax.text(
+        11.9, 0.985, "rigid / springy limit 0.99", ha="right", va="top", fontsize=8, color="0.3"
+    )
+    ax.text(11.9, 0.69, "springy / snake limit 0.7", ha="right", va="top", fontsize=8, color="0.3")
     ax.set_xlabel(r"$\dot\gamma t$")
     ax.set_ylabel("R / L")
     ax.set_title("End-to-end length over one flip (fiberIcoFoam)")
     ax.set_ylim(0.0, 1.05)
-    ax.legend(fontsize=8, loc="lower left", ncol=2)
+    ax.legend(fontsize=8, loc="lower left", ncol=2, title="bending ratio S (regime)")
     ax.grid(alpha=0.3)
-    fig.tight_layout()
     fig.savefig(path)
     plt.close(fig)
 
 
-def plot_shapes(case: Path, examples: list[SetRegime], path: Path) -> None:
-    """Fibre shapes over time: a row per example set, a column per gammadot t."""
-    import pyvista as pv
+def plot_shapes(
+    case: Path, examples: list[SetRegime], path: Path, *, shear: float, start: float
+) -> None:
+    """Fibre shapes over time: a row per example set, a column per gammadot t (matplotlib).
 
-    pv.OFF_SCREEN = True
-    res = read_results(case)
-    pitch = 26e-3  # [m] between the panels (the fibre is 20 mm long)
+    Each shape is drawn about its own centre (the mean of its joints) at the
+    same scale in every panel, with a 5 mm scale bar in the first.
+    """
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    res = read_results(case, initial=True)
+    colours = {"rigid rotation": "#0072b2", "springy rotation": "#e69f00", "snake turn": "#d55e00"}
     n_rows, n_cols = len(examples), len(SHAPE_STRAINS)
-    width, height = (n_cols + 0.6) * pitch, (n_rows + 0.5) * pitch  # [m] shown
-    plotter = pv.Plotter(off_screen=True, window_size=[1800, int(1800 * height / width)])
-    plotter.set_background("white")
-    colours = {"rigid rotation": "royalblue", "springy rotation": "darkorange"}
-    labels, label_points = [], []
+    fig, axes = plt.subplots(
+        n_rows,
+        n_cols,
+        figsize=(1.6 * n_cols + 1.2, 1.7 * n_rows + 0.6),
+        dpi=150,
+        squeeze=False,
+        layout="constrained",
+    )
+    half = 11e-3  # [m] half width of a panel (the fibre is 20 mm long)
     for row, g in enumerate(examples):
         s = res[g.name]
         joints = s.joints()[:, 0]  # (T, N + 1, 3)
+        strain = shear * (s.times - start)
         for col, gt in enumerate(SHAPE_STRAINS):
-            if gt > g.strain[-1] + 1e-9:
-                continue
-            k = int(np.argmin(np.abs(g.strain - gt)))
-            p = joints[k].copy()
-            p[:, 2] = 0.0
-            p += np.array([col * pitch, -row * pitch, 0.0])
-            line = pv.lines_from_points(p)
-            plotter.add_mesh(
-                line.tube(radius=3.5e-4, n_sides=10),
-                color=colours.get(g.regime, "crimson"),
-                smooth_shading=True,
-            )
+            ax = axes[row, col]
+            ax.set_xlim(-half, half)
+            ax.set_ylim(-half, half)
+            ax.set_aspect("equal")
+            ax.set_xticks([])
+            ax.set_yticks([])
+            for side in ax.spines.values():
+                side.set_color("0.8")
             if row == 0:
-                labels.append(f"gammadot t = {g.strain[k]:.3g}")
-                label_points.append([(col - 0.4) * pitch, 0.6 * pitch, 0.0])
-        labels.append(f"S = {g.stiffness_ratio:.2g}: {g.regime}")
-        label_points.append([-0.45 * pitch, -row * pitch + 0.4 * pitch, 0.0])
-    plotter.add_point_labels(
-        np.array(label_points),
-        labels,
-        font_size=18,
-        text_color="black",
-        shape_opacity=0.0,
-        show_points=False,
-        always_visible=True,
-        justification_horizontal="left",
-    )
-    plotter.view_xy()
-    plotter.camera.parallel_projection = True
-    centre = ((n_cols - 1) * pitch / 2, -(n_rows - 1) * pitch / 2 + 0.1 * pitch, 0.0)
-    plotter.camera.focal_point = centre
-    plotter.camera.position = (centre[0], centre[1], 1.0)
-    plotter.camera.parallel_scale = height / 2
-    plotter.screenshot(str(path))
-    plotter.close()
+                ax.set_title(rf"$\dot\gamma t = {gt:g}$", fontsize=10)
+            if col == 0:
+                ax.set_ylabel(f"S = {g.stiffness_ratio:.2g}\n{g.regime}", fontsize=9)
+            if gt > strain[-1] + 1e-6:
+                continue
+            k = int(np.argmin(np.abs(strain - gt)))
+            p = joints[k, :, :2] - joints[k, :, :2].mean(axis=0)
+            ax.plot(p[:, 0], p[:, 1], "-", color=colours[g.regime], lw=2.5, solid_capstyle="round")
+    # scale bar: 5 mm in the first panel
+    ax = axes[-1, 0]
+    x0, y0 = -0.8 * half, -0.85 * half
+    ax.plot([x0, x0 + 5e-3], [y0, y0], "k-", lw=2)
+    ax.text(x0 + 2.5e-3, y0 + 0.06 * half, "5 mm", ha="center", va="bottom", fontsize=8)
+    fig.suptitle("Fibre shapes over one flip in simple shear (each about its centre)", fontsize=11)
+    fig.savefig(path)
+    plt.close(fig)
 
 
 def main(case: Path) -> int:
@@ -161,7 +166,13 @@ def main(case: Path) -> int:
     images = case / "images"
     images.mkdir(exist_ok=True)
     plot_end_to_end(regimes, images / "endToEnd.png")
-    plot_shapes(case, _examples(regimes), images / "shapes.png")
+    plot_shapes(
+        case,
+        _examples(regimes),
+        images / "shapes.png",
+        shear=shear,
+        start=float(control.get("startTime", 0.0)),
+    )
     t3 = time.perf_counter()
     print(
         f"times: results {t1 - t0:.1f} s, reference study {t2 - t1:.1f} s, pictures {t3 - t2:.1f} s"

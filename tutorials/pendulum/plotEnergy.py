@@ -1,6 +1,9 @@
 """Energies and period of the two-rod pendulum (thesis chapter 4, Figs. 4.3-4.4).
 
-Reads the rod states that fiberIcoFoam wrote at every write time, computes per
+Reads the rod states that fiberIcoFoam wrote at every write time, preceded by
+the initial state that ``checkFiberCloud -writeInitialState`` writes (the
+solver writes nothing at the start time; without it the series starts at the
+first written time and theta0 is taken there), computes per
 rod the potential energy E_p = m g l/2 (1 - cos theta) (eq. 4.12), the
 translational and rotational kinetic energies E_kt = m v^2/2, E_kr = I w^2/2
 (eqs. 4.13-4.14, I = m l^2/12) and their sum (4.15), and the period from the
@@ -26,7 +29,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
 
-from foamfiber._results import read_state, written_times
+from foamfiber import read_results
 
 M, L, G = 1.0, 1.0, 9.81
 INERTIA = M * L * L / 12.0
@@ -42,12 +45,15 @@ def ellipk(k: float) -> float:
 
 def main(case: Path) -> int:
     """Write the pictures of the case and print its period and energy drift."""
-    times = written_times(case)
-    t = np.array([float(x) for x in times])
-    states = [read_state(case, x)["rods"] for x in times]
-    z = np.array([s.axis[0] for s in states])  # (T, 2, 3)
-    v = np.array([s.velocity[0] for s in states])
-    w = np.array([s.omega[0] for s in states])
+    res = read_results(case, initial=True)
+    rods = res["rods"]
+    t = rods.times
+    if t[0] > 0:
+        print(f"no initial state (run checkFiberCloud -writeInitialState): from t = {t[0]:g} s")
+    z = rods.axis[:, 0]  # (T, 2, 3)
+    v = rods.velocity[:, 0]
+    w = rods.omega[:, 0]
+    joints = rods.joints()[:, 0]  # (T, 3, 3): pivot end, joint, free end
     theta = np.arctan2(z[:, :, 0], -z[:, :, 1])  # angle from -y, per rod
     e_p = M * G * L / 2 * (1 - np.cos(theta))
     e_kt = 0.5 * M * np.sum(v * v, axis=-1)
@@ -64,56 +70,61 @@ def main(case: Path) -> int:
 
     out = case / "images"
     out.mkdir(exist_ok=True)
-    fig, ax = plt.subplots(figsize=(8, 4.5))
+    fig, ax = plt.subplots(figsize=(8, 4.8), layout="constrained")
     for rod, style in ((0, "-"), (1, "--")):
-        ax.plot(t, e_p[:, rod], "C0" + style, label=f"E_p rod {rod + 1}")
-        ax.plot(t, e_kt[:, rod] + e_kr[:, rod], "C1" + style, label=f"E_k rod {rod + 1}")
-        ax.plot(t, e_tot[:, rod], "C2" + style, label=f"E_tot rod {rod + 1}")
+        ax.plot(t, e_p[:, rod], "C0" + style, label=f"$E_p$ rod {rod + 1}")
+        ax.plot(t, e_kt[:, rod] + e_kr[:, rod], "C1" + style, label=f"$E_k$ rod {rod + 1}")
+        ax.plot(t, e_tot[:, rod], "C2" + style, label=f"$E_{{tot}}$ rod {rod + 1}")
     ax.set_xlabel("t [s]")
     ax.set_ylabel("energy [J]")
+    ax.set_xlim(t[0], t[-1])
+    ax.grid(alpha=0.3)
     ax.set_title("Two-rod pendulum: energy of each rod (thesis Fig. 4.3)")
-    ax.legend(ncol=3, fontsize=8)
-    fig.tight_layout()
+    fig.legend(loc="outside lower center", ncol=6, fontsize=8, frameon=False)
     fig.savefig(out / "energy.png", dpi=120)
     plt.close(fig)
 
-    fig, ax = plt.subplots(figsize=(8, 4.5))
-    ax.plot(t, e_kt[:, 1], label="E_kt (translational)")
-    ax.plot(t, e_kr[:, 1], label="E_kr (rotational)")
+    fig, ax = plt.subplots(figsize=(8, 4.5), layout="constrained")
+    ax.plot(t, e_kt[:, 1], label="$E_{kt}$ (translational)")
+    ax.plot(t, e_kr[:, 1], label="$E_{kr}$ (rotational)")
     ax.set_xlabel("t [s]")
     ax.set_ylabel("energy [J]")
+    ax.set_xlim(t[0], t[-1])
+    ax.grid(alpha=0.3)
     ax.set_title("Rod 2: translational and rotational kinetic energy (thesis Fig. 4.4)")
-    ax.legend()
-    fig.tight_layout()
+    ax.legend(loc="upper right", framealpha=1.0)
     fig.savefig(out / "kineticEnergy.png", dpi=120)
     plt.close(fig)
 
     # Thesis Fig. 4.2: the rods at t = 0, 0.23, ..., 1.64 s
-    fig, axes = plt.subplots(1, 8, figsize=(12, 2.6), sharey=True)
+    fig, axes = plt.subplots(1, 8, figsize=(12, 3.2), sharey=True, layout="constrained")
     for ax, tf in zip(axes, np.linspace(0.0, 1.64, 8), strict=True):
         k = int(np.argmin(np.abs(t - tf)))
-        j = states[k].joints()[0]
+        j = joints[k]
         ax.plot(j[:, 0], j[:, 1], "k-o", ms=3)
         ax.plot([0], [0], "r+", ms=10)
-        ax.set_title(f"t = {t[k]:.2f} s", fontsize=8)
+        ax.set_title(f"t = {t[k]:.2f} s", fontsize=9)
         ax.set_xlim(-0.6, 0.6)
         ax.set_ylim(-1.1, 1.1)
         ax.set_aspect("equal")
-        ax.set_xticks([])
+        ax.set_xticks([-0.5, 0.0, 0.5])
+        ax.tick_params(labelsize=8)
+        ax.set_xlabel("x [m]", fontsize=9)
     axes[0].set_ylabel("y [m]")
-    fig.suptitle("Two-rod system (thesis Fig. 4.2); + marks the pivot O", fontsize=9)
+    fig.suptitle("Two-rod system (thesis Fig. 4.2); + marks the pivot O", fontsize=10)
     fig.savefig(out / "positions.png", dpi=120)
     plt.close(fig)
 
     drift = np.abs(e_tot.sum(axis=1) - e_tot[0].sum()).max() / e_tot[0].sum()
-    print(f"theta0 = {theta0:.6f} rad, {len(times)} written times up to t = {t[-1]:g} s")
+    print(f"theta0 = {theta0:.6f} rad at t = {t[0]:g} s, {len(t)} times up to t = {t[-1]:g} s")
     if len(crossings) >= 2:
         period = float(np.mean(np.diff(crossings)))
-        print(f"period: numerical {period:.6f} s, exact {exact:.6f} s "
-              f"(error {100 * (period / exact - 1):+.2e} %), small-angle {small:.6f} s")
+        print(
+            f"period: numerical {period:.6f} s, exact {exact:.6f} s "
+            f"(error {100 * (period / exact - 1):+.2e} %), small-angle {small:.6f} s"
+        )
     print(f"total energy: largest relative change {100 * drift:.4f} %")
-    joint = np.array([s.joints()[0, 1] for s in states])
-    gap = np.linalg.norm(joint, axis=1).max()
+    gap = np.linalg.norm(joints[:, 1], axis=1).max()
     print(f"pivot: largest distance of the joint from O {gap:.2e} m")
     return 0
 

@@ -56,7 +56,10 @@ def _stderr_lines(capsys: pytest.CaptureFixture[str]) -> list[str]:
 
 @pytest.mark.solver
 def test_run_from_python_with_progress_and_log(
-    case: Path, foam_env: dict[str, str], capsys: pytest.CaptureFixture[str]
+    case: Path,
+    foam_env: dict[str, str],
+    capsys: pytest.CaptureFixture[str],
+    monkeypatch: pytest.MonkeyPatch,
 ) -> None:
     mesh = ff.run_application(case, "blockMesh", env=foam_env, progress=False)
     assert mesh.returncode == 0 and mesh.log == case / "log.blockMesh"
@@ -75,6 +78,11 @@ def test_run_from_python_with_progress_and_log(
         progress=False,
     )
     assert pp.returncode == 0 and (case / "0" / "C").is_file()
+    # the command line tees the log to stdout with --log (no progress bar then)
+    _use_env(monkeypatch, foam_env)
+    assert main(["run", str(case), "--log"]) == 0
+    out = capsys.readouterr()
+    assert out.out == (case / "log.fiberIcoFoam").read_text() and "t = 0.02/0.02" not in out.err
 
 
 @pytest.mark.openfoam

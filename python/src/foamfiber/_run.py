@@ -285,7 +285,8 @@ def run_application(
                 except ValueError:
                     continue
                 if progress and log_to is None and span is not None and span[1] > span[0]:
-                    bar = bar or _bar(Path(name).name, span[1] - span[0])
+                    if bar is None:
+                        bar = _bar(Path(name).name, span[1] - span[0])
                     done = min(max(last_time - span[0], 0.0), float(bar.total))
                     if done > bar.n:
                         bar.update(done - bar.n)

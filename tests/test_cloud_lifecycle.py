@@ -36,7 +36,14 @@ import pytest
 
 from foamfiber._results import read_state, written_times
 
-from cloudcase import copy_tutorial, initial_state, run, set_control
+from cloudcase import (
+    copy_tutorial,
+    fiber_set,
+    initial_state,
+    run,
+    set_control,
+    write_cloud_properties,
+)
 
 pytestmark = pytest.mark.solver
 
@@ -150,8 +157,7 @@ def test_restart_with_a_changed_dictionary(shear: Path, foam_env: dict[str, str]
     _set_entry(shear, "fiberDefaults/d", "4e-05", foam_env)
     run(["fiberIcoFoam"], shear, foam_env)
     log = (shear / "log.fiberIcoFoam").read_text()
-    assert "fiberSets.horizontal.d: was 5.0000000000000002e-05, now 4.0000000000000003e-05;" \
-        " the run uses the new value" in log
+    assert "fiberSets.horizontal.d: was 5e-05, now 4e-05; the run uses the new value" in log
     assert "Restart: read 50 fibres" in log
     assert np.all(read_state(shear, "0.02")["horizontal"].d == 4e-5)
     assert np.all(read_state(shear, "0.01")["horizontal"].d == 5e-5)
@@ -203,6 +209,14 @@ def test_half_written_state_is_an_error(
 # --------------------------------------------------------------------------- #
 # faults
 # --------------------------------------------------------------------------- #
+def _spoil_first_velocity(path: Path) -> None:
+    """Set the velocity of the first segment in an ascii vector field file to 1e200 m/s
+    (the list on one line, as OpenFOAM writes short lists, or one vector a line)."""
+    text, n = re.subn(r"\(\s*\([^()]*\)", "((1e200 0 0)", path.read_text(), count=1)
+    assert n == 1
+    path.write_text(text)
+
+
 def test_non_finite_state_stops_without_writing(
     shear: Path, foam_env: dict[str, str]
 ) -> None:
@@ -216,9 +230,7 @@ def test_non_finite_state_stops_without_writing(
     _first_half(shear, foam_env)
     velocity = shear / "0.01" / FIELDS / "U"
     good = velocity.read_text()
-    lines = good.splitlines()
-    lines[lines.index("(") + 1] = "(1e200 0 0)"
-    velocity.write_text("\n".join(lines) + "\n")
+    _spoil_first_velocity(velocity)
     out = _fails(
         shear, foam_env,
         "Fibre set horizontal, fibre 0: the fibre step gave a non-finite state",
@@ -232,6 +244,37 @@ def test_non_finite_state_stops_without_writing(
     velocity.write_text(good)
     run(["fiberIcoFoam"], shear, foam_env)
     assert written_times(shear)[-1] == "0.02"
+
+
+def test_non_finite_state_with_explicit_moments_names_their_limit(
+    tmp_path: Path, foam_env: dict[str, str]
+) -> None:
+    """The cause names 2/omega_max of explicit elastic moments (docs/model.md 9.9,
+    6.14e-7 s for 50 um x 1 mm cellulose segments at E = 10 GPa), here 163x below dt."""
+    case = copy_tutorial("imposedShear", tmp_path)
+    set_control(case, endTime="1e-3", deltaT="1e-3", writeInterval="1e-3")
+    write_cloud_properties(
+        case, flow="type linear; G (0 1 0 0 0 0 0 0 0);",
+        time_step="type fixed; deltaT 1e-4;",
+        sets=fiber_set(
+            "flexible",
+            "shape zigzag; direction (1 0 0); angle 60;"
+            " forces (viscousDrag dynamicDrag elasticJoints);"
+            " elasticJoints { E 1e10; moments explicit; }",
+            "type points; points ((0.05 0.05 0.05));",
+        ),
+    )
+    run(["blockMesh"], case, foam_env)
+    run(["fiberIcoFoam"], case, foam_env)
+    _spoil_first_velocity(case / "0.001" / FIELDS / "U")
+    set_control(case, startFrom="latestTime", endTime="3e-3")
+    _fails(
+        case, foam_env,
+        "Fibre set flexible, fibre 0: the fibre step gave a non-finite state",
+        "sub-step 1 of 10 (dt = 0.0001 s)",
+        "dt is 162.8 x the stability limit of explicit elastic moments 2/omega_max = 6.144e-07 s",
+        "use elasticJoints { moments implicit; }",
+    )
 
 
 @pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM], ids=["SIGINT", "SIGTERM"])
@@ -285,3 +328,56 @@ def test_unwritable_vtk_folder_is_an_error(shear: Path, foam_env: dict[str, str]
     out = proc.stdout + proc.stderr
     assert proc.returncode != 0
     assert "Cannot write" in out and "VTK/fiberCloud" in out, out[-2000:]
+
+
+# --------------------------------------------------------------------------- #
+# VTK
+# --------------------------------------------------------------------------- #
+def test_vtk_is_one_polyline_per_fibre(shear: Path, foam_env: dict[str, str]) -> None:
+    """VTK/fiberCloud (I5) read by pyvista: one polyline of 2N points per fibre, the
+    lagrangian names as point data, fiberId/setId/status as cell data; tubes of it.
+
+    References: the segment end points r -+ l/2 z of the lagrangian state, the joint
+    constraint (the end of segment i meets the start of segment i + 1), the series
+    file lists the written times."""
+    import json
+
+    import pyvista as pv
+
+    run(["fiberIcoFoam"], shear, foam_env)
+    vtk = shear / "VTK" / "fiberCloud"
+    series = json.loads((vtk / "fiberCloud.vtp.series").read_text())
+    assert [(f["name"], f["time"]) for f in series["files"]] == [
+        ("fiberCloud_0.01.vtp", 0.01), ("fiberCloud_0.02.vtp", 0.02)
+    ]
+    mesh = pv.read(vtk / "fiberCloud_0.02.vtp")
+    state = read_state(shear, "0.02")
+    n_fibres = sum(s.n_fibers for s in state.values())
+    assert mesh.n_cells == n_fibres == 50 and mesh.n_points == 2 * 7 * n_fibres
+    assert set(mesh.point_data) == {
+        "centre", "axis", "U", "omega", "jointForce", "d", "l", "Re", "segmentId"
+    }
+    assert set(mesh.cell_data) == {"fiberId", "setId", "status"}
+    # 10 significant digits in the file: 1e-11 m on coordinates below 0.1 m
+    lines = mesh.lines.reshape(n_fibres, 1 + 14)
+    assert np.all(lines[:, 0] == 14)
+    assert np.array_equal(lines[:, 1:].ravel(), np.arange(mesh.n_points))
+
+    points = np.asarray(mesh.points).reshape(n_fibres, 7, 2, 3)
+    centre = np.concatenate([s.centre for s in state.values()])
+    axis = np.concatenate([s.axis for s in state.values()])
+    half = 0.5e-3 * axis
+    np.testing.assert_allclose(points[:, :, 0], centre - half, rtol=0, atol=1e-11)
+    np.testing.assert_allclose(points[:, :, 1], centre + half, rtol=0, atol=1e-11)
+    assert np.abs(points[:, 1:, 0] - points[:, :-1, 1]).max() < 1e-11
+    # both end points of a segment carry its value; fibre ids per cell
+    U = np.asarray(mesh.point_data["U"]).reshape(n_fibres, 7, 2, 3)
+    velocity = np.concatenate([s.velocity for s in state.values()])
+    np.testing.assert_allclose(U[:, :, 0], velocity, rtol=1e-9, atol=0)
+    assert np.array_equal(U[:, :, 0], U[:, :, 1])
+    ids = np.concatenate([s.fiber_id for s in state.values()])
+    assert np.array_equal(mesh.cell_data["fiberId"], ids)
+    assert np.array_equal(mesh.cell_data["setId"], np.repeat([0, 1, 2], [17, 17, 16]))
+
+    tubes = mesh.tube(radius=25e-6, n_sides=8)
+    assert tubes.n_points > 0 and tubes.n_cells >= n_fibres

@@ -71,6 +71,7 @@ Description
 #include "OSspecific.H"
 #include "OStringStream.H"
 #include "HashPtrTable.H"
+#include "dictionaryChecks.H"
 
 #include <algorithm>
 #include <utility>
@@ -313,11 +314,12 @@ void writeWhole(const Foam::fileName& file, Writer writer)
 }
 
 
-// The value of an entry as one line of text (17 digits: exact)
-Foam::string entryText(const Foam::entry& e)
+// The value of an entry as one line of text, numbers with the given
+// significant digits (17: exact)
+Foam::string entryText(const Foam::entry& e, const unsigned digits = 17)
 {
     Foam::OStringStream os;
-    os.precision(17);
+    os.precision(digits);
     if (e.isDict())
     {
         e.dict().write(os, false);
@@ -368,9 +370,21 @@ void differences
         const string tb(eb ? entryText(*eb) : string("(absent)"));
         if (ta != tb)
         {
+            // Shown with 6 digits where these differ
+            const string sa(ea ? entryText(*ea, 6) : ta);
+            const string sb(eb ? entryText(*eb, 6) : tb);
+            const bool shortOk = sa != sb;
             out.append
             (
-                std::make_pair(p, string("was " + ta + ", now " + tb))
+                std::make_pair
+                (
+                    p,
+                    string
+                    (
+                        "was " + (shortOk ? sa : ta) + ", now "
+                      + (shortOk ? sb : tb)
+                    )
+                )
             );
         }
     }
@@ -521,10 +535,12 @@ void Foam::fiberCloud::checkInput
 
     for (const string& w : warnings)
     {
-        WarningInFunction
-            << "Restart from " << timeName << ": the dictionary changed"
-            << " since the state was written, " << w.c_str()
-            << "; the run uses the new value" << endl;
+        fiberInput::warning
+        (
+            dict,
+            "Restart from " + timeName + ": the dictionary changed since the"
+            " state was written, " + w + "; the run uses the new value"
+        );
     }
     if (errors.size())
     {
@@ -969,15 +985,14 @@ Foam::string Foam::fiberCloud::faultCause
             << " time limits dt = " << dt << " s; check its forces and"
             << " parameters, or reduce the fibre time step (timeStep)";
     }
-    if
-    (
-        s.hasFrames()
-     && s.options().elastic.moments == foamfiber::JointMoments::explicitMoments
-    )
+    // Explicit elastic moments: 2/omega_max (fiberSet::explicitStableDeltaT)
+    const scalar dtEl = s.explicitStableDeltaT();
+    if (dtEl > 0)
     {
-        os  << "; with explicit elastic moments dt must stay below the"
-            << " explicit stability limit 2/omega_max (docs/model.md 9.9),"
-            << " or use 'moments implicit'";
+        os  << "; dt is " << dt/dtEl << " x the stability limit of explicit"
+            << " elastic moments 2/omega_max = " << dtEl << " s (docs/model.md"
+            << " 9.9)" << (dt > dtEl ? ": use elasticJoints { moments"
+            " implicit; } or a smaller fixed deltaT" : "");
     }
     return os.str();
 }

@@ -154,7 +154,12 @@ def new_case(
 
     Run output is left behind (time folders, ``log.*``, ``VTK``, ``images``,
     ``postProcessing``, ``processor*``, the mesh ``constant/polyMesh``) and
-    ``0`` is restored from ``0.orig`` when the source has one.
+    ``0`` is restored from ``0.orig`` when the source has one (foamlib's
+    ``FoamCase.restore_0_dir``). The copy itself is not foamlib's
+    ``FoamCase.clone``: with an ``Allclean`` (every tutorial has one) that
+    copies the whole case with its run output and then runs the script, and
+    without one it still copies ``VTK``, ``postProcessing`` and ``images``;
+    this copy never copies the output.
 
     Parameters
     ----------
@@ -217,7 +222,9 @@ def new_case(
 
     shutil.copytree(src, dst, ignore=ignore, symlinks=True)
     if has_orig:
-        shutil.copytree(dst / "0.orig", dst / "0")
+        import foamlib
+
+        foamlib.FoamCase(dst).restore_0_dir()
     return dst
 
 

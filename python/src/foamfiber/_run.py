@@ -389,7 +389,9 @@ def run_case(
         _find(a, environ)
     validate_case(root, env=environ)
     if not (root / "0").is_dir() and (root / "0.orig").is_dir():
-        shutil.copytree(root / "0.orig", root / "0")
+        import foamlib
+
+        foamlib.FoamCase(root).restore_0_dir()
     return [
         run_application(
             root, a, env=environ, progress=progress and a == control_app, validate=False,

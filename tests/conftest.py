@@ -57,10 +57,11 @@ def pytest_runtest_setup(item: pytest.Item) -> None:
             "Debian's OpenFOAM v1912 is not installed (run ./Allsetup)",
         )
     if item.get_closest_marker("solver"):
-        _require(
-            (APPBIN / "fiberIcoFoam").is_file(),
-            f"the project is not built: no {APPBIN / 'fiberIcoFoam'} (run ./Allwmake)",
-        )
+        for app in ("fiberIcoFoam", "checkFiberCloud"):  # the solver and its checker
+            _require(
+                (APPBIN / app).is_file(),
+                f"the project is not built: no {APPBIN / app} (run ./Allwmake)",
+            )
 
 
 @pytest.fixture()

@@ -34,6 +34,7 @@ SUBCOMMANDS = (
     "plot",
     "pictures",
     "imposed-flow",
+    "imposed",
     "reference",
 )
 

@@ -30,7 +30,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Literal, get_args
+from typing import Literal, cast, get_args
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -222,7 +222,7 @@ def orthonormalised(y: FloatArray, z: FloatArray) -> FloatArray:
 
     """
     yp = y - np.einsum("...a,...a->...", y, z)[..., None] * z
-    return yp / np.sqrt(np.einsum("...a,...a->...", yp, yp))[..., None]
+    return cast(FloatArray, yp / np.sqrt(np.einsum("...a,...a->...", yp, yp))[..., None])
 
 
 def parallel_transport_frames(z: ArrayLike) -> FloatArray:
@@ -314,7 +314,7 @@ def rotation_log(q_mat: FloatArray) -> FloatArray:
     s = np.sqrt(np.einsum("...a,...a->...", qv, qv))
     pos = s > 0.0
     factor = np.where(pos, 2.0 * np.arctan2(s, qw) / np.where(pos, s, 1.0), 2.0 / qw)
-    return factor[..., None] * qv
+    return cast(FloatArray, factor[..., None] * qv)
 
 
 def _beta(angle: FloatArray) -> FloatArray:
@@ -434,6 +434,7 @@ def elastic_joint_state(
                 f"expected (F, N-1, 3) = {(n_f, n_s - 1, 3)}"
             ) from exc
         dtheta = theta - theta0
+    assert elasticity.shear_modulus is not None  # set by Elasticity.__post_init__
     k_b, k_t = joint_stiffness(d, l, elasticity.young_modulus, elasticity.shear_modulus)
     kdiag = np.stack((k_b, k_b, k_t), axis=-1)  # (F, N-1, 3)
     u = kdiag * dtheta

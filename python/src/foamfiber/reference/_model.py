@@ -52,7 +52,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 from dataclasses import dataclass, field, replace
-from typing import Literal, NamedTuple, get_args
+from typing import Literal, NamedTuple, cast, get_args
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -106,12 +106,12 @@ _LEVI_CIVITA[0, 2, 1] = _LEVI_CIVITA[2, 1, 0] = _LEVI_CIVITA[1, 0, 2] = -1.0
 
 def _dot(a: FloatArray, b: FloatArray) -> FloatArray:
     """Dot product over the last axis."""
-    return np.einsum("...a,...a->...", a, b)
+    return cast(FloatArray, np.einsum("...a,...a->...", a, b))
 
 
 def _norm(a: FloatArray) -> FloatArray:
     """Euclidean norm over the last axis."""
-    return np.sqrt(np.einsum("...a,...a->...", a, a))
+    return cast(FloatArray, np.sqrt(np.einsum("...a,...a->...", a, a)))
 
 
 def _matvec(m: FloatArray, x: FloatArray) -> FloatArray:
@@ -135,7 +135,7 @@ def _cross_matrix(z: FloatArray) -> FloatArray:
 
 def _solve(a: FloatArray, b: FloatArray) -> FloatArray:
     """Batched LU solve (partial pivoting) of ``a x = b`` with ``b (..., 3)``."""
-    return np.linalg.solve(a, b[..., None])[..., 0]
+    return cast(FloatArray, np.linalg.solve(a, b[..., None])[..., 0])
 
 
 def _frozen_array(x: ArrayLike, shape: tuple[int, ...], name: str) -> FloatArray:
@@ -703,12 +703,15 @@ def inertia_tensor(fibers: FiberSet, kind: RotationalInertia) -> FloatArray | No
 
 def joint_gaps(fibers: FiberSet) -> FloatArray:
     """Joint gaps ``|P_{i+1} - E_i|`` [m], shape (F, N-1)."""
-    return np.linalg.norm(fibers.start_points[:, 1:] - fibers.end_points[:, :-1], axis=-1)
+    return cast(
+        FloatArray,
+        np.linalg.norm(fibers.start_points[:, 1:] - fibers.end_points[:, :-1], axis=-1),
+    )
 
 
 def _mass_average(m: FloatArray, x: FloatArray) -> FloatArray:
     """Mass-weighted mean over the segments of each fibre, shape (F, 3)."""
-    return (m[:, None, :] @ x)[:, 0, :] / m.sum(axis=1)[:, None]
+    return cast(FloatArray, (m[:, None, :] @ x)[:, 0, :] / m.sum(axis=1)[:, None])
 
 
 def _chain(z: FloatArray, l: FloatArray, c: FloatArray, m: FloatArray) -> FloatArray:  # noqa: E741
@@ -885,6 +888,7 @@ def _step_single(
         if options.strain_torque:
             ez_cross = _matvec(zmat, _matvec(e_rate, z))
     if options.viscous_drag:
+        assert zz is not None
         rf = segment_resistance(l, d)
         ka = 3.0 * math.pi * fluid.eta * l
         kc = math.pi * fluid.eta * l**3
@@ -893,6 +897,7 @@ def _step_single(
         if ez_cross is not None:
             torque_e = (kc * rf.YH)[..., None] * ez_cross
     if options.dynamic_drag:
+        assert zz is not None
         p_perp = _EYE - zz
         v_perp = _norm(_matvec(p_perp, u - v0))
         k_ai = 0.5 * options.c_d * fluid.rho_f * d * l * v_perp
@@ -914,7 +919,7 @@ def _step_single(
         p_mob = (1.0 / m_dt)[..., None, None] * _EYE
     else:
         rhs_t = rhs_t + _matvec(a_res, u)
-        p_mob = np.linalg.inv(m_dt[..., None, None] * _EYE + a_res)
+        p_mob = cast(FloatArray, np.linalg.inv(m_dt[..., None, None] * _EYE + a_res))
     s_vel = _matvec(p_mob, rhs_t)
 
     # ---- rotational equation (2.20): w = b + (l/2) K^-1 Z (X_{i+1} + X_i) -----
@@ -925,6 +930,7 @@ def _step_single(
         rhs_r = i_dt[..., None] * w0
         mat_k = i_dt[..., None, None] * _EYE
     elif options.rotational_inertia == "cylinder":
+        assert zz is not None
         r2 = 0.25 * d * d
         i_perp = m * (l * l + 3.0 * r2) / 12.0
         i_dt = (i_perp / dt)[..., None, None] * _EYE + ((0.5 * m * r2 - i_perp) / dt)[
@@ -955,7 +961,7 @@ def _step_single(
     if options.rotational_inertia == "thinRod" and c_res is None:
         k_inv = (1.0 / mat_k[..., 0, 0])[..., None, None] * _EYE
     else:
-        k_inv = np.linalg.inv(mat_k)
+        k_inv = cast(FloatArray, np.linalg.inv(mat_k))
     b_ang = _matvec(k_inv, rhs_r)
 
     # ---- joint forces (section 6) ---------------------------------------------

@@ -34,7 +34,7 @@ Forgacs-Mason regimes (section 9.10)
 from __future__ import annotations
 
 import math
-from typing import NamedTuple
+from typing import NamedTuple, cast
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -178,7 +178,7 @@ def _end_to_end(fib: FiberSet) -> FloatArray:
     half = 0.5 * fib.l[:, :, None] * fib.z
     tip = fib.r[:, -1] + half[:, -1]
     root = fib.r[:, 0] - half[:, 0]
-    return np.linalg.norm(tip - root, axis=-1)
+    return cast(FloatArray, np.linalg.norm(tip - root, axis=-1))
 
 
 def forgacs_mason_shape(

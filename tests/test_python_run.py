@@ -286,21 +286,28 @@ def test_interrupt_terminates_the_solver_and_tees_the_log(
 
 
 @pytest.mark.solver
-def test_sigint_to_python_running_the_solver(case: Path, foam_env: dict[str, str]) -> None:
-    """Jupyter's "interrupt kernel": SIGINT to Python only, not to the solver."""
+@pytest.mark.parametrize("how", ["SIGINT to the API", "SIGTERM to the CLI"])
+def test_signal_to_python_running_the_solver(
+    how: str, case: Path, foam_env: dict[str, str]
+) -> None:
+    """Jupyter's "interrupt kernel" (SIGINT to Python only, not to the solver), and a
+    batch system's SIGTERM to ``foamfiber run``."""
     ff.set_parameters(case, {"controlDict.endTime": 100}, validate=False)
     ff.run_application(case, "blockMesh", env=foam_env, progress=False)
     code = f"import foamfiber as ff\nff.run_application({str(case)!r}, validate=False)\n"
-    proc = subprocess.Popen(
-        [sys.executable, "-c", code], env=foam_env, stderr=subprocess.PIPE, text=True
+    argv = (
+        [sys.executable, "-c", code]
+        if how.endswith("API")
+        else [sys.executable, "-m", "foamfiber._cli", "run", str(case), "--no-progress"]
     )
+    proc = subprocess.Popen(argv, env=foam_env, stderr=subprocess.PIPE, text=True)
     log = case / "log.fiberIcoFoam"
     deadline = time.monotonic() + 120
     while not (log.is_file() and log.read_text().count("\nTime = ") >= 3):
         assert proc.poll() is None, proc.stderr.read() if proc.stderr else ""
         assert time.monotonic() < deadline, "the solver did not start"
         time.sleep(0.1)
-    proc.send_signal(signal.SIGINT)
+    proc.send_signal(signal.SIGINT if how.startswith("SIGINT") else signal.SIGTERM)
     try:
         _, err = proc.communicate(timeout=60)
     except subprocess.TimeoutExpired:
@@ -308,6 +315,9 @@ def test_sigint_to_python_running_the_solver(case: Path, foam_env: dict[str, str
         for pid in _processes_on(case):
             os.kill(pid, signal.SIGKILL)
         pytest.fail("the Python process hung after SIGINT")
-    assert proc.returncode != 0 and "KeyboardInterrupt" in err, err
+    if how.endswith("API"):
+        assert proc.returncode != 0 and "KeyboardInterrupt" in err, err
+    else:
+        assert proc.returncode == 130 and err.strip() == "foamfiber run: interrupted", err
     assert _processes_on(case) == [], "the solver outlived the interrupt"
     assert "fiberIcoFoam: stopped by SIGTERM at time" in log.read_text()

@@ -27,14 +27,17 @@ reference
 Exit codes: 0 on success; 1 when the command fails, with a one-line reason
 on stderr (``foamfiber <command>: <reason>``; one such line per problem of an
 invalid case; a failed run adds the end of its log below that line); 2 for a
-usage error (argparse); 130 when interrupted.
+usage error (argparse); 130 when interrupted (SIGINT or SIGTERM: a running
+application is stopped cleanly first).
 """
 
 from __future__ import annotations
 
 import argparse
 import shlex
+import signal
 import sys
+import threading
 from pathlib import Path
 
 from foamfiber import __version__
@@ -348,6 +351,10 @@ def _parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _terminate(signum: int, frame: object) -> None:
+    raise KeyboardInterrupt
+
+
 def _one_line(exc: BaseException) -> str:
     msg = exc.args[0] if isinstance(exc, KeyError) and exc.args else exc
     return " ".join(str(msg).split())
@@ -372,6 +379,10 @@ def main(argv: list[str] | None = None) -> int:
 
     parser = _parser()
     args = parser.parse_args(argv)
+    # SIGTERM (a batch system, a CI timeout) stops a run as Ctrl-C does: the
+    # solver gets SIGTERM and finishes its step and write (foamfiber._run)
+    main_thread = threading.current_thread() is threading.main_thread()
+    previous = signal.signal(signal.SIGTERM, _terminate) if main_thread else None
     try:
         return int(args.func(args))
     except _UsageError as exc:
@@ -391,6 +402,9 @@ def main(argv: list[str] | None = None) -> int:
     except (OSError, KeyError, ValueError, RuntimeError) as exc:
         print(f"foamfiber {args.command}: {_one_line(exc)}", file=sys.stderr)
         return 1
+    finally:
+        if main_thread:
+            signal.signal(signal.SIGTERM, previous or signal.SIG_DFL)
     return 0  # pragma: no cover
 
 

@@ -267,6 +267,11 @@ int checkCase(const argList& args, const bool writeInitial)
             const fileName timeDir =
                 runTime.path()/"postProcessing"/cloudName/"initialState"
                /runTime.timeName();
+            // Only this folder: no file of an earlier check is left over
+            if (isDir(timeDir) && !rmDir(timeDir))
+            {
+                return fail("cannot remove the old " + timeDir);
+            }
             cloud.writeStateTo(timeDir);
             Info<< "Wrote the initial state to " << timeDir << endl;
         }

@@ -75,7 +75,12 @@ void Foam::fiberCloud::read(const dictionary& dict)
     yOld_.assign(anyFrames_ ? maxSeg : 0, foamfiber::Vec3::Zero());
     cellOld_.setSize(maxN, -1);
 
-    // Locate every segment; a fibre must start inside the mesh
+    // Locate every segment; a fibre must start inside the mesh. Each
+    // centre is found by a walk from the previous segment's cell, the first
+    // segment from the first segment of the fibre before (cell 0 at first):
+    // the octree of the cells (expensive to build: a third of the start-up
+    // on the cavity tutorial) is built only if a walk leaves the mesh
+    label previousFirst = mesh_.nCells() ? 0 : -1;
     for (fiberSet& s : sets_)
     {
         for (label f = 0; f < s.nFibers(); ++f)
@@ -85,13 +90,16 @@ void Foam::fiberCloud::read(const dictionary& dict)
             {
                 const foamfiber::Vec3& r = s.r()[f*N + i];
                 const point p(r(0), r(1), r(2));
-                // Walk from the previous segment's cell (octree for the
-                // first segment, and when the walk leaves the mesh)
                 label exitFace = -1;
-                const label c =
-                    i == 0
-                  ? mesh_.findCell(p)
-                  : locate(p, s.cells()[f*N + i - 1], exitFace);
+                const label c = locate
+                (
+                    p, i == 0 ? previousFirst : s.cells()[f*N + i - 1],
+                    exitFace
+                );
+                if (i == 0 && c >= 0)
+                {
+                    previousFirst = c;
+                }
                 if (c < 0)
                 {
                     FatalIOErrorInFunction(setsDict)

@@ -215,12 +215,18 @@ Foam::autoPtr<Foam::IOdictionary> Foam::fiberCloudSettings::readDictionary
                 << "': a keyword (and so a fibre set name) may be given"
                 << " only once in a dictionary" << nl << exit(FatalIOError);
         }
+        const bool illDefined =
+            msg.find("ill defined primitiveEntry") != std::string::npos;
         FatalIOError
         (
             err.functionName().c_str(), err.sourceFileName().c_str(),
             err.sourceFileLineNumber(), err.ioFileName(),
             err.ioStartLineNumber()
-        )   << msg.c_str() << nl << exit(FatalIOError);
+        )   << msg.c_str()
+            << (illDefined ? ": the value cannot be read (a missing ';', or"
+                " a number beyond 1e300 in magnitude, OpenFOAM's VGREAT,"
+                " which OpenFOAM does not read as a number)" : "")
+            << nl << exit(FatalIOError);
     }
     entry::globalInputMode = oldMode;
     FatalIOError.throwExceptions(oldThrow);
@@ -329,25 +335,25 @@ Foam::label Foam::fiberCloudSettings::nSubSteps
     const double n = std::ceil(flowDt/dt - 1e-9);
     if (!(n <= maxSubSteps_))
     {
-        std::string how;
+        std::string entry;
         if (timeStepType_ == timeStepType::fixed)
         {
-            how = "timeStep.deltaT = " + num(fixedDeltaT_) + " s";
+            entry = "Entry 'timeStep.deltaT' = " + num(fixedDeltaT_) + " s";
         }
         else
         {
-            how = "timeStep.factor = " + num(responseFactor_)
-                + " times the smallest response time";
+            entry = "Entry 'timeStep.factor' = " + num(responseFactor_)
+                + " (dt = factor x the smallest response time = "
+                + num(dt) + " s)";
         }
         FatalIOErrorInEntry
         (
             timeStepDict(),
             timeStepType_ == timeStepType::fixed ? "deltaT" : "factor"
-        )
-            << "The fibre time step dt = " << dt << " s (" << how.c_str()
-            << ") needs " << num(n).c_str() << " sub-steps per flow step of "
-            << flowDt << " s, more than timeStep.maxSubSteps = "
-            << maxSubSteps_ << nl
+        )   << entry.c_str() << ": " << num(n).c_str() << " fibre sub-steps"
+            << " per flow step of " << flowDt << " s (system/controlDict"
+            << " deltaT), more than timeStep.maxSubSteps = " << maxSubSteps_
+            << "." << nl
             << "    Use a fibre time step of at least "
             << flowDt/maxSubSteps_ << " s (flow deltaT/maxSubSteps), a"
             << " smaller flow deltaT, or raise timeStep.maxSubSteps" << nl

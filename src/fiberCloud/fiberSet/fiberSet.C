@@ -17,6 +17,7 @@ License
 #include "mathematicalConstants.H"
 #include "unitConversion.H"
 
+#include <cfenv>
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -73,6 +74,36 @@ const Foam::Enum<foamfiber::StartEnd> startEndNames
     { foamfiber::StartEnd::pinned, "pinned" },
     { foamfiber::StartEnd::clamped, "clamped" },
 });
+
+// Holds the floating-point exception traps (FOAM_SIGFPE) for its lifetime
+// or until release(), clearing the flags raised meanwhile
+class holdFpExceptions
+{
+    std::fenv_t env_;
+    bool held_;
+
+public:
+
+    holdFpExceptions()
+    :
+        held_(std::feholdexcept(&env_) == 0)
+    {}
+
+    void release()
+    {
+        if (held_)
+        {
+            std::feclearexcept(FE_ALL_EXCEPT);
+            std::fesetenv(&env_);
+            held_ = false;
+        }
+    }
+
+    ~holdFpExceptions()
+    {
+        release();
+    }
+};
 
 } // End anonymous namespace
 
@@ -777,6 +808,10 @@ Foam::fiberSet::fiberSet
             dict, "initialVelocity", wordList({"zero", "fluid"}), "zero"
         ) == "fluid";
 
+    // The constants may overflow (e.g. rho 1e300 with a large d, l): hold
+    // the floating-point traps of FOAM_SIGFPE while they are computed, so
+    // that a non-finite constant is reported below naming the entries
+    holdFpExceptions fpHold;
     try
     {
         stepper_.reset(new foamfiber::FiberStepper(options_));
@@ -798,6 +833,8 @@ Foam::fiberSet::fiberSet
             << ", startEnd " << startEndNames[options_.startEnd] << nl
             << exit(FatalIOError);
     }
+
+    fpHold.release();
 
     // Constants that cannot run: a mass, inertia or drag coefficient that
     // overflows (e.g. rho 1e300 with a large d, l)
@@ -823,7 +860,7 @@ Foam::fiberSet::fiberSet
         {
             if (!std::isfinite(values[k]))
             {
-                FatalIOErrorInFunction(dict)
+                FatalIOErrorInEntry(dict, "rho")
                     << "Fibre set " << name_ << ", segment " << i << ": the "
                     << names[k] << " is not finite (" << values[k]
                     << ") with d = " << c.d << ", l = " << c.l << ", rho = "

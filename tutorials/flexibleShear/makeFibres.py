@@ -15,10 +15,13 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
-from foamfiber import read_dictionary
-from foamfiber._refcase import _expand
-from foamfiber._regimes_post import forgacs_mason_shape, write_shape_file
-from foamfiber._validate import merged_set
+from foamfiber import (
+    expand_path,
+    forgacs_mason_shape,
+    merged_set,
+    read_dictionary,
+    write_shape_file,
+)
 
 Z0, DZ = 1e-3, 2e-3  # [m]
 
@@ -30,7 +33,7 @@ def main(case: Path) -> int:
         entries, _ = merged_set(props, name)
         n, seg = int(entries["segments"]), float(entries["l"])
         r, z = forgacs_mason_shape(n, seg, centre=(0.0, 0.0, Z0 + k * DZ))
-        path = write_shape_file(_expand(str(entries["file"]), case), r, z)
+        path = write_shape_file(expand_path(str(entries["file"]), case), r, z)
         print(f"{name:8s} z = {1e3 * (Z0 + k * DZ):4.1f} mm  {path.relative_to(case)}")
     return 0
 

@@ -29,6 +29,7 @@ from __future__ import annotations
 
 from foamfiber._case import (
     CaseNotFoundError,
+    expand_path,
     get_parameter,
     list_tutorials,
     merged_set,
@@ -95,6 +96,7 @@ _functions = (
     SetRegime,
     case_info,
     case_regimes,
+    expand_path,
     export_fibers,
     forgacs_mason_shape,
     get_parameter,

@@ -40,6 +40,7 @@ import numpy as np
 __all__ = [
     "CaseNotFoundError",
     "case_path",
+    "expand_path",
     "get_parameter",
     "list_tutorials",
     "merged_set",
@@ -349,6 +350,32 @@ def _normalise(value: Any) -> Any:
     if isinstance(value, np.generic):
         return value.item()
     return value
+
+
+def expand_path(text: str, case: str | os.PathLike[str]) -> Path:
+    """Return the path a file name of a case dictionary stands for.
+
+    Parameters
+    ----------
+    text
+        The name as written, e.g. ``"<constant>/fibres/S1e-2.dat"``:
+        ``<constant>``, ``<system>``, ``<case>`` and ``$VARIABLES`` expanded
+        (as OpenFOAM's ``fileName::expand``), relative names taken from the case.
+    case
+        Case folder.
+
+    Returns
+    -------
+    Path
+        The file.
+
+    """
+    root = Path(case)
+    s = os.path.expandvars(text.strip().strip('"'))
+    for tag, sub in (("<constant>", root / "constant"), ("<system>", root / "system")):
+        s = s.replace(tag, str(sub))
+    p = Path(s.replace("<case>", str(root)))
+    return p if p.is_absolute() else root / p
 
 
 def merged_set(props: Mapping[str, Any], name: str) -> tuple[dict[str, Any], set[str]]:

@@ -46,7 +46,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from foamfiber import reference as ref
-from foamfiber._case import case_path, merged_set, read_dictionary
+from foamfiber._case import case_path, expand_path, merged_set, read_dictionary
 from foamfiber._results import (
     FiberSetState,
     Results,
@@ -239,13 +239,7 @@ def _per_segment(entries: Mapping[str, Any], key: str, n: int) -> FloatArray:
     return np.full(n, float(arr)) if arr.ndim == 0 else arr.reshape(n)
 
 
-def _expand(text: str, case: Path) -> Path:
-    s = os.path.expandvars(text.strip().strip('"'))
-    for tag, sub in (("<constant>", case / "constant"), ("<system>", case / "system")):
-        s = s.replace(tag, str(sub))
-    s = s.replace("<case>", str(case))
-    p = Path(s)
-    return p if p.is_absolute() else case / p
+_expand = expand_path  # the old private name (foamfiber._info)
 
 
 @dataclass(frozen=True)

@@ -41,7 +41,7 @@ def test_cavity_smoke(tmp_path: Path, foam_env: dict[str, str]) -> None:
     coarsen_cavity(case, 20)
     set_control(case, endTime="0.04", writeInterval="0.02", deltaT="0.004")
     _allrun(case, foam_env)
-    assert written_times(case) == ["0", "0.02", "0.04"]
+    assert written_times(case) == ["0.02", "0.04"]   # nothing written at the start time
     state = read_state(case, "0.04")
     assert sum(s.n_fibers for s in state.values()) == 15
     pictures = sorted((case / "images").glob("*.png"))

@@ -48,12 +48,14 @@ def fibre_case(base: Path, case: Path, n_fibres: int, n_steps: int) -> Path:
 
 
 def segment_centres(base: Path, tmp: Path, n_fibres: int) -> np.ndarray:
-    """The segment centres fiberIcoFoam places (its initial state at t = 0)."""
+    """The segment centres fiberIcoFoam places (its initial state at t = 0, written by
+    checkFiberCloud -writeInitialState: the solver writes nothing at the start time)."""
     case = fibre_case(base, tmp / f"positions{n_fibres}", n_fibres, 0)
-    C.run(["fiberIcoFoam", "-case", str(case)])
+    C.run(["checkFiberCloud", "-writeInitialState", "-case", str(case)])
     from foamlib import FoamFieldFile
 
-    c = np.asarray(FoamFieldFile(case / "0" / "lagrangian" / "fiberCloud" / "centre")[None],
+    state = case / "postProcessing" / "fiberCloud" / "initialState" / "0"
+    c = np.asarray(FoamFieldFile(state / "lagrangian" / "fiberCloud" / "centre")[None],
                    dtype=float).reshape(-1, 3)
     shutil.rmtree(case)
     return c

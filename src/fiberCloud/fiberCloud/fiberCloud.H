@@ -70,7 +70,8 @@ Usage
     flow
     {
         type        interpolated;   // interpolated | linear
-        // interpolated: frozen false; interpolationSchemes { U cellPoint; }
+        // interpolated: frozen false; fastCellPoint true;
+        //               interpolationSchemes { U cellPoint; }
         // linear:       U0 (0 0 0); G (0 1 0 0 0 0 0 0 0);
     }
     timeStep
@@ -78,6 +79,8 @@ Usage
         type        fixed;          // fixed | responseTime | flow (default)
         deltaT      1e-4;           // fixed: the fibre time step [s]
         factor      0.5;            // responseTime: dt = factor * min tau
+        maxSubSteps 10000;          // optional, default 10000: more
+                                    // sub-steps per flow step stop the run
     }
     wallInteraction rebound;        // rebound | stick | remove
     output
@@ -95,6 +98,11 @@ Usage
         mySet { ... }               // see fiberSet.H
     }
     \endverbatim
+
+    The dictionary is read by fiberCloudSettings (every rule that needs no
+    mesh; also run by the checkFiberCloud utility without a mesh, so that
+    the checker and the solver share one copy of each rule); a keyword given
+    twice is an error.
 
 SourceFiles
     fiberCloud.C

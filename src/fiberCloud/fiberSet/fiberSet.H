@@ -39,13 +39,17 @@ Usage
         shape           straight;   // straight | zigzag | file
         direction       (1 0 0);    // fibre axis (straight, zigzag)
         angle           90;         // zigzag: angle between neighbouring
-                                    // segment axes [deg]
+                                    // segment axes [deg], in (0, 180)
+                                    // exclusive
         normal          (0 0 1);    // zigzag: normal of its plane
         file            "<constant>/fibres.dat";  // shape file: per fibre
                                     // N lines "rx ry rz zx zy zz" or, with
                                     // the frame axis, "rx .. zz yx yy yz"
                                     // (y orthonormalised against z; without
-                                    // it: parallel transport, model.md 9.1)
+                                    // it: parallel transport, model.md 9.1);
+                                    // blank lines and lines starting with
+                                    // '#' or '//' are skipped (numpy.savetxt
+                                    // headers); errors name file and line
 
         placement                   // not with shape file
         {
@@ -70,7 +74,7 @@ Usage
         rotationalInertia cylinder; // cylinder | thinRod | none
         solver          direct;     // direct | tikhonov
         tikhonovAlpha   1e-8;       // tikhonov: alpha / max|A_ab|
-        scheme          projected;  // projected | thesis
+        scheme          projected;  // projected | thesis | extrapolated
 
         elasticJoints               // with the term elasticJoints only
         {                           // (docs/model.md 9.2-9.4)
@@ -92,6 +96,12 @@ Usage
                                     // pinned/clamped need solver direct and
                                     // scheme projected
     \endverbatim
+
+    Which solver and scheme the coupled system (elasticJoints, startEnd
+    pinned or clamped) needs is decided by the core (FiberStepper's
+    constructor, the one place of that rule); a segment constant that is
+    not finite (mass, inertia, drag: e.g. rho 1e300 with a large d, l) is a
+    FatalIOError naming d, l and rho.
 
 SourceFiles
     fiberSet.C

@@ -38,8 +38,12 @@ Usage
                                         // same values, slower)
         interpolationSchemes
         {
-            U       cellPoint;          // optional, default cellPoint
-            grad(U) cellPoint;          // optional, default as U
+            U       cellPoint;          // optional, default cellPoint; a
+                                        // name of interpolation<vector>'s
+                                        // selection table (checked
+                                        // without a mesh)
+            grad(U) cellPoint;          // optional, default as U; a name
+                                        // of interpolation<tensor>'s
         }
     }
     \endverbatim

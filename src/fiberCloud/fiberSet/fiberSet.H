@@ -94,7 +94,7 @@ Usage
         startEnd        free;       // free | pinned | clamped (model.md
                                     // 9.5); elasticJoints and startEnd
                                     // pinned/clamped need solver direct and
-                                    // scheme projected
+                                    // scheme projected or extrapolated
     \endverbatim
 
     Which solver and scheme the coupled system (elasticJoints, startEnd

@@ -150,7 +150,7 @@ def test_relaxation_in_uniform_flow_second_order(tmp_path: Path,
                         U_REL[1] * (t_end - tau_perp * (1 - math.exp(-t_end / tau_perp))),
                         0.0])
     errs_v, errs_r = [], []
-    for n in (16, 32):
+    for n in (32, 64):
         s = _driver(_relaxation_scene(t_end / n, n, False), tmp_path, foam_env, f"rel{n}")
         errs_v.append(float(np.linalg.norm(s.v[0, 0] - exact_v) / np.linalg.norm(U_REL)))
         errs_r.append(float(np.linalg.norm(s.r[0, 0] - exact_r) / L))
@@ -158,7 +158,7 @@ def test_relaxation_in_uniform_flow_second_order(tmp_path: Path,
     assert _order(*errs_r) >= MIN_ORDER, errs_r
     # dynamic drag (nonlinear in v): Richardson, e(dt) = |x(dt) - x(dt/2)|
     states = [_driver(_relaxation_scene(t_end / n, n, True), tmp_path, foam_env, f"dyn{n}")
-              for n in (16, 32, 64)]
+              for n in (32, 64, 128)]
     ev = [float(np.linalg.norm(a.v - b.v)) for a, b in zip(states, states[1:], strict=False)]
     er = [float(np.linalg.norm(a.r - b.r)) for a, b in zip(states, states[1:], strict=False)]
     assert _order(*ev) >= MIN_ORDER, ev

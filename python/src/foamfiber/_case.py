@@ -40,6 +40,7 @@ import numpy as np
 __all__ = [
     "CaseNotFoundError",
     "case_path",
+    "cloud_keywords",
     "expand_path",
     "get_parameter",
     "list_tutorials",
@@ -62,22 +63,28 @@ DICTIONARY_FILES: dict[str, str] = {
     "fiberCloudProperties": "constant/fiberCloudProperties",
 }
 
-#: Top-level keywords of constant/fiberCloudProperties (fiberCloud.H)
-CLOUD_KEYWORDS: tuple[str, ...] = (
-    "active",
-    "rhoFluid",
-    "g",
-    "flow",
-    "timeStep",
-    "wallInteraction",
-    "output",
-    "fiberDefaults",
-    "fiberSets",
-)
-
 CLOUD_PROPERTIES = "constant/fiberCloudProperties"
 
 _REPO_ROOT = Path(__file__).resolve().parents[3]
+
+
+def cloud_keywords(case: str | os.PathLike[str] | None = None) -> list[str]:
+    """Top-level keywords of ``constant/fiberCloudProperties``, from their one definition.
+
+    They are the entries of ``etc/caseDicts/fiberCloudProperties`` (the
+    solver's documented example with every keyword, ``$FOAMFIBER_DIR`` or the
+    source tree this package runs from), and those of the case's own file.
+    """
+    names: list[str] = []
+    for folder in (os.environ.get("FOAMFIBER_DIR"), _REPO_ROOT):
+        doc = Path(folder or "") / "etc" / "caseDicts" / "fiberCloudProperties"
+        if folder and doc.is_file():
+            names += list(read_dictionary(doc))
+            break
+    own = Path(case or "") / CLOUD_PROPERTIES
+    if case is not None and own.is_file():
+        names += [k for k in read_dictionary(own) if k not in names]
+    return names
 
 
 class CaseNotFoundError(FileNotFoundError):
@@ -301,13 +308,18 @@ def parse_value(text: str) -> Any:
         raise ValueError(f"{text!r} is not an OpenFOAM value") from exc
 
 
-def resolve_key(key: str) -> tuple[str, tuple[str, ...]]:
+def resolve_key(
+    key: str, case: str | os.PathLike[str] | None = None
+) -> tuple[str, tuple[str, ...]]:
     """Return the file and the keyword path of a parameter key.
 
     Parameters
     ----------
     key
         E.g. ``"flow.G"``, ``"fiberSets.horizontal.d"``, ``"controlDict.endTime"``.
+    case
+        Case folder: its fiberCloudProperties' own top-level keywords count too
+        (see :func:`cloud_keywords`).
 
     Returns
     -------
@@ -331,9 +343,10 @@ def resolve_key(key: str) -> tuple[str, tuple[str, ...]]:
         if len(parts) < 2:
             raise KeyError(f"'{key}': give an entry of {head}, e.g. {head}.<keyword>")
         return DICTIONARY_FILES[head], parts[1:]
-    if head in CLOUD_KEYWORDS:
+    known = cloud_keywords(case)
+    if head in known:
         return CLOUD_PROPERTIES, parts
-    allowed = ", ".join([*CLOUD_KEYWORDS, *DICTIONARY_FILES])
+    allowed = ", ".join([*known, *DICTIONARY_FILES])
     raise KeyError(f"'{key}': unknown first component '{head}'; allowed: {allowed}")
 
 
@@ -426,7 +439,7 @@ def get_parameter(case: str | os.PathLike[str], key: str) -> Any:
 
     """
     root = case_path(case)
-    rel, keywords = resolve_key(key)
+    rel, keywords = resolve_key(key, root)
     data: Any = read_dictionary(root / rel)
     for i, k in enumerate(keywords):
         if not isinstance(data, Mapping) or k not in data:
@@ -491,7 +504,7 @@ def set_parameters(
     root = case_path(case)
     edits: dict[str, list[tuple[tuple[str, ...], Any]]] = {}
     for key, value in values.items():
-        rel, keywords = resolve_key(key)
+        rel, keywords = resolve_key(key, root)
         try:
             data = _normalise(value)
         except ValueError as exc:

@@ -430,7 +430,11 @@ def test_example_dictionary_as_is(tmp_path: Path, foam_env: dict[str, str]) -> N
     status, lines = check(case, foam_env)
     assert status == 0 and lines[-1] == PREFIX + "ok: 12 fibres in 3 sets (mesh checked)", lines
     run(["fiberIcoFoam"], case, foam_env)
-    assert (case / "0.008" / "lagrangian" / "fiberCloud" / "fiberId").is_file()
+    from foamfiber._results import read_state
+
+    state = read_state(case, "0.008")
+    counts = {name: s.n_fibers for name, s in state.items()}
+    assert counts == {"straightFibers": 10, "zigzagFibers": 1, "flexibleFibers": 1}
 
 
 def test_example_dictionary_lists_every_keyword() -> None:

@@ -178,22 +178,6 @@ def test_bad_input_is_a_clear_error(what: str, box: Path, foam_env: dict[str, st
     expect_clean_failure(box, foam_env, message, what)
 
 
-def test_commented_example_dictionary_runs(tmp_path: Path, foam_env: dict[str, str]) -> None:
-    """etc/caseDicts/fiberCloudProperties, the documented example, is valid input."""
-    import shutil
-
-    case = copy_tutorial("cavity", tmp_path)
-    coarsen_cavity(case, 20)
-    set_control(case, endTime="0.02", deltaT="0.004", writeControl="timeStep", writeInterval="5")
-    root = Path(__file__).resolve().parents[1]
-    shutil.copy(root / "etc" / "caseDicts" / "fiberCloudProperties", case / "constant")
-    run(["blockMesh"], case, foam_env)
-    run(["fiberIcoFoam"], case, foam_env)
-    state = read_state(case, "0.02")
-    assert state["straightFibers"].n_fibers == 10
-    assert state["zigzagFibers"].n_fibers == 1
-
-
 def test_fast_cellpoint_equals_openfoam_cellpoint(
     tmp_path: Path, foam_env: dict[str, str]
 ) -> None:

@@ -58,7 +58,7 @@ def _duplicate_keyword(case: Path) -> None:
     path.write_text(text[:start] + "\n        d 5e-5;\n        d 6e-5;" + text[start:])
 
 
-def _shape_file(header: bool, columns: int = 6, comment: str = "# ") -> Edit:
+def _shape_file(header: bool, columns: int = 6, comment: str = "# ", word: bool = False) -> Edit:
     """A file-shaped set ``horizontal``: one straight fibre of 7 segments along x."""
 
     def edit(case: Path) -> None:
@@ -66,12 +66,12 @@ def _shape_file(header: bool, columns: int = 6, comment: str = "# ") -> Edit:
         r = np.array([[0.03 + (i + 0.5) * seg, 0.05, 0.05] for i in range(n)])
         z = np.tile([1.0, 0.0, 0.0], (n, 1))
         rows = np.hstack([r, z])[:, :columns]
-        np.savetxt(
-            case / "constant" / "fibre.dat",
-            rows,
-            header="rx ry rz zx zy zz" * header,
-            comments=comment,
-        )
+        path = case / "constant" / "fibre.dat"
+        np.savetxt(path, rows, header="rx ry rz zx zy zz" * header, comments=comment)
+        if word:
+            lines = path.read_text().splitlines()
+            lines[-1] = "abc " + lines[-1].split(" ", 1)[1]  # a word for rx of the last line
+            path.write_text("\n".join(lines) + "\n")
         with FoamFile(case / CLOUD) as props:
             del props["fiberSets", "horizontal", "placement"]  # the file gives the centres
             props["fiberSets", "horizontal", "shape"] = "file"
@@ -120,6 +120,23 @@ ROWS: dict[str, tuple[str, Edit, str | None]] = {
         "timeStep",
     ),
     "elastic joints, direct": ("shear", _values(ELASTIC), OK),
+    "segment constants overflow (m not finite)": (
+        "shear",
+        _values(
+            {
+                "fiberSets.horizontal.rho": 1e300,
+                "fiberSets.horizontal.d": 100,
+                "fiberSets.horizontal.l": 1e5,
+            }
+        ),
+        "not finite",
+    ),
+    "maxSubSteps 0": (
+        "shear",
+        _values({"timeStep": "{ type fixed; deltaT 1e-4; maxSubSteps 0; }"}),
+        "maxSubSteps",
+    ),
+    "shape file with a word": ("shear", _shape_file(header=True, word=True), "fibre.dat"),
     "elastic joints, tikhonov": (
         "shear",
         _values({**ELASTIC, "fiberSets.horizontal.solver": "tikhonov"}),

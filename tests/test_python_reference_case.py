@@ -143,8 +143,10 @@ def test_reference_refuses_fibres_outside(case: Path) -> None:
 
 
 def test_reference_restarts_from_a_written_time(case: Path, foam_env: dict[str, str]) -> None:
-    ff.set_parameters(case, {"controlDict.endTime": 0.01})
-    ff.run_case(case, env=foam_env, progress=False)
+    fc = ff.FiberCase(case)  # the object API: the same functions
+    fc["controlDict.endTime"] = 0.01
+    assert [r.app for r in fc.run(env=foam_env, progress=False)] == ["blockMesh", "fiberIcoFoam"]
+    assert fc.results().time_names == ("0.01",)
     written = ff.read_state(case, "0.01")
     ff.set_parameters(case, {"controlDict.startFrom": "latestTime", "controlDict.endTime": 0.02})
     rc = ff.reference_case(case)
@@ -155,5 +157,5 @@ def test_reference_restarts_from_a_written_time(case: Path, foam_env: dict[str, 
         np.testing.assert_array_equal(s.fibers.r, w.centre)
         np.testing.assert_array_equal(s.fibers.z, w.axis)
         np.testing.assert_array_equal(s.fibers.v, w.velocity)
-    res = ff.run_reference(case, write=False)
+    res = fc.reference(write=False)
     assert res.time_names == ("0.02",)

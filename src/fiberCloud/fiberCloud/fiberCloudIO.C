@@ -404,6 +404,7 @@ bool Foam::fiberCloud::stateExists(const word& timeName) const
 
     // Why the state is not complete, empty when it is
     string missing;
+    bool noFibreOutput = false;
     if (isFile(stateFile, false))
     {
         const IOdictionary state
@@ -453,6 +454,7 @@ bool Foam::fiberCloud::stateExists(const word& timeName) const
             return false;
         }
         missing = "no " + stateFile;
+        noFibreOutput = !partial;
     }
 
     FatalErrorInFunction
@@ -464,6 +466,13 @@ bool Foam::fiberCloud::stateExists(const word& timeName) const
         << "    Remove the folder (rm -r " << timeDir << "), or start from an"
         << " earlier written time or from the initial conditions"
         << " (startFrom/startTime in system/controlDict)" << nl
+        << (
+               noFibreOutput
+             ? "    To add fibres to a flow computed without them, copy its"
+               " fields (U, p, phi) into a time folder without uniform/ and"
+               " start from it\n"
+             : ""
+           )
         << exit(FatalError);
     return false;
 }

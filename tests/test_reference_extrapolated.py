@@ -101,3 +101,11 @@ def test_sampler_equals_taylor_fallback_in_linear_flow() -> None:
     b, _ = step(fib, flow.at(fib.r), 1e-3, opts, AIR)
     assert np.abs(a.r - b.r).max() < 1e-15 and np.abs(a.w - b.w).max() < 1e-10
     assert np.abs(a.r - fib.r).max() > 1e-6
+
+
+def test_elastic_implicit_moments_stable_at_thesis_step() -> None:
+    """The released, bent and twisted thesis fibre of docs/model.md 9.9 (E = 10 GPa,
+    implicit moments, shear 100 1/s, 300 steps) stays stable at dt = 4e-3 s."""
+    from foamfiber.reference import is_stable
+
+    assert is_stable(1e10, 4e-3, scheme="extrapolated")

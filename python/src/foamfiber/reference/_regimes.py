@@ -45,6 +45,7 @@ from ._model import (
     Fluid,
     LinearFlow,
     Options,
+    Scheme,
     make_fibers,
     relative_rotations,
     step,
@@ -384,6 +385,7 @@ def is_stable(
     moments: JointMoments = "implicit",
     n_steps: int = 300,
     shear_rate: float = 100.0,
+    scheme: Scheme = "projected",
 ) -> bool:
     """Whether the step is stable for the released thesis fibre in shear.
 
@@ -399,6 +401,8 @@ def is_stable(
         Steps to run.
     shear_rate : float
         Shear rate of the air flow [1/s].
+    scheme : {"projected", "extrapolated"}
+        Time step (docs/model.md 7, 7.1).
 
     Returns
     -------
@@ -409,13 +413,14 @@ def is_stable(
     """
     fib = _thesis_fibre_released()
     air = Fluid(rho_f=1.2, nu=1.5e-5)
-    opts = Options(elastic=Elasticity(young_modulus=young_modulus, moments=moments))
+    opts = Options(elastic=Elasticity(young_modulus=young_modulus, moments=moments),
+                   scheme=scheme)
     flow = LinearFlow.shear(shear_rate)
     bound = 2.0 * float(np.max(np.linalg.norm(relative_rotations(fib), axis=-1)))
     state = fib
     with np.errstate(all="ignore"):
         for _ in range(n_steps):
-            state, _ = step(state, flow.at(state.r), dt, opts, air)
+            state, _ = step(state, flow.at(state.r), dt, opts, air, sample=flow.at)
             dev = float(np.max(np.linalg.norm(relative_rotations(state), axis=-1)))
             if not (math.isfinite(dev) and dev <= bound and np.all(np.isfinite(state.r))):
                 return False
@@ -430,6 +435,7 @@ def largest_stable_dt(
     dt_max: float = 1e-2,
     rel_tol: float = 0.1,
     n_steps: int = 300,
+    scheme: Scheme = "projected",
 ) -> float:
     """Largest stable step by bisection in ``log dt`` (see :func:`is_stable`).
 
@@ -445,6 +451,8 @@ def largest_stable_dt(
         Stop when the bracket ``[lo, hi]`` has ``hi/lo < 1 + rel_tol``.
     n_steps : int
         Steps per trial.
+    scheme : {"projected", "extrapolated"}
+        Time step (docs/model.md 7, 7.1).
 
     Returns
     -------
@@ -453,14 +461,14 @@ def largest_stable_dt(
         largest step found stable (within ``rel_tol`` below the limit) [s].
 
     """
-    if is_stable(young_modulus, dt_max, moments=moments, n_steps=n_steps):
+    if is_stable(young_modulus, dt_max, moments=moments, n_steps=n_steps, scheme=scheme):
         return dt_max
-    if not is_stable(young_modulus, dt_min, moments=moments, n_steps=n_steps):
+    if not is_stable(young_modulus, dt_min, moments=moments, n_steps=n_steps, scheme=scheme):
         return 0.0
     lo, hi = dt_min, dt_max
     while hi / lo > 1.0 + rel_tol:
         mid = math.sqrt(lo * hi)
-        if is_stable(young_modulus, mid, moments=moments, n_steps=n_steps):
+        if is_stable(young_modulus, mid, moments=moments, n_steps=n_steps, scheme=scheme):
             lo = mid
         else:
             hi = mid

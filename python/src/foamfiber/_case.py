@@ -482,7 +482,7 @@ def set_parameters(
     validate
         Check the edited case with ``checkFiberCloud`` (needs the build).
     env
-        Environment of the checker (see :func:`foamfiber.run`).
+        Environment of the checker (see :func:`foamfiber.run_application`).
 
     Returns
     -------

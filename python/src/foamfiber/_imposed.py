@@ -92,7 +92,7 @@ def write_imposed_flow(
         fibres through the written field (the linear flow's U0 and G are no
         longer in the dictionary afterwards).
     env
-        Environment of the OpenFOAM runs (see :func:`foamfiber.run`).
+        Environment of the OpenFOAM runs (see :func:`foamfiber.run_application`).
 
     Returns
     -------

@@ -62,7 +62,7 @@ def check(
     case
         Case folder.
     env
-        Environment (see :func:`foamfiber.run`).
+        Environment (see :func:`foamfiber.run_application`).
     args
         Further arguments, e.g. ``["-writeInitialState"]``.
 
@@ -134,7 +134,7 @@ def validate_case(
     case
         Case folder.
     env
-        Environment (see :func:`foamfiber.run`).
+        Environment (see :func:`foamfiber.run_application`).
 
     Returns
     -------

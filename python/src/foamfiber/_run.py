@@ -3,8 +3,15 @@
 An application runs as ``APP -case CASE [ARGS]`` in the given environment
 (the current one by default: source ``etc/bashrc`` first). Its output,
 standard error included, is written line by line to ``CASE/log.APP`` (an
-existing log is replaced) and scanned for ``Time = t`` lines, which move a
-tqdm progress bar of simulated time against ``endTime`` of the controlDict.
+existing log is replaced), to ``log_to`` when given (e.g. ``sys.stdout``), and
+scanned for ``Time = t`` lines, which move a tqdm progress bar of simulated
+time against ``endTime`` of the controlDict.
+
+The application runs in its own session: a terminal's Ctrl-C or Jupyter's
+"interrupt kernel" reaches Python only, which then sends the application
+SIGTERM (fiberIcoFoam finishes its step and write and exits), drains its
+output into the log, sends SIGKILL after ``stop_timeout`` seconds, and
+re-raises the KeyboardInterrupt.
 
 Errors
 ------

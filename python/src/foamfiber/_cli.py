@@ -102,10 +102,13 @@ def _get(args: argparse.Namespace) -> int:
 
 
 def _validate(args: argparse.Namespace) -> int:
-    from foamfiber._validate import validate_case
+    from foamfiber._validate import InvalidParameterError, check
 
-    _warn("validate", validate_case(args.case))
-    print(f"{Path(args.case)}: valid")
+    errors, warnings, summary = check(args.case)
+    if errors:
+        raise InvalidParameterError(errors)
+    _warn("validate", warnings)
+    print(f"{Path(args.case)}: valid" + (f": {summary}" if summary else ""))
     return 0
 
 

@@ -121,28 +121,6 @@ Foam::scalar Foam::fiberInput::readPositiveOrDefault
 }
 
 
-Foam::word Foam::fiberInput::entryPath
-(
-    const dictionary& dict,
-    const word& key
-)
-{
-    // dict.name() is "<file>.<scope>": the scope follows the first '.'
-    // after the last '/' (OpenFOAM dictionary file names have no dots)
-    const std::string& name = dict.name();
-    const std::string::size_type slash = name.rfind('/');
-    const std::string::size_type dot =
-        name.find('.', slash == std::string::npos ? 0 : slash + 1);
-    std::string scope =
-        dot == std::string::npos ? std::string() : name.substr(dot + 1);
-    if (!key.empty())
-    {
-        scope = scope.empty() ? std::string(key) : scope + '.' + key;
-    }
-    return word(scope, false);
-}
-
-
 void Foam::fiberInput::setWarningPrefix(const std::string& prefix)
 {
     warningPrefix_ = prefix;

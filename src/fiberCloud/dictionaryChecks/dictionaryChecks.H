@@ -110,10 +110,6 @@ scalar readPositiveOrDefault
     const bool allowZero = false
 );
 
-//- The entry path of `key` in dict, e.g. "fiberSets.mySet.angle" (the
-//  scope of dict.name() after the file name; key alone at the top level)
-word entryPath(const dictionary& dict, const word& key = word::null);
-
 //- Send warnings as one line "<prefix><message> (file ..., line ...)" to
 //  stdout (checkFiberCloud) instead of OpenFOAM's IOWarning (empty: back
 //  to IOWarning)

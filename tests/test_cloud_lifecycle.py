@@ -319,15 +319,29 @@ def test_signal_stops_cleanly_and_restarts(
     assert written_times(shear)[-1] == end
 
 
-def test_unwritable_vtk_folder_is_an_error(shear: Path, foam_env: dict[str, str]) -> None:
-    """Before: the VTK output was skipped silently, exit 0. A file in place of the
-    folder makes it unwritable also for root (the tests may run as root)."""
-    (shear / "VTK").mkdir()
-    (shear / "VTK" / "fiberCloud").write_text("not a folder\n")
+UNWRITABLE = {
+    # a file in place of the VTK folder; the state of 0.01 is complete before
+    "VTK/fiberCloud": ["0.01"],
+    # a folder in place of a field file: the state of 0.01 stays incomplete
+    "0.01/lagrangian/fiberCloud/omega": [],
+}
+
+
+@pytest.mark.parametrize("path", sorted(UNWRITABLE))
+def test_unwritable_output_is_an_error(path: str, shear: Path, foam_env: dict[str, str]) -> None:
+    """Before: the VTK output was skipped silently and a field file that could not be
+    written was left out, exit 0. A file in place of a folder (or a folder in place of
+    a file) makes it unwritable also for root (the tests may run as root)."""
+    if path.startswith("VTK"):
+        (shear / path).parent.mkdir(parents=True)
+        (shear / path).write_text("not a folder\n")
+    else:
+        (shear / path).mkdir(parents=True)
     proc = run(["fiberIcoFoam"], shear, foam_env, check=False)
     out = proc.stdout + proc.stderr
     assert proc.returncode != 0
-    assert "Cannot write" in out and "VTK/fiberCloud" in out, out[-2000:]
+    assert f"Cannot write \"{shear / path}" in out, out[-2000:]
+    assert written_times(shear) == UNWRITABLE[path]
 
 
 # --------------------------------------------------------------------------- #

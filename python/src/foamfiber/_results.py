@@ -413,7 +413,8 @@ def _read_state(base: Path, time: str, cloud: str, reader: FieldReader) -> dict[
         raise FileNotFoundError(
             f"{base / time}: no complete fibre state written at time {time} (no {missing})"
         )
-    names, counters = _read_state_dict(state_file)
+    names, entries = _read_state_dict(state_file)
+    counters = {k: v for k, v in entries.items() if isinstance(v, Mapping)}
     f: dict[str, NDArray[Any]] = {}
     for k in REQUIRED_FIELDS:
         p = _file(folder, k)
@@ -424,6 +425,11 @@ def _read_state(base: Path, time: str, cloud: str, reader: FieldReader) -> dict[
     for k in REQUIRED_FIELDS:
         if f[k].shape[0] != total:
             raise ValueError(f"{folder / k}: {f[k].shape[0]} values for {total} segments (setId)")
+    n_values = entries.get("nValues")
+    if isinstance(n_values, int) and n_values != total:
+        raise ValueError(
+            f"{folder}: {total} segments in the fields, {state_file} says nValues {n_values}"
+        )
     optional = {}
     for k in OPTIONAL_FIELDS:
         p = _file(folder, k)
@@ -445,6 +451,12 @@ def _read_state(base: Path, time: str, cloud: str, reader: FieldReader) -> dict[
             return a[sel].reshape((nf, ns) + a.shape[1:])
 
         sd = counters.get(name, {})
+        for key, have in (("fibers", n_fib), ("segments", n_seg)):
+            want = sd.get(key)
+            if isinstance(want, int) and have and want != have:
+                raise ValueError(
+                    f"{folder}: set {name} has {have} {key} in the fields, {want} in {state_file}"
+                )
         out[name] = FiberSetState(
             name=name,
             fiber_id=f["fiberId"][sel][::n_seg] if n_seg else np.zeros(0, np.int64),
@@ -464,17 +476,38 @@ def _read_state(base: Path, time: str, cloud: str, reader: FieldReader) -> dict[
     return out
 
 
-def _read_state_dict(path: Path) -> tuple[list[str], dict[str, dict[str, Any]]]:
-    """Set names and per-set entries of ``uniform/<cloud>State`` (foamlib; ``.gz`` too)."""
+def _read_state_dict(path: Path) -> tuple[list[str], dict[str, Any]]:
+    """Set names and entries of ``uniform/<cloud>State`` (``.gz`` too), through foamlib.
+
+    The copy of the input dictionary it holds (``inputDictionary``, for the
+    restart checks) is skipped: it is most of the file and of foamlib's time.
+    """
     from foamlib import FoamFile
 
-    d = FoamFile(path).as_dict()
+    raw = path.read_bytes()
+    text = (gzip.decompress(raw) if path.suffix == ".gz" else raw).decode(errors="replace")
+    m = _HEADER_TEXT_END.search(text)
+    d: Any = FoamFile.loads(_without_block(text[m.end() :] if m else text, "inputDictionary"))
     names = d.get("sets")
     if not isinstance(names, list) or not all(isinstance(n, str) for n in names):
         raise ValueError(f"{path}: no 'sets' list of set names")
-    return [str(n) for n in names], {
-        str(k): dict(v) for k, v in d.items() if isinstance(v, Mapping)
-    }
+    return [str(n) for n in names], {str(k): v for k, v in d.items() if k is not None}
+
+
+_HEADER_TEXT_END = re.compile(r"^// \*.*$", re.MULTILINE)
+
+
+def _without_block(text: str, keyword: str) -> str:
+    """``text`` without the sub-dictionary ``keyword { ... }`` (braces matched)."""
+    m = re.search(rf"^\s*{keyword}\s*\{{", text, re.MULTILINE)
+    if m is None:
+        return text
+    depth, i = 1, m.end()
+    while depth and i < len(text):
+        c = text[i]
+        depth += (c == "{") - (c == "}")
+        i += 1
+    return text[: m.start()] + text[i:]
 
 
 def _flags(sd: Mapping[str, Any]) -> dict[str, bool]:

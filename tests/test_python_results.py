@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import gzip
 import math
+import re
 import shutil
 from pathlib import Path
 
@@ -286,3 +287,10 @@ def test_read_results_of_a_solver_run(tmp_path: Path, formats: dict[str, Path]) 
     assert ff.written_times(partial) == []
     with pytest.raises(FileNotFoundError, match="no complete fibre state written at time 0.02"):
         ff.read_state(partial, "0.02")
+    # fields and state dictionary of different writes do not go together
+    mixed = tmp_path / "mixed"
+    shutil.copytree(case / "0.02", mixed / "0.02")
+    state = mixed / "0.02" / "uniform" / "fiberCloudState"
+    state.write_text(re.sub(r"nValues\s+\d+;", "nValues 7;", state.read_text()))
+    with pytest.raises(ValueError, match="350 segments in the fields, .* says nValues 7"):
+        ff.read_state(mixed, "0.02")

@@ -544,24 +544,6 @@ def _write_atomic(path: Path, contents: bytes) -> None:
     os.replace(tmp, path)
 
 
-def _format(data: Any) -> str | None:
-    """OpenFOAM text of a simple value, or None for foamlib to write it."""
-    if isinstance(data, bool):
-        return "true" if data else "false"
-    if isinstance(data, (int, float)):
-        return repr(data) if isinstance(data, float) else str(data)
-    if isinstance(data, str):
-        return data
-    if isinstance(data, np.ndarray):
-        data = data.tolist()
-    if isinstance(data, list):
-        items = [_format(x) for x in data]
-        if any(x is None for x in items):
-            return None
-        return "(" + " ".join(str(x) for x in items) + ")"
-    return None
-
-
 _COMMENT = re.compile(rb"//[^\n]*|/\*.*?\*/", re.DOTALL)
 _ONE_ENTRY = re.compile(rb"([ \t]*)([^\s{};]+) (.*?;)(.*)$", re.DOTALL)
 _OLD_ENTRY = re.compile(rb"[ \t]*([^\s{};]+)(\s+)")

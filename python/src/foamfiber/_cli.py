@@ -88,16 +88,15 @@ def _set(args: argparse.Namespace) -> int:
 
 
 def _get(args: argparse.Namespace) -> int:
+    import foamlib
+
     from foamfiber._case import get_parameter
 
     value = get_parameter(args.case, args.key)
-    try:
-        from foamfiber._case import _format
-
-        text = _format(value)
-    except Exception:  # pragma: no cover - formatting only
-        text = None
-    print(text if text is not None else value)
+    text = foamlib.FoamFile.dumps(value, ensure_header=False).decode()  # OpenFOAM's text
+    if isinstance(value, bool):
+        text = "true" if value else "false"
+    print(f"{{ {text} }}" if isinstance(value, dict) else text)
     return 0
 
 

@@ -128,20 +128,28 @@ def _fiber_tubes(
         lines = np.concatenate([np.full((n_f, 1), n_p), ids], axis=1).ravel()
         poly = pv.PolyData(pts, lines=lines)
         # per-point values of the segment fields: the mean of the adjacent segments
-        for field, attr in (
-            ("U", "velocity"),
-            ("omega", "omega"),
-            ("jointForce", "joint_force"),
-            ("Re", "reynolds"),
-        ):
-            v = np.asarray(getattr(s, attr), dtype=float)
-            mag = np.linalg.norm(v, axis=-1) if v.ndim == 3 else v  # (F, N)
+        for field in FIBER_FIELDS:
+            mag = _segment_values(s, field)  # (F, N)
             per_point = np.concatenate(
                 [mag[:, :1], 0.5 * (mag[:, :-1] + mag[:, 1:]), mag[:, -1:]], axis=1
             )
             poly.point_data[field] = per_point.ravel()
         out.append((name, poly.tube(radius=radius, n_sides=12)))
     return out
+
+
+_FIBER_ATTRIBUTES = {
+    "U": "velocity",
+    "omega": "omega",
+    "jointForce": "joint_force",
+    "Re": "reynolds",
+}
+
+
+def _segment_values(s: FiberSetState, field: str) -> NDArray[np.float64]:
+    """Return a field of :data:`FIBER_FIELDS` per segment (a vector's magnitude), ``(F, N)``."""
+    v = np.asarray(getattr(s, _FIBER_ATTRIBUTES[field]), dtype=float)
+    return np.linalg.norm(v, axis=-1) if v.ndim == 3 else v
 
 
 def _flow_kind(case: Path) -> str | None:
@@ -269,6 +277,19 @@ def render_flow(
     hi = max(float(np.max(sc[2]["flow"])) for sc in scenes)
     if not hi > lo:  # a uniform field: a range above it, not a degenerate bar
         hi = lo + (0.1 * abs(lo) if lo != 0 else 1.0)
+    # one colour range of the fibres too, when coloured by a field
+    fiber_clim = None
+    if fiber_field != "setId":
+        vals = [
+            _segment_values(s, fiber_field)
+            for sc in scenes
+            for s in (sc[4] or {}).values()
+            if s.n_fibers
+        ]
+        if vals:
+            flo = min(float(v.min()) for v in vals)
+            fhi = max(float(v.max()) for v in vals)
+            fiber_clim = (flo, fhi if fhi > flo else flo + (0.1 * abs(flo) if flo else 1.0))
     written: list[Path] = []
     for t, bounds, plane, label, state in scenes:
         path = out / f"{field}_t{t:g}.png"
@@ -283,6 +304,7 @@ def render_flow(
             window_size=window_size,
             fiber_field=fiber_field,
             fiber_radius=fiber_radius,
+            fiber_clim=fiber_clim,
         )
         written.append(path)
     return written
@@ -331,6 +353,7 @@ def _render_one(
     window_size: tuple[int, int],
     fiber_field: str,
     fiber_radius: float | None,
+    fiber_clim: tuple[float, float] | None = None,
 ) -> None:
     """Render the scene with pyvista (the domain exactly) and compose the figure in matplotlib."""
     import matplotlib
@@ -373,13 +396,8 @@ def _render_one(
                 plotter.add_mesh(tube, color=colour, smooth_shading=True)
                 n = state[name].n_fibers
                 handles.append(Line2D([], [], color=colour, lw=4, label=f"{name} ({n} fibres)"))
-        elif tubes:
-            fvals = np.concatenate([tb.point_data[fiber_field] for _, tb in tubes])
-            flo, fhi = float(fvals.min()), float(fvals.max())
-            if not fhi > flo:
-                pad = 0.05 * abs(fhi) if fhi != 0 else 1.0
-                flo, fhi = flo - pad, fhi + pad
-            fiber_range = (flo, fhi)
+        elif tubes and fiber_clim is not None:
+            fiber_range = fiber_clim
             for _, tube in tubes:
                 plotter.add_mesh(
                     tube,

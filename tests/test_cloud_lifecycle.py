@@ -372,7 +372,6 @@ def test_vtk_is_one_polyline_per_fibre(shear: Path, foam_env: dict[str, str]) ->
         "centre", "axis", "U", "omega", "jointForce", "d", "l", "Re", "segmentId"
     }
     assert set(mesh.cell_data) == {"fiberId", "setId", "status"}
-    # 10 significant digits in the file: 1e-11 m on coordinates below 0.1 m
     lines = mesh.lines.reshape(n_fibres, 1 + 14)
     assert np.all(lines[:, 0] == 14)
     assert np.array_equal(lines[:, 1:].ravel(), np.arange(mesh.n_points))
@@ -381,13 +380,13 @@ def test_vtk_is_one_polyline_per_fibre(shear: Path, foam_env: dict[str, str]) ->
     centre = np.concatenate([s.centre for s in state.values()])
     axis = np.concatenate([s.axis for s in state.values()])
     half = 0.5e-3 * axis
-    np.testing.assert_allclose(points[:, :, 0], centre - half, rtol=0, atol=1e-11)
-    np.testing.assert_allclose(points[:, :, 1], centre + half, rtol=0, atol=1e-11)
-    assert np.abs(points[:, 1:, 0] - points[:, :-1, 1]).max() < 1e-11
+    np.testing.assert_allclose(points[:, :, 0], centre - half, rtol=0, atol=1e-16)
+    np.testing.assert_allclose(points[:, :, 1], centre + half, rtol=0, atol=1e-16)
+    assert np.abs(points[:, 1:, 0] - points[:, :-1, 1]).max() < 1e-12 * 1e-3
     # both end points of a segment carry its value; fibre ids per cell
     U = np.asarray(mesh.point_data["U"]).reshape(n_fibres, 7, 2, 3)
     velocity = np.concatenate([s.velocity for s in state.values()])
-    np.testing.assert_allclose(U[:, :, 0], velocity, rtol=1e-9, atol=0)
+    assert np.array_equal(U[:, :, 0], velocity)   # binary Float64: the same numbers
     assert np.array_equal(U[:, :, 0], U[:, :, 1])
     ids = np.concatenate([s.fiber_id for s in state.values()])
     assert np.array_equal(mesh.cell_data["fiberId"], ids)

@@ -45,10 +45,11 @@ Description
     back, the list of field files with their length, and the dictionary
     the state was computed with; a state without it (or with a field file
     missing or short) is incomplete (fiberCloudIO.C). Then
-    VTK/<cloudName>/<cloudName>_<time>.vtp (one polyline per fibre through
-    the start and end points of its segments, per-segment fields as point
-    data, fiberId, setId, status as cell data) with a .vtp.series file for
-    ParaView. Every write failure is a FatalError.
+    VTK/<cloudName>/<cloudName>_<time>.vtp (raw appended binary; one
+    polyline per fibre through the start and end points of its segments,
+    per-segment fields as point data, fiberId, setId, status as cell data)
+    with a .vtp.series file for ParaView. Every write failure is a
+    FatalError.
 
     Start and restart (docs/model.md, "Case life cycle"): a start time with
     a complete cloud state is a restart from it (the dictionary is compared

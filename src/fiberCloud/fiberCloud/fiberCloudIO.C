@@ -53,11 +53,13 @@ Description
     a FatalError listing every such change with the fix; any other changed
     entry gets one warning line naming it, and the run uses the new value.
 
-    VTK/<cloudName>/<cloudName>_<time>.vtp: PolyData, one polyline cell
-    per fibre through the 2N end points of its segments in order (start
-    r - l/2 z and end r + l/2 z of each segment), every per-segment field
-    of the lagrangian output as point data under its lagrangian name (both
-    end points of a segment carry the segment's value; setId, fiberId and
+    VTK/<cloudName>/<cloudName>_<time>.vtp: XML PolyData with the arrays
+    as raw appended binary data (Float64 values as computed, Int32 labels,
+    Int64 connectivity, UInt64 block headers), one polyline cell per fibre
+    through the 2N end points of its segments in order (start r - l/2 z
+    and end r + l/2 z of each segment), every per-segment field of the
+    lagrangian output as point data under its lagrangian name (both end
+    points of a segment carry the segment's value; setId, fiberId and
     status are cell data); <cloudName>.vtp.series lists the files by time.
 
 \*---------------------------------------------------------------------------*/
@@ -74,6 +76,9 @@ Description
 #include "dictionaryChecks.H"
 
 #include <algorithm>
+#include <cstdint>
+#include <cstring>
+#include <string>
 #include <utility>
 
 // * * * * * * * * * * * * * * * Local Functions * * * * * * * * * * * * * * //
@@ -259,7 +264,8 @@ void checkWritten(Foam::OFstream& os, const Foam::fileName& file)
     {
         os.flush();
     }
-    if (!os.good())
+    // The std stream too: raw writes (VTK) go to it directly
+    if (!os.good() || !os.stdStream().good())
     {
         writeFailed(file);
     }
@@ -389,6 +395,90 @@ void differences
         }
     }
 }
+
+// The arrays of a VTK XML PolyData file, written as raw appended binary data
+// (each block: a UInt64 byte count, then the values; native byte order)
+class appendedArrays
+{
+    struct array
+    {
+        int group;              // the element it belongs to
+        std::string xml;        // the DataArray element
+        std::string bytes;      // header and values
+    };
+
+    //- Every array, in the order of the appended data
+    std::vector<array> arrays_;
+
+    std::size_t offset_ = 0;
+
+public:
+
+    enum { pointData, cellData, points, lines };
+
+    template<class T>
+    void add
+    (
+        const int group,
+        const std::string& name,
+        const char* type,
+        const int nComponents,
+        const std::vector<T>& values
+    )
+    {
+        array a;
+        a.group = group;
+        a.xml = std::string("<DataArray type=\"") + type + "\" Name=\"" + name
+          + "\" NumberOfComponents=\"" + std::to_string(nComponents)
+          + "\" format=\"appended\" offset=\"" + std::to_string(offset_)
+          + "\"/>";
+        const uint64_t n = values.size()*sizeof(T);
+        a.bytes.resize(sizeof(n) + n);
+        std::memcpy(&a.bytes[0], &n, sizeof(n));
+        if (n)
+        {
+            std::memcpy(&a.bytes[sizeof(n)], values.data(), n);
+        }
+        offset_ += a.bytes.size();
+        arrays_.push_back(std::move(a));
+    }
+
+    void write(Foam::OFstream& os, const std::size_t nPoints, const std::size_t nLines) const
+    {
+        const uint16_t one = 1;
+        const bool little = *reinterpret_cast<const char*>(&one) == 1;
+        std::ostream& out = os.stdStream();
+        out << "<?xml version=\"1.0\"?>\n"
+            << "<VTKFile type=\"PolyData\" version=\"1.0\" byte_order=\""
+            << (little ? "LittleEndian" : "BigEndian")
+            << "\" header_type=\"UInt64\">\n<PolyData>\n"
+            << "<Piece NumberOfPoints=\"" << nPoints << "\" NumberOfVerts=\"0\""
+            << " NumberOfLines=\"" << nLines << "\" NumberOfStrips=\"0\""
+            << " NumberOfPolys=\"0\">\n";
+        auto section = [&](const char* tag, const char* attr, const int group)
+        {
+            out << "<" << tag << attr << ">\n";
+            for (const array& x : arrays_)
+            {
+                if (x.group == group)
+                {
+                    out << x.xml << "\n";
+                }
+            }
+            out << "</" << tag << ">\n";
+        };
+        section("PointData", " Scalars=\"Re\" Vectors=\"U\"", pointData);
+        section("CellData", " Scalars=\"fiberId\"", cellData);
+        section("Points", "", points);
+        section("Lines", "", lines);
+        out << "</Piece>\n</PolyData>\n<AppendedData encoding=\"raw\">\n_";
+        for (const array& x : arrays_)
+        {
+            out.write(x.bytes.data(), x.bytes.size());
+        }
+        out << "\n</AppendedData>\n</VTKFile>\n";
+    }
+};
 
 } // End anonymous namespace
 
@@ -1018,129 +1108,102 @@ void Foam::fiberCloud::writeVTK(const word& timeName) const
 
     const segmentFields fields =
         collect(sets_, anyFrames_, anyTheta0_, anyPinned_);
-    const label nSeg = fields.cells.size();
-    label nFib = 0;
+    const std::size_t nSeg = fields.cells.size();
+    std::size_t nFib = 0;
     for (const fiberSet& s : sets_)
     {
         nFib += s.nFibers();
     }
+
+    // Start and end point of every segment, in order
+    std::vector<double> points;
+    points.reserve(6*nSeg);
+    for (const fiberSet& s : sets_)
+    {
+        const label N = s.nSegments();
+        for (label k = 0; k < s.nFibers()*N; ++k)
+        {
+            const scalar half = s.params()[k % N].l/2;
+            const foamfiber::Vec3 a = s.r()[k] - half*s.z()[k];
+            const foamfiber::Vec3 b = s.r()[k] + half*s.z()[k];
+            points.insert(points.end(), {a(0), a(1), a(2), b(0), b(1), b(2)});
+        }
+    }
+
+    // One polyline per fibre through its 2N points
+    std::vector<int64_t> connectivity(2*nSeg), offsets;
+    for (std::size_t p = 0; p < 2*nSeg; ++p)
+    {
+        connectivity[p] = static_cast<int64_t>(p);
+    }
+    offsets.reserve(nFib);
+    int64_t offset = 0;
+    for (const fiberSet& s : sets_)
+    {
+        for (label f = 0; f < s.nFibers(); ++f)
+        {
+            offset += 2*s.nSegments();
+            offsets.push_back(offset);
+        }
+    }
+
+    appendedArrays arrays;
+
+    // Per-segment fields on both end points of the segment
+    for (const auto& f : fields.vectors)
+    {
+        std::vector<double> v;
+        v.reserve(6*nSeg);
+        for (const vector& a : f.second)
+        {
+            v.insert(v.end(), {a.x(), a.y(), a.z(), a.x(), a.y(), a.z()});
+        }
+        arrays.add(appendedArrays::pointData, f.first, "Float64", 3, v);
+    }
+    for (const auto& f : fields.scalars)
+    {
+        std::vector<double> v;
+        v.reserve(2*nSeg);
+        for (const scalar a : f.second)
+        {
+            v.insert(v.end(), {a, a});
+        }
+        arrays.add(appendedArrays::pointData, f.first, "Float64", 1, v);
+    }
+    for (const auto& f : fields.labels)
+    {
+        std::vector<int32_t> v;
+        if (f.first == "segmentId")
+        {
+            for (const label a : f.second)
+            {
+                v.insert(v.end(), {int32_t(a), int32_t(a)});
+            }
+            arrays.add(appendedArrays::pointData, f.first, "Int32", 1, v);
+            continue;
+        }
+        // Per fibre (setId, fiberId, status): the value on its first segment
+        label k = 0;
+        for (const fiberSet& s : sets_)
+        {
+            for (label fi = 0; fi < s.nFibers(); ++fi)
+            {
+                v.push_back(int32_t(f.second[k]));
+                k += s.nSegments();
+            }
+        }
+        arrays.add(appendedArrays::cellData, f.first, "Int32", 1, v);
+    }
+    arrays.add(appendedArrays::points, "Points", "Float64", 3, points);
+    arrays.add(appendedArrays::lines, "connectivity", "Int64", 1, connectivity);
+    arrays.add(appendedArrays::lines, "offsets", "Int64", 1, offsets);
 
     writeWhole
     (
         dir/fName,
         [&](OFstream& os)
         {
-            os.precision(10);
-            os  << "<?xml version=\"1.0\"?>" << nl
-                << "<VTKFile type=\"PolyData\" version=\"0.1\""
-                << " byte_order=\"LittleEndian\">" << nl
-                << "<PolyData>" << nl
-                << "<Piece NumberOfPoints=\"" << 2*nSeg
-                << "\" NumberOfLines=\"" << nFib << "\">" << nl;
-
-            // Start and end point of every segment, in order
-            os  << "<Points>" << nl
-                << "<DataArray type=\"Float64\" NumberOfComponents=\"3\""
-                << " format=\"ascii\">" << nl;
-            for (const fiberSet& s : sets_)
-            {
-                const label N = s.nSegments();
-                for (label k = 0; k < s.nFibers()*N; ++k)
-                {
-                    const scalar half = s.params()[k % N].l/2;
-                    const foamfiber::Vec3 a = s.r()[k] - half*s.z()[k];
-                    const foamfiber::Vec3 b = s.r()[k] + half*s.z()[k];
-                    os  << a(0) << ' ' << a(1) << ' ' << a(2) << nl
-                        << b(0) << ' ' << b(1) << ' ' << b(2) << nl;
-                }
-            }
-            os  << "</DataArray>" << nl << "</Points>" << nl;
-
-            // One polyline per fibre through its 2N points
-            os  << "<Lines>" << nl
-                << "<DataArray type=\"Int64\" Name=\"connectivity\""
-                << " format=\"ascii\">" << nl;
-            for (label p = 0; p < 2*nSeg; ++p)
-            {
-                os  << p << nl;
-            }
-            os  << "</DataArray>" << nl
-                << "<DataArray type=\"Int64\" Name=\"offsets\""
-                << " format=\"ascii\">" << nl;
-            label offset = 0;
-            for (const fiberSet& s : sets_)
-            {
-                for (label f = 0; f < s.nFibers(); ++f)
-                {
-                    offset += 2*s.nSegments();
-                    os  << offset << nl;
-                }
-            }
-            os  << "</DataArray>" << nl << "</Lines>" << nl;
-
-            // Per-segment fields on both end points of the segment
-            os  << "<PointData Scalars=\"Re\" Vectors=\"U\">" << nl;
-            for (const auto& f : fields.vectors)
-            {
-                os  << "<DataArray type=\"Float64\" Name=\"" << f.first
-                    << "\" NumberOfComponents=\"3\" format=\"ascii\">" << nl;
-                for (const vector& a : f.second)
-                {
-                    os  << a.x() << ' ' << a.y() << ' ' << a.z() << nl
-                        << a.x() << ' ' << a.y() << ' ' << a.z() << nl;
-                }
-                os  << "</DataArray>" << nl;
-            }
-            for (const auto& f : fields.scalars)
-            {
-                os  << "<DataArray type=\"Float64\" Name=\"" << f.first
-                    << "\" format=\"ascii\">" << nl;
-                for (const scalar a : f.second)
-                {
-                    os  << a << nl << a << nl;
-                }
-                os  << "</DataArray>" << nl;
-            }
-            for (const auto& f : fields.labels)
-            {
-                if (f.first != "segmentId")
-                {
-                    continue;   // the per-fibre labels are cell data
-                }
-                os  << "<DataArray type=\"Int32\" Name=\"" << f.first
-                    << "\" format=\"ascii\">" << nl;
-                for (const label a : f.second)
-                {
-                    os  << a << nl << a << nl;
-                }
-                os  << "</DataArray>" << nl;
-            }
-            os  << "</PointData>" << nl;
-
-            // Per fibre: the value on its first segment
-            os  << "<CellData Scalars=\"fiberId\">" << nl;
-            for (const auto& f : fields.labels)
-            {
-                if (f.first == "segmentId")
-                {
-                    continue;
-                }
-                os  << "<DataArray type=\"Int32\" Name=\"" << f.first
-                    << "\" format=\"ascii\">" << nl;
-                label k = 0;
-                for (const fiberSet& s : sets_)
-                {
-                    for (label fi = 0; fi < s.nFibers(); ++fi)
-                    {
-                        os  << f.second[k] << nl;
-                        k += s.nSegments();
-                    }
-                }
-                os  << "</DataArray>" << nl;
-            }
-            os  << "</CellData>" << nl
-                << "</Piece>" << nl << "</PolyData>" << nl << "</VTKFile>"
-                << nl;
+            arrays.write(os, 2*nSeg, nFib);
         }
     );
 

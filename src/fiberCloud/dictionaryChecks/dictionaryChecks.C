@@ -76,7 +76,7 @@ Foam::word Foam::fiberInput::readChoice
     word value = deflt;
     if (deflt.empty() || dict.found(key))
     {
-        value = dict.get<word>(key);
+        value = fiberInput::get<word>(dict, key);
     }
     if (!valid.found(value))
     {
@@ -97,7 +97,7 @@ Foam::scalar Foam::fiberInput::readPositive
     const bool allowZero
 )
 {
-    const scalar value = dict.get<scalar>(key);
+    const scalar value = fiberInput::get<scalar>(dict, key);
     if (!(allowZero ? value >= 0 : value > 0))
     {
         FatalIOErrorInEntry(dict, key)

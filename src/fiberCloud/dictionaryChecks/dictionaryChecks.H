@@ -26,6 +26,10 @@ SourceFiles
 #include "wordList.H"
 #include "Enum.H"
 #include "FlatOutput.H"
+#include "OStringStream.H"
+#include "vectorList.H"
+#include "tensor.H"
+#include "fileName.H"
 
 #include <string>
 
@@ -50,6 +54,90 @@ namespace fiberInput
 //  when the entry is absent), for FatalIOError at the entry's line
 string entryFile(const dictionary& dict, const word& key);
 label entryLine(const dictionary& dict, const word& key);
+
+//- What an entry of type Type looks like (for the error of get)
+inline const char* describe(const scalar*) { return "a number"; }
+inline const char* describe(const label*) { return "an integer"; }
+inline const char* describe(const bool*)
+{
+    return "a switch (true/false, on/off, yes/no)";
+}
+inline const char* describe(const word*) { return "a word"; }
+inline const char* describe(const fileName*) { return "a file name"; }
+inline const char* describe(const vector*) { return "a vector (x y z)"; }
+inline const char* describe(const tensor*)
+{
+    return "a tensor of 9 numbers (xx xy xz yx yy yz zx zy zz)";
+}
+inline const char* describe(const List<vector>*)
+{
+    return "a list of vectors ((x y z) ...)";
+}
+inline const char* describe(const wordList*)
+{
+    return "a list of words (a b ...)";
+}
+
+//- dict.get<Type>(key), or deflt when the entry is absent and deflt is
+//  given; a value that cannot be read as Type (a vector of two numbers, a
+//  word for a number) is a FatalIOError naming the entry, its value and
+//  what it must be, at the entry's line
+template<class Type>
+Type readAs(const dictionary& dict, const word& key, const Type* deflt)
+{
+    const entry* e = dict.findEntry(key, keyType::LITERAL);
+    if (!e && deflt)
+    {
+        return *deflt;
+    }
+    if (!e)
+    {
+        return dict.get<Type>(key);     // OpenFOAM's "not found" error
+    }
+    const bool oldThrow = FatalIOError.throwExceptions();
+    try
+    {
+        Type value = dict.get<Type>(key);
+        FatalIOError.throwExceptions(oldThrow);
+        return value;
+    }
+    catch (const IOerror& err)
+    {
+        FatalIOError.throwExceptions(oldThrow);
+        OStringStream given;
+        if (e->isStream())
+        {
+            for (const token& t : e->stream())
+            {
+                given << ' ' << t;
+            }
+        }
+        else
+        {
+            given << " { ... }";
+        }
+        FatalIOErrorInEntry(dict, key)
+            << "Entry '" << key << "' in " << dict.dictName() << " ="
+            << given.str().c_str() << ": must be "
+            << describe(static_cast<const Type*>(nullptr)) << " ("
+            << err.message().c_str() << ")" << nl << exit(FatalIOError);
+    }
+    return Type();
+}
+
+//- The value of the required entry key as Type (see readAs)
+template<class Type>
+Type get(const dictionary& dict, const word& key)
+{
+    return readAs<Type>(dict, key, nullptr);
+}
+
+//- The value of entry key as Type, deflt when absent (see readAs)
+template<class Type>
+Type getOrDefault(const dictionary& dict, const word& key, const Type& deflt)
+{
+    return readAs<Type>(dict, key, &deflt);
+}
 
 //- FatalIOError for any keyword of dict that is not in allowed
 void checkKeywords(const dictionary& dict, const wordList& allowed);

@@ -87,7 +87,7 @@ Foam::fiberCloudSettings::fiberCloudSettings(const dictionary& dict)
         })
     );
 
-    active_ = dict.getOrDefault<bool>("active", true);
+    active_ = fiberInput::getOrDefault<bool>(dict, "active", true);
     if (!active_)
     {
         return;
@@ -102,7 +102,7 @@ Foam::fiberCloudSettings::fiberCloudSettings(const dictionary& dict)
     }
 
     rhoFluid_ = fiberInput::readPositive(dict, "rhoFluid", true);
-    g_ = dict.getOrDefault<vector>("g", Zero);
+    g_ = fiberInput::getOrDefault<vector>(dict, "g", Zero);
 
     // The flow: every rule that needs no mesh (the type, its keywords, the
     // interpolation scheme names)
@@ -125,7 +125,8 @@ Foam::fiberCloudSettings::fiberCloudSettings(const dictionary& dict)
         {
             responseFactor_ = fiberInput::readPositive(ts, "factor");
         }
-        maxSubSteps_ = ts.getOrDefault<label>("maxSubSteps", maxSubSteps_);
+        maxSubSteps_ =
+            fiberInput::getOrDefault<label>(ts, "maxSubSteps", maxSubSteps_);
         if (maxSubSteps_ < 1)
         {
             FatalIOErrorInEntry(ts, "maxSubSteps")
@@ -145,8 +146,8 @@ Foam::fiberCloudSettings::fiberCloudSettings(const dictionary& dict)
     {
         const dictionary& out = dict.subDict("output");
         fiberInput::checkKeywords(out, wordList({"vtk", "log"}));
-        writeVTK_ = out.getOrDefault<bool>("vtk", true);
-        writeLog_ = out.getOrDefault<bool>("log", true);
+        writeVTK_ = fiberInput::getOrDefault<bool>(out, "vtk", true);
+        writeLog_ = fiberInput::getOrDefault<bool>(out, "log", true);
     }
 
     if (dict.found("fiberDefaults") && !dict.isDict("fiberDefaults"))

@@ -201,7 +201,7 @@ void Foam::fiberSet::readOptions(const dictionary& dict, const vector& g)
     using namespace foamfiber;
 
     ForceTerms& t = options_.terms;
-    const wordList forces(dict.get<wordList>("forces"));
+    const wordList forces(fiberInput::get<wordList>(dict, "forces"));
     for (const word& f : forces)
     {
         if (!forceNames.found(f))
@@ -274,7 +274,8 @@ void Foam::fiberSet::readElasticJoints(const dictionary& dict)
     ElasticJoints& el = options_.elastic;
     el = ElasticJoints();
     equilibrium_ = equilibriumType::straight;
-    el.active = dict.get<wordList>("forces").found("elasticJoints");
+    el.active =
+        fiberInput::get<wordList>(dict, "forces").found("elasticJoints");
 
     const word key("elasticJoints");
     if (!el.active)
@@ -325,7 +326,7 @@ void Foam::fiberSet::readElasticJoints(const dictionary& dict)
             }
             return deflt;
         }
-        const scalar x = ed.get<scalar>(k);
+        const scalar x = fiberInput::get<scalar>(ed, k);
         if (!(x >= 0) || !std::isfinite(x))
         {
             FatalIOErrorInFunction(ed)
@@ -337,7 +338,7 @@ void Foam::fiberSet::readElasticJoints(const dictionary& dict)
     // A word of a given set
     auto choice = [&](const word& k, const wordList& valid) -> word
     {
-        const word value = ed.getOrDefault<word>(k, valid[0]);
+        const word value = fiberInput::getOrDefault<word>(ed, k, valid[0]);
         if (!valid.found(value))
         {
             FatalIOErrorInFunction(ed)
@@ -383,7 +384,7 @@ void Foam::fiberSet::readElasticJoints(const dictionary& dict)
             << " curvature' needs (kappa_x kappa_y tau) [1/m, 1/m, rad/m]"
             << nl << exit(FatalIOError);
     }
-    const vector kappa = ed.get<vector>("curvature");
+    const vector kappa = fiberInput::get<vector>(ed, "curvature");
     if (!toVec3(kappa).allFinite())
     {
         FatalIOErrorInFunction(ed)
@@ -478,7 +479,7 @@ void Foam::fiberSet::createFibers(const dictionary& dict, const Time& runTime)
                 << " 'shape file' (the file gives absolute centres)" << nl
                 << exit(FatalIOError);
         }
-        fileName fName(dict.get<fileName>("file"));
+        fileName fName(fiberInput::get<fileName>(dict, "file"));
         fName.expand();
         if (!fName.isAbsolute())
         {
@@ -633,7 +634,7 @@ void Foam::fiberSet::createFibers(const dictionary& dict, const Time& runTime)
     }
 
     // Segment axes of the shape
-    vector dir = dict.get<vector>("direction");
+    vector dir = fiberInput::get<vector>(dict, "direction");
     if (mag(dir) < VSMALL)
     {
         FatalIOErrorInFunction(dict)
@@ -646,7 +647,7 @@ void Foam::fiberSet::createFibers(const dictionary& dict, const Time& runTime)
     {
         // Angle between neighbouring segment axes, in (0, 180) deg: 0 is
         // straight (use shape straight), 180 folds the fibre onto itself
-        const scalar angleDeg = dict.get<scalar>("angle");
+        const scalar angleDeg = fiberInput::get<scalar>(dict, "angle");
         if (!(angleDeg > 0 && angleDeg < 180))
         {
             FatalIOErrorInEntry(dict, "angle")
@@ -656,7 +657,10 @@ void Foam::fiberSet::createFibers(const dictionary& dict, const Time& runTime)
                 << exit(FatalIOError);
         }
         const scalar angle = degToRad(angleDeg);
-        vector n = dict.getOrDefault<vector>("normal", vector(0, 0, 1));
+        vector n = fiberInput::getOrDefault<vector>
+        (
+            dict, "normal", vector(0, 0, 1)
+        );
         vector b = n ^ dir;
         if (mag(b) < SMALL)
         {
@@ -702,16 +706,16 @@ void Foam::fiberSet::createFibers(const dictionary& dict, const Time& runTime)
         (
             pl, wordList({"type", "count", "min", "max", "seed"})
         );
-        const label count = pl.get<label>("count");
+        const label count = fiberInput::get<label>(pl, "count");
         if (count < 0)
         {
             FatalIOErrorInFunction(pl)
                 << "Entry 'count' of fibre set " << name_ << " = " << count
                 << ": must be >= 0" << nl << exit(FatalIOError);
         }
-        const vector lo = pl.get<vector>("min");
-        const vector hi = pl.get<vector>("max");
-        Random rng(pl.getOrDefault<label>("seed", 1));
+        const vector lo = fiberInput::get<vector>(pl, "min");
+        const vector hi = fiberInput::get<vector>(pl, "max");
+        Random rng(fiberInput::getOrDefault<label>(pl, "seed", 1));
         centres.setSize(count);
         for (vector& c : centres)
         {
@@ -724,7 +728,7 @@ void Foam::fiberSet::createFibers(const dictionary& dict, const Time& runTime)
     else
     {
         fiberInput::checkKeywords(pl, wordList({"type", "points"}));
-        centres = pl.get<List<vector>>("points");
+        centres = fiberInput::get<List<vector>>(pl, "points");
     }
 
     std::vector<Vec3> r(N_);
@@ -755,7 +759,7 @@ Foam::fiberSet::fiberSet
 :
     name_(name),
     index_(index),
-    N_(dict.get<label>("segments")),
+    N_(fiberInput::get<label>(dict, "segments")),
     params_(),
     constants_(),
     Fext_(),
@@ -827,7 +831,8 @@ Foam::fiberSet::fiberSet
     {
         FatalIOErrorInFunction(dict)
             << "Fibre set " << name_ << ": " << err.what()
-            << "; given: forces " << flatOutput(dict.get<wordList>("forces"))
+            << "; given: forces "
+            << flatOutput(fiberInput::get<wordList>(dict, "forces"))
             << ", solver " << solverNames[options_.solver]
             << ", scheme " << schemeNames[options_.scheme]
             << ", startEnd " << startEndNames[options_.startEnd] << nl

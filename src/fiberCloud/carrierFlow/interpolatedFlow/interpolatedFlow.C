@@ -46,7 +46,7 @@ Foam::word readScheme
 )
 {
     using namespace Foam;
-    const word name = schemes.getOrDefault<word>(key, deflt);
+    const word name = fiberInput::getOrDefault<word>(schemes, key, deflt);
     const auto& table = *interpolation<Type>::dictionaryConstructorTablePtr_;
     if (!table.found(name))
     {
@@ -83,8 +83,8 @@ void Foam::carrierFlows::interpolated::readSchemes
         dict,
         wordList({"type", "frozen", "interpolationSchemes", "fastCellPoint"})
     );
-    dict.getOrDefault<bool>("frozen", false);
-    dict.getOrDefault<bool>("fastCellPoint", true);
+    fiberInput::getOrDefault<bool>(dict, "frozen", false);
+    fiberInput::getOrDefault<bool>(dict, "fastCellPoint", true);
 
     UScheme = "cellPoint";
     gradUScheme = word::null;
@@ -122,7 +122,7 @@ Foam::carrierFlows::interpolated::interpolated
 )
 :
     carrierFlow(dict, U),
-    frozen_(dict.getOrDefault<bool>("frozen", false)),
+    frozen_(fiberInput::getOrDefault<bool>(dict, "frozen", false)),
     UScheme_("cellPoint"),
     gradUScheme_(word::null),
     built_(false),
@@ -140,7 +140,7 @@ Foam::carrierFlows::interpolated::interpolated
     UInterp_ = interpolation<vector>::New(UScheme_, U_);
     cellPoint_ =
         UScheme_ == "cellPoint" && gradUScheme_ == "cellPoint"
-     && dict.getOrDefault<bool>("fastCellPoint", true);
+     && fiberInput::getOrDefault<bool>(dict, "fastCellPoint", true);
 
     Info<< "    interpolation: U " << UScheme_ << ", grad(U) " << gradUScheme_
         << (frozen_ ? ", frozen flow (not solved)" : "") << endl;

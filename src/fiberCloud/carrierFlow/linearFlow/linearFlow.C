@@ -31,8 +31,8 @@ namespace carrierFlows
 void Foam::carrierFlows::linear::check(const dictionary& dict)
 {
     fiberInput::checkKeywords(dict, wordList({"type", "U0", "G"}));
-    const vector U0 = dict.getOrDefault<vector>("U0", Zero);
-    const tensor G = dict.get<tensor>("G");
+    const vector U0 = fiberInput::getOrDefault<vector>(dict, "U0", Zero);
+    const tensor G = fiberInput::get<tensor>(dict, "G");
     for (direction k = 0; k < vector::nComponents; ++k)
     {
         if (!std::isfinite(U0[k]))
@@ -67,8 +67,8 @@ Foam::carrierFlows::linear::linear
 {
     check(dict);
 
-    const vector U0 = dict.getOrDefault<vector>("U0", Zero);
-    const tensor G = dict.get<tensor>("G");
+    const vector U0 = fiberInput::getOrDefault<vector>(dict, "U0", Zero);
+    const tensor G = fiberInput::get<tensor>(dict, "G");
 
     foamfiber::Vec3 u0(U0.x(), U0.y(), U0.z());
     foamfiber::Mat3 g;

@@ -42,6 +42,9 @@ shape file with a bad column count     ``File <path> (shape file of fibre set ba
                                        <n>: 5 numbers; every line has 6``
 shape file with a word                 ``File <path> (shape file of fibre set bad), line
                                        <n>: expected numbers``
+a value not of its type: ``g (0 -9.81)``,  ``Entry 'g' in fiberCloudProperties = ( 0 -9.81 ):
+``segments 7.5``, ``frozen maybe``,    must be a vector (x y z)`` (``an integer``, ``a
+``G`` of 8 numbers                     switch ...``, ``a tensor of 9 numbers ...``)
 elastic joints or pinned/clamped with  ``need solver direct and scheme projected`` (the
 solver tikhonov or scheme thesis       core's rule) ``; given: forces ..., solver ...,
                                        scheme ..., startEnd ...``
@@ -276,6 +279,26 @@ def test_max_sub_steps_must_be_positive(box: Path, foam_env: dict[str, str]) -> 
         box, flow=LINEAR, sets=_straight(), time_step="type flow; maxSubSteps 0;"
     )
     refused(box, foam_env, "Entry 'timeStep.maxSubSteps' = 0: must be >= 1")
+
+
+@pytest.mark.parametrize(
+    "entry, message",
+    [
+        (
+            "g (0 -9.81);",
+            "Entry 'g' in fiberCloudProperties = ( 0 -9.81 ): must be a vector (x y z)",
+        ),
+        ("SET segments 7.5;", "Entry 'segments' in bad = 7.5: must be an integer"),
+    ],
+)
+def test_value_of_the_wrong_type(
+    entry: str, message: str, box: Path, foam_env: dict[str, str]
+) -> None:
+    """Before: OpenFOAM's 'Wrong token type' naming neither the entry nor its value."""
+    in_set = entry.startswith("SET ")
+    sets = _straight(body=entry[4:] if in_set else "")
+    write_cloud_properties(box, flow=LINEAR, sets=sets, extra="" if in_set else entry)
+    refused(box, foam_env, message, line=line_of(box, entry[4:] if in_set else entry))
 
 
 # --------------------------------------------------------------------------- #

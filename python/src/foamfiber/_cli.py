@@ -13,7 +13,8 @@ run
 info
     Summarise a case: fibre sets, counts, flow, written times.
 export
-    Write the fibres as polylines for ParaView (``.vtu``/``.vtp`` + ``.pvd``).
+    Write the fibres as a meshio ``.vtu`` series with ``.pvd`` (the solver
+    writes its own ``.vtp``).
 plot
     Plot fibre quantities against time (PNG).
 pictures
@@ -277,14 +278,16 @@ def _parser() -> argparse.ArgumentParser:
 
     p = add(
         "export",
-        "write the fibres as polylines for ParaView",
-        "Write every written time as fibers_<time>.vtu (meshio, segments as lines, "
-        "cell data fiber_id/set_id/segment_id/...) or .vtp (pyvista, one polyline per "
-        "fibre), with fibers.pvd and fibers.<format>.series.",
+        "write the fibres as a meshio .vtu series (the solver writes the .vtp)",
+        "Write every written time as fibers_<time>.vtu (meshio: a line cell per "
+        "segment, the solver's VTK array names: point data U, omega, axis, centre, "
+        "d, l, Re, jointForce, segmentId, ...; cell data fiberId, setId, status), with "
+        "fibers.pvd and fibers.vtu.series. The solver itself writes "
+        "VTK/fiberCloud/*.vtp, one polyline per fibre.",
     )
     p.add_argument("case", metavar="CASE", help="case folder")
     p.add_argument("--out", type=Path, default=None, help="output folder (CASE/VTK/fibers)")
-    p.add_argument("--format", choices=("vtu", "vtp"), default="vtu", help="file format")
+    p.add_argument("--format", choices=("vtu",), default="vtu", help="file format (vtu)")
     p.set_defaults(func=_export)
 
     p = add(

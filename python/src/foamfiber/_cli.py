@@ -42,6 +42,7 @@ import threading
 from pathlib import Path
 
 from foamfiber import __version__
+from foamfiber._pictures import PLOT_QUANTITIES
 
 __all__ = ["main"]
 
@@ -299,7 +300,7 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument(
         "--quantity",
         action="append",
-        choices=("energy", "end_to_end", "orientation", "joint_gap", "reynolds"),
+        choices=PLOT_QUANTITIES,
         help="quantity to plot, repeatable (default: energy end_to_end orientation)",
     )
     p.add_argument("--out", type=Path, default=None, help="output folder (CASE/images)")

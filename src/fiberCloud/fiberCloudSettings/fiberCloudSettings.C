@@ -388,10 +388,11 @@ void Foam::fiberCloudSettings::checkStart
                 "Fibre set " + s.name() + ": the fibre time step dt = "
               + num(dt) + " s exceeds the set's smallest translational"
                 " response time m/A = " + num(tau) + " s (dt/tau = "
-              + num(dt/tau) + "); the fibre velocities relax within one"
-                " step and are not resolved. Use timeStep { type"
-                " responseTime; factor 0.5; } or a fixed deltaT below "
-              + num(tau) + " s"
+              + num(dt/tau) + "): the step is stable (implicit in the"
+                " drag) but does not resolve the velocity relaxation, so"
+                " inertial transients (release, rebound) are not followed."
+                " For them use timeStep { type responseTime; factor 0.5; }"
+                " or a fixed deltaT below " + num(tau) + " s"
             );
         }
 

@@ -55,6 +55,7 @@ Usage
 #include "dictionaryChecks.H"
 
 #include <cstdlib>
+#include <exception>
 #include <string>
 
 using namespace Foam;
@@ -287,6 +288,10 @@ int checkCase(const argList& args, const bool writeInitial)
     catch (const error& err)
     {
         return fail(err.message());
+    }
+    catch (const std::exception& err)
+    {
+        return fail(err.what());
     }
 }
 

@@ -130,7 +130,8 @@ _CROSS_MATRIX_MAP = np.ascontiguousarray((-_LEVI_CIVITA).reshape(9, 3).T)
 
 def _cross_matrix(z: FloatArray) -> FloatArray:
     """Cross-product matrices ``Z`` with ``Z a = z x a``; shape ``(..., 3, 3)``."""
-    return (z @ _CROSS_MATRIX_MAP).reshape(*z.shape, 3)
+    out: FloatArray = (z @ _CROSS_MATRIX_MAP).reshape(*z.shape, 3)
+    return out
 
 
 def _solve(a: FloatArray, b: FloatArray) -> FloatArray:
@@ -570,7 +571,8 @@ class LinearFlow:
     @property
     def strain_rate(self) -> FloatArray:
         """``E = (G + G^T)/2`` [1/s], shape (3, 3)."""
-        return 0.5 * (self.G + self.G.T)
+        e: FloatArray = 0.5 * (self.G + self.G.T)
+        return e
 
     @property
     def angular_velocity(self) -> FloatArray:

@@ -394,3 +394,46 @@ def test_vtk_is_one_polyline_per_fibre(shear: Path, foam_env: dict[str, str]) ->
 
     tubes = mesh.tube(radius=25e-6, n_sides=8)
     assert tubes.n_points > 0 and tubes.n_cells >= n_fibres
+
+
+def test_sigkill_leaves_a_complete_state_or_a_refused_folder(
+    shear: Path, foam_env: dict[str, str]
+) -> None:
+    """SIGKILL at arbitrary moments of a run that writes every step: the next start
+    from the latest time either restarts (that state is complete) or refuses the
+    folder by name (the cloud, or OpenFOAM when the flow fields were being written);
+    removing it, the run restarts from the time before. Never a partial read or
+    silently re-created fibres."""
+    set_control(shear, endTime="1000", writeInterval="1e-3")
+    for delay in (0.3, 0.45, 0.6):
+        log = shear / "log.fiberIcoFoam"
+        with log.open("w") as out:
+            proc = subprocess.Popen(
+                ["fiberIcoFoam", "-case", str(shear)], env=foam_env, stdout=out,
+                stderr=subprocess.STDOUT,
+            )
+            time.sleep(delay)
+            proc.kill()
+            proc.wait()
+        folders = sorted(
+            (p for p in shear.iterdir() if re.fullmatch(r"[0-9.e+-]+", p.name) and p.name != "0"),
+            key=lambda p: float(p.name),
+        )
+        assert folders, log.read_text()[-2000:]
+        latest = folders[-1]
+        set_control(shear, startFrom="latestTime", endTime=f"{float(latest.name) + 2e-3:g}")
+        proc2 = run(["fiberIcoFoam"], shear, foam_env, check=False)
+        out2 = proc2.stdout + proc2.stderr
+        if proc2.returncode != 0:
+            # refused by the cloud, or by OpenFOAM when the kill came while the
+            # flow fields were written (e.g. cannot find file ".../<latest>/p")
+            assert (
+                f"Start time {latest.name}: the folder" in out2 and "Remove the folder" in out2
+            ) or f'"{latest}/' in out2, out2[-2000:]
+            shutil.rmtree(latest)
+            run(["fiberIcoFoam"], shear, foam_env)
+        assert "Restart: read 50 fibres" in (shear / "log.fiberIcoFoam").read_text()
+        set_control(shear, startFrom="startTime", endTime="1000")
+        for p in shear.iterdir():
+            if p.is_dir() and re.fullmatch(r"[0-9.e+-]+", p.name) and p.name != "0":
+                shutil.rmtree(p)

@@ -18,7 +18,7 @@ Description
 Usage
     \verbatim
     fiberCoreDriver [--every K] scene.txt [out.txt]
-    fiberCoreDriver --bench [nFibers [nSteps [all|free|elastic]]]
+    fiberCoreDriver --bench [nFibers [nSteps [all|free|block|elastic]]]
     \endverbatim
 
     Scene file (plain ASCII, whitespace-separated tokens, lines whose first
@@ -72,9 +72,12 @@ Usage
     (d = 50 um, l = 1 mm, rho = 1380, air) for nSteps (default 50) steps
     with all terms on, then with viscous drag and strain torque only, and
     prints microseconds per segment-step of the core (the exact flow
-    evaluation is not timed); then all terms plus elastic joints
-    (E = 10 GPa, implicit moments, docs/model.md 9.4-9.6). "free" runs the
-    first two only, "elastic" the last only (for profiles).
+    evaluation is not timed); the same two with FiberStepper::stepBlock
+    (all fibres in one block, laneWidth at a time, with the per-fibre
+    outputs Re_s, joint forces and diagnostics); then all terms plus
+    elastic joints (E = 10 GPa, implicit moments, docs/model.md 9.4-9.6).
+    "free" runs the first two only, "block" the stepBlock two only,
+    "elastic" the last only (for profiles).
 
 SourceFiles
     fiberCoreDriver.cpp
@@ -791,7 +794,8 @@ double benchOnce
     const int nFibers,
     const int nSteps,
     StepDiagnostics& diag,
-    const bool elastic = false
+    const bool elastic = false,
+    const bool block = false
 )
 {
     const int N = 7;
@@ -849,6 +853,25 @@ double benchOnce
     }
     stepper.reserve(N);
 
+    // stepBlock: the block of all fibres, with the per-fibre outputs the
+    // cloud keeps (Re_s, joint forces, diagnostics)
+    std::vector<double> Re(block ? nFibers*N : 0);
+    std::vector<Vec3> Xend(block ? nFibers*N : 0);
+    std::vector<StepDiagnostics> diags(block ? nFibers : 0);
+    FiberBlock blk;
+    blk.nFibres = nFibers;
+    blk.flow = fl.data();
+    blk.r = r.data();
+    blk.z = z.data();
+    blk.v = v.data();
+    blk.w = w.data();
+    blk.forceStride = N;
+    blk.Re = Re.data();
+    blk.jointForce = Xend.data();
+    blk.diag = diags.data();
+    FiberStepInput inBlock(N, c.data(), nullptr);
+    inBlock.Fext = Fext.data();
+
     const double dt = 1e-5;
     double seconds = 0;
     for (int n = 0; n < nSteps; ++n)
@@ -858,7 +881,15 @@ double benchOnce
             flow.evaluate(r[k], fl[k]);
         }
         const double t0 = threadCpuSeconds();
-        for (int f = 0; f < nFibers; ++f)
+        if (block)
+        {
+            stepper.stepBlock(inBlock, dt, blk);
+            for (int f = 0; f < nFibers; ++f)
+            {
+                diag.combine(diags[f]);
+            }
+        }
+        for (int f = 0; f < nFibers && !block; ++f)
         {
             const int k = f*N;
             if (elastic)
@@ -914,11 +945,16 @@ int runBench(const int nFibers, const int nSteps, const std::string& which)
     visc.strainTorque = true;
     visc.rotationalInertia = RotationalInertia::cylinder;
 
-    StepDiagnostics d1, d2, d3;
-    const bool free = (which != "elastic");
-    const bool elastic = (which != "free");
+    StepDiagnostics d1, d2, d3, d4, d5;
+    const bool free = (which == "all" || which == "free");
+    const bool block = (which == "all" || which == "block");
+    const bool elastic = (which == "all" || which == "elastic");
     const double t1 = free ? benchOnce(all, nFibers, nSteps, d1) : 0;
     const double t2 = free ? benchOnce(visc, nFibers, nSteps, d2) : 0;
+    const double t4 =
+        block ? benchOnce(all, nFibers, nSteps, d4, false, true) : 0;
+    const double t5 =
+        block ? benchOnce(visc, nFibers, nSteps, d5, false, true) : 0;
     const double t3 = elastic ? benchOnce(all, nFibers, nSteps, d3, true) : 0;
     if (free)
     {
@@ -933,6 +969,30 @@ int runBench(const int nFibers, const int nSteps, const std::string& which)
             "                   %.4f us per segment-step\n", t2
         );
     }
+    if (block)
+    {
+        std::printf
+        (
+            "stepBlock, all terms:"
+            "                                              %.4f us per"
+            " segment-step", t4
+        );
+        if (free)
+        {
+            std::printf(" (%.3fx step)", t4/t1);
+        }
+        std::printf("\n");
+        std::printf
+        (
+            "stepBlock, viscous drag + strain torque + cylinder inertia:"
+            "        %.4f us per segment-step", t5
+        );
+        if (free)
+        {
+            std::printf(" (%.3fx step)", t5/t2);
+        }
+        std::printf("\n");
+    }
     if (elastic)
     {
         std::printf
@@ -946,13 +1006,31 @@ int runBench(const int nFibers, const int nSteps, const std::string& which)
         }
         std::printf("\n");
     }
-    if (free)
+    if (free || block)
     {
+        const StepDiagnostics& d = free ? d1 : d4;
         std::printf
         (
             "diagnostics (all terms): max||z|-1| %.3g, max gap/l %.3g,"
             " max residual %.3g m/s\n",
-            d1.maxAxisNormError, d1.maxJointGap, d1.maxConstraintResidual
+            d.maxAxisNormError, d.maxJointGap, d.maxConstraintResidual
+        );
+    }
+    if (free && block)
+    {
+        // The same fibres, steps and flow: stepBlock does the operations
+        // of step in the same order, so the diagnostics agree exactly
+        const bool same =
+            d1.maxAxisNormError == d4.maxAxisNormError
+         && d1.maxJointGap == d4.maxJointGap
+         && d1.maxConstraintResidual == d4.maxConstraintResidual
+         && d2.maxAxisNormError == d5.maxAxisNormError
+         && d2.maxJointGap == d5.maxJointGap
+         && d2.maxConstraintResidual == d5.maxConstraintResidual;
+        std::printf
+        (
+            "stepBlock diagnostics %s those of step\n",
+            same ? "equal" : "DIFFER FROM"
         );
     }
     return 0;
@@ -967,7 +1045,7 @@ void usage()
         "Usage: fiberCoreDriver [--every K] scene.txt [out.txt]\n"
         "           (--every K: also the initial state and every K-th step,\n"
         "           as consecutive state blocks)\n"
-        "       fiberCoreDriver --bench [nFibers [nSteps [all|free|elastic]]]\n"
+        "       fiberCoreDriver --bench [nFibers [nSteps [all|free|block|elastic]]]\n"
     );
 }
 
@@ -994,7 +1072,8 @@ int main(int argc, char* argv[])
             if
             (
                 nFibers < 1 || nSteps < 1 || argc > 5
-             || (which != "all" && which != "free" && which != "elastic")
+             || (which != "all" && which != "free" && which != "block"
+              && which != "elastic")
             )
             {
                 usage();

@@ -2090,6 +2090,224 @@ void testExtrapolated()
 
 // * * * * * * * * * * * * * * * * * * Main * * * * * * * * * * * * * * * * //
 
+
+// * * * * * * * * * * * * * Several fibres at once * * * * * * * * * * * * //
+
+//- FiberStepper::stepBlock against step fibre by fibre: the same
+//  operations in the same order, so every result is bit for bit that of
+//  step (the reference is the per-fibre step, itself checked against the
+//  literal dense step and numpy above); 11 fibres (two groups of 4, one of
+//  2, one alone), two skipped, for every option stepBlock vectorises and
+//  two it hands to step; no heap allocation after the first call
+void testStepBlock()
+{
+    std::printf("stepBlock: several fibres at once = step fibre by fibre\n");
+    const int N = 7;
+    const int nF = 11;
+    const double dt = 2e-4;
+    const LinearFlow flow = generalFlow();
+
+    struct Case
+    {
+        const char* name;
+        ModelOptions o;
+        int forceStride;
+        bool vectorised;
+    };
+    std::vector<Case> cases;
+    {
+        Case k{"all terms, shared external force", allTerms(), 0, true};
+        cases.push_back(k);
+        k.name = "all terms + external torque, per-fibre forces";
+        k.o.terms.externalTorque = true;
+        k.forceStride = N;
+        cases.push_back(k);
+        k = Case{"viscous, thin rod", allTerms(), 0, true};
+        k.o.terms.dynamicDrag = false;
+        k.o.terms.gravity = false;
+        k.o.terms.rotationalInertia = RotationalInertia::thinRod;
+        cases.push_back(k);
+        k.name = "viscous, no rotational inertia, no strain torque";
+        k.o.terms.rotationalInertia = RotationalInertia::none;
+        k.o.terms.strainTorque = false;
+        cases.push_back(k);
+        k = Case{"dynamic drag only, cylinder", allTerms(), 0, true};
+        k.o.terms.viscousDrag = false;
+        cases.push_back(k);
+        k = Case{"scheme thesis", allTerms(), 0, true};
+        k.o.scheme = Scheme::thesis;
+        cases.push_back(k);
+        k = Case{"solver tikhonov (fibre by fibre)", allTerms(), 0, false};
+        k.o.solver = Solver::tikhonov;
+        k.o.tikhonovAlpha = 1e-6;
+        cases.push_back(k);
+        k = Case{"scheme extrapolated (fibre by fibre)", allTerms(), 0, false};
+        k.o.scheme = Scheme::extrapolated;
+        cases.push_back(k);
+    }
+
+    for (const Case& cs : cases)
+    {
+        FiberStepper block(cs.o);
+        FiberStepper single(cs.o);
+        CHECK(block.blockSteppable() == cs.vectorised);
+        const std::vector<FiberParams> p(N, thesisSegment);
+        const std::vector<SegmentConstants> c = block.computeConstants(p);
+
+        std::mt19937_64 rng(77);
+        std::uniform_real_distribution<double> uni(-1.0, 1.0);
+        std::vector<Vec3> r(nF*N), z(nF*N), v(nF*N), w(nF*N);
+        std::vector<Vec3> F(cs.forceStride ? nF*N : N);
+        std::vector<Vec3> T(cs.forceStride ? nF*N : N);
+        for (std::size_t k = 0; k < F.size(); ++k)
+        {
+            F[k] = 1e-9*Vec3(uni(rng), uni(rng), uni(rng));
+            T[k] = 1e-13*Vec3(uni(rng), uni(rng), uni(rng));
+        }
+        for (int f = 0; f < nF; ++f)
+        {
+            FiberState s = zigzagFibre(N, 0.4, rng);
+            const Vec3 shift = 0.01*Vec3(uni(rng), uni(rng), uni(rng));
+            for (int i = 0; i < N; ++i)
+            {
+                const int k = f*N + i;
+                r[k] = s.r[i] + shift;
+                z[k] = s.z[i];
+                v[k] = flow.velocity(r[k]) + 1e-3*Vec3(uni(rng), uni(rng), uni(rng));
+                // fibre 3 spins fast: |w| dt > 0.1, the library sin/cos
+                w[k] = flow.Omega()
+                  + (f == 3 ? 800.0 : 10.0)*Vec3(uni(rng), uni(rng), uni(rng));
+            }
+        }
+        std::vector<Vec3> r1(r), z1(z), v1(v), w1(w);
+        std::vector<unsigned char> skip(nF, 0);
+        skip[2] = 1;
+        skip[9] = 1;
+
+        std::vector<SegmentFlow> fl(nF*N);
+        std::vector<double> Re(nF*N, -1.0), Re1(nF*N, -1.0);
+        std::vector<Vec3> X(nF*N, Vec3::Constant(-1.0));
+        std::vector<Vec3> X1(X);
+        std::vector<StepDiagnostics> dg(nF), dg1(nF);
+
+        FiberStepInput in(N, c.data(), nullptr);
+        in.Fext = F.data();
+        in.Text = T.data();
+        FiberBlock blk;
+        blk.nFibres = nF;
+        blk.flow = fl.data();
+        blk.r = r.data();
+        blk.z = z.data();
+        blk.v = v.data();
+        blk.w = w.data();
+        blk.skip = skip.data();
+        blk.forceStride = cs.forceStride;
+        blk.Re = Re.data();
+        blk.jointForce = X.data();
+        blk.diag = dg.data();
+
+        bool same = true;
+        long allocations = 0;
+        for (int n = 0; n < 20; ++n)
+        {
+            flow.evaluate(nF*N, r.data(), fl.data());
+            const long before = allocationCount;
+#ifdef EIGEN_RUNTIME_NO_MALLOC
+            Eigen::internal::set_is_malloc_allowed(n == 0);
+#endif
+            block.stepBlock(in, dt, blk);
+#ifdef EIGEN_RUNTIME_NO_MALLOC
+            Eigen::internal::set_is_malloc_allowed(true);
+#endif
+            if (n > 0)
+            {
+                allocations += allocationCount - before;
+            }
+
+            std::vector<SegmentFlow> fl1(N);
+            for (int f = 0; f < nF; ++f)
+            {
+                if (skip[f])
+                {
+                    continue;
+                }
+                const int o = f*N;
+                flow.evaluate(N, &r1[o], fl1.data());
+                FiberStepInput one(N, c.data(), fl1.data());
+                one.Fext = &F[f*cs.forceStride];
+                one.Text = &T[f*cs.forceStride];
+                dg1[f] = single.step
+                (
+                    one, dt, FiberStateView(&r1[o], &z1[o], &v1[o], &w1[o])
+                );
+                for (int i = 0; i < N; ++i)
+                {
+                    Re1[o + i] = single.reynolds(i);
+                    X1[o + i] =
+                        i + 1 < N ? single.jointForce(i + 1) : Vec3(Vec3::Zero());
+                }
+            }
+            for (int k = 0; k < nF*N; ++k)
+            {
+                same = same && r[k] == r1[k] && z[k] == z1[k] && v[k] == v1[k]
+                    && w[k] == w1[k] && Re[k] == Re1[k] && X[k] == X1[k];
+            }
+            for (int f = 0; f < nF; ++f)
+            {
+                same = same
+                    && dg[f].maxAxisNormError == dg1[f].maxAxisNormError
+                    && dg[f].maxJointGap == dg1[f].maxJointGap
+                    && dg[f].maxConstraintResidual == dg1[f].maxConstraintResidual
+                    && dg[f].maxFrameError == dg1[f].maxFrameError;
+            }
+        }
+        report
+        (
+            same, std::string("bit for bit step, 20 steps: ") + cs.name, ""
+        );
+        // The skipped fibres and their outputs are untouched
+        report
+        (
+            Re[2*N] == -1.0 && X[9*N] == Vec3::Constant(-1.0)
+         && r[2*N] == r1[2*N],
+            std::string("skipped fibres untouched: ") + cs.name, ""
+        );
+        report
+        (
+            allocations == 0,
+            std::string("no operator new in 19 block steps: ") + cs.name,
+            fmt("%.0f allocations", double(allocations))
+        );
+    }
+
+    // Validation
+    {
+        FiberStepper st(allTerms());
+        const std::vector<FiberParams> p(3, thesisSegment);
+        const std::vector<SegmentConstants> c = st.computeConstants(p);
+        std::vector<Vec3> a(3, Vec3(1, 0, 0));
+        std::vector<SegmentFlow> fl(3);
+        FiberStepInput in(3, c.data(), nullptr);
+        in.Fext = a.data();
+        FiberBlock blk;
+        blk.nFibres = 1;
+        blk.flow = fl.data();
+        blk.r = blk.z = blk.v = blk.w = a.data();
+        blk.forceStride = 2;
+        bool threw = false;
+        try { st.stepBlock(in, 1e-4, blk); }
+        catch (const std::invalid_argument&) { threw = true; }
+        report(threw, "stepBlock: forceStride other than 0 or N refused", "");
+        blk.forceStride = 0;
+        in.Fext = nullptr;
+        threw = false;
+        try { st.stepBlock(in, 1e-4, blk); }
+        catch (const std::invalid_argument&) { threw = true; }
+        report(threw, "stepBlock: externalForce without forces refused", "");
+    }
+}
+
+
 int main(int argc, char* argv[])
 {
     for (int k = 1; k < argc; ++k)
@@ -2120,6 +2338,7 @@ int main(int argc, char* argv[])
         testZeroStiffnessIsFreeChain();
         testCoupledNoAllocationAndValidation();
         testExtrapolated();
+        testStepBlock();
     }
     catch (const std::exception& e)
     {

@@ -314,6 +314,7 @@ void FiberStepper::reserve(const int maxN)
     PmR_.resize(n);
     relSqr_.resize(n);
     d_.resize(n);
+    blockWork_.resize(blockWorkSize(maxN));
     S_.resize(n);
     V_.resize(n);
     X_.resize(n);

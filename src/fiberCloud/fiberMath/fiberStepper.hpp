@@ -144,9 +144,43 @@ struct FiberStateView
 };
 
 
+//- Several fibres of the same segments for FiberStepper::stepBlock: nFibres
+//  fibres of N segments stored one after the other (segment i of fibre f
+//  at index f N + i of flow, r, z, v, w and of the outputs)
+struct FiberBlock
+{
+    int nFibres;
+    const SegmentFlow* flow;    //!< [nFibres N] at the current centres
+    Vec3* r;                    //!< [nFibres N], advanced in place
+    Vec3* z;
+    Vec3* v;
+    Vec3* w;
+    const unsigned char* skip;  //!< [nFibres]: non-zero, not stepped
+                                //!< (outputs untouched); null: none
+    int forceStride;            //!< FiberStepInput::Fext and Text of fibre
+                                //!< f start at f forceStride: 0 (one array
+                                //!< of N for all) or N (one per fibre)
+    double* Re;                 //!< [nFibres N] out: Re_s (reynolds), or null
+    Vec3* jointForce;           //!< [nFibres N] out: X_{i+1} on segment i
+                                //!< (jointForce(i+1)), zero on the last
+                                //!< segment; or null
+    StepDiagnostics* diag;      //!< [nFibres] out, or null
+
+    FiberBlock()
+    :
+        nFibres(0), flow(nullptr), r(nullptr), z(nullptr), v(nullptr),
+        w(nullptr), skip(nullptr), forceStride(0), Re(nullptr),
+        jointForce(nullptr), diag(nullptr)
+    {}
+};
+
+
 class FiberStepper
 {
 public:
+
+    //- Fibres stepped together by stepBlock (SIMD lanes)
+    static const int laneWidth = 4;
 
     //- Construct for the given options; throws std::invalid_argument for
     //  an inconsistent selection (inertia none without viscous drag,
@@ -281,6 +315,31 @@ public:
         const FiberStateView& state
     );
 
+    //- Advance the fibres of a block by dt, each exactly as step(in, dt,
+    //  ...) would (the same operations in the same order, so a fibre's
+    //  result does not depend on the fibres stepped with it): in gives N,
+    //  the constants c (shared by the fibres), Fext and Text (with the
+    //  block's forceStride); in.flow is not read (the block's flow is).
+    //  Free chains with solver direct and scheme projected or thesis
+    //  (blockSteppable()) are stepped laneWidth fibres at a time in a
+    //  structure-of-arrays layout (fiberBlockStep.cpp); any other
+    //  selection fibre by fibre with step (without frames: a set with
+    //  elastic joints or a fixed start needs step, for y, jointMoment and
+    //  anchorForce). No memory is allocated after the first call with a
+    //  given N. The per-fibre results (Re_s, X_j, diagnostics) are written
+    //  to the block's outputs; reynolds() and jointForce() are not those
+    //  of any fibre after this call. Throws std::invalid_argument as step
+    //  does, or for a forceStride other than 0 or N.
+    void stepBlock
+    (
+        const FiberStepInput& in,
+        double dt,
+        const FiberBlock& block
+    );
+
+    //- Whether stepBlock steps several fibres at a time for these options
+    bool blockSteppable() const;
+
     // Results of the last step (valid until the next call)
 
         //- Number of segments of the last step
@@ -337,6 +396,9 @@ private:
 
     void solveTikhonov(int n);
 
+    //- Doubles of stepBlock work for fibres of up to maxN segments
+    static std::size_t blockWorkSize(int maxN);
+
     //- One step of the first-order scheme (projected or thesis;
     //  extrapolated is stepped as projected)
     StepDiagnostics stepOnce
@@ -373,6 +435,7 @@ private:
     std::vector<small::Sym3> PmR_;      //!< P_i - R_i
     std::vector<double> relSqr_;        //!< |u_i - v_i|^2 at the start
     std::vector<double> d_;             //!< d_i of the last step
+    std::vector<double> blockWork_;     //!< stepBlock lanes (raw storage)
 
     // Per joint
     std::vector<small::Sym3> S_;

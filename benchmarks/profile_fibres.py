@@ -1,8 +1,9 @@
 """Where the time goes: instruction profiles (valgrind callgrind) of the core
 and of the fibre step in fiberIcoFoam.
 
-- the core: ``fiberCoreDriver --bench F S free`` (the two free-chain term sets)
-  and ``... elastic`` (elastic joints), collecting only inside the step that
+- the core: ``fiberCoreDriver --bench F S free`` (the two free-chain term sets),
+  ``... block`` (the same with ``FiberStepper::stepBlock``, collected inside
+  it) and ``... elastic`` (elastic joints), collecting only inside the step that
   takes a ``FiberStepInput`` (every step goes through it; the flow evaluation and
   start-up are left out). callgrind toggles collection at every entry and exit of
   a matching function, so the pattern must match one function only: a nested
@@ -81,10 +82,13 @@ def main(argv: list[str] | None = None) -> str:
     out = ["## 5. Profiles (callgrind instruction counts)\n"]
     with tempfile.TemporaryDirectory(prefix="ff-prof-") as tmpd:
         tmp = Path(tmpd)
-        toggle = "*FiberStepper::step(foamfiber::FiberStepInput*"
-        for which, n_sets, label in (
-            ("free", 2, "the two free-chain term sets of the bench"),
-            ("elastic", 1, "all terms with elastic joints, E = 10 GPa"),
+        step = ("*FiberStepper::step(foamfiber::FiberStepInput*",
+                "FiberStepper::step(FiberStepInput, ...)")
+        block = ("*FiberStepper::stepBlock*", "FiberStepper::stepBlock")
+        for which, n_sets, label, (toggle, where) in (
+            ("free", 2, "the two free-chain term sets of the bench, fibre by fibre", step),
+            ("block", 2, "the same two with stepBlock, 4 fibres per SIMD group", block),
+            ("elastic", 1, "all terms with elastic joints, E = 10 GPa", step),
         ):
             total, rows = callgrind(
                 ["fiberCoreDriver", "--bench", str(f_core), str(s_core), which], toggle, tmp,
@@ -92,7 +96,7 @@ def main(argv: list[str] | None = None) -> str:
             seg = f_core * 7 * s_core * n_sets
             out.append(
                 f"Core: `fiberCoreDriver --bench {f_core} {s_core} {which}` ({label}), "
-                f"collected inside `FiberStepper::step(FiberStepInput, ...)`: "
+                f"collected inside `{where}`: "
                 f"{total / seg:.0f} instructions per segment-step in all.\n")
             out.append(C.table(["function (own instructions)", "Ir per segment-step", "share"],
                                [(fn, ir / seg, f"{pct:.1f} %") for ir, pct, fn in rows[:8]]))

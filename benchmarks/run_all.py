@@ -121,8 +121,20 @@ def targets() -> str:
         worst = max(c[1] for c in big) if big else math.nan
         rows.append((
             "core alone <= 0.2 us per segment-step",
-            ", ".join(f"{C.fmt(c[1])} us ({c[0]} fibres)" for c in core),
+            ", ".join(f"{C.fmt(c[1])} us ({c[0]} fibres)" for c in core)
+            + "; stepBlock: "
+            + ", ".join(f"{C.fmt(c[3])} us ({c[0]} fibres)" for c in core),
             met(worst <= 0.2) + " at 1e4-1e5 fibres"))
+        par1 = throughput.RESULTS.get("parcels")
+        if par1:
+            rows.append((
+                "core alone (free chain) < 0.25 x OpenFOAM's parcel-step at maxCo 1 "
+                "(issue 13)",
+                f"parcel-step {C.fmt(par1['theirs'])} us; step {C.fmt(par1['step'])} us: "
+                f"{C.fmt(par1['r_step'])} x; stepBlock {C.fmt(par1['block'])} us: "
+                f"{C.fmt(par1['r_block'])} x (section 2c)",
+                f"step {met(par1['r_step'] < 0.25)}; stepBlock {met(par1['r_block'] < 0.25)}"
+                " (fiberIcoFoam calls step until the cloud steps its sets by blocks)"))
         lin = core[-1][1] / core[1][1] if len(core) > 2 else math.nan
         solver = throughput.RESULTS.get("solver") or []
         txt = f"core: us per segment-step at {core[-1][0]} / at {core[1][0]} fibres = " \

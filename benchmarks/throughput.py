@@ -15,6 +15,10 @@ of the fibres in fiberIcoFoam.
     of the ``fibre step`` wall times of the fiberCloud line over the wall time
     between the ``ExecutionTime`` lines, timestamped as they arrive, the first
     step excluded) and the phases of the fibre step per segment-step.
+(c) The core (step and stepBlock) against a parcel-step of
+    icoUncoupledKinematicParcelFoam at maxCo 1 on the frozen cavity flow
+    (the cases of openfoam_parcels.py), interleaved, ratios per repeat
+    (skipped with --skip-solver).
 
     .venv/bin/python benchmarks/throughput.py [--quick] [--skip-solver]
 
@@ -45,12 +49,29 @@ SEG_STEPS = 2.1e6  # segment-steps per C++ measurement
 # --------------------------------------------------------------------------- #
 # (a) core and numpy reference
 # --------------------------------------------------------------------------- #
-def cpp_bench(n_fibres: int, repeats: int) -> list[float]:
+def cpp_bench(n_fibres: int, repeats: int) -> list[tuple[float, float]]:
+    """us per segment-step of the core, all terms: FiberStepper::step fibre by
+    fibre and FiberStepper::stepBlock (4 fibres per SIMD group), one process."""
     n_steps = max(3, int(round(SEG_STEPS / (N_SEG * n_fibres))))
-    out = C.run(["fiberCoreDriver", "--bench", str(n_fibres), str(n_steps)]).stdout
-    m = re.search(r"^all terms .*?([0-9.eE+-]+) us per segment-step", out, re.M)
-    assert m, out
-    return [float(m.group(1))]
+    out = C.run(["fiberCoreDriver", "--bench", str(n_fibres), str(n_steps), "all"]).stdout
+    m = re.search(r"^all terms \(.*?([0-9.eE+-]+) us per segment-step", out, re.M)
+    b = re.search(r"^stepBlock, all terms:\s*([0-9.eE+-]+) us per segment-step", out, re.M)
+    assert m and b and "stepBlock diagnostics equal" in out, out
+    return [(float(m.group(1)), float(b.group(1)))]
+
+
+def parcel_us_maxco1(base: Path, tmp: Path, f1: int, f2: int, n_steps: int) -> float:
+    """us per parcel-step of icoUncoupledKinematicParcelFoam at maxCo 1 on the
+    frozen cavity flow (the slope between the parcels at the segment centres of
+    f1 and f2 fibres; benchmarks/openfoam_parcels.py's cases)."""
+    import openfoam_parcels as P
+
+    per = {}
+    for f in (f1, f2):
+        pos = P.segment_centres(base, tmp, f)
+        case = P.parcel_case(base, tmp / f"parcels{f}", pos, n_steps, 1.0)
+        per[f], _ = P.per_step(case, "icoUncoupledKinematicParcelFoam")
+    return 1e6 * (per[f2] - per[f1]) / ((f2 - f1) * N_SEG)
 
 
 def bench_fibres(n_fibres: int, seed: int = 12345):
@@ -138,7 +159,8 @@ def plot(core: list[tuple], solver: list[dict], path: Path) -> None:
 
     fig, ax = plt.subplots(figsize=(6.4, 4.5))
     n = np.array([c[0] for c in core], dtype=float)
-    ax.loglog(n, [c[1] for c in core], "o-", label="C++ core (fiberCoreDriver --bench)")
+    ax.loglog(n, [c[1] for c in core], "o-", label="C++ core, step (fiberCoreDriver --bench)")
+    ax.loglog(n, [c[3] for c in core], "d-", label="C++ core, stepBlock")
     ax.loglog(n, [c[2] for c in core], "s-", label="numpy reference")
     if solver:
         ns = np.array([s["n"] for s in solver], dtype=float)
@@ -172,18 +194,29 @@ def main(argv: list[str] | None = None) -> str:
         s_rep = {100: 3, 1000: 3, 10000: 3, 100000: 1}
         s_steps = {100: 25, 1000: 25, 10000: 12, 100000: 6}
 
-    samples: dict[int, tuple[list[float], list[float]]] = {n: ([], []) for n in counts}
+    samples: dict[int, tuple[list, list[float]]] = {n: ([], []) for n in counts}
     for _ in range(repeats):
         for n in counts:
             samples[n][0].extend(cpp_bench(n, 1))
             samples[n][1].append(numpy_bench(n, np_budget))
-    core = [(n, C.median(samples[n][0]), C.median(samples[n][1])) for n in counts]
+    core = [(n, C.median(s[0] for s in samples[n][0]), C.median(samples[n][1]),
+             C.median(s[1] for s in samples[n][0]),
+             C.median(s[1] / s[0] for s in samples[n][0])) for n in counts]
 
     solver: list[dict] = []
+    parcels: list[dict] = []
     if not args.skip_solver:
         with tempfile.TemporaryDirectory(prefix="ff-thru-") as tmpd:
             tmp = Path(tmpd)
             base = K.spin_up(tmp, 1.0)
+            # (c) the core against a parcel-step at maxCo 1, interleaved repeats,
+            # the ratios formed within each repeat
+            p1, p2, p_steps = (10, 2000, 21) if args.quick else (100, 10000, 41)
+            for _ in range(repeats):
+                theirs = parcel_us_maxco1(base, tmp, p1, p2, p_steps)
+                step_us, block_us = cpp_bench(10000, 1)[0]
+                parcels.append(dict(theirs=theirs, step=step_us, block=block_us,
+                                    r_step=step_us / theirs, r_block=block_us / theirs))
             for n in s_counts:
                 runs = [solver_run(base, tmp, n, s_steps[n]) for _ in range(s_rep[n])]
                 solver.append(median_rows(runs))
@@ -200,10 +233,18 @@ def main(argv: list[str] | None = None) -> str:
         f"a measurement, single-threaded BLAS); median of {repeats} interleaved "
         "repeats. The flow evaluation is excluded in both.\n")
     out.append("![throughput](benchmarks/throughput.png)\n")
+    out.append(
+        "*C++ step*: `FiberStepper::step` fibre by fibre (what fiberIcoFoam calls today); "
+        "*C++ stepBlock*: `FiberStepper::stepBlock` on all fibres of the bench at once "
+        "(4 fibres per group in a structure-of-arrays layout on SSE2 lanes, the x86-64 "
+        "baseline; bit for bit the results of step, with the per-fibre Re_s, joint "
+        "forces and diagnostics), measured in the same process; the ratio formed in "
+        "each repeat.\n")
     out.append(C.table(
-        ["fibres", "segments", "C++ us / segment-step", "C++ segment-steps / s",
-         "numpy us / segment-step", "numpy segment-steps / s", "numpy / C++"],
-        [(n, n * N_SEG, c, 1e6 / c, p, 1e6 / p, p / c) for n, c, p in core]))
+        ["fibres", "segments", "C++ step us / segment-step", "C++ stepBlock us / segment-step",
+         "stepBlock / step", "C++ stepBlock segment-steps / s",
+         "numpy us / segment-step", "numpy / C++ step"],
+        [(n, n * N_SEG, c, b, r, 1e6 / b, p, p / c) for n, c, p, b, r in core]))
     out.append("\n" + C.stamp(cmd) + "\n")
     if solver:
         out.append("### 2b. fiberIcoFoam on the 100x100 cavity (flow solved)\n")
@@ -232,6 +273,25 @@ def main(argv: list[str] | None = None) -> str:
               s["us_total"], s["us_sample"], s["us_core"], s["us_locate"], s["us_other"],
               s["startup"]) for s in solver]))
         out.append("\n" + C.stamp(cmd) + "\n")
+    if parcels:
+        med = {k: C.median(r[k] for r in parcels) for k in parcels[0]}
+        out.append("### 2c. The core against OpenFOAM's parcel-step at maxCo 1\n")
+        out.append(
+            "In one run, interleaved: icoUncoupledKinematicParcelFoam on the frozen cavity "
+            "flow at maxCo 1 (the cases of section 3: one parcel at each segment centre, "
+            "sphereDrag, cellPoint U; per parcel-step = the slope of the ExecutionTime per "
+            "step between two parcel counts), then `fiberCoreDriver --bench 10000 ...` "
+            "(all terms). Ratios formed in each repeat; medians of "
+            f"{len(parcels)} repeats.\n")
+        out.append(C.table(
+            ["", "OpenFOAM parcel-step, maxCo 1 [us]", "core step [us]", "core / parcel",
+             "core stepBlock [us]", "stepBlock / parcel"],
+            [("median", med["theirs"], med["step"], med["r_step"], med["block"],
+              med["r_block"])]
+            + [(f"repeat {i + 1}", r["theirs"], r["step"], r["r_step"], r["block"],
+                r["r_block"]) for i, r in enumerate(parcels)]))
+        out.append("\n" + C.stamp(cmd) + "\n")
+        RESULTS.update(parcels=med)
     RESULTS.update(core=core, solver=solver)
     return "\n".join(out)
 

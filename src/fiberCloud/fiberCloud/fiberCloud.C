@@ -70,8 +70,6 @@ void Foam::fiberCloud::read(const dictionary& dict)
     flowBuf_.assign(maxSeg, foamfiber::SegmentFlow());
     rOld_.assign(maxSeg, foamfiber::Vec3::Zero());
     zOld_.assign(maxSeg, foamfiber::Vec3::Zero());
-    vOld_.assign(maxSeg, foamfiber::Vec3::Zero());
-    wOld_.assign(maxSeg, foamfiber::Vec3::Zero());
     yOld_.assign(anyFrames_ ? maxSeg : 0, foamfiber::Vec3::Zero());
     cellOld_.setSize(maxN, -1);
 
@@ -480,8 +478,6 @@ Foam::fiberCloud::fiberCloud
     flowBuf_(),
     rOld_(),
     zOld_(),
-    vOld_(),
-    wOld_(),
     yOld_(),
     cellOld_(),
     timeSample_(0),

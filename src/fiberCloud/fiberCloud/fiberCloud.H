@@ -202,8 +202,6 @@ private:
             //- State of a set before the step
             std::vector<foamfiber::Vec3> rOld_;
             std::vector<foamfiber::Vec3> zOld_;
-            std::vector<foamfiber::Vec3> vOld_;
-            std::vector<foamfiber::Vec3> wOld_;
             std::vector<foamfiber::Vec3> yOld_;   //!< sets with frames
 
             //- Cells of one fibre before the step

@@ -28,6 +28,7 @@ SourceFiles
 #include "FlatOutput.H"
 #include "OStringStream.H"
 #include "vectorList.H"
+#include "scalarList.H"
 #include "tensor.H"
 #include "fileName.H"
 
@@ -72,6 +73,10 @@ inline const char* describe(const tensor*)
 inline const char* describe(const List<vector>*)
 {
     return "a list of vectors ((x y z) ...)";
+}
+inline const char* describe(const scalarList*)
+{
+    return "one number or a list of numbers (a b ...)";
 }
 inline const char* describe(const wordList*)
 {

@@ -124,7 +124,7 @@ Foam::scalarList Foam::fiberSet::readPerSegment
     }
     else
     {
-        is >> values;
+        values = fiberInput::get<scalarList>(dict, key);
     }
     if (values.size() != N_)
     {
@@ -166,11 +166,11 @@ std::vector<foamfiber::Vec3> Foam::fiberSet::readSegmentVectors
     List<vector> F;
     if (is.size() >= 2 && is[0].isPunctuation() && is[1].isNumber())
     {
-        F = List<vector>(N_, vector(is));
+        F = List<vector>(N_, fiberInput::get<vector>(dict, key));
     }
     else
     {
-        is >> F;
+        F = fiberInput::get<List<vector>>(dict, key);
     }
     if (F.size() != N_)
     {

@@ -64,8 +64,12 @@ def _bent(n: int = 7, offset: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
     return ends - 0.5 * L * z, z
 
 
-def test_fiberMathTest_passes(foam_env: dict[str, str]) -> None:
-    proc = subprocess.run(["fiberMathTest"], env=foam_env, capture_output=True, text=True)
+@pytest.mark.parametrize("simd", ["default", "sse2"])
+def test_fiberMathTest_passes(simd: str, foam_env: dict[str, str]) -> None:
+    """Every check; with ``sse2`` FiberStepper::stepBlock takes its SSE2 path
+    where the CPU would take AVX2 (both must equal step bit for bit)."""
+    env = dict(foam_env, FOAMFIBER_NO_AVX2="1") if simd == "sse2" else foam_env
+    proc = subprocess.run(["fiberMathTest"], env=env, capture_output=True, text=True)
     assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr
     assert " 0 failed" in proc.stdout
 

@@ -7,17 +7,22 @@ License
 Description
     FiberStepper::stepBlock: the free-chain step of docs/model.md sections
     4-8 for several fibres of the same segments at once (issue 13). The
-    fibres are taken in groups of laneWidth; a group is stepped in a
-    structure-of-arrays layout, one SIMD lane per fibre (two doubles per
-    SSE2 register, the x86-64 baseline: no -march flag is needed), the
-    fibres left over one at a time by the same code with double in place of
-    the lane pack. Every lane performs exactly the operations of
-    FiberStepper::stepOnce on one fibre, in the same order (IEEE +, -, *, /
-    and sqrt are correctly rounded in SIMD as in scalar code), so a fibre's
-    result does not depend on the group it is stepped in; branches on the
-    state become selects that never evaluate a division by zero or an
-    overflowing series in a lane that does not use it (OpenFOAM traps
-    floating-point exceptions).
+    fibres are taken in groups of laneWidth = 4, each group stepped in a
+    structure-of-arrays layout with one SIMD lane per fibre: on a CPU with
+    AVX2 (checked at run time) one 4-double register per value, otherwise
+    two SSE2 registers (the x86-64 baseline); the kernel is compiled for
+    both from fiberBlockKernel.hxx (the AVX2 copy with a function target,
+    so the library needs no -march flag and runs on any x86-64). The fibres
+    left over go in pairs (SSE2) and alone (double in place of the pack).
+
+    Every lane performs exactly the operations of FiberStepper::stepOnce on
+    one fibre, in the same order, and no path contracts a * b + c into an
+    FMA (AVX2 without FMA), so a fibre's result is bit for bit that of step
+    whatever group and path it is stepped in (fiberMathTest checks this).
+    Branches on the state are selects that never evaluate a division by
+    zero or an overflowing series in a lane that does not use it (OpenFOAM
+    traps floating-point exceptions). FOAMFIBER_NO_AVX2 in the environment
+    selects the SSE2 path (for measurements).
 
     Options stepped this way: scheme projected or thesis, solver direct,
     free chains (no elastic joints, free start), every force term and
@@ -26,6 +31,7 @@ Description
 
 SourceFiles
     fiberBlockStep.cpp
+    fiberBlockKernel.hxx (included twice)
 
 \*---------------------------------------------------------------------------*/
 
@@ -34,12 +40,21 @@ SourceFiles
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <cstdlib>
 #include <cstring>
 #include <stdexcept>
 #include <string>
 
 #if defined(__SSE2__)
 #include <emmintrin.h>
+#endif
+
+//- A path for AVX2 (4 doubles per register), chosen at run time on a CPU
+//  that has it (x86-64 with GCC: function targets, no -march flag)
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) \
+ && defined(__SSE2__)
+#define FOAMFIBER_AVX2 1
+#include <immintrin.h>
 #endif
 
 //- The lane operations are inlined whatever the compiler's size heuristics
@@ -52,591 +67,45 @@ SourceFiles
 
 namespace foamfiber
 {
+namespace
+{
+namespace baseline
+{
+#include "fiberBlockKernel.hxx"
+} // End namespace baseline
+} // End anonymous namespace
+} // End namespace foamfiber
 
+#if defined(FOAMFIBER_AVX2)
+#pragma GCC push_options
+#pragma GCC target("avx2")
+#define FOAMFIBER_KERNEL_AVX2 1
+namespace foamfiber
+{
+namespace
+{
+namespace avx2
+{
+#include "fiberBlockKernel.hxx"
+} // End namespace avx2
+} // End anonymous namespace
+} // End namespace foamfiber
+#undef FOAMFIBER_KERNEL_AVX2
+#pragma GCC pop_options
+
+#endif
+
+namespace foamfiber
+{
 namespace
 {
 
-// * * * * * * * * * * * * * * * Lane packs  * * * * * * * * * * * * * * * //
-
-#if defined(__SSE2__)
-typedef __m128d v2d;
-#else
-typedef double v2d __attribute__((vector_size(16)));
+//- The kernel for groups of 4 fibres, two SSE2 registers per value (the
+//  x86-64 baseline)
+#if defined(__GNUC__)
+__attribute__((noinline))
 #endif
-typedef long long v2i __attribute__((vector_size(16)));
-
-//- K registers of two doubles: 2K fibres, one per lane
-template<int K>
-struct Pack
-{
-    v2d p[K];
-};
-
-template<int K>
-FOAMFIBER_INLINE Pack<K> splat(const double s)
-{
-    Pack<K> r;
-    for (int k = 0; k < K; ++k)
-    {
-        r.p[k] = v2d{s, s};
-    }
-    return r;
-}
-
-//- The number of lanes of a value type and a value on every lane
-template<class D> struct Lanes;
-
-template<> struct Lanes<double>
-{
-    enum { value = 1 };
-    static FOAMFIBER_INLINE double all(const double s) { return s; }
-    static FOAMFIBER_INLINE double load(const double* a) { return a[0]; }
-};
-
-template<int K> struct Lanes<Pack<K>>
-{
-    enum { value = 2*K };
-    static FOAMFIBER_INLINE Pack<K> all(const double s) { return splat<K>(s); }
-
-    //- Lane l from a[l]
-    static FOAMFIBER_INLINE Pack<K> load(const double* a)
-    {
-        Pack<K> r;
-        for (int k = 0; k < K; ++k)
-        {
-            r.p[k] = v2d{a[2*k], a[2*k + 1]};
-        }
-        return r;
-    }
-};
-
-#define FOAMFIBER_PACK_BINARY(OP)                                             \
-template<int K>                                                               \
-FOAMFIBER_INLINE Pack<K> operator OP(const Pack<K>& a, const Pack<K>& b)                \
-{                                                                             \
-    Pack<K> r;                                                                \
-    for (int k = 0; k < K; ++k) { r.p[k] = a.p[k] OP b.p[k]; }                \
-    return r;                                                                 \
-}                                                                             \
-template<int K>                                                               \
-FOAMFIBER_INLINE Pack<K> operator OP(const double a, const Pack<K>& b)                  \
-{                                                                             \
-    const v2d s{a, a};                                                        \
-    Pack<K> r;                                                                \
-    for (int k = 0; k < K; ++k) { r.p[k] = s OP b.p[k]; }                     \
-    return r;                                                                 \
-}                                                                             \
-template<int K>                                                               \
-FOAMFIBER_INLINE Pack<K> operator OP(const Pack<K>& a, const double b)                  \
-{                                                                             \
-    const v2d s{b, b};                                                        \
-    Pack<K> r;                                                                \
-    for (int k = 0; k < K; ++k) { r.p[k] = a.p[k] OP s; }                     \
-    return r;                                                                 \
-}                                                                             \
-template<int K>                                                               \
-FOAMFIBER_INLINE Pack<K>& operator OP##=(Pack<K>& a, const Pack<K>& b)                  \
-{                                                                             \
-    for (int k = 0; k < K; ++k) { a.p[k] = a.p[k] OP b.p[k]; }                \
-    return a;                                                                 \
-}                                                                             \
-template<int K>                                                               \
-FOAMFIBER_INLINE Pack<K>& operator OP##=(Pack<K>& a, const double b)                    \
-{                                                                             \
-    const v2d s{b, b};                                                        \
-    for (int k = 0; k < K; ++k) { a.p[k] = a.p[k] OP s; }                     \
-    return a;                                                                 \
-}
-
-FOAMFIBER_PACK_BINARY(+)
-FOAMFIBER_PACK_BINARY(-)
-FOAMFIBER_PACK_BINARY(*)
-FOAMFIBER_PACK_BINARY(/)
-
-#undef FOAMFIBER_PACK_BINARY
-
-template<int K>
-FOAMFIBER_INLINE Pack<K> operator-(const Pack<K>& a)
-{
-    Pack<K> r;
-    for (int k = 0; k < K; ++k)
-    {
-        r.p[k] = -a.p[k];
-    }
-    return r;
-}
-
-//- Lane masks (all bits set where true)
-template<int K>
-struct Mask
-{
-    v2i p[K];
-};
-
-template<int K>
-FOAMFIBER_INLINE Mask<K> operator<(const Pack<K>& a, const Pack<K>& b)
-{
-    Mask<K> m;
-    for (int k = 0; k < K; ++k)
-    {
-        m.p[k] = a.p[k] < b.p[k];
-    }
-    return m;
-}
-
-template<int K>
-FOAMFIBER_INLINE Mask<K> operator<(const Pack<K>& a, const double b)
-{
-    return a < splat<K>(b);
-}
-
-template<int K>
-FOAMFIBER_INLINE Mask<K> operator>(const Pack<K>& a, const double b)
-{
-    return splat<K>(b) < a;
-}
-
-//- m ? a : b, lane by lane
-template<int K>
-FOAMFIBER_INLINE Pack<K> select(const Mask<K>& m, const Pack<K>& a, const Pack<K>& b)
-{
-    Pack<K> r;
-    for (int k = 0; k < K; ++k)
-    {
-        const v2i ia = reinterpret_cast<v2i>(a.p[k]);
-        const v2i ib = reinterpret_cast<v2i>(b.p[k]);
-        const v2i ir = (ia & m.p[k]) | (ib & ~m.p[k]);
-        r.p[k] = reinterpret_cast<v2d>(ir);
-    }
-    return r;
-}
-
-FOAMFIBER_INLINE double select(const bool m, const double a, const double b)
-{
-    return m ? a : b;
-}
-
-template<int K>
-FOAMFIBER_INLINE bool any(const Mask<K>& m)
-{
-    for (int k = 0; k < K; ++k)
-    {
-        if (m.p[k][0] || m.p[k][1])
-        {
-            return true;
-        }
-    }
-    return false;
-}
-
-FOAMFIBER_INLINE bool any(const bool m) { return m; }
-
-template<int K>
-FOAMFIBER_INLINE bool lane(const Mask<K>& m, const int l)
-{
-    return m.p[l >> 1][l & 1] != 0;
-}
-
-FOAMFIBER_INLINE bool lane(const bool m, int) { return m; }
-
-template<int K>
-FOAMFIBER_INLINE double lane(const Pack<K>& a, const int l)
-{
-    return a.p[l >> 1][l & 1];
-}
-
-FOAMFIBER_INLINE double lane(const double a, int) { return a; }
-
-template<int K>
-FOAMFIBER_INLINE void setLane(Pack<K>& a, const int l, const double x)
-{
-    a.p[l >> 1][l & 1] = x;
-}
-
-FOAMFIBER_INLINE void setLane(double& a, int, const double x) { a = x; }
-
-template<int K>
-FOAMFIBER_INLINE Pack<K> sqrtOf(const Pack<K>& a)
-{
-    Pack<K> r;
-    for (int k = 0; k < K; ++k)
-    {
-#if defined(__SSE2__)
-        r.p[k] = _mm_sqrt_pd(a.p[k]);
-#else
-        r.p[k] = v2d{std::sqrt(a.p[k][0]), std::sqrt(a.p[k][1])};
-#endif
-    }
-    return r;
-}
-
-FOAMFIBER_INLINE double sqrtOf(const double a) { return std::sqrt(a); }
-
-//- |a| (the sign bit cleared)
-template<int K>
-FOAMFIBER_INLINE Pack<K> absOf(const Pack<K>& a)
-{
-    const v2i mask{0x7fffffffffffffffLL, 0x7fffffffffffffffLL};
-    Pack<K> r;
-    for (int k = 0; k < K; ++k)
-    {
-        const v2i ia = reinterpret_cast<v2i>(a.p[k]) & mask;
-        r.p[k] = reinterpret_cast<v2d>(ia);
-    }
-    return r;
-}
-
-FOAMFIBER_INLINE double absOf(const double a) { return std::abs(a); }
-
-//- b > a ? b : a, as "if (b > a) a = b"
-template<class D>
-FOAMFIBER_INLINE D maxOf(const D& a, const D& b)
-{
-    return select(a < b, b, a);
-}
-
-//- b < a ? b : a, as std::min(a, b)
-template<class D>
-FOAMFIBER_INLINE D minOf(const D& a, const D& b)
-{
-    return select(b < a, b, a);
-}
-
-
-// * * * * * * * * * * * * * * 3-vectors of lanes  * * * * * * * * * * * * //
-
-template<class D>
-struct V3
-{
-    D x, y, z;
-};
-
-template<class D>
-FOAMFIBER_INLINE V3<D> v3(const D& x, const D& y, const D& z)
-{
-    V3<D> r;
-    r.x = x; r.y = y; r.z = z;
-    return r;
-}
-
-template<class D>
-FOAMFIBER_INLINE V3<D> zero3()
-{
-    const D o = Lanes<D>::all(0.0);
-    return v3(o, o, o);
-}
-
-template<class D>
-FOAMFIBER_INLINE V3<D> operator+(const V3<D>& a, const V3<D>& b)
-{
-    return v3(a.x + b.x, a.y + b.y, a.z + b.z);
-}
-
-template<class D>
-FOAMFIBER_INLINE V3<D> operator-(const V3<D>& a, const V3<D>& b)
-{
-    return v3(a.x - b.x, a.y - b.y, a.z - b.z);
-}
-
-template<class D>
-FOAMFIBER_INLINE V3<D> operator-(const V3<D>& a)
-{
-    return v3(-a.x, -a.y, -a.z);
-}
-
-template<class D>
-FOAMFIBER_INLINE V3<D> operator*(const D& s, const V3<D>& a)
-{
-    return v3(s*a.x, s*a.y, s*a.z);
-}
-
-template<int K>
-FOAMFIBER_INLINE V3<Pack<K>> operator*(const double s, const V3<Pack<K>>& a)
-{
-    return v3(s*a.x, s*a.y, s*a.z);
-}
-
-template<class D>
-FOAMFIBER_INLINE V3<D>& operator+=(V3<D>& a, const V3<D>& b)
-{
-    a.x += b.x; a.y += b.y; a.z += b.z;
-    return a;
-}
-
-template<class D>
-FOAMFIBER_INLINE D dot(const V3<D>& a, const V3<D>& b)
-{
-    return a.x*b.x + a.y*b.y + a.z*b.z;
-}
-
-template<class D>
-FOAMFIBER_INLINE V3<D> cross(const V3<D>& a, const V3<D>& b)
-{
-    return v3(a.y*b.z - a.z*b.y, a.z*b.x - a.x*b.z, a.x*b.y - a.y*b.x);
-}
-
-template<class D>
-FOAMFIBER_INLINE D norm(const V3<D>& a)
-{
-    return sqrtOf(dot(a, a));
-}
-
-//- Symmetric 3x3 of lanes
-template<class D>
-struct Sym3
-{
-    D xx, xy, xz, yy, yz, zz;
-};
-
-//- a I + b z z^T
-template<class D>
-FOAMFIBER_INLINE Sym3<D> uniaxial(const D& a, const D& b, const V3<D>& z)
-{
-    Sym3<D> s;
-    s.xx = a + b*z.x*z.x;
-    s.xy = b*z.x*z.y;
-    s.xz = b*z.x*z.z;
-    s.yy = a + b*z.y*z.y;
-    s.yz = b*z.y*z.z;
-    s.zz = a + b*z.z*z.z;
-    return s;
-}
-
-//- (a I + b zz)^{-1} = (1/a) I - b/(a (a + b |z|^2)) zz: (pa, pb)
-template<class D>
-FOAMFIBER_INLINE void uniaxialInverse
-(
-    const D& a,
-    const D& b,
-    const D& zz,
-    D& pa,
-    D& pb
-)
-{
-    const D apb = a + b*zz;
-    const D inv = 1.0/(a*apb);
-    pa = apb*inv;
-    pb = -b*inv;
-}
-
-template<class D>
-FOAMFIBER_INLINE Sym3<D> operator+(const Sym3<D>& a, const Sym3<D>& b)
-{
-    Sym3<D> s;
-    s.xx = a.xx + b.xx; s.xy = a.xy + b.xy; s.xz = a.xz + b.xz;
-    s.yy = a.yy + b.yy; s.yz = a.yz + b.yz; s.zz = a.zz + b.zz;
-    return s;
-}
-
-template<class D>
-FOAMFIBER_INLINE Sym3<D> operator-(const Sym3<D>& a, const Sym3<D>& b)
-{
-    Sym3<D> s;
-    s.xx = a.xx - b.xx; s.xy = a.xy - b.xy; s.xz = a.xz - b.xz;
-    s.yy = a.yy - b.yy; s.yz = a.yz - b.yz; s.zz = a.zz - b.zz;
-    return s;
-}
-
-template<class D>
-FOAMFIBER_INLINE V3<D> mul(const Sym3<D>& s, const V3<D>& a)
-{
-    return v3
-    (
-        s.xx*a.x + s.xy*a.y + s.xz*a.z,
-        s.xy*a.x + s.yy*a.y + s.yz*a.z,
-        s.xz*a.x + s.yz*a.y + s.zz*a.z
-    );
-}
-
-//- Inverse by cofactors (as small::inverse)
-template<class D>
-FOAMFIBER_INLINE Sym3<D> inverse(const Sym3<D>& a)
-{
-    const D c00 = a.yy*a.zz - a.yz*a.yz;
-    const D c01 = a.xz*a.yz - a.xy*a.zz;
-    const D c02 = a.xy*a.yz - a.xz*a.yy;
-    const D invDet = 1.0/(a.xx*c00 + a.xy*c01 + a.xz*c02);
-    Sym3<D> s;
-    s.xx = c00*invDet;
-    s.xy = c01*invDet;
-    s.xz = c02*invDet;
-    s.yy = (a.xx*a.zz - a.xz*a.xz)*invDet;
-    s.yz = (a.xy*a.xz - a.xx*a.yz)*invDet;
-    s.zz = (a.xx*a.yy - a.xy*a.xy)*invDet;
-    return s;
-}
-
-//- General 3x3 (row-major)
-template<class D>
-struct M3
-{
-    D a[9];
-};
-
-//- G H for symmetric G, H (as small::mul)
-template<class D>
-FOAMFIBER_INLINE M3<D> mul(const Sym3<D>& G, const Sym3<D>& H)
-{
-    M3<D> m;
-    m.a[0] = G.xx*H.xx + G.xy*H.xy + G.xz*H.xz;
-    m.a[1] = G.xx*H.xy + G.xy*H.yy + G.xz*H.yz;
-    m.a[2] = G.xx*H.xz + G.xy*H.yz + G.xz*H.zz;
-    m.a[3] = G.xy*H.xx + G.yy*H.xy + G.yz*H.xz;
-    m.a[4] = G.xy*H.xy + G.yy*H.yy + G.yz*H.yz;
-    m.a[5] = G.xy*H.xz + G.yy*H.yz + G.yz*H.zz;
-    m.a[6] = G.xz*H.xx + G.yz*H.xy + G.zz*H.xz;
-    m.a[7] = G.xz*H.xy + G.yz*H.yy + G.zz*H.yz;
-    m.a[8] = G.xz*H.xz + G.yz*H.yz + G.zz*H.zz;
-    return m;
-}
-
-template<class D>
-FOAMFIBER_INLINE V3<D> mul(const M3<D>& m, const V3<D>& v)
-{
-    return v3
-    (
-        m.a[0]*v.x + m.a[1]*v.y + m.a[2]*v.z,
-        m.a[3]*v.x + m.a[4]*v.y + m.a[5]*v.z,
-        m.a[6]*v.x + m.a[7]*v.y + m.a[8]*v.z
-    );
-}
-
-//- Upper triangle of L H (as small::mulSym)
-template<class D>
-FOAMFIBER_INLINE Sym3<D> mulSym(const M3<D>& L, const Sym3<D>& H)
-{
-    Sym3<D> s;
-    s.xx = L.a[0]*H.xx + L.a[1]*H.xy + L.a[2]*H.xz;
-    s.xy = L.a[0]*H.xy + L.a[1]*H.yy + L.a[2]*H.yz;
-    s.xz = L.a[0]*H.xz + L.a[1]*H.yz + L.a[2]*H.zz;
-    s.yy = L.a[3]*H.xy + L.a[4]*H.yy + L.a[5]*H.yz;
-    s.yz = L.a[3]*H.xz + L.a[4]*H.yz + L.a[5]*H.zz;
-    s.zz = L.a[6]*H.xz + L.a[7]*H.yz + L.a[8]*H.zz;
-    return s;
-}
-
-
-// * * * * * * * * * * * * * Gather and scatter  * * * * * * * * * * * * * //
-
-//- Lane l of v from a[idx[l]]
-template<class D>
-FOAMFIBER_INLINE V3<D> gather(const Vec3* a, const int* idx)
-{
-    const int W = Lanes<D>::value;
-    double t[3][W];
-    for (int l = 0; l < W; ++l)
-    {
-        const double* p = a[idx[l]].data();
-        t[0][l] = p[0];
-        t[1][l] = p[1];
-        t[2][l] = p[2];
-    }
-    return v3(Lanes<D>::load(t[0]), Lanes<D>::load(t[1]), Lanes<D>::load(t[2]));
-}
-
-template<class D>
-FOAMFIBER_INLINE void scatter(const V3<D>& v, Vec3* a, const int* idx)
-{
-    for (int l = 0; l < Lanes<D>::value; ++l)
-    {
-        double* p = a[idx[l]].data();
-        p[0] = lane(v.x, l);
-        p[1] = lane(v.y, l);
-        p[2] = lane(v.z, l);
-    }
-}
-
-//- E a, E of lane l from flow[idx[l]].E (column-major)
-template<class D>
-FOAMFIBER_INLINE V3<D> mulE(const SegmentFlow* flow, const int* idx, const V3<D>& a)
-{
-    const int W = Lanes<D>::value;
-    double t[9][W];
-    for (int l = 0; l < W; ++l)
-    {
-        const double* p = flow[idx[l]].E.data();
-        for (int k = 0; k < 9; ++k)
-        {
-            t[k][l] = p[k];
-        }
-    }
-    D e[9];
-    for (int k = 0; k < 9; ++k)
-    {
-        e[k] = Lanes<D>::load(t[k]);
-    }
-    return v3
-    (
-        e[0]*a.x + e[3]*a.y + e[6]*a.z,
-        e[1]*a.x + e[4]*a.y + e[7]*a.z,
-        e[2]*a.x + e[5]*a.y + e[8]*a.z
-    );
-}
-
-template<class D>
-FOAMFIBER_INLINE V3<D> bcast(const Vec3& a)
-{
-    return v3(Lanes<D>::all(a(0)), Lanes<D>::all(a(1)), Lanes<D>::all(a(2)));
-}
-
-
-// * * * * * * * * * * * * * * * * Rotation * * * * * * * * * * * * * * * * //
-
-//- sin(a) and 1 - cos(a), as sinOneMinusCos of fiberStepper.cpp: the
-//  Taylor series (Horner) for |a| < 0.1, the library otherwise; the series
-//  is evaluated on every lane with a replaced by 0 where |a| >= 0.1 (no
-//  overflow), those lanes then from the library
-template<class D>
-FOAMFIBER_INLINE void sinOneMinusCos(const D& a, D& sa, D& omc)
-{
-    const auto small = absOf(a) < 0.1;
-    const D as = select(small, a, Lanes<D>::all(0.0));
-    const D a2 = as*as;
-    sa = as*(1.0 - a2*(1.0/6.0)*(1.0 - a2*(1.0/20.0)*(1.0 - a2*(1.0/42.0)
-        *(1.0 - a2*(1.0/72.0)*(1.0 - a2*(1.0/110.0))))));
-    omc = 0.5*a2*(1.0 - a2*(1.0/12.0)*(1.0 - a2*(1.0/30.0)
-        *(1.0 - a2*(1.0/56.0)*(1.0 - a2*(1.0/90.0)
-        *(1.0 - a2*(1.0/132.0))))));
-    for (int l = 0; l < Lanes<D>::value; ++l)
-    {
-        if (!lane(small, l))
-        {
-            const double al = lane(a, l);
-            setLane(sa, l, std::sin(al));
-            setLane(omc, l, 1.0 - std::cos(al));
-        }
-    }
-}
-
-
-// * * * * * * * * * * * * * * * * Work data  * * * * * * * * * * * * * * * //
-
-template<class D>
-struct SegWork
-{
-    V3<D> r, z, v, w;       //!< the state (gathered, scattered at the end)
-    V3<D> s, b, lZb, hv;    //!< as FiberStepper::SegmentWork
-    D ka, pa, pb;
-    D relSqr;               //!< |u - v|^2 at the start
-    Sym3<D> PmR;            //!< P_i - R_i
-    Sym3<D> negPpR;         //!< -(P_i + R_i)
-};
-
-template<class D>
-struct JointWork
-{
-    Sym3<D> S, Sinv;
-    V3<D> V, Vp, X;
-};
-
-
-
-// * * * * * * * * * * * * * * * * The kernel * * * * * * * * * * * * * * * //
-
-//- One step of Lanes<D>::value fibres (lane l: fibre fib[l] of the block),
-//  the operations of FiberStepper::stepOnce for a free chain, in its order
-template<class D>
-void stepLanes
+void stepGroupSse2
 (
     const ModelOptions& opts,
     const FiberStepInput& in,
@@ -646,395 +115,87 @@ void stepLanes
     double* work
 )
 {
-    const int W = Lanes<D>::value;
-    const ForceTerms& t = opts.terms;
-    const int N = in.N;
-    const int n = N - 1;
-    const SegmentConstants* c = in.c;
+    using namespace baseline;
+    stepLanes<Pack<v2d, 2>>(opts, in, dt, blk, fib, work);
+}
 
-    SegWork<D>* sw = reinterpret_cast<SegWork<D>*>(work);
-    JointWork<D>* jw = reinterpret_cast<JointWork<D>*>(sw + N);
+//- Two fibres, one SSE2 register per value
+#if defined(__GNUC__)
+__attribute__((noinline))
+#endif
+void stepPairSse2
+(
+    const ModelOptions& opts,
+    const FiberStepInput& in,
+    const double dt,
+    const FiberBlock& blk,
+    const int* fib,
+    double* work
+)
+{
+    using namespace baseline;
+    stepLanes<Pack<v2d, 1>>(opts, in, dt, blk, fib, work);
+}
 
-    const double invDt = 1.0/dt;
-    const bool viscous = t.viscousDrag;
-    const bool dynamic = t.dynamicDrag;
-    const bool strain = t.strainTorque;
-    const RotationalInertia inertia = t.rotationalInertia;
+//- One fibre
+#if defined(__GNUC__)
+__attribute__((noinline))
+#endif
+void stepOneFibre
+(
+    const ModelOptions& opts,
+    const FiberStepInput& in,
+    const double dt,
+    const FiberBlock& blk,
+    const int* fib,
+    double* work
+)
+{
+    baseline::stepLanes<double>(opts, in, dt, blk, fib, work);
+}
 
-    int base[16];       // fibre offsets
-    int fOff[16];       // offsets of Fext, Text
-    for (int l = 0; l < W; ++l)
+#if defined(FOAMFIBER_AVX2)
+//- The kernel for groups of 4 fibres, one AVX2 register per value
+//  (without FMA: the same roundings as the other paths)
+__attribute__((target("avx2"), noinline))
+void stepGroupAvx2
+(
+    const ModelOptions& opts,
+    const FiberStepInput& in,
+    const double dt,
+    const FiberBlock& blk,
+    const int* fib,
+    double* work
+)
+{
+    using namespace avx2;
+    stepLanes<Pack<v4d, 1>>(opts, in, dt, blk, fib, work);
+}
+
+#endif
+
+typedef void (*GroupKernel)
+(
+    const ModelOptions&,
+    const FiberStepInput&,
+    double,
+    const FiberBlock&,
+    const int*,
+    double*
+);
+
+//- The group kernel for this CPU and its group size
+GroupKernel groupKernel(int& width)
+{
+#if defined(FOAMFIBER_AVX2)
+    if (__builtin_cpu_supports("avx2") && !std::getenv("FOAMFIBER_NO_AVX2"))
     {
-        base[l] = fib[l]*N;
-        fOff[l] = fib[l]*blk.forceStride;
+        width = 4;
+        return stepGroupAvx2;
     }
-
-    // ---- Per segment: s_i, b_i, M_i^{-1}, K_i^{-1}, R_i (section 6) ----
-    for (int i = 0; i < N; ++i)
-    {
-        const SegmentConstants& ci = c[i];
-        SegWork<D>& wk = sw[i];
-        int idx[16];
-        int fidx[16];
-        for (int l = 0; l < W; ++l)
-        {
-            idx[l] = base[l] + i;
-            fidx[l] = fOff[l] + i;
-        }
-
-        double tu[6][16];
-        for (int l = 0; l < W; ++l)
-        {
-            const SegmentFlow& fl = blk.flow[idx[l]];
-            const double* pu = fl.u.data();
-            const double* po = fl.Omega.data();
-            for (int k = 0; k < 3; ++k)
-            {
-                tu[k][l] = pu[k];
-                tu[3 + k][l] = po[k];
-            }
-        }
-        const V3<D> ui = v3
-        (
-            Lanes<D>::load(tu[0]), Lanes<D>::load(tu[1]), Lanes<D>::load(tu[2])
-        );
-        const V3<D> Om = v3
-        (
-            Lanes<D>::load(tu[3]), Lanes<D>::load(tu[4]), Lanes<D>::load(tu[5])
-        );
-        wk.r = gather<D>(blk.r, idx);
-        wk.z = gather<D>(blk.z, idx);
-        wk.v = gather<D>(blk.v, idx);
-        wk.w = gather<D>(blk.w, idx);
-        const V3<D>& zi = wk.z;
-        const V3<D>& vi = wk.v;
-        const V3<D> rel = ui - vi;
-        const D zz = dot(zi, zi);
-        wk.relSqr = dot(rel, rel);
-
-        D aA = Lanes<D>::all(0.0);
-        D bA = aA, aC = aA, bC = aA;
-        V3<D> TE = zero3<D>();
-
-        V3<D> zxEz = zero3<D>();
-        if (strain && (viscous || dynamic))
-        {
-            zxEz = cross(zi, mulE(blk.flow, idx, zi));
-        }
-
-        if (viscous)
-        {
-            aA = Lanes<D>::all(ci.aY);
-            bA = Lanes<D>::all(ci.aXmY);
-            aC = Lanes<D>::all(ci.cY);
-            bC = Lanes<D>::all(ci.cXmY);
-            if (strain)
-            {
-                TE = ci.hY*zxEz;
-            }
-        }
-
-        if (dynamic)
-        {
-            const V3<D> relPerp = rel - dot(zi, rel)*zi;
-            const D vPerp = norm(relPerp);
-            const D kA = ci.kA*vPerp;
-            const D kC = ci.kC*vPerp;
-            aA += kA;
-            bA -= kA;
-            aC += kC;
-            bC -= kC;
-            if (strain)
-            {
-                TE += kC*zxEz;
-            }
-        }
-
-        // Translation (2.18)
-        const double mdt = ci.m*invDt;
-        V3<D> rhsV = mdt*vi + aA*ui + (bA*dot(zi, ui))*zi;
-        if (t.gravity)
-        {
-            rhsV += bcast<D>(ci.bodyForce);
-        }
-        if (t.externalForce)
-        {
-            rhsV += gather<D>(in.Fext, fidx);
-        }
-        D pa, pb;
-        uniaxialInverse(mdt + aA, bA, zz, pa, pb);
-        wk.pa = pa;
-        wk.pb = pb;
-        wk.s = pa*rhsV + (pb*dot(zi, rhsV))*zi;
-
-        // Rotation (2.19-2.20, section 5)
-        V3<D> rhsW = aC*Om + (bC*dot(zi, Om))*zi + TE;
-        if (t.externalTorque)
-        {
-            rhsW += gather<D>(in.Text, fidx);
-        }
-        D aU = aC;
-        D bU = bC;
-        V3<D> q = zero3<D>();
-        switch (inertia)
-        {
-            case RotationalInertia::cylinder:
-            {
-                const V3<D>& wi = wk.w;
-                const double iPerp = ci.Iperp*invDt;
-                const double iDiff = (ci.Ipar - ci.Iperp)*invDt;
-                rhsW += iPerp*wi + (iDiff*dot(zi, wi))*zi;
-                aU += iPerp;
-                bU += iDiff;
-                q = ci.IdotCoeff*cross(wi, zi);
-                break;
-            }
-            case RotationalInertia::thinRod:
-            {
-                const double iPerp = ci.Iperp*invDt;
-                rhsW += iPerp*wk.w;
-                aU += iPerp;
-                break;
-            }
-            default:
-            {
-                break;
-            }
-        }
-        D ka, kb;
-        uniaxialInverse(aU, bU, zz, ka, kb);
-        V3<D> g = zero3<D>();
-        if (inertia == RotationalInertia::cylinder)
-        {
-            const V3<D> Uq = ka*q + (kb*dot(zi, q))*zi;
-            const D kz = ka + kb*zz;
-            g = (kz/(1.0 + kz*dot(zi, q)))*Uq;
-        }
-        const V3<D> hv = kb*zi - g;
-        wk.ka = ka;
-        wk.hv = hv;
-        const V3<D> b = ka*rhsW + dot(zi, rhsW)*hv;
-        wk.b = b;
-        wk.lZb = ci.halfL*cross(zi, b);
-
-        const D h2ka = ci.halfL*ci.halfL*ka;
-        wk.PmR = uniaxial(pa + h2ka*zz, pb - h2ka, zi);
-        wk.negPpR = uniaxial(h2ka*zz - pa, -(pb + h2ka), zi);
-    }
-
-    // ---- Joint system (2.27; section 6) by symmetric block Thomas ----
-    //  (the operations of solveSymmetricBlockTridiagonal), off-diagonal
-    //  blocks O_k = -(P_{k+1} + R_{k+1})
-    for (int k = 0; k < n; ++k)
-    {
-        jw[k].S = sw[k].PmR + sw[k+1].PmR;
-        jw[k].V = -(sw[k].s - sw[k].lZb - sw[k+1].s - sw[k+1].lZb);
-    }
-    if (n > 0)
-    {
-        jw[0].Sinv = inverse(jw[0].S);
-        jw[0].Vp = jw[0].V;
-        for (int k = 1; k < n; ++k)
-        {
-            const Sym3<D>& O = sw[k].negPpR;
-            const M3<D> L = mul(O, jw[k-1].Sinv);
-            jw[k].Sinv = inverse(jw[k].S - mulSym(L, O));
-            jw[k].Vp = jw[k].V - mul(L, jw[k-1].Vp);
-        }
-        jw[n-1].X = mul(jw[n-1].Sinv, jw[n-1].Vp);
-        for (int k = n-2; k >= 0; --k)
-        {
-            jw[k].X = mul(jw[k].Sinv, jw[k].Vp - mul(sw[k+1].negPpR, jw[k+1].X));
-        }
-    }
-
-    // ---- Velocities (section 6) ----
-    for (int i = 0; i < N; ++i)
-    {
-        SegWork<D>& wk = sw[i];
-        const V3<D>& zi = wk.z;
-        const V3<D> Xlo = (i > 0) ? jw[i-1].X : zero3<D>();
-        const V3<D> Xhi = (i < n) ? jw[i].X : zero3<D>();
-        const V3<D> dX = Xhi - Xlo;
-        wk.v = wk.s + wk.pa*dX + (wk.pb*dot(zi, dX))*zi;
-        const V3<D> y = cross(zi, Xhi + Xlo);
-        wk.w = wk.b + c[i].halfL*(wk.ka*y + dot(zi, y)*wk.hv);
-    }
-
-    // ---- Residual of (*) with z at n-1 (section 8) ----
-    D maxRes2 = Lanes<D>::all(0.0);
-    if (n > 0)
-    {
-        V3<D> endVel = sw[0].v + c[0].halfL*cross(sw[0].w, sw[0].z);
-        for (int i = 1; i < N; ++i)
-        {
-            const V3<D> wz = c[i].halfL*cross(sw[i].w, sw[i].z);
-            const V3<D>& vi = sw[i].v;
-            const V3<D> res = endVel - (vi - wz);
-            maxRes2 = maxOf(maxRes2, dot(res, res));
-            endVel = vi + wz;
-        }
-    }
-    const D maxResidual = sqrtOf(maxRes2);
-
-    // ---- Position and orientation update (section 7) ----
-    if (opts.scheme != Scheme::thesis)
-    {
-        double mSum = 0;
-        V3<D> mr = zero3<D>();
-        V3<D> mv = zero3<D>();
-        for (int i = 0; i < N; ++i)
-        {
-            SegWork<D>& wk = sw[i];
-            const double mi = c[i].m;
-            mSum += mi;
-            mr += mi*wk.r;
-            mv += mi*wk.v;
-
-            // Rodrigues (a lane with w = 0 keeps z: k = 0, a = 0)
-            V3<D> zn = wk.z;
-            const V3<D>& wi = wk.w;
-            const D wNorm = norm(wi);
-            const auto turns = wNorm > 0.0;
-            const D one = Lanes<D>::all(1.0);
-            const D invW = select(turns, 1.0/select(turns, wNorm, one),
-                Lanes<D>::all(0.0));
-            const V3<D> k = invW*wi;
-            D sa, omc;
-            sinOneMinusCos(select(turns, wNorm*dt, Lanes<D>::all(0.0)), sa, omc);
-            const V3<D> znT =
-                (1.0 - omc)*zn + sa*cross(k, zn) + (omc*dot(k, zn))*k;
-            zn = v3
-            (
-                select(turns, znT.x, zn.x),
-                select(turns, znT.y, zn.y),
-                select(turns, znT.z, zn.z)
-            );
-            wk.z = (1.0/norm(zn))*zn;
-        }
-
-        const double invM = 1.0/mSum;
-        const V3<D> cNew = invM*mr + dt*(invM*mv);
-
-        V3<D> q = zero3<D>();
-        V3<D> mq = zero3<D>();
-        sw[0].r = q;
-        for (int i = 1; i < N; ++i)
-        {
-            q += c[i-1].halfL*sw[i-1].z + c[i].halfL*sw[i].z;
-            sw[i].r = q;
-            mq += c[i].m*q;
-        }
-        const V3<D> qBar = invM*mq;
-        for (int i = 0; i < N; ++i)
-        {
-            sw[i].r = (sw[i].r + cNew) - qBar;
-        }
-
-        const V3<D> vBar = invM*mv;
-        V3<D> p = zero3<D>();
-        V3<D> mp = zero3<D>();
-        V3<D> hwPrev = c[0].halfL*cross(sw[0].w, sw[0].z);
-        sw[0].v = p;
-        for (int i = 1; i < N; ++i)
-        {
-            const V3<D> hw = c[i].halfL*cross(sw[i].w, sw[i].z);
-            p += hwPrev + hw;
-            sw[i].v = p;
-            mp += c[i].m*p;
-            hwPrev = hw;
-        }
-        const V3<D> pBar = invM*mp;
-        for (int i = 0; i < N; ++i)
-        {
-            sw[i].v = (sw[i].v + vBar) - pBar;
-        }
-    }
-    else
-    {
-        // Thesis (2.30-2.31)
-        for (int i = 0; i < N; ++i)
-        {
-            SegWork<D>& wk = sw[i];
-            const V3<D> zi = wk.z;
-            wk.r = wk.r + dt*wk.v;
-            wk.z = zi + dt*cross(wk.w, zi);
-        }
-    }
-
-    // ---- Diagnostics after the update (section 8, as chainDiagnostics) ----
-    V3<D> endPrev = sw[0].r + c[0].halfL*sw[0].z;
-    D zzMin = dot(sw[0].z, sw[0].z);
-    D zzMax = zzMin;
-    D maxGap2 = Lanes<D>::all(0.0);
-    for (int i = 1; i < N; ++i)
-    {
-        const V3<D>& zi = sw[i].z;
-        const V3<D>& ri = sw[i].r;
-        const D zzi = dot(zi, zi);
-        zzMin = minOf(zzMin, zzi);
-        zzMax = maxOf(zzMax, zzi);
-        const V3<D> gap = (ri - c[i].halfL*zi) - endPrev;
-        const double meanL = 0.5*(c[i-1].l + c[i].l);
-        maxGap2 = maxOf(maxGap2, dot(gap, gap)/(meanL*meanL));
-        endPrev = ri + c[i].halfL*zi;
-    }
-    const D normErr = maxOf
-    (
-        absOf(sqrtOf(zzMin) - 1.0), absOf(sqrtOf(zzMax) - 1.0)
-    );
-    const D gapErr = sqrtOf(maxGap2);
-
-    // ---- Scatter the state and the results ----
-    const double nu = opts.fluid.nu;
-    for (int i = 0; i < N; ++i)
-    {
-        int idx[16];
-        for (int l = 0; l < W; ++l)
-        {
-            idx[l] = base[l] + i;
-        }
-        const SegWork<D>& wk = sw[i];
-        scatter(wk.r, blk.r, idx);
-        scatter(wk.z, blk.z, idx);
-        scatter(wk.v, blk.v, idx);
-        scatter(wk.w, blk.w, idx);
-        if (blk.Re)
-        {
-            // Re_s = d |u - v|/nu (2.3), as FiberStepper::reynolds
-            const D Re = nu > 0 ? c[i].d*sqrtOf(wk.relSqr)/nu
-                : Lanes<D>::all(0.0);
-            for (int l = 0; l < W; ++l)
-            {
-                blk.Re[idx[l]] = lane(Re, l);
-            }
-        }
-        if (blk.jointForce)
-        {
-            if (i < n)
-            {
-                scatter(jw[i].X, blk.jointForce, idx);
-            }
-            else
-            {
-                for (int l = 0; l < W; ++l)
-                {
-                    blk.jointForce[idx[l]] = Vec3::Zero();
-                }
-            }
-        }
-    }
-    if (blk.diag)
-    {
-        for (int l = 0; l < W; ++l)
-        {
-            StepDiagnostics& d = blk.diag[fib[l]];
-            d.maxConstraintResidual = lane(maxResidual, l);
-            d.maxAxisNormError = lane(normErr, l);
-            d.maxJointGap = lane(gapErr, l);
-            d.maxFrameError = 0;
-        }
-    }
+#endif
+    width = 4;
+    return stepGroupSse2;
 }
 
 } // End anonymous namespace
@@ -1047,7 +208,8 @@ std::size_t FiberStepper::blockWorkSize(const int maxN)
     // SegWork and JointWork of every segment for laneWidth lanes, plus
     // the alignment slack
     const std::size_t perLane =
-        (sizeof(SegWork<double>) + sizeof(JointWork<double>))/sizeof(double);
+        (sizeof(baseline::SegWork<double>)
+          + sizeof(baseline::JointWork<double>))/sizeof(double);
     return perLane*static_cast<std::size_t>(laneWidth)
         *static_cast<std::size_t>(maxN) + 8;
 }
@@ -1159,6 +321,9 @@ void FiberStepper::stepBlock
         work += ((64 - a % 64) % 64)/sizeof(double);
     }
 
+    static int width = 0;
+    static const GroupKernel kernel = groupKernel(width);
+
     int fib[laneWidth];
     int nFib = 0;
     for (int f = 0; f < nF; ++f)
@@ -1168,21 +333,24 @@ void FiberStepper::stepBlock
             continue;
         }
         fib[nFib++] = f;
-        if (nFib == laneWidth)
+        if (nFib == width)
         {
-            stepLanes<Pack<laneWidth/2>>(opts_, in, dt, blk, fib, work);
+            kernel(opts_, in, dt, blk, fib, work);
             nFib = 0;
         }
     }
     int l = 0;
-    while (nFib - l >= 2)
+    for (; nFib - l >= 4; l += 4)
     {
-        stepLanes<Pack<1>>(opts_, in, dt, blk, fib + l, work);
-        l += 2;
+        stepGroupSse2(opts_, in, dt, blk, fib + l, work);
+    }
+    for (; nFib - l >= 2; l += 2)
+    {
+        stepPairSse2(opts_, in, dt, blk, fib + l, work);
     }
     for (; l < nFib; ++l)
     {
-        stepLanes<double>(opts_, in, dt, blk, fib + l, work);
+        stepOneFibre(opts_, in, dt, blk, fib + l, work);
     }
 }
 

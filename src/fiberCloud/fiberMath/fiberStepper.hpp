@@ -43,6 +43,7 @@ Description
 
 SourceFiles
     fiberStepper.cpp
+    fiberBlockStep.cpp
 
 \*---------------------------------------------------------------------------*/
 
@@ -322,7 +323,8 @@ public:
     //  block's forceStride); in.flow is not read (the block's flow is).
     //  Free chains with solver direct and scheme projected or thesis
     //  (blockSteppable()) are stepped laneWidth fibres at a time in a
-    //  structure-of-arrays layout (fiberBlockStep.cpp); any other
+    //  structure-of-arrays layout, on AVX2 where the CPU has it, else SSE2
+    //  (fiberBlockStep.cpp); any other
     //  selection fibre by fibre with step (without frames: a set with
     //  elastic joints or a fixed start needs step, for y, jointMoment and
     //  anchorForce). No memory is allocated after the first call with a

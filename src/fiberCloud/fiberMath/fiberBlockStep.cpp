@@ -251,7 +251,7 @@ void FiberStepper::stepBlock
     }
     const int nF = blk.nFibres;
 
-    if (!blockSteppable() || in.sampler)
+    if (!blockSteppable())
     {
         // Fibre by fibre
         FiberStepInput one(in);

@@ -208,14 +208,14 @@ def test_comments_inside_a_replaced_list_are_kept(tmp_path: Path) -> None:
 
 
 @pytest.mark.solver
-def test_read_field_of_a_written_state(case: Path) -> None:
+def test_read_field_of_a_written_state(case: Path, foam_env: dict[str, str]) -> None:
     ff.set_parameters(case, {"controlDict.endTime": 0.001, "controlDict.writeInterval": 0.001})
-    ff.run_reference(case)
-    assert not (case / "reference" / "0").exists()  # no output at the start time (I3)
-    folder = case / "reference" / "0.001" / "lagrangian" / "fiberCloud"
+    ff.run_case(case, env=foam_env, progress=False)
+    assert not (case / "0" / "lagrangian").exists()  # no output at the start time (I3)
+    folder = case / "0.001" / "lagrangian" / "fiberCloud"
     centre = ff.read_field(folder / "centre")
     assert centre.shape == (50 * 7, 3) and centre.dtype == np.float64
     ids = ff.read_field(folder / "fiberId")
     assert ids.dtype == np.int64 and ids[:8].tolist() == [0] * 7 + [1]
     with pytest.raises(ValueError, match="unsupported class 'dictionary'"):
-        ff.read_field(case / "reference" / "0.001" / "uniform" / "fiberCloudState")
+        ff.read_field(case / "0.001" / "uniform" / "fiberCloudState")

@@ -264,7 +264,7 @@ def test_reference_from_case_maps_the_flexible_sets(flexible: Path) -> None:
 
 
 def test_reference_run_is_the_direct_step(flexible: Path) -> None:
-    res = ff.run_reference(flexible, write=False)
+    res = ff.run_reference(flexible)
     n_steps = round(0.02 / DT)
     state = ff.reference_case(flexible).sets
     for name, (fib, opts) in _direct().items():
@@ -291,8 +291,10 @@ def test_reference_run_is_the_direct_step(flexible: Path) -> None:
 
 
 def test_results_read_the_elastic_fields(flexible: Path) -> None:
+    """The elastic fields of the solver's output as read, and of the reference alike."""
     res = ff.run_reference(flexible)
-    back = ff.read_results(flexible / "reference")
+    ff.run_case(flexible, progress=False)
+    back = ff.read_results(flexible)
     assert back.time_names == res.time_names == ("0.01", "0.02")
     for s in res:
         b = back[s.name]
@@ -300,13 +302,14 @@ def test_results_read_the_elastic_fields(flexible: Path) -> None:
         if s.name == "rigid":
             assert s.frame_y is None and b.frame_y is None
             assert b.joint_moment is None and b.theta0 is None
+            assert s.joint_moment is None and s.theta0 is None
             continue
         assert s.frame_y is not None and b.frame_y is not None
-        assert b.frame_y.shape == (t, f, n, 3)
-        np.testing.assert_array_equal(b.frame_y, s.frame_y)
+        assert b.frame_y.shape == s.frame_y.shape == (t, f, n, 3)
         assert b.joint_moment is not None and s.joint_moment is not None
-        assert b.joint_moment.shape == (t, f, n, 3)
-        np.testing.assert_array_equal(b.joint_moment, s.joint_moment)
+        assert b.joint_moment.shape == s.joint_moment.shape == (t, f, n, 3)
+        assert np.all(s.joint_moment[:, :, 0] == 0)
+        assert (b.theta0 is None) == (s.theta0 is None)
         assert np.all(b.joint_moment[:, :, 0] == 0)
         assert np.abs(b.joint_moment[-1, :, 1:]).max() > 0
         # unit frames perpendicular to the axes
@@ -330,7 +333,7 @@ def _solver_to(case: Path, t: float) -> None:
 def test_restart_keeps_the_initial_equilibrium(flexible: Path) -> None:
     first = ff.reference_case(flexible)
     theta0 = next(s for s in first.sets if s.name == "clampedCurl").theta0
-    full = ff.run_reference(flexible, write=False)
+    full = ff.run_reference(flexible)
     # a restart from the solver's written time 0.01, run to 0.02
     _solver_to(flexible, 0.01)
     rc = ff.reference_case(flexible)
@@ -340,7 +343,7 @@ def test_restart_keeps_the_initial_equilibrium(flexible: Path) -> None:
     np.testing.assert_array_equal(curl.theta0, theta0)
     # the restarted run ends where the straight run ended (the solver's state at 0.01
     # is the reference's to round-off, tests/test_python_reference_vs_solver_elastic.py)
-    again = ff.run_reference(flexible, write=False)
+    again = ff.run_reference(flexible)
     assert again.time_names == ("0.02",)
     for s in again:
         np.testing.assert_allclose(s.centre[-1], full[s.name].centre[-1], rtol=1e-9)
@@ -468,11 +471,6 @@ def test_case_regimes_of_the_reference_run(short_flexible_shear: Path) -> None:
     assert table.splitlines()[2].endswith("| yes |")
     with pytest.raises(ValueError, match="the reference rows must have the S"):
         ff.regime_table(regimes, rows[:2])
-    # the written reference folder reads back to the same regimes
-    again = ff.case_regimes(
-        short_flexible_shear, results=ff.read_results(short_flexible_shear / "reference")
-    )
-    assert [x.min_end_to_end for x in again] == [x.min_end_to_end for x in regimes]
 
 
 def test_case_regimes_needs_a_simple_shear(short_flexible_shear: Path) -> None:

@@ -30,7 +30,7 @@ I5_CELL = {"fiberId", "setId", "status"}
 
 
 @pytest.fixture(scope="module")
-def case(tmp_path_factory: pytest.TempPathFactory) -> Path:
+def case(tmp_path_factory: pytest.TempPathFactory, foam_env: dict[str, str]) -> Path:
     c = ff.new_case("imposedShear", tmp_path_factory.mktemp("exp") / "shear")
     ff.set_parameters(
         c,
@@ -40,8 +40,8 @@ def case(tmp_path_factory: pytest.TempPathFactory) -> Path:
             "wallInteraction": "remove",
         },
     )
-    ff.run_reference(c)
-    return c / "reference"
+    ff.run_case(c, env=foam_env, progress=False)
+    return c
 
 
 def test_vtu_time_series_names_and_values(case: Path, tmp_path: Path) -> None:

@@ -1,7 +1,7 @@
 """``foamfiber info`` / case_info, and the set-up commands new, set, get.
 
 References: the tutorial's own dictionaries (counts of the placements, N,
-flow), the written times of a reference run, and removed/escaped counters set
+flow), the written times of a solver run, and removed/escaped counters set
 by hand in a state dictionary.
 """
 
@@ -16,7 +16,7 @@ import foamfiber as ff
 from foamfiber._cli import main
 
 
-def test_case_info_of_a_fresh_and_a_run_case(tmp_path: Path) -> None:
+def test_case_info_of_a_fresh_and_a_run_case(tmp_path: Path, foam_env: dict[str, str]) -> None:
     case = ff.new_case("imposedShear", tmp_path / "shear")
     info = ff.case_info(case)
     assert info.application == "fiberIcoFoam" and info.flow_type == "linear"
@@ -36,8 +36,8 @@ def test_case_info_of_a_fresh_and_a_run_case(tmp_path: Path) -> None:
             "fiberSets.vertical.placement": "{ type points; points ((0.05 0.05 0.05)); }",
         },
     )
-    ff.run_reference(case)
-    ran = ff.case_info(case / "reference")
+    ff.run_case(case, env=foam_env, progress=False)
+    ran = ff.case_info(case)
     assert ran.written_times == ("0.01", "0.02")  # nothing written at the start time
     assert {s.name: s.n_fibers_last for s in ran.sets} == {
         "horizontal": 17,
@@ -78,12 +78,13 @@ def test_cli_new_set_get_info(tmp_path: Path, capsys: pytest.CaptureFixture[str]
     assert "G (0 10 0 0 0 0 0 0 0)" in out and "time         0 .. 0.1 s" in out
 
 
-def test_info_shows_removed_and_escaped_counts(tmp_path: Path) -> None:
-    """The counters of the last state dictionary, here set by hand (the reference)."""
+def test_info_shows_removed_and_escaped_counts(tmp_path: Path, foam_env: dict[str, str]) -> None:
+    """The counters of the last state dictionary, here set by hand."""
     case = ff.new_case("imposedShear", tmp_path / "shear")
     ff.set_parameters(case, {"controlDict.endTime": 0.02, "controlDict.writeInterval": 0.01})
-    ff.run_reference(case)
-    out = case / "reference"
+    fresh = ff.case_info(case)
+    ff.run_case(case, env=foam_env, progress=False)
+    out = case
     last = ff.written_times(out)[-1]
     state = out / last / "uniform" / "fiberCloudState"
     text = state.read_text()
@@ -100,5 +101,4 @@ def test_info_shows_removed_and_escaped_counts(tmp_path: Path) -> None:
     assert "17 at the last write (3 removed, 2 escaped)" in text
     assert "17 at the last write (0 removed, 0 escaped)" in text
     # nothing written: no counts
-    fresh = ff.case_info(case)
     assert all(s.n_removed is None and s.n_escaped is None for s in fresh.sets)

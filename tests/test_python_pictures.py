@@ -44,7 +44,7 @@ def _has_colour(pixels: np.ndarray, hex_colour: str, tol: float = 0.08) -> int:
 
 
 @pytest.mark.solver  # run_reference starts from checkFiberCloud's state
-def test_time_series_plots(tmp_path: Path) -> None:
+def test_time_series_plots(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     case = ff.new_case("imposedShear", tmp_path / "shear")
     ff.set_parameters(
         case,
@@ -54,18 +54,25 @@ def test_time_series_plots(tmp_path: Path) -> None:
             "flow.G": "(0 10 0 0 0 0 0 0 0)",
         },
     )
-    res = ff.run_reference(case)
+    res = ff.run_reference(case)  # in memory, as read_results returns
     paths = ff.plot_time_series(
-        res.case, quantities=ff.PLOT_QUANTITIES, out_dir=tmp_path / "plots", size=(640, 480)
+        case,
+        quantities=ff.PLOT_QUANTITIES,
+        out_dir=tmp_path / "plots",
+        size=(640, 480),
+        results=res,
     )
     assert [p.name for p in paths] == [f"{q}.png" for q in ff.PLOT_QUANTITIES]
     for p in paths:
         _check_png(p, 640, 480)
     with pytest.raises(ValueError, match="unknown quantity speed; allowed: energy"):
-        ff.plot_time_series(res.case, quantities=["speed"])
-    # the command line: default quantities into CASE/images
-    assert main(["plot", str(res.case), "--quantity", "orientation"]) == 0
-    _check_png(res.case / "images" / "orientation.png", 900, 600)
+        ff.plot_time_series(case, quantities=["speed"], results=res)
+    # the command line: the reference's default quantities into --plot
+    capsys.readouterr()
+    assert main(["reference", str(case), "--no-progress", "--plot", str(tmp_path / "ref")]) == 0
+    out = capsys.readouterr().out.splitlines()
+    assert out[0] == "horizontal: 17 fibres, 5 write times"  # the solver has not run
+    _check_png(tmp_path / "ref" / "orientation.png", 900, 600)
 
 
 @pytest.fixture(scope="module")

@@ -7,9 +7,8 @@ References, by test:
   neighbouring axes, the centre of mass inside the placement box or at the
   placement point, the rows of a shape file as written);
 - restart: the state fiberIcoFoam wrote at the restart time, bit for bit;
-- output: :func:`foamfiber.read_results` of the written folder returns the
-  arrays :func:`foamfiber.run_reference` returned, bit for bit; the shear
-  ``u = (y, 0, 0)`` moves a fibre by ``y dt``.
+- output: in memory, nothing written but the initial state, at the solver's
+  write times; the shear ``u = (y, 0, 0)`` moves a fibre by ``y dt``.
 """
 
 from __future__ import annotations
@@ -107,24 +106,18 @@ def test_points_and_file_shapes(case: Path) -> None:
 def test_run_reference_output(case: Path) -> None:
     res = ff.run_reference(case)
     assert res.time_names == ("0.01", "0.02")  # the solver's write times, not the start
-    out = case / "reference"
-    assert res.case == out and not (out / "0").exists()
-    again = ff.read_results(out)
-    assert again.time_names == res.time_names
+    assert res.case == case and ff.written_times(case) == []  # nothing written in the case
+    assert not (case / "reference").exists()
     for s in res:
-        t = again[s.name]
         assert s.centre.shape == (2, s.n_fibers, N, 3)
-        np.testing.assert_array_equal(t.centre, s.centre)
-        np.testing.assert_array_equal(t.velocity, s.velocity)
-        np.testing.assert_array_equal(t.reynolds, s.reynolds)
-        np.testing.assert_array_equal(t.fiber_id, s.fiber_id)
+        assert s.fiber_id.tolist() == list(range(s.n_fibers))
         assert np.all(s.reynolds > 0)
     # the fibres moved with the shear u = (y, 0, 0): dx ~ y dt
     h = res["horizontal"]
     dx = h.centre[-1, :, :, 0] - h.centre[0, :, :, 0]
     np.testing.assert_allclose(dx, h.centre[0, :, :, 1] * 0.01, rtol=1e-3)
-    # a written-arrays-only run
-    res2 = ff.run_reference(case, write=False)
+    # a second run: the same trajectory
+    res2 = ff.run_reference(case)
     np.testing.assert_array_equal(res2["zigzag"].centre, res["zigzag"].centre)
 
 
@@ -139,7 +132,7 @@ def test_reference_refuses_fibres_outside(case: Path) -> None:
         case, {"fiberSets.horizontal.placement.min": "(0.2 0.015 0.05)"}, validate=False
     )
     with pytest.raises(ff.InvalidParameterError, match="outside the mesh"):
-        ff.run_reference(case, write=False)
+        ff.run_reference(case)
 
 
 def test_reference_restarts_from_a_written_time(case: Path, foam_env: dict[str, str]) -> None:
@@ -157,5 +150,5 @@ def test_reference_restarts_from_a_written_time(case: Path, foam_env: dict[str, 
         np.testing.assert_array_equal(s.fibers.r, w.centre)
         np.testing.assert_array_equal(s.fibers.z, w.axis)
         np.testing.assert_array_equal(s.fibers.v, w.velocity)
-    res = fc.reference(write=False)
+    res = fc.reference()
     assert res.time_names == ("0.02",)

@@ -59,16 +59,22 @@ def test_reference_equals_solver(variant: str, tmp_path: Path, foam_env: dict[st
     ff.set_parameters(case, {**SHORT, **VARIANTS[variant]})
     ff.run_case(case, env=foam_env, progress=False)
     solver = ff.read_results(case)
-    # the command line, as a user runs it; the start state is the solver's
-    # (checkFiberCloud -writeInitialState), the steps, walls and writes the reference's
-    proc = subprocess.run(
-        [sys.executable, "-m", "foamfiber._cli", "reference", str(case), "--no-progress"],
-        capture_output=True,
-        text=True,
-        check=False,
-    )
-    assert proc.returncode == 0, proc.stderr
-    reference = ff.read_results(case / "reference")
+    # the start state is the solver's (checkFiberCloud -writeInitialState), the steps,
+    # walls and writes the reference's
+    reference = ff.run_reference(case)
+    if variant == "tutorial":  # the command line, as a user runs it, prints the comparison
+        proc = subprocess.run(
+            [sys.executable, "-m", "foamfiber._cli", "reference", str(case), "--no-progress"],
+            capture_output=True,
+            text=True,
+            check=False,
+        )
+        assert proc.returncode == 0, proc.stderr
+        lines = proc.stdout.splitlines()
+        assert [ln.split(":")[0] for ln in lines] == [s.name for s in solver]
+        for ln in lines:
+            assert "4 write times, largest difference to the solver's centres" in ln, ln
+            assert float(ln.split()[-2]) < 1e-12, ln  # [m]; centres ~0.05 m
     assert reference.time_names == solver.time_names == ("0.05", "0.1", "0.15", "0.2")
     moved = 0.0
     for s in solver:

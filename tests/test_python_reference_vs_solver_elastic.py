@@ -213,7 +213,7 @@ def test_solver_restart_keeps_frames_and_equilibrium(
     ff.run_case(restart, env=foam_env, progress=False)
     again = ff.read_results(restart)
     inertia = _inertia(case)
-    reference = ff.run_reference(case, write=False)
+    reference = ff.run_reference(case)
     _compare(again, reference, f"restart, {inertia}", FRAME_TOL[inertia])
     for s in again:
         full = solver[s.name]
@@ -270,7 +270,7 @@ fiberSets
     )
     ff.run_case(case, env=foam_env, progress=False)
     solver = ff.read_results(case)
-    reference = ff.run_reference(case, write=False)
+    reference = ff.run_reference(case)
     assert reference.time_names == solver.time_names
     for s in solver:
         r = reference[s.name]

@@ -32,7 +32,7 @@ N, L, D, RHO = 7, 1e-3, 50e-6, 1380.0
 
 
 @pytest.fixture(scope="module")
-def case(tmp_path_factory: pytest.TempPathFactory) -> Path:
+def case(tmp_path_factory: pytest.TempPathFactory, foam_env: dict[str, str]) -> Path:
     case = ff.new_case("imposedShear", tmp_path_factory.mktemp("res") / "shear")
     ff.set_parameters(
         case,
@@ -42,22 +42,23 @@ def case(tmp_path_factory: pytest.TempPathFactory) -> Path:
             "flow.G": "(0 10 0 0 0 0 0 0 0)",
         },
     )
-    ff.run_reference(case)
+    ff.run_case(case, env=foam_env, progress=False)
+    ff.initial_state(case, env=foam_env)
     return case
 
 
 @pytest.fixture(scope="module")
 def results(case: Path) -> ff.Results:
-    return ff.read_results(case / "reference")
+    return ff.read_results(case)
 
 
 @pytest.fixture(scope="module")
 def start(case: Path) -> ff.Results:
     """The initial state (checkFiberCloud -writeInitialState), as a series of one time."""
-    return ff.read_results(case, initial=True)
+    return ff.read_results(case, initial=True, times=[])
 
 
-@pytest.mark.solver  # run_reference starts from checkFiberCloud's state
+@pytest.mark.solver
 def test_shapes_and_times(results: ff.Results, start: ff.Results) -> None:
     # nothing written at the start time (OpenFOAM's convention): the initial state apart
     np.testing.assert_array_equal(results.times, [0.025, 0.05])
@@ -89,7 +90,7 @@ def test_shapes_and_times(results: ff.Results, start: ff.Results) -> None:
         results["nope"]
 
 
-@pytest.mark.solver  # run_reference starts from checkFiberCloud's state
+@pytest.mark.solver
 def test_geometry_at_start(start: ff.Results) -> None:
     h, v = start["horizontal"], start["vertical"]
     np.testing.assert_allclose(h.end_to_end()[0], N * L, rtol=1e-14)
@@ -102,7 +103,7 @@ def test_geometry_at_start(start: ff.Results) -> None:
         assert np.nanmax(s.joint_gaps()) < 1e-12 * L
 
 
-@pytest.mark.solver  # run_reference starts from checkFiberCloud's state
+@pytest.mark.solver
 def test_energies_at_start_are_analytic(start: ff.Results, results: ff.Results) -> None:
     g12 = 10.0  # u = (10 y, 0, 0), Omega = (0, 0, -5)
     m = RHO * math.pi * D * D * L / 4

@@ -35,6 +35,7 @@ application is stopped cleanly first).
 from __future__ import annotations
 
 import argparse
+import math
 import shlex
 import signal
 import sys
@@ -181,10 +182,30 @@ def _imposed(args: argparse.Namespace) -> int:
 
 
 def _reference(args: argparse.Namespace) -> int:
-    from foamfiber._refcase import run_reference
+    import numpy as np
 
-    res = run_reference(args.case, out=args.out, progress=not args.no_progress)
-    print(res.case)
+    from foamfiber._pictures import plot_time_series
+    from foamfiber._refcase import run_reference
+    from foamfiber._results import read_results, written_times
+
+    res = run_reference(args.case, progress=not args.no_progress)
+    have = set(written_times(args.case))
+    solver = read_results(args.case, times=res.time_names) if have >= set(res.time_names) else None
+    for s in res:
+        line = f"{s.name}: {s.n_fibers} fibres, {s.n_times} write times"
+        if solver is not None and res.time_names:
+            o = solver[s.name]
+            same = np.array_equal(o.fiber_id, s.fiber_id) and np.array_equal(o.present, s.present)
+            diff = float(np.nanmax(np.abs(o.centre - s.centre))) if same else math.nan
+            line += (
+                f", largest difference to the solver's centres {diff:.3g} m"
+                if same
+                else ", the fibres present differ from the solver's"
+            )
+        print(line)
+    if args.plot is not None:
+        for p in plot_time_series(args.case, results=res, out_dir=args.plot):
+            print(p)
     return 0
 
 
@@ -348,10 +369,11 @@ def _parser() -> argparse.ArgumentParser:
         "run the numpy reference on an imposed linear-flow case",
         "Run the numpy model of docs/model.md from the solver's initial state "
         "(checkFiberCloud -writeInitialState, blockMesh first if there is no mesh) and "
-        "write the fibre states in the solver's layout to CASE/reference (or --out).",
+        "print, per set, the largest difference to the solver's written centres at the "
+        "same times (when the case has run).",
     )
     p.add_argument("case", metavar="CASE", help="case folder with flow { type linear; }")
-    p.add_argument("--out", type=Path, default=None, help="output folder (CASE/reference)")
+    p.add_argument("--plot", type=Path, default=None, help="also plot the reference's series here")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.set_defaults(func=_reference)
     return parser

@@ -9,7 +9,13 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from foamfiber._case import CLOUD_PROPERTIES, case_path, merged_set, read_dictionary
+from foamfiber._case import (
+    CLOUD_PROPERTIES,
+    case_path,
+    expand_path,
+    merged_set,
+    read_dictionary,
+)
 from foamfiber._results import read_state
 from foamfiber._results import written_times as state_times
 from foamfiber._run import has_mesh
@@ -178,10 +184,8 @@ def _elastic_text(entries: Mapping[str, Any]) -> str:
 def _initial_count(entries: Mapping[str, Any], case: Path) -> int | None:
     try:
         if entries.get("shape") == "file":
-            from foamfiber._refcase import _expand
-
             n = int(entries["segments"])
-            text = _expand(str(entries["file"]), case).read_text()
+            text = expand_path(str(entries["file"]), case).read_text()
             lines = [ln for ln in re.sub(r"//[^\n]*", " ", text).splitlines() if ln.split()]
             return len(lines) // n
         pl = entries["placement"]

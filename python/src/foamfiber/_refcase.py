@@ -1,35 +1,23 @@
-"""The numpy reference run on a case's files, from the solver's initial state.
+"""The numpy reference run on a case, from the solver's initial state.
 
-:func:`run_reference` runs an imposed linear-flow case (``flow { type
-linear; }``) as fiberIcoFoam does, with :mod:`foamfiber.reference` for every
-fibre step. The fibres at the start come from the solver itself:
-``checkFiberCloud -writeInitialState`` (``blockMesh`` first when the case has
-no mesh) writes the cloud as its constructor builds it (placement, shapes,
-frames, initial velocities, or the state of a restart from a written time) to
-``postProcessing/fiberCloud/initialState/<start>``, read with
-:func:`foamfiber.read_state`. What Python re-implements is what it is there
-to check:
+:func:`run_reference` runs an imposed linear-flow case (``flow { type linear;
+}``) as fiberIcoFoam does, with :mod:`foamfiber.reference` for every fibre
+step, and returns the states at the write times in memory as
+:func:`foamfiber.read_results` returns the solver's. The fibres at the start
+are the solver's own (:func:`initial_state`: ``checkFiberCloud
+-writeInitialState``: placement, shapes, frames, velocities, or a restart's
+state). Python re-implements what it is there to check: the model options of
+each set (:func:`set_options`), OpenFOAM's time loop (steps of ``deltaT``
+while ``t < endTime - deltaT/2``, ``ceil(deltaT/dt_fibre)`` sub-steps for
+``timeStep`` ``fixed`` and ``responseTime``, the write times of
+``writeControl`` ``timeStep``, ``runTime`` or ``adjustableRunTime``; nothing at
+the start time) and the walls (``wallInteraction`` ``remove``, ``stick``,
+``rebound`` as in fiberCloud.C; a rebounding fibre with a fixed start is
+stopped).
 
-- the model options of each set (:func:`set_options`: force terms, ``cD``,
-  ``externalForce``, ``externalTorque``, ``rotationalInertia``, ``solver``,
-  ``tikhonovAlpha``, ``scheme``, ``elasticJoints``, ``startEnd``), ``rhoFluid``,
-  ``g`` and ``nu``; the equilibrium ``theta0`` of elastic joints (``initial``:
-  as written in the state, ``curvature``: ``l_joint (kappa_x, kappa_y, tau)``);
-- OpenFOAM's time loop: steps of ``deltaT`` while ``t < endTime - deltaT/2``,
-  each split into ``ceil(deltaT/dt_fibre)`` fibre steps for ``timeStep`` types
-  ``fixed`` and ``responseTime``, the write times of ``writeControl``
-  ``timeStep``, ``runTime`` or ``adjustableRunTime`` with the time names of
-  ``timePrecision`` (general format); nothing is written at the start time;
-- walls: a fibre with a segment centre outside the mesh is removed, stuck or
-  rebounded (``wallInteraction``) as in fiberCloud.C (a rebounding fibre with
-  a pinned or clamped start is stopped where it was).
-
-Limits (documented choices): the domain is the axis-aligned bounding box of
-the mesh points, which is exact for the box tutorials; every boundary counts
-as a wall (the solver counts a fibre leaving through a non-wall patch as
-escaped instead of removed); stuck fibres are not moved again, as in the
-solver. Of the fields of elastic joints the output has ``y``, ``jointMoment``
-and ``theta0``, not the reaction ``anchorForce`` of a pinned start.
+Limits: the domain is the bounding box of the mesh points (exact for box
+meshes) and every boundary is a wall; of the elastic fields there are ``y``,
+``jointMoment`` and ``theta0``, not the ``anchorForce`` of a pinned start.
 """
 
 from __future__ import annotations
@@ -37,8 +25,8 @@ from __future__ import annotations
 import math
 import os
 import shutil
-from collections.abc import Callable, Mapping, Sequence
-from dataclasses import dataclass, field, replace
+from collections.abc import Mapping
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
@@ -46,7 +34,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from foamfiber import reference as ref
-from foamfiber._case import case_path, expand_path, merged_set, read_dictionary
+from foamfiber._case import case_path, merged_set, read_dictionary
 from foamfiber._results import (
     FiberSetState,
     Results,
@@ -76,81 +64,68 @@ _SMALL = 1e-15  # OpenFOAM's SMALL (double precision)
 
 @dataclass(eq=False)
 class ReferenceSet:
-    """One fibre set of a reference run (mutable: the run advances it).
+    """One fibre set of a reference run, advanced in place by the run.
 
     Attributes
     ----------
     name : str
         Set name.
-    index : int
-        Position in ``fiberSets`` (the ``setId``).
     fibers : foamfiber.reference.FiberSet
         Current state, ``F`` fibres of ``N`` segments.
-    fiber_id : ndarray of int, shape (F,)
-        Fibre identifiers.
-    status : ndarray of int, shape (F,)
-        0 free, 1 stuck.
+    fiber_id, status : ndarray of int, shape (F,)
+        Fibre identifiers; 0 free, 1 stuck.
     options : foamfiber.reference.Options
-        Model options (``external_force`` None; see ``external_force``).
-    external_force : ndarray, shape (N, 3), or None
-        External force per segment [N].
-    external_torque : ndarray, shape (N, 3), or None
-        External torque per segment [N m] (``externalTorque``).
-    theta0 : ndarray, shape (F, N-1, 3), or None
-        Equilibrium joint rotations per fibre [rad] (``equilibrium initial`` or
-        ``curvature``); None when straight or without elastic joints.
-    joint_moment : ndarray, shape (F, N, 3)
-        Joint moment ``Y_j`` of the last step stored on segment ``j`` (zero on
-        segment 0) [N m]; zero without elastic joints.
+        Model options (external force and torque: the attributes below).
+    external_force, external_torque : ndarray, shape (N, 3), or None
+        Per segment [N], [N m].
     reynolds : ndarray, shape (F, N)
         Segment Reynolds numbers of the last step.
-    joint_force : ndarray, shape (F, N, 3)
-        Joint force at each segment's end of the last step [N].
-    n_removed, n_escaped, next_id : int
-        Counters of the solver's ``uniform/fiberCloudState``.
+    joint_force, joint_moment : ndarray, shape (F, N, 3)
+        Joint force at each segment's end [N]; joint moment ``Y_j`` on segment
+        ``j``, zero on segment 0 and without elastic joints [N m].
+    theta0 : ndarray, shape (F, N-1, 3), or None
+        Equilibrium joint rotations [rad]; None when straight.
+    equilibrium : str
+        ``straight``, ``initial`` or ``curvature``.
+    n_removed, n_escaped : int
+        Fibre counters, as the solver's ``uniform/fiberCloudState``.
     d_template, l_template, rho_template : ndarray, shape (N,)
-        Segment diameter [m], length [m] and density [kg/m^3].
+        Segment diameter [m], length [m], density [kg/m^3].
 
     """
 
     name: str
-    index: int
     fibers: ref.FiberSet
     fiber_id: NDArray[np.int64]
     status: NDArray[np.int64]
     options: ref.Options
     external_force: FloatArray | None
+    external_torque: FloatArray | None
     reynolds: FloatArray
     joint_force: FloatArray
-    external_torque: FloatArray | None = None
-    theta0: FloatArray | None = None
-    joint_moment: FloatArray = field(default_factory=lambda: np.zeros((0, 0, 3)))
-    n_removed: int = 0
-    n_escaped: int = 0
-    next_id: int = 0
-    d_template: FloatArray = field(default_factory=lambda: np.zeros(0))
-    l_template: FloatArray = field(default_factory=lambda: np.zeros(0))
-    rho_template: FloatArray = field(default_factory=lambda: np.zeros(0))
-    equilibrium: str = "straight"
+    joint_moment: FloatArray
+    theta0: FloatArray | None
+    equilibrium: str
+    n_removed: int
+    n_escaped: int
+    d_template: FloatArray
+    l_template: FloatArray
+    rho_template: FloatArray
 
     @property
     def elastic(self) -> bool:
         """Whether the set has elastic joints (and so frames ``y``)."""
         return self.options.elastic is not None
 
-    def theta0_per_segment(self) -> FloatArray:
-        """``theta0`` stored on segment ``j`` as written (zero on segment 0), ``(F, N, 3)``."""
-        f = self.fibers
-        out = np.zeros((f.n_fibers, f.n_segments, 3))
-        if self.theta0 is not None:
-            out[:, 1:] = self.theta0
-        return out
-
     def state(self) -> FiberSetState:
-        """Return the current state as read from a written time."""
+        """Return the current state as :func:`foamfiber.read_state` reads a written one."""
         f = self.fibers
         elastic = self.elastic and f.y is not None
-        eq_initial = elastic and self.equilibrium == "initial"
+        theta0 = None
+        if elastic and self.equilibrium == "initial":
+            theta0 = np.zeros((f.n_fibers, f.n_segments, 3))
+            if self.theta0 is not None:
+                theta0[:, 1:] = self.theta0
         return FiberSetState(
             name=self.name,
             fiber_id=self.fiber_id.copy(),
@@ -165,7 +140,7 @@ class ReferenceSet:
             length=np.array(f.l[0]) if f.n_fibers else np.array(self.l_template),
             frame_y=np.array(f.y) if elastic else None,
             joint_moment=self.joint_moment.copy() if elastic else None,
-            theta0=self.theta0_per_segment() if eq_initial else None,
+            theta0=theta0,
             n_removed=self.n_removed,
             n_escaped=self.n_escaped,
         )
@@ -190,9 +165,9 @@ class ReferenceCase:
     start_name : str
         Name of the start time folder.
     start_index : int
-        Time index at the start (0, or the index of a restart).
+        Time index at the start (0, or that of a restart).
     restart : bool
-        Whether the start state was read from the start time folder.
+        Whether the start state was read from a written time.
     write_control : str
         ``none``, ``timeStep``, ``runTime`` or ``adjustableRunTime``.
     write_interval : float
@@ -204,7 +179,7 @@ class ReferenceCase:
     wall_interaction : str
         ``rebound``, ``stick`` or ``remove``.
     domain : tuple of ndarray
-        Lower and upper corners of the domain box [m], each shape (3,).
+        Lower and upper corners of the mesh's bounding box [m], each shape (3,).
 
     """
 
@@ -225,22 +200,6 @@ class ReferenceCase:
     wall_interaction: str
     domain: tuple[FloatArray, FloatArray]
 
-    def time_name(self, t: float) -> str:
-        """OpenFOAM's time name of ``t`` (general format, ``timePrecision`` digits)."""
-        return f"{t:.{self.time_precision}g}"
-
-
-# --------------------------------------------------------------------------- #
-# building the fibre sets (fiberSet::createFibers)
-# --------------------------------------------------------------------------- #
-def _per_segment(entries: Mapping[str, Any], key: str, n: int) -> FloatArray:
-    v = entries[key]
-    arr = np.asarray(v, dtype=np.float64)
-    return np.full(n, float(arr)) if arr.ndim == 0 else arr.reshape(n)
-
-
-_expand = expand_path  # the old private name (foamfiber._info)
-
 
 @dataclass(frozen=True)
 class SetOptions:
@@ -249,13 +208,10 @@ class SetOptions:
     Attributes
     ----------
     options : foamfiber.reference.Options
-        The options; ``external_force`` and ``external_torque`` None (they are
-        per fibre there, see below) and ``elastic.equilibrium`` None (see
-        ``equilibrium``).
-    external_force : ndarray, shape (N, 3), or None
-        ``externalForce`` per segment [N].
-    external_torque : ndarray, shape (N, 3), or None
-        ``externalTorque`` per segment [N m].
+        The options; ``external_force``, ``external_torque`` and
+        ``elastic.equilibrium`` None (per fibre, see below).
+    external_force, external_torque : ndarray, shape (N, 3), or None
+        ``externalForce`` [N] and ``externalTorque`` [N m] per segment.
     equilibrium : str
         ``straight``, ``initial`` or ``curvature`` (``elasticJoints.equilibrium``).
     curvature : ndarray, shape (3,), or None
@@ -270,10 +226,12 @@ class SetOptions:
     curvature: FloatArray | None = None
 
 
-def _per_segment_vectors(value: Any, n: int) -> FloatArray:
+def _per_segment(value: Any, n: int, width: int = 0) -> FloatArray:
+    """Broadcast a value or a list of ``n`` to ``(n,)`` (``width`` 0) or ``(n, width)``."""
     e = np.asarray(value, dtype=np.float64)
-    out: FloatArray = np.broadcast_to(e.reshape(-1, 3), (n, 3)).copy()
-    return out
+    shape = (n, width) if width else (n,)
+    out: FloatArray = np.broadcast_to(e.reshape(-1, width) if width else e.reshape(-1), shape)
+    return np.array(out)
 
 
 def set_options(entries: Mapping[str, Any], g: ArrayLike = (0.0, 0.0, 0.0)) -> SetOptions:
@@ -297,13 +255,11 @@ def set_options(entries: Mapping[str, Any], g: ArrayLike = (0.0, 0.0, 0.0)) -> S
     forces = entries["forces"]
     forces = [forces] if isinstance(forces, str) else [str(f) for f in forces]
     n = int(entries["segments"])
-    ext = _per_segment_vectors(entries["externalForce"], n) if "externalForce" in forces else None
-    ext_t = (
-        _per_segment_vectors(entries["externalTorque"], n) if "externalTorque" in forces else None
-    )
-    elastic = None
-    equilibrium = "straight"
-    curvature = None
+
+    def ext(key: str) -> FloatArray | None:
+        return _per_segment(entries[key], n, 3) if key in forces else None
+
+    elastic, equilibrium, curvature = None, "straight", None
     if "elasticJoints" in forces:
         ej = entries["elasticJoints"]
         equilibrium = str(ej.get("equilibrium", "straight"))
@@ -315,14 +271,13 @@ def set_options(entries: Mapping[str, Any], g: ArrayLike = (0.0, 0.0, 0.0)) -> S
             damping_time=float(ej.get("dampingTime", 0.0)),
             moments=str(ej.get("moments", "implicit")),  # type: ignore[arg-type]
         )
-    gravity = np.asarray(g, dtype=np.float64).reshape(3) if "gravity" in forces else None
     opts = ref.Options(
         viscous_drag="viscousDrag" in forces,
         dynamic_drag="dynamicDrag" in forces,
         c_d=float(entries.get("cD", 1.0)),
         strain_torque="strainTorque" in forces,
         rotational_inertia=str(entries.get("rotationalInertia", "cylinder")),  # type: ignore[arg-type]
-        gravity=gravity,
+        gravity=np.asarray(g, dtype=np.float64).reshape(3) if "gravity" in forces else None,
         external_force=None,
         solver=str(entries.get("solver", "direct")),  # type: ignore[arg-type]
         tikhonov_alpha=float(entries.get("tikhonovAlpha", 0.0)),
@@ -330,7 +285,7 @@ def set_options(entries: Mapping[str, Any], g: ArrayLike = (0.0, 0.0, 0.0)) -> S
         elastic=elastic,
         start_end=str(entries.get("startEnd", "free")),  # type: ignore[arg-type]
     )
-    return SetOptions(opts, ext, ext_t, equilibrium, curvature)
+    return SetOptions(opts, ext("externalForce"), ext("externalTorque"), equilibrium, curvature)
 
 
 def _equilibrium(
@@ -347,16 +302,6 @@ def _equilibrium(
     if theta0_state is not None:  # restart: the equilibrium of the original shape
         return np.array(theta0_state[:, 1:], dtype=np.float64)
     return ref.relative_rotations(fibers) if n_f else np.zeros((0, n - 1, 3))
-
-
-def _domain(case: Path) -> tuple[FloatArray, FloatArray]:
-    p = read_field(case / "constant" / "polyMesh" / "points")
-    return np.asarray(p.min(axis=0), dtype=float), np.asarray(p.max(axis=0), dtype=float)
-
-
-def _nu(case: Path) -> float:
-    nu = read_dictionary(case / "constant" / "transportProperties")["nu"]
-    return float(getattr(nu, "value", nu))
 
 
 def initial_state(
@@ -452,82 +397,74 @@ def reference_case(
     if wc not in ("none", "timeStep", "runTime", "adjustableRunTime"):
         raise ValueError(f"{root}: controlDict.writeControl {wc} is not supported by the reference")
     start_name, state = initial_state(root, env=env, cloud=cloud)
-    lin = ref.LinearFlow(
-        np.asarray(flow.get("U0", [0.0, 0.0, 0.0]), dtype=np.float64),
-        np.asarray(flow["G"], dtype=np.float64).reshape(3, 3),
-    )
-    fluid = ref.Fluid(rho_f=float(props["rhoFluid"]), nu=_nu(root))
+    nu = read_dictionary(root / "constant" / "transportProperties")["nu"]
     g = np.asarray(props.get("g", [0.0, 0.0, 0.0]), dtype=np.float64).reshape(3)
     sets: list[ReferenceSet] = []
-    for index, name in enumerate(props["fiberSets"]):
+    for name in props["fiberSets"]:
         entries, _ = merged_set(props, name)
-        s = state[name]
-        n = int(entries["segments"])
-        so = set_options(entries, g)
-        n_f = s.n_fibers
+        s, n, so = state[name], int(entries["segments"]), set_options(entries, g)
+        n_f, rho = s.n_fibers, _per_segment(entries["rho"], int(entries["segments"]))
         y = s.frame_y if so.options.elastic is not None else None
         fibers = ref.make_fibers(
             s.centre,
             s.axis,
             d=np.broadcast_to(s.d, (n_f, n)),
             l=np.broadcast_to(s.length, (n_f, n)),
-            rho=np.broadcast_to(_per_segment(entries, "rho", n), (n_f, n)),
+            rho=np.broadcast_to(rho, (n_f, n)),
             v=s.velocity,
             w=s.omega,
             y=None if y is None else np.asarray(y).reshape(n_f, n, 3),
         )
-        ids = s.fiber_id.astype(np.int64)
         sets.append(
             ReferenceSet(
                 name=name,
-                index=index,
                 fibers=fibers,
-                fiber_id=ids,
+                fiber_id=s.fiber_id.astype(np.int64),
                 status=s.status.astype(np.int64),
                 options=so.options,
                 external_force=so.external_force,
+                external_torque=so.external_torque,
                 reynolds=np.zeros((n_f, n)),
                 joint_force=np.zeros((n_f, n, 3)),
-                external_torque=so.external_torque,
-                theta0=_equilibrium(so, fibers, s.theta0),
                 joint_moment=np.zeros((n_f, n, 3)),
+                theta0=_equilibrium(so, fibers, s.theta0),
                 equilibrium=so.equilibrium,
                 n_removed=s.n_removed,
                 n_escaped=s.n_escaped,
-                next_id=int(ids.max()) + 1 if ids.size else 0,
                 d_template=np.asarray(s.d, dtype=float),
                 l_template=np.asarray(s.length, dtype=float),
-                rho_template=_per_segment(entries, "rho", n),
+                rho_template=rho,
             )
         )
     ts = props.get("timeStep") or {"type": "flow"}
     ts_type = str(ts.get("type", "flow"))
     ts_value = float(ts.get("deltaT", 0.0) if ts_type == "fixed" else ts.get("factor", 0.0))
     tfile = root / start_name / "uniform" / "time"
-    start_index = int(read_dictionary(tfile).get("index", 0)) if tfile.is_file() else 0
+    points = read_field(root / "constant" / "polyMesh" / "points")
     return ReferenceCase(
         case=root,
-        flow=lin,
-        fluid=fluid,
+        flow=ref.LinearFlow(
+            np.asarray(flow.get("U0", [0.0, 0.0, 0.0]), dtype=np.float64),
+            np.asarray(flow["G"], dtype=np.float64).reshape(3, 3),
+        ),
+        fluid=ref.Fluid(rho_f=float(props["rhoFluid"]), nu=float(getattr(nu, "value", nu))),
         sets=sets,
         start_time=float(start_name),
         end_time=float(control["endTime"]),
         delta_t=float(control["deltaT"]),
         start_name=start_name,
-        start_index=start_index,
+        start_index=int(read_dictionary(tfile).get("index", 0)) if tfile.is_file() else 0,
         restart=tfile.is_file(),
         write_control=wc,
         write_interval=float(control["writeInterval"]),
         time_precision=int(control.get("timePrecision", 6)),
         time_step=(ts_type, ts_value),
         wall_interaction=str(props.get("wallInteraction", "rebound")),
-        domain=_domain(root),
+        domain=(points.min(axis=0).astype(float), points.max(axis=0).astype(float)),
     )
 
 
-# --------------------------------------------------------------------------- #
-# the run (fiberCloud::evolve, stepSet)
-# --------------------------------------------------------------------------- #
+# the run (fiberCloud::evolve, stepSet) ------------------------------------- #
 def _min_response_time(s: ReferenceSet, fluid: ref.Fluid) -> float:
     if not s.options.viscous_drag:
         return -1.0
@@ -653,169 +590,24 @@ def _advance_set(s: ReferenceSet, rc: ReferenceCase, dt: float, t_name: str, sub
         s.theta0 = s.theta0[keep]
 
 
-# --------------------------------------------------------------------------- #
-# output in the solver's layout
-# --------------------------------------------------------------------------- #
-_BANNER = (
-    "/*--------------------------------*- C++ -*----------------------------------*\\\n"
-    "  foamfiber.reference: numpy run of the fibre model (foamfiber reference)\n"
-    "\\*---------------------------------------------------------------------------*/\n"
-)
-_DIVIDER = "// * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * //\n"
-
-
-def _header(cls: str, location: str, obj: str) -> str:
-    return (
-        _BANNER
-        + "FoamFile\n{\n    version     2.0;\n    format      ascii;\n"
-        + f'    class       {cls};\n    location    "{location}";\n'
-        + f"    object      {obj};\n}}\n"
-        + _DIVIDER
-        + "\n\n"
-    )
-
-
-def _write_field(path: Path, location: str, values: NDArray[Any], cls: str) -> None:
-    rows = (
-        [f"({x!r} {y!r} {z!r})" for x, y, z in values.tolist()]
-        if cls == "vectorField"
-        else [repr(v) if isinstance(v, float) else str(v) for v in values.tolist()]
-    )
-    text = _header(cls, location, path.name) + f"{len(rows)}\n(\n" + "\n".join(rows)
-    path.write_text(text + ("\n" if rows else "") + ")\n\n// " + "*" * 73 + " //\n")
-
-
-def write_fiber_state(
-    folder: str | os.PathLike[str],
-    time_name: str,
-    sets: Sequence[ReferenceSet],
-    *,
-    cloud: str = "fiberCloud",
-) -> None:
-    """Write the fibre state of the sets at one time in fiberIcoFoam's layout.
-
-    Parameters
-    ----------
-    folder
-        The case-like output folder: writes ``<time>/lagrangian/<cloud>/*`` and
-        ``<time>/uniform/<cloud>State``.
-    time_name
-        The time folder name.
-    sets
-        The fibre sets (their current state).
-    cloud
-        Cloud name.
-
-    """
-    base = Path(folder) / time_name
-    lag = base / "lagrangian" / cloud
-    lag.mkdir(parents=True, exist_ok=True)
-    loc = f"{time_name}/lagrangian/{cloud}"
-
-    def cat(get: Any) -> NDArray[Any]:
-        parts = [get(s) for s in sets]
-        return np.concatenate(parts) if parts else np.zeros(0)
-
-    def seg(s: ReferenceSet) -> tuple[int, int]:
-        return s.fibers.n_fibers, s.fibers.n_segments
-
-    vec: dict[str, Callable[[ReferenceSet], FloatArray]] = {
-        "centre": lambda s: np.asarray(s.fibers.r).reshape(-1, 3),
-        "axis": lambda s: np.asarray(s.fibers.z).reshape(-1, 3),
-        "U": lambda s: np.asarray(s.fibers.v).reshape(-1, 3),
-        "omega": lambda s: np.asarray(s.fibers.w).reshape(-1, 3),
-        "jointForce": lambda s: s.joint_force.reshape(-1, 3),
-    }
-    if any(s.elastic for s in sets):
-        # fields of the sets with elastic joints; zero on the segments of the others
-        def zeros(s: ReferenceSet) -> FloatArray:
-            return np.zeros((s.fibers.n_fibers * s.fibers.n_segments, 3))
-
-        def frames(s: ReferenceSet) -> FloatArray:
-            if s.elastic and s.fibers.y is not None:
-                return np.asarray(s.fibers.y).reshape(-1, 3)
-            return zeros(s)
-
-        vec["y"] = frames
-        vec["jointMoment"] = lambda s: s.joint_moment.reshape(-1, 3) if s.elastic else zeros(s)
-        if any(s.elastic and s.equilibrium == "initial" for s in sets):
-            vec["theta0"] = lambda s: (
-                s.theta0_per_segment().reshape(-1, 3)
-                if s.elastic and s.equilibrium == "initial"
-                else zeros(s)
-            )
-    for name, get in vec.items():
-        parts = [get(s) for s in sets]
-        arr = np.concatenate(parts) if parts else np.zeros((0, 3))
-        _write_field(lag / name, loc, arr.reshape(-1, 3), "vectorField")
-    lab = {
-        "setId": lambda s: np.full(seg(s)[0] * seg(s)[1], s.index, np.int64),
-        "fiberId": lambda s: np.repeat(s.fiber_id, seg(s)[1]),
-        "segmentId": lambda s: np.tile(np.arange(seg(s)[1]), seg(s)[0]),
-        "status": lambda s: np.repeat(s.status, seg(s)[1]),
-    }
-    for name, get in lab.items():
-        _write_field(lag / name, loc, cat(get).astype(np.int64), "labelField")
-    sca = {
-        "d": lambda s: np.asarray(s.fibers.d).reshape(-1),
-        "l": lambda s: np.asarray(s.fibers.l).reshape(-1),
-        "Re": lambda s: s.reynolds.reshape(-1),
-    }
-    for name, get in sca.items():
-        _write_field(lag / name, loc, cat(get).astype(np.float64), "scalarField")
-
-    uni = base / "uniform"
-    uni.mkdir(parents=True, exist_ok=True)
-
-    def flags(s: ReferenceSet) -> str:
-        if not any(x.elastic for x in sets):
-            return ""
-        theta0 = int(s.elastic and s.equilibrium == "initial")
-        return f"    frames          {int(s.elastic)};\n    theta0          {theta0};\n"
-
-    body = "".join(
-        f"{s.name}\n{{\n    nRemoved        {s.n_removed};\n    nEscaped        {s.n_escaped};\n"
-        f"    nextId          {s.next_id};\n{flags(s)}}}\n\n"
-        for s in sets
-    )
-    names = " ".join(s.name for s in sets)
-    (uni / f"{cloud}State").write_text(
-        _header("dictionary", f"{time_name}/uniform", f"{cloud}State")
-        + body
-        + f"sets            {len(sets)} ( {names} );\n"
-    )
-
-
 def run_reference(
     case: str | os.PathLike[str],
     *,
-    out: str | os.PathLike[str] | None = None,
-    write: bool = True,
     progress: bool = False,
     env: Mapping[str, str] | None = None,
     cloud: str = "fiberCloud",
 ) -> Results:
     """Run the numpy reference of the fibre model on an imposed linear-flow case.
 
-    The fibres at the start are the solver's (``checkFiberCloud
-    -writeInitialState``, after ``blockMesh`` when there is no mesh); the steps,
-    sub-steps, walls and writes are the reference's own (see the module
-    documentation).
+    The fibres at the start are the solver's (:func:`initial_state`); the steps,
+    sub-steps, walls and write times are the reference's own (see the module
+    documentation). Nothing is written but the initial state.
 
     Parameters
     ----------
     case
         Case folder with ``flow { type linear; }`` in
         ``constant/fiberCloudProperties``.
-    out
-        Output folder, written in the solver's layout
-        (``<time>/lagrangian/<cloud>/``, ``<time>/uniform/<cloud>State``) with
-        copies of ``constant/fiberCloudProperties``, ``transportProperties`` and
-        ``system/controlDict``, so that :func:`foamfiber.read_results`,
-        :func:`foamfiber.export_fibers` and :func:`foamfiber.plot_time_series`
-        read it as a case; ``CASE/reference`` when None. Replaced if it exists.
-    write
-        Write the output folder; with False only the arrays are returned.
     progress
         Show a tqdm bar of the time steps.
     env
@@ -827,43 +619,24 @@ def run_reference(
     -------
     Results
         The fibre state at every write time (not the start time), shapes
-        ``(T, F, N, ...)`` as :func:`foamfiber.read_results`.
+        ``(T, F, N, ...)``, as :func:`foamfiber.read_results` returns the
+        solver's; ``case`` is the case folder. It plots, exports and classifies
+        as those (``results=`` of :func:`foamfiber.plot_time_series`,
+        :func:`foamfiber.export_fibers`, :func:`foamfiber.case_regimes`).
 
     Raises
     ------
     InvalidParameterError
         If the case is invalid.
     ValueError
-        If the case is not an imposed linear-flow case, or a fibre starts
-        outside the domain.
+        If the case is not an imposed linear-flow case.
     RuntimeError
         If a fibre step gives a non-finite state.
 
     """
     rc = reference_case(case, env=env, cloud=cloud)
-    folder = Path(out).resolve() if out is not None else rc.case / "reference"
-    if write:
-        if folder == rc.case:
-            raise ValueError(f"{folder}: the reference must not write into the case itself")
-        if folder.exists():
-            shutil.rmtree(folder)
-        for rel in (
-            f"constant/{cloud}Properties",
-            "constant/transportProperties",
-            "system/controlDict",
-        ):
-            (folder / rel).parent.mkdir(parents=True, exist_ok=True)
-            shutil.copy2(rc.case / rel, folder / rel)
-
     names: list[str] = []
     states: list[dict[str, FiberSetState]] = []
-
-    def record(name: str) -> None:
-        names.append(name)
-        states.append({s.name: s.state() for s in rc.sets})
-        if write:
-            write_fiber_state(folder, name, rc.sets, cloud=cloud)
-
     dt_flow = rc.delta_t
     t = rc.start_time
     index = rc.start_index
@@ -890,20 +663,19 @@ def run_reference(
                 write_index = wi
         n_sub = max(1, math.ceil(dt_flow / _fiber_dt(rc, dt_flow) - 1e-9))
         dt = dt_flow / n_sub
-        name = rc.time_name(t)
+        name = f"{t:.{rc.time_precision}g}"  # OpenFOAM's time name (general format)
         for sub in range(n_sub):
             for s in rc.sets:
                 _advance_set(s, rc, dt, name, sub)
         if is_write:
-            record(name)
+            names.append(name)
+            states.append({s.name: s.state() for s in rc.sets})
         if bar is not None:
             bar.update(1)
     if bar is not None:
         bar.close()
-
-    series = {}
-    for s in rc.sets:
-        series[s.name] = assemble_series(
+    series = {
+        s.name: assemble_series(
             s.name,
             names,
             [st[s.name] for st in states],
@@ -912,9 +684,7 @@ def run_reference(
             gravity=s.options.gravity,
             rotational_inertia=s.options.rotational_inertia,
         )
-    return Results(
-        case=folder if write else rc.case,
-        times=np.array([float(x) for x in names]),
-        time_names=tuple(names),
-        sets=series,
-    )
+        for s in rc.sets
+    }
+    times = np.array([float(x) for x in names])
+    return Results(case=rc.case, times=times, time_names=tuple(names), sets=series)

@@ -1,15 +1,7 @@
-"""Case set-up: copy a tutorial, read and edit the case dictionaries in place.
+"""Case set-up: copy a tutorial, read and edit the case dictionaries in place (foamlib).
 
-Dictionaries are read and edited with foamlib, which changes only the entry
-it is given and keeps the rest of the file (banner, comments, other entries)
-as it was. PyFoam's ``ParsedParameterFile`` rewrites the whole file and cannot
-parse ``wallInteraction remove;`` at all; ``benchmarks/dictionary_edit.py``
-measures both.
-
-Parameter keys
---------------
-A key names one entry, its components separated by dots. The first
-component is a file or a top-level keyword of ``constant/fiberCloudProperties``:
+Parameter keys name one entry, components separated by dots; the first is a
+file or a top-level keyword of ``constant/fiberCloudProperties``:
 
 ============================  ==========================================
 key                           entry
@@ -69,12 +61,7 @@ _REPO_ROOT = Path(__file__).resolve().parents[3]
 
 
 def cloud_keywords(case: str | os.PathLike[str] | None = None) -> list[str]:
-    """Top-level keywords of ``constant/fiberCloudProperties``, from their one definition.
-
-    They are the entries of ``etc/caseDicts/fiberCloudProperties`` (the
-    solver's documented example with every keyword, ``$FOAMFIBER_DIR`` or the
-    source tree this package runs from), and those of the case's own file.
-    """
+    """Return the top-level keywords of ``etc/caseDicts/fiberCloudProperties`` and the case's."""
     names: list[str] = []
     for folder in (os.environ.get("FOAMFIBER_DIR"), _REPO_ROOT):
         doc = Path(folder or "") / "etc" / "caseDicts" / "fiberCloudProperties"
@@ -92,24 +79,7 @@ class CaseNotFoundError(FileNotFoundError):
 
 
 def case_path(case: str | os.PathLike[str]) -> Path:
-    """Return the absolute path of a case folder, checking that it is one.
-
-    Parameters
-    ----------
-    case
-        Case folder.
-
-    Returns
-    -------
-    Path
-        The resolved folder.
-
-    Raises
-    ------
-    CaseNotFoundError
-        If the folder does not exist or has no ``system/controlDict``.
-
-    """
+    """Return the resolved path of a case folder; :class:`CaseNotFoundError` if it is not one."""
     path = Path(case).expanduser().resolve()
     if not path.is_dir():
         raise CaseNotFoundError(f"{path}: no such case folder")
@@ -119,17 +89,7 @@ def case_path(case: str | os.PathLike[str]) -> Path:
 
 
 def tutorials_dir() -> Path:
-    """Return the folder of the foamfiber tutorials.
-
-    ``$FOAM_TUTORIALS`` when it holds foamfiber's tutorials (``etc/bashrc`` sets
-    it), else ``tutorials/`` of the source tree this package is installed from.
-
-    Returns
-    -------
-    Path
-        The folder (it may not exist for a non-editable install).
-
-    """
+    """Return ``$FOAM_TUTORIALS`` if it holds foamfiber's tutorials, else the source tree's."""
     env = os.environ.get("FOAM_TUTORIALS")
     if env and (Path(env) / "imposedShear").is_dir():
         return Path(env)
@@ -158,22 +118,16 @@ def new_case(
     *,
     overwrite: bool = False,
 ) -> Path:
-    """Create a case by copying a tutorial (or any case), ready to run.
+    """Create a case by copying a tutorial (or any case) without its run output.
 
-    Run output is left behind (time folders, ``log.*``, ``VTK``, ``images``,
-    ``postProcessing``, ``processor*``, the mesh ``constant/polyMesh``) and
-    ``0`` is restored from ``0.orig`` when the source has one (foamlib's
-    ``FoamCase.restore_0_dir``). The copy itself is not foamlib's
-    ``FoamCase.clone``: with an ``Allclean`` (every tutorial has one) that
-    copies the whole case with its run output and then runs the script, and
-    without one it still copies ``VTK``, ``postProcessing`` and ``images``;
-    this copy never copies the output.
+    Time folders, ``log.*``, ``VTK``, ``images``, ``postProcessing``,
+    ``processor*`` and ``constant/polyMesh`` stay behind; ``0`` is restored from
+    ``0.orig`` (foamlib). Not foamlib's ``clone``, which copies the output.
 
     Parameters
     ----------
     tutorial
-        A tutorial name (see :func:`list_tutorials`, e.g. ``"imposedShear"``)
-        or the path of a case folder.
+        A tutorial name (:func:`list_tutorials`) or a case folder.
     dest
         The new case folder; must not exist unless ``overwrite``.
     overwrite
@@ -236,30 +190,10 @@ def new_case(
     return dst
 
 
-# --------------------------------------------------------------------------- #
-# dictionaries
-# --------------------------------------------------------------------------- #
 def read_dictionary(path: str | os.PathLike[str]) -> dict[str, Any]:
-    """Read an OpenFOAM dictionary file into Python data (foamlib).
+    """Read an OpenFOAM dictionary file into foamlib's Python data, without ``FoamFile``.
 
-    Parameters
-    ----------
-    path
-        The file.
-
-    Returns
-    -------
-    dict
-        Its entries without the ``FoamFile`` header: numbers, strings, bools,
-        lists or numpy arrays, nested dicts.
-
-    Raises
-    ------
-    FileNotFoundError
-        If the file does not exist.
-    ValueError
-        If it is not a valid OpenFOAM dictionary (the message names the file).
-
+    Raises FileNotFoundError, or ValueError naming the file if it does not parse.
     """
     import foamlib
 
@@ -276,24 +210,9 @@ def read_dictionary(path: str | os.PathLike[str]) -> dict[str, Any]:
 
 
 def parse_value(text: str) -> Any:
-    """Parse one OpenFOAM value written as text.
+    """Parse one OpenFOAM value (``"2e-5"``, ``"(0 10 0)"``, ``"{ type fixed; }"``; foamlib).
 
-    Parameters
-    ----------
-    text
-        E.g. ``"2e-5"``, ``"(0 10 0 0 0 0 0 0 0)"``, ``"fixed"``,
-        ``"(viscousDrag dynamicDrag)"``, ``"{ type fixed; deltaT 1e-4; }"``.
-
-    Returns
-    -------
-    Any
-        A number, string, bool, list, numpy array or dict (foamlib's types).
-
-    Raises
-    ------
-    ValueError
-        If the text is not an OpenFOAM value.
-
+    Raises ValueError if the text is not an OpenFOAM value.
     """
     import foamlib
 
@@ -311,29 +230,9 @@ def parse_value(text: str) -> Any:
 def resolve_key(
     key: str, case: str | os.PathLike[str] | None = None
 ) -> tuple[str, tuple[str, ...]]:
-    """Return the file and the keyword path of a parameter key.
+    """Return the file (relative to the case) and keyword path of a key (``flow.G``).
 
-    Parameters
-    ----------
-    key
-        E.g. ``"flow.G"``, ``"fiberSets.horizontal.d"``, ``"controlDict.endTime"``.
-    case
-        Case folder: its fiberCloudProperties' own top-level keywords count too
-        (see :func:`cloud_keywords`).
-
-    Returns
-    -------
-    file : str
-        Path relative to the case, e.g. ``"constant/fiberCloudProperties"``.
-    keywords : tuple of str
-        The keyword path inside the file, e.g. ``("flow", "G")``.
-
-    Raises
-    ------
-    KeyError
-        If the first component is neither a known file nor a top-level keyword
-        of fiberCloudProperties.
-
+    Raises KeyError, with the allowed first components, for an unknown one.
     """
     parts = tuple(p for p in key.strip().split("."))
     if not parts or any(not p for p in parts):
@@ -354,9 +253,7 @@ def _normalise(value: Any) -> Any:
     """Python value to foamlib data: text parsed, tuples made lists."""
     if isinstance(value, str):
         return parse_value(value)
-    if isinstance(value, tuple):
-        return [_normalise(v) for v in value]
-    if isinstance(value, list):
+    if isinstance(value, (tuple, list)):
         return [_normalise(v) for v in value]
     if isinstance(value, Mapping):
         return {str(k): _normalise(v) for k, v in value.items()}
@@ -366,22 +263,10 @@ def _normalise(value: Any) -> Any:
 
 
 def expand_path(text: str, case: str | os.PathLike[str]) -> Path:
-    """Return the path a file name of a case dictionary stands for.
+    """Return the file a name in a case dictionary stands for (OpenFOAM's ``fileName::expand``).
 
-    Parameters
-    ----------
-    text
-        The name as written, e.g. ``"<constant>/fibres/S1e-2.dat"``:
-        ``<constant>``, ``<system>``, ``<case>`` and ``$VARIABLES`` expanded
-        (as OpenFOAM's ``fileName::expand``), relative names taken from the case.
-    case
-        Case folder.
-
-    Returns
-    -------
-    Path
-        The file.
-
+    ``<constant>``, ``<system>``, ``<case>`` and ``$VARIABLES`` are expanded;
+    a relative name is taken from the case.
     """
     root = Path(case)
     s = os.path.expandvars(text.strip().strip('"'))
@@ -392,23 +277,7 @@ def expand_path(text: str, case: str | os.PathLike[str]) -> Path:
 
 
 def merged_set(props: Mapping[str, Any], name: str) -> tuple[dict[str, Any], set[str]]:
-    """Return a fibre set's dictionary with ``fiberDefaults`` merged under it.
-
-    Parameters
-    ----------
-    props
-        The contents of ``constant/fiberCloudProperties``.
-    name
-        The fibre set (its keyword in ``fiberSets``).
-
-    Returns
-    -------
-    entries : dict
-        The set's entries; a set's own entry overrides the default.
-    inherited : set of str
-        The keywords that come from ``fiberDefaults``.
-
-    """
+    """Return a fibre set's entries over ``fiberDefaults``, and the keywords inherited."""
     defaults = props.get("fiberDefaults") or {}
     own = props["fiberSets"][name]
     merged = dict(defaults) if isinstance(defaults, Mapping) else {}
@@ -418,26 +287,7 @@ def merged_set(props: Mapping[str, Any], name: str) -> tuple[dict[str, Any], set
 
 
 def get_parameter(case: str | os.PathLike[str], key: str) -> Any:
-    """Return the value of one entry of a case.
-
-    Parameters
-    ----------
-    case
-        Case folder.
-    key
-        Parameter key (see the module documentation), e.g. ``"flow.G"``.
-
-    Returns
-    -------
-    Any
-        The value (foamlib's types: numbers, strings, lists, numpy arrays, dicts).
-
-    Raises
-    ------
-    KeyError
-        If the key or the entry does not exist.
-
-    """
+    """Return the value (foamlib's types) of one entry, e.g. ``"flow.G"``; KeyError if none."""
     root = case_path(case)
     rel, keywords = resolve_key(key, root)
     data: Any = read_dictionary(root / rel)
@@ -461,24 +311,18 @@ def set_parameters(
 ) -> list[str]:
     """Set entries of the case dictionaries in place, kept only if the case stays valid.
 
-    The edited files replace the originals (atomically, per file); then the
-    case is checked by the solver's own checker (:func:`foamfiber.validate_case`,
-    which reads the files in place). When an edit fails or the checker refuses
-    the edited case, the original files are restored byte for byte (also on
-    KeyboardInterrupt). Comments, the banner, the alignment and the other
-    entries of each file are kept (foamlib); an entry that does not exist yet
-    is added.
+    Each file is replaced atomically, then the case is checked
+    (:func:`foamfiber.validate_case`); on a failure or a refusal (or
+    KeyboardInterrupt) the originals are restored byte for byte. Comments,
+    alignment and other entries are kept; a missing entry is added.
 
     Parameters
     ----------
     case
         Case folder.
     values
-        Parameter key to value, e.g.
-        ``{"flow.G": [0, 10, 0, 0, 0, 0, 0, 0, 0], "fiberSets.horizontal.d": 2e-5,
-        "controlDict.endTime": 0.1}``. A ``str`` value is read as OpenFOAM text
-        (``"(0 10 0 0 0 0 0 0 0)"``, ``"fixed"``, ``"{ type fixed; deltaT 1e-4; }"``),
-        tuples and lists become OpenFOAM lists.
+        Key to value, e.g. ``{"flow.G": [0, 10, 0, 0, 0, 0, 0, 0, 0]}``; a
+        ``str`` is OpenFOAM text (:func:`parse_value`), tuples are lists.
     validate
         Check the edited case with ``checkFiberCloud`` (needs the build).
     env
@@ -491,10 +335,8 @@ def set_parameters(
 
     Raises
     ------
-    KeyError
-        If a key is not understood.
-    FileNotFoundError
-        If the file of a key does not exist in the case.
+    KeyError, FileNotFoundError
+        If a key is not understood or its file does not exist.
     InvalidParameterError
         If the edited case is invalid (the files are restored then).
 
@@ -550,13 +392,7 @@ _OLD_ENTRY = re.compile(rb"[ \t]*([^\s{};]+)(\s+)")
 
 
 def _keep_layout(old: bytes, new: bytes) -> bytes:
-    """Restore what foamlib's rewrite of an entry drops.
-
-    foamlib (public API) writes a replaced entry as ``keyword value;`` after a
-    blank line. For each replaced entry this keeps the old spacing between
-    keyword and value (the alignment), drops the added blank line, and keeps
-    the comments that were inside the old value (in the new list, else above).
-    """
+    """Restore the alignment, blank lines and inner comments foamlib's rewrite of an entry drops."""
     a, b = old.splitlines(keepends=True), new.splitlines(keepends=True)
     out: list[bytes] = []
     for tag, i1, i2, j1, j2 in difflib.SequenceMatcher(None, a, b, autojunk=False).get_opcodes():

@@ -1,34 +1,8 @@
-"""Command line ``foamfiber``.
+"""Command line ``foamfiber`` (``foamfiber --help``; python/README.md lists the commands).
 
-Subcommands
------------
-new
-    Create a case by copying a tutorial.
-set, get
-    Set / print entries of the case dictionaries (``flow.G=...``).
-validate
-    Check a case with the solver's checker (``checkFiberCloud``).
-run
-    Run blockMesh (if there is no mesh) and the solver, or one application.
-info
-    Summarise a case: fibre sets, counts, flow, written times.
-export
-    Write the fibres as a meshio ``.vtu`` series with ``.pvd`` (the solver
-    writes its own ``.vtp``).
-plot
-    Plot fibre quantities against time (PNG).
-pictures
-    Render the flow and the fibres at written times (PNG, off screen).
-imposed-flow, imposed
-    Write ``0/U = U0 + G x`` from the case's linear flow.
-reference
-    Run the numpy reference on an imposed linear-flow case from the solver's
-    initial state.
-
-Exit codes: 0 on success; 1 when the command fails, with a one-line reason
-on stderr (``foamfiber <command>: <reason>``; one such line per problem of an
-invalid case; a failed run adds the end of its log below that line); 2 for a
-usage error (argparse); 130 when interrupted (SIGINT or SIGTERM: a running
+Exit codes: 0 on success; 1 when the command fails, one line per problem on
+stderr (``foamfiber <command>: <reason>``; a failed run adds the end of its
+log); 2 for a usage error; 130 when interrupted (SIGINT or SIGTERM: a running
 application is stopped cleanly first).
 """
 
@@ -41,6 +15,7 @@ import signal
 import sys
 import threading
 from pathlib import Path
+from typing import Any
 
 from foamfiber import __version__
 from foamfiber._pictures import PLOT_QUANTITIES
@@ -123,13 +98,8 @@ def _run(args: argparse.Namespace) -> int:
             raise _UsageError("--args needs --app")
         run_case(args.case, progress=not args.no_progress, log_to=log_to)
     else:
-        run_application(
-            args.case,
-            args.app,
-            args=shlex.split(args.args or ""),
-            progress=not args.no_progress,
-            log_to=log_to,
-        )
+        more, bar = shlex.split(args.args or ""), not args.no_progress
+        run_application(args.case, args.app, args=more, progress=bar, log_to=log_to)
     return 0
 
 
@@ -159,14 +129,8 @@ def _plot(args: argparse.Namespace) -> int:
 def _pictures(args: argparse.Namespace) -> int:
     from foamfiber._pictures import render_flow
 
-    paths = render_flow(
-        Path(args.case),
-        times=args.times,
-        field=args.field,
-        out_dir=args.out,
-        window_size=tuple(args.size),
-    )
-    for p in paths:
+    kw = {"times": args.times, "field": args.field, "out_dir": args.out}
+    for p in render_flow(args.case, window_size=tuple(args.size), **kw):
         print(p)
     return 0
 
@@ -218,24 +182,29 @@ def _parser() -> argparse.ArgumentParser:
     parser.add_argument("--version", action="version", version=f"foamfiber {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
 
-    def add(name: str, help: str, description: str, *aliases: str) -> argparse.ArgumentParser:
-        return sub.add_parser(name, help=help, description=description, aliases=list(aliases))
+    def add(name: str, func: object, help: str, description: str, *aliases: str) -> Any:
+        p = sub.add_parser(name, help=help, description=description, aliases=list(aliases))
+        p.set_defaults(func=func)
+        if name != "new":
+            p.add_argument("case", metavar="CASE", help="case folder")
+        return p.add_argument
 
-    p = add(
+    def out(default: str) -> None:
+        arg("--out", type=Path, default=None, help=f"output folder ({default})")
+
+    arg = add(
         "new",
+        _new,
         "create a case by copying a tutorial",
         "Copy a tutorial (or any case folder) to DEST without its run output, "
         "with 0 restored from 0.orig.",
     )
-    p.add_argument(
-        "tutorial", metavar="TUTORIAL", help="tutorial name (cavity, imposedShear) or a case folder"
-    )
-    p.add_argument("dest", metavar="DEST", help="the new case folder (must not exist)")
-    p.add_argument("--overwrite", action="store_true", help="replace DEST if it exists")
-    p.set_defaults(func=_new)
-
-    p = add(
+    arg("tutorial", metavar="TUTORIAL", help="tutorial name (imposedShear, ...) or a case folder")
+    arg("dest", metavar="DEST", help="the new case folder (must not exist)")
+    arg("--overwrite", action="store_true", help="replace DEST if it exists")
+    arg = add(
         "set",
+        _set,
         "set entries of the case dictionaries",
         "Set entries in place (comments kept); the edit is kept only if checkFiberCloud "
         "accepts the edited case, else the files are restored. Keys: flow.G, flow.U0, "
@@ -243,139 +212,89 @@ def _parser() -> argparse.ArgumentParser:
         "wallInteraction, controlDict.KEY, transportProperties.nu, ... "
         'Values are OpenFOAM text: 2e-5, fixed, "(0 10 0 0 0 0 0 0 0)".',
     )
-    p.add_argument("case", metavar="CASE", help="case folder")
-    p.add_argument("assignments", metavar="KEY=VALUE", nargs="+", help="entries to set")
-    p.add_argument("--no-validate", action="store_true", help="write without validating")
-    p.set_defaults(func=_set)
-
-    p = add(
-        "get",
-        "print an entry of the case dictionaries",
-        "Print the value of one entry (keys as for 'set').",
+    arg("assignments", metavar="KEY=VALUE", nargs="+", help="entries to set")
+    arg("--no-validate", action="store_true", help="write without validating")
+    arg = add(
+        "get", _get, "print an entry of the case dictionaries", "Print one entry (keys as 'set')."
     )
-    p.add_argument("case", metavar="CASE", help="case folder")
-    p.add_argument("key", metavar="KEY", help="e.g. flow.G, controlDict.endTime")
-    p.set_defaults(func=_get)
-
-    p = add(
+    arg("key", metavar="KEY", help="e.g. flow.G, controlDict.endTime")
+    add(
         "validate",
+        _validate,
         "check a case's parameters",
         "Check the case with the solver's own checker (checkFiberCloud: the cloud's "
         "constructor, with the placement when there is a mesh) and print its errors and "
         "warnings, one per line.",
     )
-    p.add_argument("case", metavar="CASE", help="case folder")
-    p.set_defaults(func=_validate)
-
-    p = add(
+    arg = add(
         "run",
+        _run,
         "run the case (blockMesh if needed, then the solver) or one application",
         "Without --app: validate the case, copy 0.orig to 0 if 0 is missing, run "
         "blockMesh if there is no mesh, then the controlDict application. With --app: "
         "run that OpenFOAM application only. Logs go to CASE/log.<app>; a progress bar "
         "shows simulated time against endTime.",
     )
-    p.add_argument("case", metavar="CASE", help="case folder")
-    p.add_argument("--app", default=None, help="the application (blockMesh, postProcess, ...)")
-    p.add_argument(
-        "--args",
-        default=None,
-        metavar="ARGS",
-        help='arguments of --app, one string (e.g. "-func writeCellCentres")',
-    )
-    p.add_argument("--no-progress", action="store_true", help="no progress bar")
-    p.add_argument(
-        "--log", action="store_true", help="also print the log on stdout (no progress bar)"
-    )
-    p.set_defaults(func=_run)
-
-    p = add(
+    arg("--app", default=None, help="the application (blockMesh, postProcess, ...)")
+    arg("--args", metavar="ARGS", help='arguments of --app, one string ("-func writeCellCentres")')
+    arg("--no-progress", action="store_true", help="no progress bar")
+    arg("--log", action="store_true", help="also print the log on stdout (no progress bar)")
+    add(
         "info",
+        _info,
         "summarise a case",
         "Print the fibre sets (counts, segments, shape), the flow type, the time "
         "controls and the written times of a case.",
     )
-    p.add_argument("case", metavar="CASE", help="case folder")
-    p.set_defaults(func=_info)
-
-    p = add(
+    arg = add(
         "export",
+        _export,
         "write the fibres as a meshio .vtu series (the solver writes the .vtp)",
-        "Write every written time as fibers_<time>.vtu (meshio: a line cell per "
-        "segment, the solver's VTK array names: point data U, omega, axis, centre, "
-        "d, l, Re, jointForce, segmentId, ...; cell data fiberId, setId, status), with "
-        "fibers.pvd and fibers.vtu.series. The solver itself writes "
-        "VTK/fiberCloud/*.vtp, one polyline per fibre.",
+        "Write every written time as fibers_<time>.vtu (a line cell per segment, the "
+        "solver's VTK array names) with fibers.pvd and fibers.vtu.series. The solver "
+        "itself writes VTK/fiberCloud/*.vtp, one polyline per fibre.",
     )
-    p.add_argument("case", metavar="CASE", help="case folder")
-    p.add_argument("--out", type=Path, default=None, help="output folder (CASE/VTK/fibers)")
-    p.add_argument("--format", choices=("vtu",), default="vtu", help="file format (vtu)")
-    p.set_defaults(func=_export)
-
-    p = add(
-        "plot",
-        "plot fibre quantities against time (PNG)",
-        "One PNG per quantity in CASE/images (or --out).",
-    )
-    p.add_argument("case", metavar="CASE", help="case folder")
-    p.add_argument(
-        "--quantity",
-        action="append",
-        choices=PLOT_QUANTITIES,
-        help="quantity to plot, repeatable (default: energy end_to_end orientation)",
-    )
-    p.add_argument("--out", type=Path, default=None, help="output folder (CASE/images)")
-    p.set_defaults(func=_plot)
-
-    p = add(
+    out("CASE/VTK/fibers")
+    arg("--format", choices=("vtu",), default="vtu", help="file format (vtu)")
+    arg = add("plot", _plot, "plot fibre quantities against time (PNG)", "One PNG per quantity.")
+    quantities = "default: energy end_to_end orientation"
+    arg("--quantity", action="append", choices=PLOT_QUANTITIES, help=f"repeatable ({quantities})")
+    out("CASE/images")
+    arg = add(
         "pictures",
+        _pictures,
         "render the flow and the fibres at written times (PNG)",
         "Render |field| on the plane of the fibres with the fibres as tubes, off screen.",
     )
-    p.add_argument("case", help="case folder")
-    p.add_argument("--times", type=float, nargs="+", metavar="T", help="times [s] (default: all)")
-    p.add_argument("--field", default="U", help="cell field to colour by (default: U)")
-    p.add_argument("--out", type=Path, default=None, help="output folder (default: CASE/images)")
-    p.add_argument(
-        "--size",
-        type=int,
-        nargs=2,
-        default=(1024, 1024),
-        metavar=("W", "H"),
-        help="picture size in pixels (default: 1024 1024)",
-    )
-    p.set_defaults(func=_pictures)
-
-    p = add(
+    arg("--times", type=float, nargs="+", metavar="T", help="times [s] (default: all)")
+    arg("--field", default="U", help="cell field to colour by (default: U)")
+    out("CASE/images")
+    size = {"type": int, "nargs": 2, "default": (1024, 1024), "metavar": ("W", "H")}
+    arg("--size", **size, help="picture size in pixels (default: 1024 1024)")
+    arg = add(
         "imposed-flow",
+        _imposed,
         "write 0/U = U0 + G x from the linear flow",
         "Write the linear flow of constant/fiberCloudProperties (or --U0/--G) into 0/U "
         "at the cell and boundary face centres (postProcess -func writeCellCentres), "
         "for a frozen interpolated flow and for the pictures.",
         "imposed",
     )
-    p.add_argument("case", metavar="CASE", help="case folder")
-    p.add_argument("--U0", default=None, help='velocity at the origin, "(ux uy uz)" [m/s]')
-    p.add_argument("--G", default=None, help="velocity gradient, 9 numbers row-major [1/s]")
-    p.add_argument(
-        "--freeze",
-        action="store_true",
-        help="also switch the case to flow { type interpolated; frozen true; }",
-    )
-    p.set_defaults(func=_imposed)
-
-    p = add(
+    arg("--U0", default=None, help='velocity at the origin, "(ux uy uz)" [m/s]')
+    arg("--G", default=None, help="velocity gradient, 9 numbers row-major [1/s]")
+    freeze = "also switch the case to flow { type interpolated; frozen true; }"
+    arg("--freeze", action="store_true", help=freeze)
+    arg = add(
         "reference",
+        _reference,
         "run the numpy reference on an imposed linear-flow case",
         "Run the numpy model of docs/model.md from the solver's initial state "
         "(checkFiberCloud -writeInitialState, blockMesh first if there is no mesh) and "
         "print, per set, the largest difference to the solver's written centres at the "
         "same times (when the case has run).",
     )
-    p.add_argument("case", metavar="CASE", help="case folder with flow { type linear; }")
-    p.add_argument("--plot", type=Path, default=None, help="also plot the reference's series here")
-    p.add_argument("--no-progress", action="store_true", help="no progress bar")
-    p.set_defaults(func=_reference)
+    arg("--plot", type=Path, default=None, help="also plot the reference's series here")
+    arg("--no-progress", action="store_true", help="no progress bar")
     return parser
 
 

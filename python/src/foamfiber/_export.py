@@ -1,11 +1,8 @@
 """Export of the fibres over time as a meshio ``.vtu`` series, for ParaView and meshio.
 
-The solver writes the fibres itself as VTK polydata,
-``VTK/<cloud>/<cloud>_<time>.vtp`` with one polyline per fibre (and
-``<cloud>.vtp.series``); this module writes what it does not: an
-unstructured grid per written time that meshio reads (meshio has no polyline
-cell), which also serves the output of :func:`foamfiber.run_reference`
-(no VTK of its own), with a ParaView ``.pvd`` collection.
+The solver writes ``VTK/<cloud>/<cloud>_<time>.vtp``, one polyline per fibre;
+this writes what it does not: a grid meshio reads (it has no polyline cell),
+also for the in-memory results of :func:`foamfiber.run_reference`.
 
 ``fibers_<time>.vtu`` (one per written time)
     Points: the ``2N`` segment end points of each fibre in order, the start
@@ -146,7 +143,7 @@ def export_fibers(
     Parameters
     ----------
     case
-        Case folder with a written fibre state (or a reference output folder).
+        Case folder (with a written fibre state unless ``results`` is given).
     out
         Output folder; ``CASE/VTK/fibers`` when None.
     format

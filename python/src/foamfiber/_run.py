@@ -1,30 +1,11 @@
 """Running OpenFOAM applications on a case, with a live progress bar.
 
-An application runs as ``APP -case CASE [ARGS]`` in the given environment
-(the current one by default: source ``etc/bashrc`` first). Its output,
-standard error included, is written line by line to ``CASE/log.APP`` (an
-existing log is replaced), to ``log_to`` when given (e.g. ``sys.stdout``), and
-scanned for ``Time = t`` lines, which move a tqdm progress bar of simulated
-time against ``endTime`` of the controlDict.
-
-The application runs in its own session: a terminal's Ctrl-C or Jupyter's
-"interrupt kernel" reaches Python only, which then sends the application
-SIGTERM (fiberIcoFoam finishes its step and write and exits), drains its
-output into the log, sends SIGKILL after ``stop_timeout`` seconds, and
-re-raises the KeyboardInterrupt.
-
-Errors
-------
-``OpenFOAMNotFoundError``
-    ``blockMesh`` is not on ``PATH``: OpenFOAM is not installed, or
-    ``etc/bashrc`` is not sourced.
-``SolverNotBuiltError``
-    OpenFOAM is there but the application is not (for ``fiberIcoFoam``: the
-    project is not built, run ``./Allwmake``).
-``RunFailedError``
-    The application exited with a non-zero code; the message is one line (the
-    first line of OpenFOAM's FOAM FATAL ERROR when there is one), the
-    ``log_tail`` attribute holds the end of the log.
+The output goes to ``CASE/log.APP`` (and ``log_to``); ``Time = t`` lines move a
+tqdm bar against ``endTime``. The application runs in its own session: an
+interrupt reaches Python only, which sends it SIGTERM (fiberIcoFoam finishes
+its step and write), drains its output into the log, kills it after
+``stop_timeout`` and re-raises. Errors: :class:`OpenFOAMNotFoundError` (no
+``blockMesh`` on ``PATH``), :class:`SolverNotBuiltError`, :class:`RunFailedError`.
 """
 
 from __future__ import annotations
@@ -67,19 +48,9 @@ class SolverNotBuiltError(OpenFOAMNotFoundError):
 
 
 class RunFailedError(RuntimeError):
-    """An OpenFOAM application exited with a non-zero code.
+    """An application exited with a non-zero code (``app``, ``returncode``, ``log``, ``log_tail``).
 
-    Attributes
-    ----------
-    app : str
-        The application.
-    returncode : int
-        Its exit code.
-    log : Path
-        The log file in the case.
-    log_tail : str
-        The last lines of the log.
-
+    The message is one line: the first of OpenFOAM's FOAM FATAL ERROR if any.
     """
 
     def __init__(
@@ -94,20 +65,7 @@ class RunFailedError(RuntimeError):
 
 @dataclass(frozen=True)
 class RunResult:
-    """Outcome of one application run.
-
-    Attributes
-    ----------
-    app : str
-        The application.
-    returncode : int
-        Its exit code (0 unless ``check=False``).
-    log : Path
-        The log file, ``CASE/log.<app>``.
-    last_time : float or None
-        The last ``Time = `` value of the log [s], None when there was none.
-
-    """
+    """Outcome of one application run: its exit code, ``CASE/log.<app>``, last ``Time =`` [s]."""
 
     app: str
     returncode: int
@@ -167,16 +125,6 @@ def _fatal_reason(lines: Sequence[str]) -> str | None:
     return None
 
 
-def _time_range(case: Path) -> tuple[float, float] | None:
-    try:
-        control = read_dictionary(case / "system" / "controlDict")
-        start = float(control.get("startTime", 0))
-        end = float(control["endTime"])
-    except (KeyError, TypeError, ValueError, FileNotFoundError):
-        return None
-    return start, end
-
-
 def run_application(
     case: str | os.PathLike[str],
     app: str | None = None,
@@ -202,24 +150,18 @@ def run_application(
     args
         Further arguments, e.g. ``["-func", "writeCellCentres"]``.
     env
-        Environment of the run; ``os.environ`` when None (with
-        ``WM_PROJECT_DIR=/usr/share/openfoam`` added when missing).
+        Environment; ``os.environ`` when None (``WM_PROJECT_DIR`` added if missing).
     progress
-        Show a tqdm bar of simulated time [s] against ``endTime`` (on stderr),
-        unless ``log_to`` is given.
+        Show a tqdm bar of simulated time on stderr (not with ``log_to``).
     check
         Raise :class:`RunFailedError` on a non-zero exit code.
     validate
         Check the case first (:func:`foamfiber.validate_case`) when ``app`` is
-        the controlDict's application: impossible parameters fail before the
-        solver starts.
+        the controlDict's application.
     log_to
         Also write every line of the log to this stream (e.g. ``sys.stdout``).
     stop_timeout
-        On KeyboardInterrupt the application gets SIGTERM (it finishes its
-        step and write, see fiberIcoFoam), then SIGKILL after this many
-        seconds [s]; its output is drained into the log and the exception
-        propagates.
+        Seconds [s] between SIGTERM and SIGKILL on KeyboardInterrupt.
     tail_lines
         Lines of the log kept in ``RunFailedError.log_tail``.
 
@@ -230,12 +172,8 @@ def run_application(
 
     Raises
     ------
-    CaseNotFoundError
-        If the folder is not a case.
-    OpenFOAMNotFoundError
-        If OpenFOAM is not on ``PATH``.
-    SolverNotBuiltError
-        If the application is not on ``PATH``.
+    CaseNotFoundError, OpenFOAMNotFoundError, SolverNotBuiltError
+        If the case, OpenFOAM or the application is not there.
     InvalidParameterError
         If ``validate`` and the case is invalid.
     RunFailedError
@@ -245,7 +183,8 @@ def run_application(
     from foamfiber._validate import validate_case
 
     root = case_path(case)
-    control_app = str(read_dictionary(root / "system" / "controlDict").get("application", ""))
+    control = read_dictionary(root / "system" / "controlDict")
+    control_app = str(control.get("application", ""))
     name = app or control_app
     if not name:
         raise ValueError(f"{root}: no application given and none in system/controlDict")
@@ -254,7 +193,11 @@ def run_application(
     if validate and Path(name).name == control_app:
         validate_case(root, env=environ)
     log = root / f"log.{Path(name).name}"
-    span = _time_range(root)
+    try:
+        start, end = float(control.get("startTime", 0)), float(control["endTime"])
+        span: tuple[float, float] | None = (start, end)
+    except (KeyError, TypeError, ValueError):
+        span = None
     bar: Any = None
     last_time: float | None = None
     tail: list[str] = []
@@ -356,32 +299,10 @@ def run_case(
 ) -> list[RunResult]:
     """Run a case from start to end: ``0`` from ``0.orig``, blockMesh, the solver.
 
-    The case is validated (``checkFiberCloud``, without the mesh) and every
-    application is looked up before anything runs, so that a bad entry or a
-    missing solver fails before the mesh is made. ``0`` is copied from
-    ``0.orig`` when it is missing, ``blockMesh`` runs when the case has no
-    mesh, then the ``application`` of ``system/controlDict`` (which the
-    solver checks again with the mesh: placement).
-
-    Parameters
-    ----------
-    case
-        Case folder.
-    env
-        Environment (see :func:`run_application`).
-    progress
-        Show the progress bar of the solver.
-    log_to
-        Also write the logs to this stream (see :func:`run_application`).
-
-    Returns
-    -------
-    list of RunResult
-        One per application run, in order.
-
-    Raises
-    ------
-    See :func:`run_application`.
+    The case is validated and the applications looked up before anything runs;
+    ``0`` is restored from ``0.orig`` if missing, ``blockMesh`` runs if there is
+    no mesh. Parameters and errors as :func:`run_application`; returns one
+    :class:`RunResult` per application, in order.
 
     """
     from foamfiber._validate import validate_case

@@ -1,16 +1,9 @@
-"""Validation of a case by the C++ cloud itself (``checkFiberCloud``).
+"""Validation of a case by the C++ cloud itself (``checkFiberCloud``, the rules' one home).
 
-The rules live once, in the solver (``src/fiberCloud``). ``checkFiberCloud
--case CASE`` (``applications/utilities/checkFiberCloud``) runs the cloud's
-own constructor on the case: without a mesh every check that needs none, with
-a mesh the placement too. It prints one message per line,
-``checkFiberCloud: error: ...``, ``checkFiberCloud: warning: ...`` and
-``checkFiberCloud: ok: ...``, and exits 1 on an error. This module runs it and
-turns its errors into :class:`InvalidParameterError`.
-
-Python checks only what the solver cannot see: a case path that OpenFOAM's
-argument parser mangles (white space, quotes; ``fileName`` drops them
-silently, so the solver would read another folder).
+``checkFiberCloud -case CASE`` runs the cloud's constructor (with the placement
+when there is a mesh) and prints ``checkFiberCloud: error|warning|ok: ...``
+lines. Python checks only what the solver cannot see: a case path OpenFOAM's
+argument parser mangles (white space, quotes).
 """
 
 from __future__ import annotations
@@ -30,19 +23,7 @@ _BAD_PATH_CHARACTERS = " \t\n\"'"
 
 
 class InvalidParameterError(ValueError):
-    """One or more case parameters are invalid.
-
-    Parameters
-    ----------
-    problems
-        One line per problem, each naming the entry and the allowed values.
-
-    Attributes
-    ----------
-    problems : list of str
-        The problems.
-
-    """
+    """Case parameters are invalid: ``problems``, one line each naming entry and allowed values."""
 
     def __init__(self, problems: Sequence[str]) -> None:
         self.problems = list(problems)
@@ -129,26 +110,9 @@ def validate_case(
 ) -> list[str]:
     """Check a case as fiberIcoFoam will read it (``checkFiberCloud``).
 
-    Parameters
-    ----------
-    case
-        Case folder.
-    env
-        Environment (see :func:`foamfiber.run_application`).
-
-    Returns
-    -------
-    list of str
-        The warnings, one line each (the case is valid).
-
-    Raises
-    ------
-    InvalidParameterError
-        Listing the checker's errors (its ``problems`` attribute), one line each.
-    CaseNotFoundError
-        If the folder is not a case.
-    OpenFOAMNotFoundError, SolverNotBuiltError
-        If OpenFOAM or ``checkFiberCloud`` is missing (run ``./Allwmake``).
+    Returns the warnings, one line each; raises :class:`InvalidParameterError`
+    with the checker's errors, or the errors of :func:`foamfiber.run_application`
+    when the checker is missing. ``env`` as there.
 
     """
     errors, warnings, _ = check(case, env=env)

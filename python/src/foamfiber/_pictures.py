@@ -1,19 +1,8 @@
-"""Pictures of a case without a display: pyvista flow fields, matplotlib plots.
+"""Pictures of a case without a display.
 
-:func:`render_flow`: the flow of an OpenFOAM case on the plane of the fibres
-(the magnitude of a cell field read with VTK's OpenFOAM reader or, for an
-imposed linear flow, the imposed ``|u| = |U0 + G x|`` computed on the mesh)
-and the fibres of the lagrangian state as tubes, one colour per fibre set
-with a legend, with a labelled colour bar, axes in metres and the time;
-rendered off screen through EGL (Mesa's llvmpipe), no X server or xvfb.
-
-:func:`plot_time_series`: matplotlib (Agg) plots of fibre quantities against
-time, one PNG per quantity.
-
-The solver writes nothing at the start time: the fibres at the start time
-come from the initial state of ``checkFiberCloud -writeInitialState``
-(:func:`foamfiber._results.initial_state_root`) when it is written, and the
-series of :func:`plot_time_series` begin with it then.
+:func:`render_flow` (pyvista off screen through EGL: the flow on the plane of
+the fibres, the fibres as tubes) and :func:`plot_time_series` (matplotlib, Agg).
+The fibres at the start come from ``checkFiberCloud -writeInitialState``'s state.
 """
 
 from __future__ import annotations
@@ -38,19 +27,9 @@ os.environ.setdefault("VTK_DEFAULT_OPENGL_WINDOW", "vtkEGLRenderWindow")
 
 __all__ = ["FIBER_FIELDS", "PLOT_QUANTITIES", "plot_time_series", "render_flow"]
 
-#: Colours of the fibre sets, in the order of ``fiberSets``: away from viridis'
-#: blue-green-yellow of the flow and apart from each other (red, white, magenta,
-#: black, orange, light blue, brown, grey)
-SET_COLOURS: tuple[str, ...] = (
-    "#e41a1c",
-    "#ffffff",
-    "#ff33cc",
-    "#000000",
-    "#ff7f00",
-    "#a6cee3",
-    "#8c510a",
-    "#999999",
-)
+#: Colours of the fibre sets in the order of ``fiberSets``, away from viridis' flow colours
+#: and apart (red, white, magenta, black, orange, light blue, brown, grey)
+SET_COLOURS = ("#e41a1c", "#ffffff", "#ff33cc", "#000000", "#ff7f00", "#a6cee3", "#8c510a", "#999")
 
 #: Per-segment fibre fields :func:`render_flow` can colour the fibres by
 #: (its magnitude for a vector), with the colour bar's label
@@ -80,26 +59,7 @@ def _same_time(a: float, b: float) -> bool:
 def fiber_state_at(
     case: Path, t: float, cloud: str = "fiberCloud"
 ) -> dict[str, FiberSetState] | None:
-    """Return the fibre state of a case at time ``t``, or None when none is written.
-
-    A written time of the case, or else the initial state of ``checkFiberCloud
-    -writeInitialState`` when its time is ``t``.
-
-    Parameters
-    ----------
-    case
-        Case folder.
-    t
-        Time [s].
-    cloud
-        Cloud name.
-
-    Returns
-    -------
-    dict of str to FiberSetState or None
-        By set name, in the order of ``fiberSets``.
-
-    """
+    """Return the fibre sets written at time ``t`` [s] (or the initial state's), else None."""
     from foamfiber._results import initial_state_root, read_state, written_times
 
     for root in (case, initial_state_root(case, cloud)):
@@ -138,12 +98,7 @@ def _fiber_tubes(
     return out
 
 
-_FIBER_ATTRIBUTES = {
-    "U": "velocity",
-    "omega": "omega",
-    "jointForce": "joint_force",
-    "Re": "reynolds",
-}
+_FIBER_ATTRIBUTES = dict(U="velocity", omega="omega", jointForce="joint_force", Re="reynolds")
 
 
 def _segment_values(s: FiberSetState, field: str) -> NDArray[np.float64]:
@@ -176,26 +131,20 @@ def render_flow(
 ) -> list[Path]:
     """Render the flow and the fibres at written times, one PNG each.
 
-    The flow is shown by the magnitude of ``field`` on the plane through the
-    fibres (normal to z; the middle of the mesh when there are none), with a
-    colour bar labelled ``|U| [m/s]``; for an imposed linear flow (``flow {
-    type linear; }``) and ``field`` ``U`` by the imposed ``|u| = |U0 + G x|``
-    at the cell centres (the cloud's flow, whatever ``<time>/U`` holds). The
-    fibres are tubes seen along -z, coloured by set with a legend of the set
-    names (``fiber_field`` ``setId``) or by a segment field with a second
-    colour bar. Axes in metres frame the domain; the time is the title.
+    The magnitude of ``field`` on the z-plane through the fibres, one colour
+    range over the pictures (for an imposed linear flow and ``U``: the imposed
+    ``|U0 + G x|``), the fibres as tubes coloured by set (a legend) or by a
+    segment field (a second colour bar), axes in metres, the time as title.
 
     Parameters
     ----------
     case
         OpenFOAM case folder with a mesh and written time folders.
     times
-        Times [s] to render; each is matched to the nearest time folder (or
-        to the start time of the initial state). All times with a written
-        fibre state when None (the initial state's time included).
+        Times [s], each matched to the nearest time folder or initial state;
+        every time with a fibre state when None.
     field
-        Cell field to colour the flow by; its magnitude for a vector. Its
-        unit on the colour bar is m/s for ``U``, none for other fields.
+        Cell field to colour the flow by (a vector's magnitude).
     out_dir
         Folder for the pictures; ``case/images`` when None.
     window_size
@@ -206,8 +155,7 @@ def render_flow(
         ``setId`` (a colour per set, with a legend) or one of
         :data:`FIBER_FIELDS`.
     fiber_radius
-        Tube radius [m]; 0.4 % of the domain size when None (real fibres are
-        far too thin to see at the scale of the flow).
+        Tube radius [m]; 0.4 % of the domain size when None.
 
     Returns
     -------
@@ -216,12 +164,8 @@ def render_flow(
 
     Raises
     ------
-    FileNotFoundError
-        If the case has no mesh or no time to render.
-    KeyError
-        If ``field`` is not written at a requested time.
-    ValueError
-        If ``fiber_field`` is not ``setId`` nor one of :data:`FIBER_FIELDS`.
+    FileNotFoundError, KeyError, ValueError
+        No mesh or time to render; ``field`` not written; unknown ``fiber_field``.
 
     """
     import pyvista as pv
@@ -229,9 +173,8 @@ def render_flow(
     from foamfiber._results import initial_state_root, written_times
 
     if fiber_field != "setId" and fiber_field not in FIBER_FIELDS:
-        raise ValueError(
-            f"fiber_field = {fiber_field!r}; allowed: setId, {', '.join(FIBER_FIELDS)}"
-        )
+        allowed = ", ".join(FIBER_FIELDS)
+        raise ValueError(f"fiber_field = {fiber_field!r}; allowed: setId, {allowed}")
     pv.OFF_SCREEN = True
     case = Path(case).resolve()
     if not (case / "constant" / "polyMesh" / "boundary").is_file():
@@ -280,12 +223,8 @@ def render_flow(
     # one colour range of the fibres too, when coloured by a field
     fiber_clim = None
     if fiber_field != "setId":
-        vals = [
-            _segment_values(s, fiber_field)
-            for sc in scenes
-            for s in (sc[4] or {}).values()
-            if s.n_fibers
-        ]
+        states = [s for sc in scenes for s in (sc[4] or {}).values() if s.n_fibers]
+        vals = [_segment_values(s, fiber_field) for s in states]
         if vals:
             flo = min(float(v.min()) for v in vals)
             fhi = max(float(v.max()) for v in vals)
@@ -293,19 +232,9 @@ def render_flow(
     written: list[Path] = []
     for t, bounds, plane, label, state in scenes:
         path = out / f"{field}_t{t:g}.png"
-        _render_one(
-            bounds,
-            plane,
-            state,
-            t=t,
-            label=label,
-            clim=(lo, hi),
-            path=path,
-            window_size=window_size,
-            fiber_field=fiber_field,
-            fiber_radius=fiber_radius,
-            fiber_clim=fiber_clim,
-        )
+        _render_one(bounds, plane, state, t=t, label=label, clim=(lo, hi), path=path,
+                    window_size=window_size, fiber_field=fiber_field,
+                    fiber_radius=fiber_radius, fiber_clim=fiber_clim)
         written.append(path)
     return written
 
@@ -378,12 +307,7 @@ def _render_one(
     plotter: Any = pv.Plotter(off_screen=True, window_size=[res_w, res_h])
     plotter.set_background("white")
     plotter.add_mesh(
-        plane,
-        scalars="flow",
-        cmap="viridis",
-        clim=(lo, hi),
-        lighting=False,
-        show_scalar_bar=False,
+        plane, scalars="flow", cmap="viridis", clim=(lo, hi), lighting=False, show_scalar_bar=False
     )
     radius = fiber_radius if fiber_radius is not None else 4e-3 * size
     handles: list[Line2D] = []
@@ -399,14 +323,8 @@ def _render_one(
         elif tubes and fiber_clim is not None:
             fiber_range = fiber_clim
             for _, tube in tubes:
-                plotter.add_mesh(
-                    tube,
-                    scalars=fiber_field,
-                    cmap="autumn",
-                    clim=fiber_range,
-                    smooth_shading=True,
-                    show_scalar_bar=False,
-                )
+                plotter.add_mesh(tube, scalars=fiber_field, cmap="autumn", clim=fiber_range,
+                                 smooth_shading=True, show_scalar_bar=False)
     plotter.view_xy()
     plotter.enable_parallel_projection()
     cam = plotter.camera
@@ -431,23 +349,14 @@ def _render_one(
     bar = fig.colorbar(ScalarMappable(Normalize(lo, hi), cmap="viridis"), ax=ax, shrink=0.85)
     bar.set_label(label)
     if fiber_range is not None:
-        fbar = fig.colorbar(
-            ScalarMappable(Normalize(*fiber_range), cmap="autumn"), ax=ax, shrink=0.85
-        )
+        fbar = fig.colorbar(ScalarMappable(Normalize(*fiber_range), "autumn"), ax=ax, shrink=0.85)
         fbar.set_label(FIBER_FIELDS[fiber_field])
     if handles:
         # as many columns as fit the width: nothing clipped
         for ncol in range(min(4, len(handles)), 0, -1):
-            leg = fig.legend(
-                handles=handles,
-                loc="outside lower center",
-                ncol=ncol,
-                title="fibre sets",
-                frameon=True,
-                facecolor="0.6",  # white and black set colours both stand out on grey
-                edgecolor="0.4",
-                framealpha=1.0,
-            )
+            # on grey, white and black set colours both stand out
+            leg = fig.legend(handles=handles, loc="outside lower center", ncol=ncol,
+                             title="fibre sets", facecolor="0.6", edgecolor="0.4", framealpha=1.0)
             fig.canvas.draw()
             if ncol == 1 or leg.get_window_extent().width <= 0.98 * w:
                 break
@@ -457,13 +366,7 @@ def _render_one(
 
 
 #: Quantities :func:`plot_time_series` can plot
-PLOT_QUANTITIES: tuple[str, ...] = (
-    "energy",
-    "end_to_end",
-    "orientation",
-    "joint_gap",
-    "reynolds",
-)
+PLOT_QUANTITIES: tuple[str, ...] = ("energy", "end_to_end", "orientation", "joint_gap", "reynolds")
 
 
 def plot_time_series(
@@ -477,10 +380,8 @@ def plot_time_series(
 ) -> list[Path]:
     """Plot fibre quantities against time, one PNG per quantity (matplotlib).
 
-    Per fibre set (a colour each, with a legend), over the fibres present at
-    each time; the initial state of ``checkFiberCloud -writeInitialState``
-    starts the series when it is written (the solver writes nothing at the
-    start time). Series of up to 40 times mark every point.
+    Per fibre set (a colour each, a legend), over the fibres present; the
+    initial state starts the series when written; up to 40 times are marked.
 
     ``energy``
         Total kinetic energy (translational + rotational, the set's inertia
@@ -499,7 +400,7 @@ def plot_time_series(
     Parameters
     ----------
     case
-        Case folder with a written fibre state (or a reference output folder).
+        Case folder (with a written fibre state unless ``results`` is given).
     quantities
         Any of :data:`PLOT_QUANTITIES`.
     out_dir
@@ -518,10 +419,8 @@ def plot_time_series(
 
     Raises
     ------
-    ValueError
-        If a quantity is unknown.
-    FileNotFoundError
-        If the case has no written fibre state.
+    ValueError, FileNotFoundError
+        If a quantity is unknown, or nothing is written (without ``results``).
 
     """
     import matplotlib
@@ -533,21 +432,19 @@ def plot_time_series(
 
     unknown = [q for q in quantities if q not in PLOT_QUANTITIES]
     if unknown:
-        raise ValueError(
-            f"unknown quantity {', '.join(unknown)}; allowed: {', '.join(PLOT_QUANTITIES)}"
-        )
+        allowed = ", ".join(PLOT_QUANTITIES)
+        raise ValueError(f"unknown quantity {', '.join(unknown)}; allowed: {allowed}")
     res = results if isinstance(results, Results) else read_results(case, cloud=cloud, initial=True)
     out = Path(out_dir) if out_dir is not None else Path(case) / "images"
     out.mkdir(parents=True, exist_ok=True)
     dpi = 100
+    figsize = (size[0] / dpi, size[1] / dpi)
     written: list[Path] = []
     colours = plt.rcParams["axes.prop_cycle"].by_key()["color"]
     # markers on sparse series: every written time is a point of the curve
     mk = "o" if res.times.size <= 40 else None
     for q in quantities:
-        fig, ax = plt.subplots(
-            figsize=(size[0] / dpi, size[1] / dpi), dpi=dpi, layout="constrained"
-        )
+        fig, ax = plt.subplots(figsize=figsize, dpi=dpi, layout="constrained")
         for k, s in enumerate(res):
             c = colours[k % len(colours)]
             t = s.times
@@ -555,32 +452,20 @@ def plot_time_series(
                 continue
             with np.errstate(all="ignore"):
                 if q == "energy":
-                    ax.plot(
-                        t,
-                        np.nansum(s.kinetic_energy(), axis=1),
-                        color=c,
-                        marker=mk,
-                        label=f"{s.name}: kinetic",
-                    )
+                    kin = np.nansum(s.kinetic_energy(), axis=1)
+                    ax.plot(t, kin, color=c, marker=mk, label=f"{s.name}: kinetic")
                     pot = np.nansum(s.potential_energy(), axis=1)
                     if np.any(pot != 0):
                         ax.plot(t, pot, "--", color=c, marker=mk, label=f"{s.name}: potential")
                     ax.set_ylabel("energy of the set [J]")
                 elif q == "end_to_end":
                     e = 1e3 * s.end_to_end()
-                    ax.fill_between(
-                        t,
-                        np.nanmin(e, axis=1),
-                        np.nanmax(e, axis=1),
-                        color=c,
-                        alpha=0.2,
-                        linewidth=0,
-                    )
+                    band = np.nanmin(e, axis=1), np.nanmax(e, axis=1)
+                    ax.fill_between(t, *band, color=c, alpha=0.2, linewidth=0)
                     ax.plot(t, np.nanmean(e, axis=1), color=c, marker=mk, label=s.name)
                     ax.set_ylabel("end-to-end length [mm]")
                 elif q == "orientation":
-                    a = s.orientation_angle()
-                    a = np.degrees(_unwrap_nan(a))
+                    a = np.degrees(_unwrap_nan(s.orientation_angle()))
                     ax.plot(t, a, color=c, linewidth=0.5, alpha=0.5)
                     ax.plot(t, np.nanmean(a, axis=1), color=c, linewidth=2, marker=mk, label=s.name)
                     ax.set_ylabel("orientation in the xy plane [deg]")

@@ -112,3 +112,52 @@ def test_exchange_equals_serial(
         else:
             scale = np.abs(a).max()
             assert np.abs(b - a).max() <= 1e-12 * scale, section
+
+
+def test_run_np_decomposes_runs_and_reconstructs(
+    stock_cavity: Path, foam_env: dict[str, str]
+) -> None:
+    """``run_case(np=2)``: decomposePar, ``mpirun -np 2 icoFoam -parallel``, reconstructPar.
+
+    Reference: the serial run of the same case; the flow agrees to the linear
+    solvers' tolerance (1e-6 residual), not to round-off (the parallel solvers
+    sum in another order). No fibres: the cloud does not run in parallel yet.
+    """
+    import shutil
+
+    from foamfiber._results import written_times
+    from foamfiber._run import run_case
+
+    serial = stock_cavity.parent / "serial"
+    shutil.copytree(stock_cavity, serial)
+    run_case(serial, env=foam_env, progress=False)
+    results = run_case(stock_cavity, env=foam_env, progress=False, np=2)
+    assert [r.app for r in results] == ["blockMesh", "decomposePar", "icoFoam", "reconstructPar"]
+    log = (stock_cavity / "log.icoFoam").read_text()
+    assert "nProcs : 2" in log
+    assert written_times(stock_cavity) == written_times(serial)
+    assert (stock_cavity / "system" / "decomposeParDict").is_file()
+
+    def u(case: Path) -> np.ndarray:
+        text = (case / "0.5" / "U").read_text()
+        body = text.split("internalField", 1)[1].split("(", 2)[2]
+        rows = body.split(")\n)", 1)[0].replace("(", " ").replace(")", " ").split()
+        return np.array([float(x) for x in rows]).reshape(-1, 3)
+
+    a, b = u(serial), u(stock_cavity)
+    assert a.shape == (400, 3)
+    assert np.abs(b - a).max() <= 1e-4 * np.abs(a).max()
+
+
+def test_run_np_errors(stock_cavity: Path, foam_env: dict[str, str]) -> None:
+    """A decomposeParDict for another N and ``--np 0`` are refused before anything runs."""
+    from foamfiber._run import run_case
+
+    (stock_cavity / "system" / "decomposeParDict").write_text(
+        DECOMPOSE.format(n=4, method="simple", nx=2, ny=2)
+    )
+    with pytest.raises(ValueError, match="numberOfSubdomains 4, but np = 2"):
+        run_case(stock_cavity, env=foam_env, progress=False, np=2)
+    assert not list(stock_cavity.glob("processor*"))
+    with pytest.raises(ValueError, match="np = 0"):
+        run_case(stock_cavity, env=foam_env, progress=False, np=0)

@@ -40,6 +40,17 @@ def _assignments(items: list[str]) -> dict[str, str]:
     return out
 
 
+def _positive_int(text: str) -> int:
+    """Return an integer of 1 or more (argparse type: a usage error otherwise)."""
+    try:
+        n = int(text)
+    except ValueError:
+        n = 0
+    if n < 1:
+        raise argparse.ArgumentTypeError(f"{text!r}: an integer of 1 or more")
+    return n
+
+
 class _UsageError(Exception):
     pass
 
@@ -96,10 +107,10 @@ def _run(args: argparse.Namespace) -> int:
     if args.app is None:
         if args.args:
             raise _UsageError("--args needs --app")
-        run_case(args.case, progress=not args.no_progress, log_to=log_to)
+        run_case(args.case, progress=not args.no_progress, log_to=log_to, np=args.np)
     else:
         more, bar = shlex.split(args.args or ""), not args.no_progress
-        run_application(args.case, args.app, args=more, progress=bar, log_to=log_to)
+        run_application(args.case, args.app, args=more, progress=bar, log_to=log_to, np=args.np)
     return 0
 
 
@@ -239,6 +250,14 @@ def _parser() -> argparse.ArgumentParser:
     arg("--args", metavar="ARGS", help='arguments of --app, one string ("-func writeCellCentres")')
     arg("--no-progress", action="store_true", help="no progress bar")
     arg("--log", action="store_true", help="also print the log on stdout (no progress bar)")
+    arg(
+        "--np",
+        type=_positive_int,
+        default=1,
+        metavar="N",
+        help="processors: decomposePar, mpirun -np N ... -parallel, reconstructPar "
+        "(with --app: that application under mpirun on the decomposed case)",
+    )
     add(
         "info",
         _info,

@@ -6,6 +6,11 @@ interrupt reaches Python only, which sends it SIGTERM (fiberIcoFoam finishes
 its step and write), drains its output into the log, kills it after
 ``stop_timeout`` and re-raises. Errors: :class:`OpenFOAMNotFoundError` (no
 ``blockMesh`` on ``PATH``), :class:`SolverNotBuiltError`, :class:`RunFailedError`.
+
+In parallel (``np`` > 1, docs/parallel.md) an application runs as
+``mpirun -np N APP -parallel`` on the decomposed case; :func:`run_case` with
+``np`` decomposes (``decomposePar``), runs the solver so, and reconstructs
+(``reconstructPar``).
 """
 
 from __future__ import annotations
@@ -137,6 +142,7 @@ def run_application(
     log_to: TextIO | None = None,
     stop_timeout: float = 30.0,
     tail_lines: int = 20,
+    np: int = 1,
 ) -> RunResult:
     """Run one OpenFOAM application on a case.
 
@@ -164,6 +170,9 @@ def run_application(
         Seconds [s] between SIGTERM and SIGKILL on KeyboardInterrupt.
     tail_lines
         Lines of the log kept in ``RunFailedError.log_tail``.
+    np
+        Number of processors: above 1, ``mpirun -np np APP -parallel`` on the
+        decomposed case (``processor*`` folders from ``decomposePar``).
 
     Returns
     -------
@@ -190,6 +199,7 @@ def run_application(
         raise ValueError(f"{root}: no application given and none in system/controlDict")
     environ = _environment(env)
     exe = _find(name, environ)
+    command = _command(exe, root, args, np, environ)
     if validate and Path(name).name == control_app:
         validate_case(root, env=environ)
     log = root / f"log.{Path(name).name}"
@@ -213,7 +223,7 @@ def run_application(
 
     with open(log, "w", encoding="utf-8", errors="replace") as fh:
         proc = subprocess.Popen(
-            [exe, "-case", str(root), *args],
+            command,
             env=environ,
             stdout=subprocess.PIPE,
             stderr=subprocess.STDOUT,
@@ -259,6 +269,50 @@ def run_application(
     return RunResult(app=Path(name).name, returncode=returncode, log=log, last_time=last_time)
 
 
+def _command(
+    exe: str, root: Path, args: Sequence[str], np: int, env: Mapping[str, str]
+) -> list[str]:
+    """Return the command line of one run: the application, or mpirun of it on ``np``."""
+    if np < 1:
+        raise ValueError(f"np = {np}: the number of processors must be 1 or more")
+    if np == 1:
+        return [exe, "-case", str(root), *args]
+    mpirun = shutil.which("mpirun", path=env.get("PATH", ""))
+    if mpirun is None:
+        raise OpenFOAMNotFoundError(
+            "mpirun not found on PATH (Open MPI, which Debian's openfoam depends on)"
+        )
+    decomposed = len(list(root.glob("processor[0-9]*")))
+    if decomposed != np:
+        raise ValueError(
+            f"{root}: {decomposed} processor folders for np = {np}: run decomposePar with "
+            f"numberOfSubdomains {np} first (run_case(np=...) does)"
+        )
+    more = ["--oversubscribe"] if np > (os.cpu_count() or 1) else []
+    return [mpirun, *more, "-np", str(np), exe, "-case", str(root), "-parallel", *args]
+
+
+def _decompose_dict(root: Path, np: int) -> None:
+    """Check (or write, when absent) ``system/decomposeParDict`` for ``np`` processors."""
+    path = root / "system" / "decomposeParDict"
+    if not path.is_file():
+        # Slabs along x (simple): Debian's OpenFOAM ships scotch, metis and
+        # kahip as stubs only
+        path.write_text(
+            "FoamFile { version 2.0; format ascii; class dictionary; "
+            "object decomposeParDict; }\n"
+            f"numberOfSubdomains {np};\nmethod simple;\n"
+            f"simpleCoeffs {{ n ({np} 1 1); delta 0.001; }}\n"
+        )
+        return
+    n = read_dictionary(path).get("numberOfSubdomains")
+    if n != np:
+        raise ValueError(
+            f"{path}: numberOfSubdomains {n}, but np = {np}: make them agree "
+            "(or remove the file: a simple decomposition in x is written)"
+        )
+
+
 def _bar(desc: str, total: float) -> Any:
     from tqdm import tqdm
 
@@ -296,12 +350,17 @@ def run_case(
     env: Mapping[str, str] | None = None,
     progress: bool = True,
     log_to: TextIO | None = None,
+    np: int = 1,
 ) -> list[RunResult]:
     """Run a case from start to end: ``0`` from ``0.orig``, blockMesh, the solver.
 
     The case is validated and the applications looked up before anything runs;
     ``0`` is restored from ``0.orig`` if missing, ``blockMesh`` runs if there is
-    no mesh. Parameters and errors as :func:`run_application`; returns one
+    no mesh. With ``np`` > 1: ``decomposePar -force`` (``system/decomposeParDict``
+    must have ``numberOfSubdomains np``; a simple decomposition in x is written
+    when there is none), the solver under ``mpirun -np np ... -parallel`` and
+    ``reconstructPar``, so that the case's time folders hold the results as after
+    a serial run. Parameters and errors as :func:`run_application`; returns one
     :class:`RunResult` per application, in order.
 
     """
@@ -312,18 +371,38 @@ def run_case(
     control_app = str(read_dictionary(root / "system" / "controlDict").get("application", ""))
     if not control_app:
         raise ValueError(f"{root}: system/controlDict has no application")
+    if np < 1:
+        raise ValueError(f"np = {np}: the number of processors must be 1 or more")
     apps = ([] if has_mesh(root) else ["blockMesh"]) + [control_app]
-    for a in apps:
+    parallel = ["decomposePar", "reconstructPar", "mpirun"] if np > 1 else []
+    for a in apps + parallel:
         _find(a, environ)
     validate_case(root, env=environ)
+    if np > 1:
+        _decompose_dict(root, np)
     if not (root / "0").is_dir() and (root / "0.orig").is_dir():
         import foamlib
 
         foamlib.FoamCase(root).restore_0_dir()
-    return [
-        run_application(
-            root, a, env=environ, progress=progress and a == control_app, validate=False,
+
+    def one(a: str, *, args: Sequence[str] = (), n: int = 1) -> RunResult:
+        return run_application(
+            root,
+            a,
+            args=args,
+            env=environ,
+            progress=progress and a == control_app,
+            validate=False,
             log_to=log_to,
+            np=n,
         )
-        for a in apps
+
+    results = [one(a) for a in apps[:-1]]
+    if np == 1:
+        return [*results, one(control_app)]
+    return [
+        *results,
+        one("decomposePar", args=["-force"]),
+        one(control_app, n=np),
+        one("reconstructPar"),
     ]

@@ -161,3 +161,25 @@ def test_run_np_errors(stock_cavity: Path, foam_env: dict[str, str]) -> None:
     assert not list(stock_cavity.glob("processor*"))
     with pytest.raises(ValueError, match="np = 0"):
         run_case(stock_cavity, env=foam_env, progress=False, np=0)
+
+
+def test_regroup_refuses_a_missing_segment(serial: Path, foam_env: dict[str, str]) -> None:
+    """A decomposed state without one segment of a fibre: FatalError naming the fibre."""
+    case = serial
+    (case / "system" / "decomposeParDict").write_text(
+        DECOMPOSE.format(n=2, method="simple", nx=2, ny=1)
+    )
+    run(["decomposePar", "-force"], case, foam_env)
+    # Fibre 0 is still in the cavity at the end (the serial reference's positions)
+    ref, _ = _read(case / "serial.dat")
+    assert (0, 2) in ref["positions"]
+    out = run(
+        [*MPIRUN, "-np", "2", "fiberParallelTest", "-parallel", "-noWrite", "-dropSegment", "0"],
+        case,
+        foam_env,
+        check=False,
+    )
+    assert out.returncode != 0
+    text = out.stdout + out.stderr
+    assert "Fibre set 0, fibre 0: the decomposed state has the segments" in text
+    assert "the state is damaged" in text

@@ -41,6 +41,8 @@ Description
 
 Usage
     fiberParallelTest [-parallel] [-fibers F] [-segments N] [-moves K]
+        [-length l] [-move dx] [-noWrite] [-sampleEveryMove]
+        [-dropSegment id]
 
 \*---------------------------------------------------------------------------*/
 
@@ -48,8 +50,10 @@ Usage
 #include "fiberExchange.H"
 #include "carrierFlow.H"
 #include "OFstream.H"
+#include "processorPolyPatch.H"
 
 #include <algorithm>
+#include <chrono>
 #include <cstdint>
 #include <cstdlib>
 #include <map>
@@ -82,6 +86,8 @@ public:
 
 //- The walk of fiberCloud::locate: from cell start through the face the
 //  point is furthest outside of; -1 and the face when it leaves the part
+//  (through a processor face: at once, without the octree search that
+//  fiberCloud::locate does at a boundary face, docs/parallel.md)
 label walk
 (
     const polyMesh& mesh,
@@ -100,6 +106,7 @@ label walk
     const labelUList& nei = mesh.faceNeighbour();
     const vectorField& Cf = mesh.faceCentres();
     const vectorField& Sf = mesh.faceAreas();
+    const polyBoundaryMesh& patches = mesh.boundaryMesh();
     label c = start;
     for (label iter = 0; iter < 1000; ++iter)
     {
@@ -122,6 +129,14 @@ label walk
         if (mesh.isInternalFace(bestFace))
         {
             c = own[bestFace] == c ? nei[bestFace] : own[bestFace];
+        }
+        else if (isA<processorPolyPatch>(patches[patches.whichPatch(bestFace)]))
+        {
+            // Into another processor's part: fiberExchange::locate goes on
+            // there (no octree search here: the point is not in this part
+            // unless the cells are non-convex)
+            exitFace = bestFace;
+            return -1;
         }
         else
         {
@@ -147,6 +162,27 @@ int main(int argc, char *argv[])
     argList::addOption("fibers", "F", "number of fibres (default 60)");
     argList::addOption("segments", "N", "segments per fibre (default 5)");
     argList::addOption("moves", "K", "translations (default 8)");
+    argList::addOption
+    (
+        "length", "l", "segment length / domain width (default 0.035)"
+    );
+    argList::addOption
+    (
+        "move", "dx", "translation in x / domain width (default 0.043; in y"
+        " 0.72 of it)"
+    );
+    argList::addBoolOption("noWrite", "no fiberParallelTest.dat (benchmark)");
+    argList::addOption
+    (
+        "dropSegment", "id",
+        "drop segment 2 of this fibre from the split records before the"
+        " regrouping (a damaged decomposed state: must be a FatalError)"
+    );
+    argList::addBoolOption
+    (
+        "sampleEveryMove",
+        "sample the flow after every move, as a fibre step does (benchmark)"
+    );
 
     #include "setRootCase.H"
     #include "createTime.H"
@@ -155,6 +191,11 @@ int main(int argc, char *argv[])
     const label F = args.getOrDefault<label>("fibers", 60);
     const label N = args.getOrDefault<label>("segments", 5);
     const label K = args.getOrDefault<label>("moves", 8);
+    const scalar lRel = args.getOrDefault<scalar>("length", 0.035);
+    const scalar dRel = args.getOrDefault<scalar>("move", 0.043);
+    const bool noWrite = args.found("noWrite");
+    const bool sampleEveryMove = args.found("sampleEveryMove");
+    const label dropId = args.getOrDefault<label>("dropSegment", -1);
     const label me = Pstream::myProcNo();
 
     // The global mesh extent (the same numbers on every processor)
@@ -218,7 +259,7 @@ int main(int argc, char *argv[])
         };
 
     // 1. All fibres on every processor, then the own ones
-    const scalar l = 0.035*span.x();
+    const scalar l = lRel*span.x();
     List<point> all(F*N);
     {
         lcg rng(12345);
@@ -409,7 +450,7 @@ int main(int argc, char *argv[])
     // <case>/fiberParallelTest.dat, also in parallel (the case, not
     // processor0)
     autoPtr<OFstream> osPtr;
-    if (Pstream::master())
+    if (Pstream::master() && !noWrite)
     {
         osPtr.reset
         (
@@ -428,7 +469,7 @@ int main(int argc, char *argv[])
         const label w
     )
     {
-        if (!Pstream::master())
+        if (!osPtr.valid())
         {
             return;
         }
@@ -459,15 +500,24 @@ int main(int argc, char *argv[])
     writeTable("samples", gatherSorted(sampleAll(), width), width);
 
     // 4. Moves
-    const vector d(0.043*span.x(), 0.031*span.y(), 0);
+    const vector d(dRel*span.x(), 0.72*dRel*span.y(), 0);
     label nWall = 0, nOther = 0, nMigrated = 0;
+    // Wall-clock time of the phases of the moves [s], remote samples and
+    // segments sampled
+    typedef std::chrono::steady_clock clock;
+    double tLocate = 0, tMigrate = 0, tSample = 0;
+    label nRemoteSampled = 0, nSampled = 0;
+    const double bytesBefore = exchange.bytesReceived();
     for (label move = 0; move < K; ++move)
     {
         forAll(r, k)
         {
             r[k] += d;
         }
+        const auto t0 = clock::now();
         locateAll(gone, goneWall);
+        const auto t1 = clock::now();
+        tLocate += std::chrono::duration<double>(t1 - t0).count();
 
         // Removal of whole fibres; migration of the others whose segment 0
         // is elsewhere
@@ -518,6 +568,7 @@ int main(int argc, char *argv[])
             sendS.append(sc);
         }
         nMigrated += returnReduce(dest.size(), sumOp<label>());
+        const auto t2 = clock::now();
         List<labelList> inL;
         List<scalarList> inS;
         exchange.migrate(dest, sendL, sendS, inL, inS);
@@ -560,6 +611,20 @@ int main(int argc, char *argv[])
             }
         }
 
+        tMigrate += std::chrono::duration<double>(clock::now() - t2).count();
+
+        if (sampleEveryMove)
+        {
+            const auto t3 = clock::now();
+            sampleAll();
+            tSample += std::chrono::duration<double>(clock::now() - t3).count();
+            forAll(proc, k)
+            {
+                nRemoteSampled += (proc[k] != me);
+            }
+            nSampled += proc.size();
+        }
+
         // Every fibre whole, owned where segment 0 is
         forAll(ids, f)
         {
@@ -580,6 +645,11 @@ int main(int argc, char *argv[])
             }
         }
     }
+    // The traffic of the moves only (not of the final sample and regroup)
+    const double bytesMoves = returnReduce
+    (
+        exchange.bytesReceived() - bytesBefore, sumOp<double>()
+    );
     const label nWallAll = returnReduce(nWall, sumOp<label>());
     const label nOtherAll = returnReduce(nOther, sumOp<label>());
     const label nLeft = returnReduce(ids.size(), sumOp<label>());
@@ -622,9 +692,13 @@ int main(int argc, char *argv[])
         exchange.migrate(dest, segL, segS, inL, inS);
         DynamicList<labelList> readL;
         DynamicList<scalarList> readS;
+        auto dropped = [&](const labelList& l)
+        {
+            return l[1] == dropId && l[2] == 2;
+        };
         forAll(dest, k)
         {
-            if (dest[k] == me)
+            if (dest[k] == me && !dropped(segL[k]))
             {
                 readL.append(segL[k]);
                 readS.append(segS[k]);
@@ -632,8 +706,11 @@ int main(int argc, char *argv[])
         }
         forAll(inL, j)
         {
-            readL.append(inL[j]);
-            readS.append(inS[j]);
+            if (!dropped(inL[j]))
+            {
+                readL.append(inL[j]);
+                readS.append(inS[j]);
+            }
         }
         List<labelList> outL;
         List<scalarList> outS;
@@ -653,11 +730,21 @@ int main(int argc, char *argv[])
         }
     }
 
-    if (Pstream::master())
+    if (osPtr.valid())
     {
         osPtr() << "counts fibres " << F << " left " << nLeft << " wall "
             << nWallAll << " other " << nOtherAll << nl;
     }
+    reduce(tLocate, maxOp<double>());
+    reduce(tMigrate, maxOp<double>());
+    reduce(tSample, maxOp<double>());
+    reduce(nRemoteSampled, sumOp<label>());
+    reduce(nSampled, sumOp<label>());
+    Info<< "moves: " << K << " per move: locate " << tLocate/max(K, 1)
+        << " s, migrate " << tMigrate/max(K, 1) << " s, sample "
+        << tSample/max(K, 1) << " s, remote samples "
+        << scalar(nRemoteSampled)/max(nSampled, 1) << ", bytes "
+        << bytesMoves/max(K, 1) << nl;
     Info<< "fiberParallelTest: " << F << " fibres of " << N << " segments on "
         << Pstream::nProcs() << " processors: remote segments at start "
         << nRemote0 << ", migrations " << nMigrated << ", removed at walls "

@@ -28,9 +28,14 @@ void receiveAll
 (
     Foam::PstreamBuffers& pBufs,
     const Foam::labelList& recvSizes,
+    double& bytes,
     const Read& read
 )
 {
+    for (const Foam::label n : recvSizes)
+    {
+        bytes += n;
+    }
     for (Foam::label proci = 0; proci < Foam::Pstream::nProcs(); ++proci)
     {
         if (recvSizes[proci] > 0)
@@ -66,7 +71,8 @@ Foam::fiberExchange::fiberExchange(const polyMesh& mesh)
 :
     mesh_(mesh),
     procBb_(Pstream::nProcs()),
-    procPatch_(Pstream::nProcs(), -1)
+    procPatch_(Pstream::nProcs(), -1),
+    bytesReceived_(0)
 {
     // Bounding box of this part, inflated by 1e-6 of its span so that a
     // point on its faces is inside it (the search tolerance of findCell is
@@ -327,7 +333,7 @@ Foam::List<Foam::fiberExchange::location> Foam::fiberExchange::locate
 
         receiveAll
         (
-            pBufs, recvSizes,
+            pBufs, recvSizes, bytesReceived_,
             [&](const label from, UIPstream& is)
             {
                 labelList orig(is), idx(is), face(is), startc(is);
@@ -455,7 +461,7 @@ Foam::scalarField Foam::fiberExchange::evaluate
     PstreamBuffers back(Pstream::commsTypes::nonBlocking);
     receiveAll
     (
-        out, recvSizes,
+        out, recvSizes, bytesReceived_,
         [&](const label from, UIPstream& is)
         {
             pointField pts(is);
@@ -493,7 +499,7 @@ Foam::scalarField Foam::fiberExchange::evaluate
     back.finishedSends(recvSizes);
     receiveAll
     (
-        back, recvSizes,
+        back, recvSizes, bytesReceived_,
         [&](const label from, UIPstream& is)
         {
             scalarField v(is);
@@ -558,7 +564,7 @@ void Foam::fiberExchange::migrate
     DynamicList<scalarList> sIn;
     receiveAll
     (
-        pBufs, recvSizes,
+        pBufs, recvSizes, bytesReceived_,
         [&](const label, UIPstream& is)
         {
             List<labelList> l(is);

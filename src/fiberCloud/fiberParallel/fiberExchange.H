@@ -66,7 +66,10 @@ public:
 
     //- The caller's walk: the cell holding p, walking from cell start
     //  (-1: search); -1 when p is outside the local part, then exitFace is
-    //  the boundary (or processor) face the walk left by, -1 if unknown
+    //  the boundary (or processor) face the walk left by, -1 if unknown.
+    //  A walk reaching a processor face should return at once (-1 and the
+    //  face), without an octree search of its own part: that search costs
+    //  about 50 us a point (measured in benchmarks/parallel.py)
     typedef std::function<label(const point&, label, label&)>
         locateFunction;
 
@@ -106,6 +109,9 @@ private:
         //  to it (-1: no common face)
         labelList procPatch_;
 
+        //- Bytes this processor received in the exchanges so far
+        mutable double bytesReceived_;
+
 
     // Private Member Functions
 
@@ -139,6 +145,13 @@ public:
         const List<treeBoundBox>& procBoxes() const
         {
             return procBb_;
+        }
+
+        //- Bytes this processor received in the exchanges since
+        //  construction (PstreamBuffers' receive sizes: the traffic)
+        double bytesReceived() const
+        {
+            return bytesReceived_;
         }
 
         //- The owner of each of the points p, which every processor gives

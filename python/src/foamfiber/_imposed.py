@@ -1,15 +1,9 @@
 """Write an imposed linear flow ``u = U0 + G x`` as the velocity field ``0/U``.
 
-The cell centres and boundary face centres come from OpenFOAM's
-``postProcess -func writeCellCentres``; ``0/U`` is then written with foamlib:
-the internal field at the cell centres, every patch with a value a
-``fixedValue`` with the exact face values (``empty`` and other value-less
-patches are left as they are). A frozen interpolated flow
-(``flow { type interpolated; frozen true; }``) then moves the fibres through
-the same flow that ``type linear`` imposes analytically (cellPoint
-interpolation of a linear field is exact away from walls), and the pictures
-of a linear-flow case show the imposed flow (fiberIcoFoam writes the
-unchanged ``U`` at every write time).
+At the centres of ``postProcess -func writeCellCentres``, with foamlib: every
+patch with a value becomes ``fixedValue``. A frozen interpolated flow then
+carries the fibres through the flow ``type linear`` imposes, and the pictures
+show it.
 """
 
 from __future__ import annotations
@@ -34,8 +28,7 @@ def linear_flow_of(case: str | os.PathLike[str]) -> tuple[NDArray[np.float64], N
     Parameters
     ----------
     case
-        Case folder with ``flow { type linear; U0 ...; G ...; }`` in
-        ``constant/fiberCloudProperties``.
+        Case folder with ``flow { type linear; U0 ...; G ...; }``.
 
     Returns
     -------
@@ -87,10 +80,8 @@ def write_imposed_flow(
     time
         Time folder of the field.
     freeze
-        Also switch the case to the frozen interpolated flow
-        (``flow { type interpolated; frozen true; }``), which then carries the
-        fibres through the written field (the linear flow's U0 and G are no
-        longer in the dictionary afterwards).
+        Also switch the case to ``flow { type interpolated; frozen true; }``
+        (U0 and G leave the dictionary).
     env
         Environment of the OpenFOAM runs (see :func:`foamfiber.run_application`).
 
@@ -101,10 +92,8 @@ def write_imposed_flow(
 
     Raises
     ------
-    ValueError
-        If neither ``G`` is given nor the case has a linear flow.
-    OpenFOAMNotFoundError
-        If OpenFOAM is not available (``postProcess`` is needed).
+    ValueError, OpenFOAMNotFoundError
+        No ``G`` given nor a linear flow; no OpenFOAM (``postProcess``).
 
     """
     import foamlib
@@ -128,14 +117,8 @@ def write_imposed_flow(
                 (folder / p.name).write_bytes(p.read_bytes())
     if not has_mesh(root):
         run_application(root, "blockMesh", env=env, progress=False, validate=False)
-    run_application(
-        root,
-        "postProcess",
-        args=["-func", "writeCellCentres", "-time", time],
-        env=env,
-        progress=False,
-        validate=False,
-    )
+    centres_args = ["-func", "writeCellCentres", "-time", time]
+    run_application(root, "postProcess", args=centres_args, env=env, progress=False, validate=False)
     try:
         C = foamlib.FoamFieldFile(folder / "C")
         U = foamlib.FoamFieldFile(folder / "U")

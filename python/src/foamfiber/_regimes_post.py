@@ -1,21 +1,10 @@
-"""Forgacs-Mason regimes of a flexible-shear case: shapes, R/L(t), the regime table.
+"""Forgacs-Mason regimes of a flexible-shear case (the ``flexibleShear`` tutorial).
 
-The ``flexibleShear`` tutorial follows, in one fiberIcoFoam run, one fibre set
-per bending ratio ``S = E I_a/(eta gammadot L^4)`` through one flip in simple
-shear ``u = (gammadot y, 0, 0)`` (docs/model.md 9.10). This module has what the
-tutorial and its tests need:
-
-- :func:`forgacs_mason_shape` (re-exported from :mod:`foamfiber.reference`): the
-  initial fibre of :func:`foamfiber.reference.forgacs_mason_study`, to write into
-  a shape file with :func:`write_shape_file`;
-- :func:`case_regimes`: per fibre set of a run (fiberIcoFoam's or the
-  reference's), ``R/L`` over time, its minimum, the strain at the minimum,
-  ``R/L`` at the end and the regime by :func:`foamfiber.reference.classify_rotation`;
-- :func:`regime_table`: the markdown table of the run against
-  :func:`foamfiber.reference.forgacs_mason_study` for the same ``S``.
-
-``R`` is the end-to-end length (start of segment 0 to end of segment ``N-1``),
-``L`` the contour length ``sum l``.
+One fibre set per bending ratio ``S = E I_a/(eta gammadot L^4)`` through one
+flip in simple shear (docs/model.md 9.10): :func:`forgacs_mason_shape` and
+:func:`write_shape_file` make the initial fibres, :func:`case_regimes` gives
+``R/L`` over time (``R`` end to end, ``L = sum l``) and the regime per set,
+:func:`regime_table` sets it against :func:`foamfiber.reference.forgacs_mason_study`.
 """
 
 from __future__ import annotations
@@ -34,13 +23,7 @@ from foamfiber._case import case_path, merged_set, read_dictionary
 from foamfiber._results import Results, read_results
 from foamfiber.reference import forgacs_mason_shape
 
-__all__ = [
-    "SetRegime",
-    "case_regimes",
-    "forgacs_mason_shape",
-    "regime_table",
-    "write_shape_file",
-]
+__all__ = ["SetRegime", "case_regimes", "forgacs_mason_shape", "regime_table", "write_shape_file"]
 
 FloatArray = NDArray[np.float64]
 
@@ -68,8 +51,7 @@ def write_shape_file(
     Returns
     -------
     Path
-        The file, one segment per line with 17 significant digits (no
-        comments: the solver reads numbers only).
+        The file, one segment per line, 17 significant digits.
 
     """
     ra = np.asarray(r, dtype=np.float64).reshape(-1, 3)
@@ -150,19 +132,15 @@ def case_regimes(
         ``du_x/dy = gammadot > 0``; its ``constant/fiberCloudProperties`` gives
         ``E`` per set and ``rhoFluid``, ``constant/transportProperties`` ``nu``.
     results
-        The run's results; read from ``case`` when None (pass those of
-        :func:`foamfiber.run_reference` for the reference).
+        The run's results (or :func:`foamfiber.run_reference`'s); read when None.
     cloud
         Cloud name.
 
     Returns
     -------
     list of SetRegime
-        In the order of ``fiberSets``; sets without elastic joints are left out.
-        The minimum and the regime are taken over the written times (the
-        solver writes none at the start; a sampled history: the minimum lies
-        within half a write interval of the true one); the strain is
-        ``gammadot (t - startTime)``.
+        In the order of ``fiberSets``, sets with elastic joints only; minimum
+        and regime over the written times; strain ``gammadot (t - startTime)``.
 
     Raises
     ------
@@ -192,19 +170,9 @@ def case_regimes(
         rl = s.end_to_end()[:, 0] / contour
         strain = shear * (s.times - start)  # the written times: all after the start
         k = int(np.argmin(rl))
-        out.append(
-            SetRegime(
-                name=name,
-                young_modulus=e_mod,
-                stiffness_ratio=ratio,
-                strain=strain,
-                end_to_end=rl,
-                min_end_to_end=float(rl[k]),
-                strain_at_min=float(strain[k]),
-                final_end_to_end=float(rl[-1]),
-                regime=ref.classify_rotation(rl),
-            )
-        )
+        regime = ref.classify_rotation(rl)
+        at = float(rl[k]), float(strain[k]), float(rl[-1])
+        out.append(SetRegime(name, e_mod, ratio, strain, rl, *at, regime))
     return out
 
 
@@ -229,11 +197,9 @@ def regime_table(
     Returns
     -------
     str
-        The table (one line per set): ``S``, ``E`` [Pa], and for the run and the
-        reference ``min R/L``, ``gammadot t`` at the minimum (``-`` when
-        ``min R/L >= 0.9995``, a rigid flip without a distinct minimum),
-        ``R/L`` at the end and the regime; a last column ``agree`` says whether
-        the regimes are the same.
+        One line per set: ``S``, ``E`` [Pa], then for run and reference ``min
+        R/L``, ``gammadot t`` at it (``-`` if ``min R/L >= 0.9995``), ``R/L`` at
+        the end, the regime; ``agree`` whether the regimes are the same.
 
     Raises
     ------
@@ -257,22 +223,12 @@ def regime_table(
         head += ["agree"]
     lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
     for k, g in enumerate(regimes):
-        row = [
-            g.name,
-            f"{g.stiffness_ratio:.3g}",
-            f"{g.young_modulus:.3g}",
-            f"{g.min_end_to_end:.4f}",
-            at_min(g.min_end_to_end, g.strain_at_min),
-            f"{g.final_end_to_end:.4f}",
-            g.regime,
-        ]
+        row = [g.name, f"{g.stiffness_ratio:.3g}", f"{g.young_modulus:.3g}"]
+        row += [f"{g.min_end_to_end:.4f}", at_min(g.min_end_to_end, g.strain_at_min)]
+        row += [f"{g.final_end_to_end:.4f}", g.regime]
         if reference is not None:
             r = reference[k]
-            row += [
-                f"{r.min_end_to_end:.4f}",
-                at_min(r.min_end_to_end, r.strain_at_min),
-                r.regime,
-                "yes" if r.regime == g.regime else "no",
-            ]
+            row += [f"{r.min_end_to_end:.4f}", at_min(r.min_end_to_end, r.strain_at_min)]
+            row += [r.regime, "yes" if r.regime == g.regime else "no"]
         lines.append("| " + " | ".join(row) + " |")
     return "\n".join(lines) + "\n"

@@ -1,23 +1,12 @@
 """The numpy reference run on a case, from the solver's initial state.
 
-:func:`run_reference` runs an imposed linear-flow case (``flow { type linear;
-}``) as fiberIcoFoam does, with :mod:`foamfiber.reference` for every fibre
-step, and returns the states at the write times in memory as
-:func:`foamfiber.read_results` returns the solver's. The fibres at the start
-are the solver's own (:func:`initial_state`: ``checkFiberCloud
--writeInitialState``: placement, shapes, frames, velocities, or a restart's
-state). Python re-implements what it is there to check: the model options of
-each set (:func:`set_options`), OpenFOAM's time loop (steps of ``deltaT``
-while ``t < endTime - deltaT/2``, ``ceil(deltaT/dt_fibre)`` sub-steps for
-``timeStep`` ``fixed`` and ``responseTime``, the write times of
-``writeControl`` ``timeStep``, ``runTime`` or ``adjustableRunTime``; nothing at
-the start time) and the walls (``wallInteraction`` ``remove``, ``stick``,
-``rebound`` as in fiberCloud.C; a rebounding fibre with a fixed start is
-stopped).
-
-Limits: the domain is the bounding box of the mesh points (exact for box
-meshes) and every boundary is a wall; of the elastic fields there are ``y``,
-``jointMoment`` and ``theta0``, not the ``anchorForce`` of a pinned start.
+:func:`run_reference` runs an imposed linear-flow case as fiberIcoFoam does,
+with :mod:`foamfiber.reference` for every fibre step, from the solver's own
+initial state (:func:`initial_state`), and returns the write times in memory.
+It re-implements the model options of each set (:func:`set_options`),
+OpenFOAM's time loop, the fibre sub-steps and write times, and the walls
+(python/README.md, "Imposed flow and the reference", lists them and the limits:
+the domain is the mesh's bounding box and every boundary a wall).
 """
 
 from __future__ import annotations
@@ -484,6 +473,14 @@ def _fiber_dt(rc: ReferenceCase, flow_dt: float) -> float:
     return flow_dt
 
 
+def _select(
+    f: ref.FiberSet, k: Any, r: Any, z: Any, v: Any, w: Any, y: Any
+) -> ref.FiberSet:
+    """Fibres ``k`` of ``f`` with the centres, axes, velocities and frames given."""
+    yk = None if y is None else y[k]
+    return ref.make_fibers(r[k], z[k], d=f.d[k], l=f.l[k], rho=f.rho[k], v=v[k], w=w[k], y=yk)
+
+
 def _advance_set(s: ReferenceSet, rc: ReferenceCase, dt: float, t_name: str, sub: int) -> None:
     """One fibre step of every free fibre of a set, then the wall check."""
     fib = s.fibers
@@ -491,16 +488,7 @@ def _advance_set(s: ReferenceSet, rc: ReferenceCase, dt: float, t_name: str, sub
     if free.size == 0:
         return
     n = fib.n_segments
-    part = ref.make_fibers(
-        fib.r[free],
-        fib.z[free],
-        d=fib.d[free],
-        l=fib.l[free],
-        rho=fib.rho[free],
-        v=fib.v[free],
-        w=fib.w[free],
-        y=None if fib.y is None else fib.y[free],
-    )
+    part = _select(fib, free, fib.r, fib.z, fib.v, fib.w, fib.y)
     opts = s.options
     if s.external_force is not None:
         opts = replace(opts, external_force=np.broadcast_to(s.external_force, (free.size, n, 3)))
@@ -509,9 +497,7 @@ def _advance_set(s: ReferenceSet, rc: ReferenceCase, dt: float, t_name: str, sub
     if opts.elastic is not None and s.theta0 is not None:
         opts = replace(opts, elastic=replace(opts.elastic, equilibrium=s.theta0[free]))
     new, diag = ref.step(part, rc.flow.at(part.r), dt, opts, rc.fluid)
-    finite = np.all(np.isfinite(new.r) & np.isfinite(new.z), axis=(1, 2)) & np.all(
-        np.isfinite(new.v) & np.isfinite(new.w), axis=(1, 2)
-    )
+    finite = np.all(np.isfinite(new.r + new.z + new.v + new.w), axis=(1, 2))
     if not finite.all():
         bad = int(s.fiber_id[free[np.flatnonzero(~finite)[0]]])
         raise RuntimeError(
@@ -546,16 +532,11 @@ def _advance_set(s: ReferenceSet, rc: ReferenceCase, dt: float, t_name: str, sub
         r[f], z[f] = fib.r[f], fib.z[f]
         if y is not None and fib.y is not None:
             y[f] = fib.y[f]
-        if rc.wall_interaction == "stick":
-            v[f] = 0.0
-            w[f] = 0.0
-            s.status[f] = 1
-            continue
-        if s.options.start_end != "free":
-            # rebound of a fibre with a fixed start end: stopped where it was (a
+        if rc.wall_interaction == "stick" or s.options.start_end != "free":
+            # stuck; or rebounding with a fixed start end: stopped where it was (a
             # uniform velocity change would move the fixed point), not stuck
-            v[f] = 0.0
-            w[f] = 0.0
+            v[f], w[f] = 0.0, 0.0
+            s.status[f] = int(rc.wall_interaction == "stick")
             continue
         # rebound: reflect the mass-averaged velocity normal to the exit face
         i = int(np.flatnonzero(outside[k])[0])
@@ -571,16 +552,7 @@ def _advance_set(s: ReferenceSet, rc: ReferenceCase, dt: float, t_name: str, sub
     keep = np.ones(fib.n_fibers, bool)
     keep[remove] = False
     s.n_removed += len(remove)
-    s.fibers = ref.make_fibers(
-        r[keep],
-        z[keep],
-        d=fib.d[keep],
-        l=fib.l[keep],
-        rho=fib.rho[keep],
-        v=v[keep],
-        w=w[keep],
-        y=None if y is None else y[keep],
-    )
+    s.fibers = _select(fib, keep, r, z, v, w, y)
     s.fiber_id = s.fiber_id[keep]
     s.status = s.status[keep]
     s.reynolds = s.reynolds[keep]

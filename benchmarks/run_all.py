@@ -191,18 +191,25 @@ This section is written by hand from the profiles (section 5) and the phase timi
 the fiberCloud log line (sections 2b and 3); the numbers in the tables below are the
 measured ones.
 
-- **Core (target 0.2 us per segment-step).** callgrind counts about 1250 instructions
-  per segment-step in `FiberStepper::step`: about 80 % in the step body (resistance
-  tensors, the 3x3 inverses of M and K, the joint blocks P and R, the right-hand sides,
-  the Rodrigues update and the chain rebuild) and about 20 % in the block Thomas solve
-  (`solveSymmetricBlockTridiagonal`); the rest is inlined into `step`, so the profile
-  does not split it further. At about two instructions per cycle that is 0.14-0.24 us on
-  this machine depending on its load: on the target line rather than safely under it.
-  Closing the gap for good needs fewer instructions per segment, e.g. a
-  structure-of-arrays layout that steps 4-8 fibres of the same N at once so that the
-  compiler vectorises the 3x3 algebra (AVX-512 is available here), and, without
-  dynamic drag, forming A^v, C^v and their inverses from per-segment scalars and one
-  dyad instead of general 3x3 inverses.
+- **Core (targets 0.2 us per segment-step and, issue 13, under 0.25x of a parcel-step
+  at maxCo 1).** `FiberStepper::step`, one fibre at a time, executes about 1290
+  instructions per segment-step (section 5): about 80 % in the step body (resistance
+  tensors, the closed-form inverses of the uniaxial M and U = I/dt + C, Sherman-Morrison
+  for the cylinder's one gyroscopic dyad, the joint blocks P -/+ R, the right-hand
+  sides, the Rodrigues update and the chain rebuild), 18 % in the block Thomas solve.
+  The uniaxial tensors were already formed from per-segment scalars and one dyad, so
+  what was left was the width of the arithmetic: `FiberStepper::stepBlock` steps 4
+  fibres of a set at once in a structure-of-arrays layout, one SIMD lane per fibre, the
+  operations of `step` in its order (bit for bit its results, fiberMathTest): about 385
+  instructions per segment-step with AVX2 (chosen at run time: the library is built for
+  any x86-64, no -march flag) and about 745 on the SSE2 baseline, 0.4-0.45x the time
+  of `step` (section 2a) and the ratio to a parcel-step at maxCo 1 in section 2c. The
+  rest is the tensor arithmetic (about 60 % of those instructions), the gathers and
+  scatters between the cloud's array-of-structures state and the lanes, and the
+  broadcasts of the per-segment constants. AVX-512 (8 lanes) measured no faster than
+  AVX2 here and would contract into FMAs (no longer bit for bit), so it is not used.
+  fiberIcoFoam still calls `step` fibre by fibre (its core phase in 2b and 3): the cloud
+  has to step its free-chain sets through `stepBlock` to get this in the solver.
 - **Fibre step in the solver (target 0.5x OpenFOAM's parcel-step).** Besides the core,
   each segment is sampled (cellPoint U and grad(U) with one set of barycentric weights:
   `cellPointWeights`, `pointToBarycentric`, `faceTriIs`; when the tetrahedron hint
@@ -216,8 +223,8 @@ measured ones.
   sample and locate once per fibre step) a segment-step costs about as much as a
   parcel-step, and the target is missed. What would close it: precomputed unit face
   normals (or the tetrahedron walk of the barycentric tracking) for the locate, no
-  allocation in the sampling, and the vectorised core above (the core alone is about
-  0.2x of a parcel-step at maxCo 1).
+  allocation in the sampling, and the cloud stepping its sets with `stepBlock` (the
+  vectorised core above, section 2c).
 - **Fixed cost per flow step.** With a solved flow the carrier flow is rebuilt every
   step (point interpolation of U and of grad(U), `fvc::grad(U)`): the *other* column of
   2b, about 2 ms per step on this mesh whatever the number of fibres; it is most of the

@@ -49,15 +49,21 @@ SEG_STEPS = 2.1e6  # segment-steps per C++ measurement
 # --------------------------------------------------------------------------- #
 # (a) core and numpy reference
 # --------------------------------------------------------------------------- #
-def cpp_bench(n_fibres: int, repeats: int) -> list[tuple[float, float]]:
+def cpp_bench(n_fibres: int, repeats: int) -> list[tuple[float, float, float]]:
     """us per segment-step of the core, all terms: FiberStepper::step fibre by
-    fibre and FiberStepper::stepBlock (4 fibres per SIMD group), one process."""
+    fibre and FiberStepper::stepBlock (4 fibres per SIMD group, the path the CPU
+    selects: AVX2 where it has it), one process; then stepBlock on its SSE2 path
+    (FOAMFIBER_NO_AVX2), a second process."""
     n_steps = max(3, int(round(SEG_STEPS / (N_SEG * n_fibres))))
-    out = C.run(["fiberCoreDriver", "--bench", str(n_fibres), str(n_steps), "all"]).stdout
+    cmd = ["fiberCoreDriver", "--bench", str(n_fibres), str(n_steps)]
+    out = C.run([*cmd, "all"]).stdout
     m = re.search(r"^all terms \(.*?([0-9.eE+-]+) us per segment-step", out, re.M)
     b = re.search(r"^stepBlock, all terms:\s*([0-9.eE+-]+) us per segment-step", out, re.M)
     assert m and b and "stepBlock diagnostics equal" in out, out
-    return [(float(m.group(1)), float(b.group(1)))]
+    out2 = C.run([*cmd, "block"], env=dict(C.foam_env(), FOAMFIBER_NO_AVX2="1")).stdout
+    b2 = re.search(r"^stepBlock, all terms:\s*([0-9.eE+-]+) us per segment-step", out2, re.M)
+    assert b2, out2
+    return [(float(m.group(1)), float(b.group(1)), float(b2.group(1)))]
 
 
 def parcel_us_maxco1(base: Path, tmp: Path, f1: int, f2: int, n_steps: int) -> float:
@@ -160,7 +166,8 @@ def plot(core: list[tuple], solver: list[dict], path: Path) -> None:
     fig, ax = plt.subplots(figsize=(6.4, 4.5))
     n = np.array([c[0] for c in core], dtype=float)
     ax.loglog(n, [c[1] for c in core], "o-", label="C++ core, step (fiberCoreDriver --bench)")
-    ax.loglog(n, [c[3] for c in core], "d-", label="C++ core, stepBlock")
+    ax.loglog(n, [c[3] for c in core], "d-", label="C++ core, stepBlock (AVX2)")
+    ax.loglog(n, [c[5] for c in core], "v-", label="C++ core, stepBlock (SSE2)")
     ax.loglog(n, [c[2] for c in core], "s-", label="numpy reference")
     if solver:
         ns = np.array([s["n"] for s in solver], dtype=float)
@@ -201,7 +208,8 @@ def main(argv: list[str] | None = None) -> str:
             samples[n][1].append(numpy_bench(n, np_budget))
     core = [(n, C.median(s[0] for s in samples[n][0]), C.median(samples[n][1]),
              C.median(s[1] for s in samples[n][0]),
-             C.median(s[1] / s[0] for s in samples[n][0])) for n in counts]
+             C.median(s[1] / s[0] for s in samples[n][0]),
+             C.median(s[2] for s in samples[n][0])) for n in counts]
 
     solver: list[dict] = []
     parcels: list[dict] = []
@@ -214,7 +222,7 @@ def main(argv: list[str] | None = None) -> str:
             p1, p2, p_steps = (10, 2000, 21) if args.quick else (100, 10000, 41)
             for _ in range(repeats):
                 theirs = parcel_us_maxco1(base, tmp, p1, p2, p_steps)
-                step_us, block_us = cpp_bench(10000, 1)[0]
+                step_us, block_us, _ = cpp_bench(10000, 1)[0]
                 parcels.append(dict(theirs=theirs, step=step_us, block=block_us,
                                     r_step=step_us / theirs, r_block=block_us / theirs))
             for n in s_counts:
@@ -236,15 +244,16 @@ def main(argv: list[str] | None = None) -> str:
     out.append(
         "*C++ step*: `FiberStepper::step` fibre by fibre (what fiberIcoFoam calls today); "
         "*C++ stepBlock*: `FiberStepper::stepBlock` on all fibres of the bench at once "
-        "(4 fibres per group in a structure-of-arrays layout on SSE2 lanes, the x86-64 "
-        "baseline; bit for bit the results of step, with the per-fibre Re_s, joint "
-        "forces and diagnostics), measured in the same process; the ratio formed in "
-        "each repeat.\n")
+        "(4 fibres per group in a structure-of-arrays layout, one SIMD lane per fibre, "
+        "on the path the CPU selects at run time: AVX2 here; bit for bit the results of "
+        "step, with the per-fibre Re_s, joint forces and diagnostics), measured in the "
+        "same process, the ratio formed in each repeat; *SSE2*: stepBlock on its x86-64 "
+        "baseline path (`FOAMFIBER_NO_AVX2=1`, the next process).\n")
     out.append(C.table(
         ["fibres", "segments", "C++ step us / segment-step", "C++ stepBlock us / segment-step",
-         "stepBlock / step", "C++ stepBlock segment-steps / s",
-         "numpy us / segment-step", "numpy / C++ step"],
-        [(n, n * N_SEG, c, b, r, 1e6 / b, p, p / c) for n, c, p, b, r in core]))
+         "stepBlock / step", "stepBlock SSE2 us / segment-step",
+         "C++ stepBlock segment-steps / s", "numpy us / segment-step", "numpy / C++ step"],
+        [(n, n * N_SEG, c, b, r, b2, 1e6 / b, p, p / c) for n, c, p, b, r, b2 in core]))
     out.append("\n" + C.stamp(cmd) + "\n")
     if solver:
         out.append("### 2b. fiberIcoFoam on the 100x100 cavity (flow solved)\n")

@@ -2096,14 +2096,14 @@ void testExtrapolated()
 //- FiberStepper::stepBlock against step fibre by fibre: the same
 //  operations in the same order, so every result is bit for bit that of
 //  step (the reference is the per-fibre step, itself checked against the
-//  literal dense step and numpy above); 11 fibres (two groups of 4, one of
-//  2, one alone), two skipped, for every option stepBlock vectorises and
-//  two it hands to step; no heap allocation after the first call
+//  literal dense step and numpy above); 12 fibres, one skipped (two groups
+//  of 4, a pair, one alone), for every option stepBlock vectorises and two
+//  it hands to step; no heap allocation after the first call
 void testStepBlock()
 {
     std::printf("stepBlock: several fibres at once = step fibre by fibre\n");
     const int N = 7;
-    const int nF = 11;
+    const int nF = 12;
     const double dt = 2e-4;
     const LinearFlow flow = generalFlow();
 
@@ -2182,7 +2182,6 @@ void testStepBlock()
         std::vector<Vec3> r1(r), z1(z), v1(v), w1(w);
         std::vector<unsigned char> skip(nF, 0);
         skip[2] = 1;
-        skip[9] = 1;
 
         std::vector<SegmentFlow> fl(nF*N);
         std::vector<double> Re(nF*N, -1.0), Re1(nF*N, -1.0);
@@ -2268,7 +2267,7 @@ void testStepBlock()
         // The skipped fibres and their outputs are untouched
         report
         (
-            Re[2*N] == -1.0 && X[9*N] == Vec3::Constant(-1.0)
+            Re[2*N] == -1.0 && X[2*N] == Vec3::Constant(-1.0)
          && r[2*N] == r1[2*N],
             std::string("skipped fibres untouched: ") + cs.name, ""
         );

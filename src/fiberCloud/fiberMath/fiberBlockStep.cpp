@@ -13,7 +13,7 @@ Description
     two SSE2 registers (the x86-64 baseline); the kernel is compiled for
     both from fiberBlockKernel.hxx (the AVX2 copy with a function target,
     so the library needs no -march flag and runs on any x86-64). The fibres
-    left over go in pairs (SSE2) and alone (double in place of the pack).
+    left over go in pairs (SSE2) and the last one alone through step.
 
     Every lane performs exactly the operations of FiberStepper::stepOnce on
     one fibre, in the same order, and no path contracts a * b + c into an
@@ -137,23 +137,6 @@ void stepPairSse2
     stepLanes<Pack<v2d, 1>>(opts, in, dt, blk, fib, work);
 }
 
-//- One fibre
-#if defined(__GNUC__)
-__attribute__((noinline))
-#endif
-void stepOneFibre
-(
-    const ModelOptions& opts,
-    const FiberStepInput& in,
-    const double dt,
-    const FiberBlock& blk,
-    const int* fib,
-    double* work
-)
-{
-    baseline::stepLanes<double>(opts, in, dt, blk, fib, work);
-}
-
 #if defined(FOAMFIBER_AVX2)
 //- The kernel for groups of 4 fibres, one AVX2 register per value
 //  (without FMA: the same roundings as the other paths)
@@ -196,6 +179,51 @@ GroupKernel groupKernel(int& width)
 #endif
     width = 4;
     return stepGroupSse2;
+}
+
+//- Fibre f of a block by FiberStepper::step, its results into the block's
+//  outputs
+void stepFibre
+(
+    FiberStepper& stepper,
+    const FiberStepInput& in,
+    const double dt,
+    const FiberBlock& blk,
+    const int f
+)
+{
+    const int N = in.N;
+    const int o = f*N;
+    FiberStepInput one(in);
+    one.flow = blk.flow + o;
+    if (in.Fext)
+    {
+        one.Fext = in.Fext + f*blk.forceStride;
+    }
+    if (in.Text)
+    {
+        one.Text = in.Text + f*blk.forceStride;
+    }
+    const StepDiagnostics d = stepper.step
+    (
+        one, dt, FiberStateView(blk.r + o, blk.z + o, blk.v + o, blk.w + o)
+    );
+    if (blk.diag)
+    {
+        blk.diag[f] = d;
+    }
+    for (int i = 0; i < N; ++i)
+    {
+        if (blk.Re)
+        {
+            blk.Re[o + i] = stepper.reynolds(i);
+        }
+        if (blk.jointForce)
+        {
+            blk.jointForce[o + i] =
+                i + 1 < N ? stepper.jointForce(i + 1) : Vec3(Vec3::Zero());
+        }
+    }
 }
 
 } // End anonymous namespace
@@ -254,43 +282,11 @@ void FiberStepper::stepBlock
     if (!blockSteppable())
     {
         // Fibre by fibre
-        FiberStepInput one(in);
         for (int f = 0; f < nF; ++f)
         {
-            if (blk.skip && blk.skip[f])
+            if (!(blk.skip && blk.skip[f]))
             {
-                continue;
-            }
-            const int o = f*N;
-            one.flow = blk.flow + o;
-            if (in.Fext)
-            {
-                one.Fext = in.Fext + f*blk.forceStride;
-            }
-            if (in.Text)
-            {
-                one.Text = in.Text + f*blk.forceStride;
-            }
-            const StepDiagnostics d = step
-            (
-                one, dt,
-                FiberStateView(blk.r + o, blk.z + o, blk.v + o, blk.w + o)
-            );
-            if (blk.diag)
-            {
-                blk.diag[f] = d;
-            }
-            for (int i = 0; i < N; ++i)
-            {
-                if (blk.Re)
-                {
-                    blk.Re[o + i] = reynolds(i);
-                }
-                if (blk.jointForce)
-                {
-                    blk.jointForce[o + i] =
-                        i + 1 < N ? jointForce(i + 1) : Vec3(Vec3::Zero());
-                }
+                stepFibre(*this, in, dt, blk, f);
             }
         }
         return;
@@ -350,7 +346,8 @@ void FiberStepper::stepBlock
     }
     for (; l < nFib; ++l)
     {
-        stepOneFibre(opts_, in, dt, blk, fib + l, work);
+        // One fibre left: step itself (the same operations, no gathers)
+        stepFibre(*this, in, dt, blk, fib[l]);
     }
 }
 

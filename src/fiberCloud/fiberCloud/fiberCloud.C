@@ -10,12 +10,131 @@ License
 #include "fvMesh.H"
 #include "Time.H"
 #include "wallPolyPatch.H"
+#include "boundBox.H"
 #include "dictionaryChecks.H"
 
 #include <algorithm>
 #include <cfenv>
 #include <chrono>
 #include <cmath>
+
+// * * * * * * * * * * * * * * * Local Functions * * * * * * * * * * * * * * //
+
+namespace
+{
+
+// A cell near any point of the mesh, for the start of the locate walk of a
+// fibre's first segment at start-up: a grid of bins over the bounding box
+// of the mesh, about one bin per cell, each holding a cell whose centre
+// lies in it; the empty bins take the cell of a neighbouring bin (breadth
+// first). The walk from it is a few cells long, where a walk from the
+// previous fibre (placement box puts fibres anywhere) crosses the mesh.
+// The walk ends in the cell holding the point whatever its start (convex
+// cells; a point on a face may end in either cell).
+class startCells
+{
+    Foam::point lo_;
+    Foam::scalar inv_[3];
+    Foam::label n_[3];
+    Foam::labelList cell_;
+
+    Foam::label bin(const Foam::point& p, const int k) const
+    {
+        const Foam::scalar x = (p[k] - lo_[k])*inv_[k];
+        return x <= 0 ? 0 : x >= n_[k] ? n_[k] - 1 : Foam::label(x);
+    }
+
+public:
+
+    explicit startCells(const Foam::polyMesh& mesh)
+    {
+        using namespace Foam;
+        const label nCells = mesh.nCells();
+        if (nCells == 0)
+        {
+            n_[0] = n_[1] = n_[2] = 0;
+            return;
+        }
+        const boundBox bb(mesh.points(), false);
+        const vector span = bb.span();
+        lo_ = bb.min();
+        // Bin side h: volume of the box / nCells, the zero spans left out
+        scalar vol = 1;
+        label dims = 0;
+        for (int k = 0; k < 3; ++k)
+        {
+            if (span[k] > 0)
+            {
+                vol *= span[k];
+                ++dims;
+            }
+        }
+        const scalar h = dims ? std::pow(vol/nCells, 1.0/dims) : 1;
+        label nBins = 1;
+        for (int k = 0; k < 3; ++k)
+        {
+            n_[k] = span[k] > 0 ? max(label(1), label(span[k]/h)) : 1;
+            n_[k] = min(n_[k], label(1024));
+            inv_[k] = span[k] > 0 ? n_[k]/span[k] : 0;
+            nBins *= n_[k];
+        }
+        cell_.setSize(nBins, -1);
+        const vectorField& C = mesh.cellCentres();
+        DynamicList<label> queue(nBins);
+        forAll(C, celli)
+        {
+            const point& c = C[celli];
+            const label b =
+                bin(c, 0) + n_[0]*(bin(c, 1) + n_[1]*bin(c, 2));
+            if (cell_[b] < 0)
+            {
+                cell_[b] = celli;
+                queue.append(b);
+            }
+        }
+        for (label q = 0; q < queue.size(); ++q)
+        {
+            const label b = queue[q];
+            const label i = b % n_[0];
+            const label j = (b/n_[0]) % n_[1];
+            const label k = b/(n_[0]*n_[1]);
+            const label nb[6][3] =
+            {
+                {i-1, j, k}, {i+1, j, k}, {i, j-1, k},
+                {i, j+1, k}, {i, j, k-1}, {i, j, k+1}
+            };
+            for (const auto& c : nb)
+            {
+                if
+                (
+                    c[0] >= 0 && c[0] < n_[0] && c[1] >= 0 && c[1] < n_[1]
+                 && c[2] >= 0 && c[2] < n_[2]
+                )
+                {
+                    const label o = c[0] + n_[0]*(c[1] + n_[1]*c[2]);
+                    if (cell_[o] < 0)
+                    {
+                        cell_[o] = cell_[b];
+                        queue.append(o);
+                    }
+                }
+            }
+        }
+    }
+
+    //- A cell near p (-1: the mesh has no cells)
+    Foam::label operator()(const Foam::point& p) const
+    {
+        if (cell_.empty())
+        {
+            return -1;
+        }
+        return cell_[bin(p, 0) + n_[0]*(bin(p, 1) + n_[1]*bin(p, 2))];
+    }
+};
+
+} // End anonymous namespace
+
 
 // * * * * * * * * * * * * * Private Member Functions  * * * * * * * * * * * //
 
@@ -39,6 +158,8 @@ void Foam::fiberCloud::read(const dictionary& dict)
     writeLog_ = settings_->writeLog();
 
     // The fibre sets
+    typedef std::chrono::steady_clock clock;
+    const auto tStart = clock::now();
     const Time& runTime = mesh_.time();
     const bool restart = stateExists(runTime.timeName());
     const dictionary& setsDict = dict.subDict("fiberSets");
@@ -73,12 +194,14 @@ void Foam::fiberCloud::read(const dictionary& dict)
     yOld_.assign(anyFrames_ ? maxSeg : 0, foamfiber::Vec3::Zero());
     cellOld_.setSize(maxN, -1);
 
+    const auto tSets = clock::now();
+
     // Locate every segment; a fibre must start inside the mesh. Each
     // centre is found by a walk from the previous segment's cell, the first
-    // segment from the first segment of the fibre before (cell 0 at first):
-    // the octree of the cells (expensive to build: a third of the start-up
-    // on the cavity tutorial) is built only if a walk leaves the mesh
-    label previousFirst = mesh_.nCells() ? 0 : -1;
+    // segment from a cell near it (startCells): the octree of the cells
+    // (expensive to build: a third of the start-up on the cavity tutorial)
+    // is built only if a walk leaves the mesh
+    const startCells nearCell(mesh_);
     for (fiberSet& s : sets_)
     {
         for (label f = 0; f < s.nFibers(); ++f)
@@ -91,13 +214,9 @@ void Foam::fiberCloud::read(const dictionary& dict)
                 label exitFace = -1;
                 const label c = locate
                 (
-                    p, i == 0 ? previousFirst : s.cells()[f*N + i - 1],
+                    p, i == 0 ? nearCell(p) : s.cells()[f*N + i - 1],
                     exitFace
                 );
-                if (i == 0 && c >= 0)
-                {
-                    previousFirst = c;
-                }
                 if (c < 0)
                 {
                     FatalIOErrorInFunction(setsDict)
@@ -111,6 +230,8 @@ void Foam::fiberCloud::read(const dictionary& dict)
             }
         }
     }
+
+    const auto tLocate = clock::now();
 
     // Initial velocities from the flow
     flow_->update(needGradient_);
@@ -135,6 +256,16 @@ void Foam::fiberCloud::read(const dictionary& dict)
             }
         }
     }
+
+    // The start-up phases (benchmarks/startup_output.py reads this line)
+    const auto tEnd = clock::now();
+    auto sec = [](const clock::duration d)
+    {
+        return std::chrono::duration<double>(d).count();
+    };
+    Info<< "    fiberCloud start-up: sets " << sec(tSets - tStart)
+        << " s, locate " << sec(tLocate - tSets) << " s, flow and initial"
+        << " velocities " << sec(tEnd - tLocate) << " s" << endl;
 }
 
 
@@ -636,10 +767,21 @@ void Foam::fiberCloud::write() const
     {
         return;
     }
+    typedef std::chrono::steady_clock clock;
+    const auto t0 = clock::now();
     writeStateTo(mesh_.time().timePath());
+    const auto t1 = clock::now();
     if (writeVTK_)
     {
         writeVTK(mesh_.time().timeName());
+    }
+    if (writeLog_)
+    {
+        // benchmarks/startup_output.py reads this line
+        const auto t2 = clock::now();
+        Info<< "fiberCloud: wrote " << mesh_.time().timeName() << ": state "
+            << std::chrono::duration<double>(t1 - t0).count() << " s, VTK "
+            << std::chrono::duration<double>(t2 - t1).count() << " s" << endl;
     }
 }
 

@@ -9,10 +9,13 @@ Description
     cycle: start, restart, faults").
 
     A written state is <time>/lagrangian/<cloudName>/ (one value per
-    segment in every field file, 17 significant digits, the time's
-    writeFormat and writeCompression) and, written last, the state
-    dictionary <time>/uniform/<cloudName>State (ascii, uncompressed, put in
-    place by a rename so that it is either whole or absent):
+    segment in every field file, 17 significant digits whatever
+    writePrecision so that a restart continues bit for bit, the time's
+    writeFormat and writeCompression; the legacy positions file, read by
+    ParaView only, ascii at writePrecision with writeCompression) and,
+    written last, the state dictionary <time>/uniform/<cloudName>State
+    (ascii, uncompressed, put in place by a rename so that it is either
+    whole or absent):
     \verbatim
     stateVersion    2;
     sets            (horizontal vertical);  // set names, in setId order
@@ -101,6 +104,12 @@ public:
         old_(Foam::IOstream::defaultPrecision())
     {
         Foam::IOstream::defaultPrecision(std::max(p, old_));
+    }
+
+    //- The default precision before the guard (the case's writePrecision)
+    unsigned previous() const
+    {
+        return old_;
     }
 
     ~precisionGuard()
@@ -725,11 +734,14 @@ void Foam::fiberCloud::writeStateTo(const fileName& timeDir) const
         writeFieldFile(io(f.first), f.second, dir, fmt, cmp);
     }
 
-    // Legacy positions "(x y z) celli", which ParaView's reader needs
+    // Legacy positions "(x y z) celli", which ParaView's reader needs: for
+    // display only (a restart reads centre), so ascii at the case's
+    // writePrecision and with its writeCompression (positions.gz)
     {
         const vectorField& centre = fields.vectors[0].second;
         const fileName file(dir/"positions");
-        OFstream os(file);
+        OFstream os(file, IOstream::ASCII, IOstream::currentVersion, cmp);
+        os.precision(guard.previous());
         if (!os.good() || !io("positions").writeHeader(os, "Cloud<passiveParticle>"))
         {
             writeFailed(file);

@@ -418,6 +418,26 @@ void Foam::fiberSet::relativeRotations
 }
 
 
+void Foam::fiberSet::reserveFibers(const label nF)
+{
+    const std::size_t n = std::size_t(nF)*N_;
+    r_.reserve(n);
+    z_.reserve(n);
+    v_.reserve(n);
+    w_.reserve(n);
+    if (hasFrames())
+    {
+        y_.reserve(n);
+        if (initialEquilibrium())
+        {
+            theta0_.reserve(n);
+        }
+    }
+    fiberIds_.setCapacity(nF);
+    status_.setCapacity(nF);
+}
+
+
 void Foam::fiberSet::appendFiber
 (
     const std::vector<foamfiber::Vec3>& r,
@@ -580,6 +600,7 @@ void Foam::fiberSet::createFibers(const dictionary& dict, const Time& runTime)
                 << " not used (no elasticJoints)" << endl;
         }
         const label nF = values.size()/perFiber;
+        reserveFibers(nF);
         std::vector<Vec3> r(N_), z(N_), y(cols == 9 && hasFrames() ? N_ : 0);
         for (label f = 0; f < nF; ++f)
         {
@@ -731,6 +752,7 @@ void Foam::fiberSet::createFibers(const dictionary& dict, const Time& runTime)
         centres = fiberInput::get<List<vector>>(pl, "points");
     }
 
+    reserveFibers(centres.size());
     std::vector<Vec3> r(N_);
     for (const vector& c : centres)
     {

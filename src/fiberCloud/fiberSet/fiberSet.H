@@ -274,6 +274,10 @@ private:
         //- Build the initial fibres from shape and placement
         void createFibers(const dictionary& dict, const Time& runTime);
 
+        //- Room for nF fibres in the per-segment and per-fibre arrays
+        //  (placement: one allocation each, not a doubling per append)
+        void reserveFibers(const label nF);
+
         //- Append one fibre given its centres and axes, and its frame axes
         //  y (orthonormalised against z) or, if y is empty and the set
         //  has frames, parallel-transported frames (section 9.1)

@@ -1,0 +1,242 @@
+"""Start-up and output of large clouds: 1e4 to 1e6 fibres in the 100x100 cavity.
+
+Straight fibres of 7 segments, ``placement box`` in the mid-plane of the cavity
+(``_cavity.write_fibres``, frozen spun-up flow, cellPoint U, initial velocity
+from the fluid). For each fibre count:
+
+start-up
+    ``fiberIcoFoam`` with ``endTime 0`` (no step, nothing written: the start time
+    is never written): wall time from the process start to the arrival of the
+    ``Starting time loop`` line (mesh, fields, cloud), and the cloud's phases
+    from its ``fiberCloud start-up`` log line (``sets``: placement and arrays,
+    ``locate``: every segment centre located, ``flow``: the carrier flow and the
+    initial velocities); max RSS of the process (``wait4``).
+per write
+    one flow step writing that step, in each output format (``writeFormat``
+    ascii, binary, ascii with ``writeCompression on``; OpenFOAM turns
+    compression off for binary): size of
+    ``<time>/lagrangian/fiberCloud`` (every field file and ``positions``), the
+    cloud's write time (``fiberCloud: wrote`` log line: ``state`` = every field
+    file, ``positions`` and the state dictionary; ``VTK`` = the ``.vtp``, the
+    same in every format), and the time of ``foamfiber.read_results`` on that
+    time (median of ``--repeats``). The VTK row gives the ``.vtp`` size.
+restart exactness
+    on 1000 fibres: two steps, written at both; restarted from the first
+    written time, the second step's fields against the uninterrupted run
+    (max |difference| of centre, axis, U; 0 is bit for bit). ``ascii at
+    writePrecision 6`` is the 17-digit ascii state rewritten with 6 significant
+    digits (what honouring writePrecision for the state would give).
+
+Run: ``.venv/bin/python benchmarks/startup_output.py [--quick] [--fibres 10000 100000 1000000]``
+(--quick: 1e4 and 1e5 fibres, one read repeat). About 3 min at 1e6 on 2 cores.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import re
+import shutil
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+import _cavity as K  # noqa: E402
+import _common as C  # noqa: E402
+
+from foamfiber._results import read_field, read_results  # noqa: E402
+
+RESULTS: dict[str, object] = {}
+
+# binary with writeCompression on: OpenFOAM's Time writes it uncompressed
+FORMATS = (("ascii", "off"), ("binary", "off"), ("ascii", "on"))
+FIELDS = ("centre", "axis", "U")
+
+
+def _run_timed(cmd: list[str], cwd: Path) -> tuple[float, float, int, str]:
+    """(seconds to `Starting time loop`, seconds in all, max RSS [kB], stdout)."""
+    env = C.foam_env()
+    t0 = time.perf_counter()
+    with open(os.devnull, "rb") as null:
+        p = subprocess.Popen(cmd, cwd=cwd, env=env, stdin=null, stdout=subprocess.PIPE,
+                             stderr=subprocess.STDOUT, text=True, bufsize=1)
+        assert p.stdout is not None
+        t_loop = float("nan")
+        lines = []
+        for ln in p.stdout:
+            if ln.startswith("Starting time loop") and t_loop != t_loop:
+                t_loop = time.perf_counter() - t0
+            lines.append(ln)
+        _, status, ru = os.wait4(p.pid, 0)
+    total = time.perf_counter() - t0
+    out = "".join(lines)
+    if os.waitstatus_to_exitcode(status) != 0:
+        raise RuntimeError(f"{' '.join(cmd)} failed in {cwd}:\n{out[-3000:]}")
+    return t_loop, total, int(ru.ru_maxrss), out
+
+
+def _control(case: Path, **entries: str) -> None:
+    cd = case / "system" / "controlDict"
+    for k, v in entries.items():
+        C.set_foam_entry(cd, k, v)
+
+
+def _vtk_on(case: Path) -> None:
+    p = case / "constant" / "fiberCloudProperties"
+    p.write_text(p.read_text().replace("vtk false;", "vtk true;"))
+
+
+def _dir_size(d: Path) -> int:
+    return sum(f.stat().st_size for f in d.iterdir() if f.is_file())
+
+
+def startup(base: Path, tmp: Path, n: int) -> dict[str, float]:
+    case = K.new_case(base, tmp / f"start{n}", 1)
+    K.write_fibres(case, n, frozen=True)
+    _control(case, endTime="0")
+    t_loop, _, rss, out = _run_timed(["fiberIcoFoam"], case)
+    m = re.search(r"fiberCloud start-up: sets (\S+) s, locate (\S+) s, flow and initial"
+                  r" velocities (\S+) s", out)
+    if not m:
+        raise RuntimeError(f"no start-up line in the log of {case}")
+    shutil.rmtree(case)
+    return {"n": n, "startup": t_loop, "sets": float(m.group(1)),
+            "locate": float(m.group(2)), "flow": float(m.group(3)), "rss": rss / 1024}
+
+
+def writes(base: Path, tmp: Path, n: int, repeats: int) -> list[dict[str, object]]:
+    rows: list[dict[str, object]] = []
+    vtk: dict[str, object] = {}
+    for fmt, cmp in FORMATS:
+        case = K.new_case(base, tmp / f"write{n}_{fmt}_{cmp}", 1)
+        K.write_fibres(case, n, frozen=True)
+        _vtk_on(case)
+        _control(case, writeFormat=fmt, writeCompression=cmp, writePrecision="6",
+                 writeInterval="1")
+        _, _, _, out = _run_timed(["fiberIcoFoam"], case)
+        m = re.search(r"fiberCloud: wrote (\S+): state (\S+) s, VTK (\S+) s", out)
+        if not m:
+            raise RuntimeError(f"no write line in the log of {case}")
+        t_name = m.group(1)
+        lag = case / t_name / "lagrangian" / "fiberCloud"
+        size = _dir_size(lag)
+        reads = []
+        for _ in range(repeats):
+            t0 = time.perf_counter()
+            read_results(case, times=[t_name])
+            reads.append(time.perf_counter() - t0)
+        rows.append({"format": f"{fmt}{' compressed' if cmp == 'on' else ''}",
+                     "size": size / 1e6, "write": float(m.group(2)),
+                     "read": C.median(reads)})
+        vtp = next((case / "VTK" / "fiberCloud").glob("*.vtp"))
+        vtk = {"format": "VTK (.vtp, raw appended binary)", "size": vtp.stat().st_size / 1e6,
+               "write": float(m.group(3)), "read": float("nan")}
+        shutil.rmtree(case)
+    rows.append(vtk)
+    return rows
+
+
+def _rewrite_ascii(folder: Path, digits: int) -> None:
+    """Rewrite the floating-point fields of an ascii state with `digits` digits."""
+    num = re.compile(r"-?\d+\.\d*(?:e[-+]?\d+)?|-?\d+e[-+]?\d+")
+    for name in ("centre", "axis", "U", "omega", "jointForce", "d", "l", "Re"):
+        p = folder / name
+        txt = p.read_text()
+        j = txt.index("}", txt.index("FoamFile")) + 1      # the body after the header
+        body = num.sub(lambda m: f"{float(m.group(0)):.{digits}g}", txt[j:])
+        p.write_text(txt[:j] + body)
+
+
+def restart_exactness(base: Path, tmp: Path, n: int) -> list[tuple[str, float]]:
+    rows = []
+    dt = K.DT
+    t1, t2 = f"{dt:g}", f"{2 * dt:g}"
+    for label, fmt, cmp, digits in (("ascii (17 digits)", "ascii", "off", 0),
+                                    ("ascii at writePrecision 6", "ascii", "off", 6),
+                                    ("binary", "binary", "off", 0),
+                                    ("ascii compressed", "ascii", "on", 0)):
+        full = K.new_case(base, tmp / f"restart_{fmt}_{cmp}_{digits}", 2)
+        K.write_fibres(full, n, frozen=True)
+        _control(full, writeFormat=fmt, writeCompression=cmp, writeInterval="1")
+        C.run(["fiberIcoFoam"], cwd=full)
+        part = tmp / f"{full.name}_restarted"
+        if part.exists():
+            shutil.rmtree(part)
+        shutil.copytree(full, part)
+        shutil.rmtree(part / t2)
+        if digits:
+            _rewrite_ascii(part / t1 / "lagrangian" / "fiberCloud", digits)
+        _control(part, startFrom="latestTime")
+        C.run(["fiberIcoFoam"], cwd=part)
+        dev = 0.0
+        for f in FIELDS:
+            a = read_field(next((full / t2 / "lagrangian" / "fiberCloud").glob(f + "*")))
+            b = read_field(next((part / t2 / "lagrangian" / "fiberCloud").glob(f + "*")))
+            dev = max(dev, float(np.max(np.abs(a - b))))
+        rows.append((label, dev))
+        shutil.rmtree(full)
+        shutil.rmtree(part)
+    return rows
+
+
+def main(argv: list[str] | None = None) -> str:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--quick", action="store_true", help="1e4 and 1e5 fibres, 1 read repeat")
+    ap.add_argument("--fibres", type=int, nargs="+", default=None)
+    ap.add_argument("--repeats", type=int, default=3, help="read_results repeats")
+    args = ap.parse_args(argv)
+    counts = args.fibres or ([10000, 100000] if args.quick else [10000, 100000, 1000000])
+    repeats = 1 if args.quick else args.repeats
+    tmp = Path(tempfile.mkdtemp(prefix="startup_output_"))
+    try:
+        base = K.spin_up(tmp, 0.1)
+        starts = [startup(base, tmp, n) for n in counts]
+        outs = {n: writes(base, tmp, n, repeats) for n in counts}
+        exact = restart_exactness(base, tmp, 1000)
+    finally:
+        shutil.rmtree(tmp, ignore_errors=True)
+    RESULTS["startup"] = starts
+    RESULTS["writes"] = outs
+    RESULTS["restart"] = exact
+
+    text = ["## 8. Start-up and output of large clouds\n",
+            "Straight fibres of 7 segments placed `box` in the 100x100 cavity (frozen spun-up "
+            "flow, cellPoint U, initial velocity from the fluid), `benchmarks/startup_output.py`. "
+            "*Start-up*: `fiberIcoFoam` with `endTime 0` (no step; nothing is written at the start "
+            "time), seconds from the process start to `Starting time loop`, and the cloud's phases "
+            "from its start-up log line; max RSS of that process.\n",
+            C.table(["fibres", "start-up [s]", "sets [s]", "locate [s]", "flow, initial U [s]",
+                     "max RSS [MB]"],
+                    [(s["n"], C.fmt(s["startup"]), C.fmt(s["sets"]), C.fmt(s["locate"]),
+                      C.fmt(s["flow"]), f"{s['rss']:.0f}") for s in starts]),
+            "",
+            "*Per write* (one step, written): size of `<time>/lagrangian/fiberCloud` (every field "
+            "file and `positions`), the cloud's write time (state: field files, `positions`, state "
+            "dictionary), and `foamfiber.read_results` of that time (median). Ascii field files "
+            "have 17 significant digits whatever `writePrecision` (6 here; it applies to "
+            "`positions`, which only ParaView reads). The VTK row: the `.vtp` of the same write.\n"]
+    for n in counts:
+        text.append(f"**{n} fibres** ({7 * n} segments)\n")
+        text.append(C.table(["output", "size [MB]", "write [s]", "read_results [s]"],
+                            [(r["format"], C.fmt(r["size"]), C.fmt(r["write"]),
+                              "-" if r["read"] != r["read"] else C.fmt(r["read"]))
+                             for r in outs[n]]))
+        text.append("")
+    text.append("*Restart exactness* (1000 fibres, two steps written at both; restarted from the "
+                "first, the second step's centre, axis and U against the uninterrupted run):\n")
+    text.append(C.table(["state written as", "max abs difference", "bit for bit"],
+                        [(name, f"{d:.3g}", "yes" if d == 0 else "no") for name, d in exact]))
+    text.append("")
+    text.append(C.stamp(C.command_line()))
+    out = "\n".join(text) + "\n"
+    print(out)
+    return out
+
+
+if __name__ == "__main__":
+    main()

@@ -1,27 +1,11 @@
-"""Fibre results of a case as numpy arrays.
+"""Fibre results of a case as numpy arrays, grouped by fibre set.
 
-fiberIcoFoam writes, at every write time, the state of every segment to
-``<time>/lagrangian/<cloud>/`` (fields ``centre``, ``axis``, ``U``, ``omega``,
-``jointForce``, ``setId``, ``fiberId``, ``segmentId``, ``status``, ``d``, ``l``,
-``Re``, ordered fibre-major within each set; with elastic joints also ``y``,
-``jointMoment`` and, with ``equilibrium initial``, ``theta0``) and the set
-names to ``<time>/uniform/<cloud>State``. This module reads them back, grouped by fibre
-set: one time with :func:`read_state` (shapes ``(F, N, ...)`` for ``F`` fibres of
-``N`` segments), every written time with :func:`read_results` (shapes
-``(T, F, N, ...)``) and derived quantities (end-to-end length, orientation,
-joint gaps, energies).
-
-Fibres that disappear
----------------------
-With ``wallInteraction remove`` (or a fibre escaping through an open
-boundary) a set loses fibres during a run. :func:`read_results` keeps ``F``
-constant: the fibres are the union over the written times of the fibre
-identifiers (``fiberId``, unique within a set, never reused), sorted, and a
-fibre absent at a time has NaN in every float array there, ``status`` -1 and
-``present`` False. Reductions over fibres should therefore use ``numpy.nan*``
-functions (``np.nanmean``, ``np.nansum``) or the ``present`` mask.
-
-Units: SI throughout (m, m/s, 1/s, N, J, kg); angles in radians.
+The solver's ``<time>/lagrangian/<cloud>/`` fields and ``uniform/<cloud>State``
+read back: one time with :func:`read_state` (shapes ``(F, N, ...)``), every
+written time with :func:`read_results` (``(T, F, N, ...)``) and derived
+quantities. ``F`` is the union of the fibre identifiers over the times; a fibre
+absent at a time (removed, escaped) is NaN there, ``status`` -1, ``present``
+False (python/README.md, "Results"). SI units, angles in radians.
 """
 
 from __future__ import annotations
@@ -100,25 +84,9 @@ def _complete(time_dir: Path, cloud: str) -> bool:
 
 
 def written_times(case: str | os.PathLike[str], cloud: str = "fiberCloud") -> list[str]:
-    """Return the names of the time folders holding a complete fibre state, by time.
+    """Return the names of the time folders of ``case`` with a complete fibre state, by time.
 
-    The solver does not write into the start time (OpenFOAM's convention):
-    the first name is the first written time, not the start time (see
-    :func:`initial_state_root` for the state at the start).
-
-    Parameters
-    ----------
-    case
-        Case folder (or a folder holding time folders, such as
-        :func:`initial_state_root`).
-    cloud
-        Cloud name.
-
-    Returns
-    -------
-    list of str
-        Time folder names, ascending in time.
-
+    Not the start time (the solver writes none there; see :func:`initial_state_root`).
     """
     out = []
     for p in Path(case).iterdir():
@@ -132,25 +100,10 @@ def written_times(case: str | os.PathLike[str], cloud: str = "fiberCloud") -> li
 
 
 def initial_state_root(case: str | os.PathLike[str], cloud: str = "fiberCloud") -> Path:
-    """Return the folder where ``checkFiberCloud -writeInitialState`` writes the initial state.
+    """Return ``<case>/postProcessing/<cloud>/initialState``, for ``-writeInitialState``.
 
-    ``<case>/postProcessing/<cloud>/initialState``: it holds a folder named
-    by the start time, laid out as a written time folder, so that
-    ``read_state(case, start, root=initial_state_root(case))`` reads the
-    cloud as constructed at the start, before any step.
-
-    Parameters
-    ----------
-    case
-        Case folder.
-    cloud
-        Cloud name.
-
-    Returns
-    -------
-    Path
-        The folder (it need not exist).
-
+    ``checkFiberCloud`` writes there a time folder named by the start time:
+    ``read_state(case, start, root=initial_state_root(case))`` reads it.
     """
     return Path(case) / "postProcessing" / cloud / "initialState"
 
@@ -256,57 +209,57 @@ def _foamlib_field(path: Path) -> NDArray[np.float64] | NDArray[np.int64]:
     return v.astype(np.int64) if v.dtype.kind in "iu" else v.astype(np.float64)
 
 
+def _segment_ends(
+    centre: NDArray[np.float64], axis: NDArray[np.float64], length: NDArray[np.float64]
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    half = 0.5 * length[:, None] * axis
+    return centre - half, centre + half
+
+
+def _joints(start: NDArray[np.float64], end: NDArray[np.float64]) -> NDArray[np.float64]:
+    inner = 0.5 * (end[..., :-1, :] + start[..., 1:, :])
+    return np.concatenate([start[..., :1, :], inner, end[..., -1:, :]], axis=-2)
+
+
+def _joint_gaps(start: NDArray[np.float64], end: NDArray[np.float64]) -> NDArray[np.float64]:
+    return np.asarray(np.linalg.norm(start[..., 1:, :] - end[..., :-1, :], axis=-1))
+
+
 @dataclass(frozen=True)
 class FiberSetState:
-    """State of one fibre set at one time.
+    """State of one fibre set at one time (``F`` fibres of ``N`` segments).
 
     Attributes
     ----------
-    name
+    name : str
         Set name (its keyword in ``fiberSets``).
-    fiber_id
-        Identifier of each fibre within the set, shape ``(F,)``.
-    status
-        0 free, 1 stuck at a wall, shape ``(F,)``.
-    centre
-        Segment centres of mass [m], shape ``(F, N, 3)``.
-    axis
-        Unit segment axes (start to end point), shape ``(F, N, 3)``.
-    velocity
-        Segment velocities [m/s] (field ``U``), shape ``(F, N, 3)``.
-    omega
-        Segment angular velocities [1/s], shape ``(F, N, 3)``.
-    joint_force
-        Connectivity force at each segment's end point [N], shape ``(F, N, 3)``
-        (zero for the last segment).
-    reynolds
-        Segment Reynolds number of the last step, shape ``(F, N)``.
-    d
-        Segment diameters [m], shape ``(N,)``.
-    length
-        Segment lengths [m], shape ``(N,)``.
-    frame_y
-        Second material axis ``y`` of each segment's frame ``[y x z, y, z]``
-        (docs/model.md 9.1) [-], shape ``(F, N, 3)``; None when the field ``y``
-        is not written (sets without elastic joints).
-    joint_moment
-        Elastic joint moment ``Y_j`` of joint ``j`` (between segments ``j-1``
-        and ``j``, acting as ``+Y_j`` on ``j-1`` and ``-Y_j`` on ``j``), stored
-        on segment ``j`` [N m], shape ``(F, N, 3)``, zero on segment 0; None when
-        not written.
-    theta0
-        Equilibrium rotation vector ``theta0_j`` of joint ``j`` in the material
-        frame of segment ``j-1`` (``equilibrium initial``), stored on segment
-        ``j`` [rad], shape ``(F, N, 3)``, zero on segment 0; None when not written.
-    anchor_force
-        Reaction ``X_0`` at the pinned start point (``startEnd pinned``) [N],
-        shape ``(F, N, 3)``, zero except on segment 0; None when not written.
-    n_removed
-        Fibres of the set removed at walls (``wallInteraction remove``) up to
-        this time, from the state dictionary's counter ``nRemoved``.
-    n_escaped
-        Fibres of the set that left the domain through an open boundary up to
-        this time (counter ``nEscaped``).
+    fiber_id, status : ndarray of int, shape (F,)
+        Fibre identifiers; 0 free, 1 stuck at a wall.
+    centre, axis : ndarray, shape (F, N, 3)
+        Segment centres of mass [m]; unit axes, start to end point [-].
+    velocity, omega : ndarray, shape (F, N, 3)
+        Segment velocities [m/s] (field ``U``); angular velocities [1/s].
+    joint_force : ndarray, shape (F, N, 3)
+        Connectivity force at each segment's end point [N] (zero on the last).
+    reynolds : ndarray, shape (F, N)
+        Segment Reynolds number of the last step [-].
+    d, length : ndarray, shape (N,)
+        Segment diameters and lengths [m].
+    frame_y : ndarray, shape (F, N, 3), or None
+        Second frame axis ``y`` of each segment (docs/model.md 9.1) [-].
+    joint_moment : ndarray, shape (F, N, 3), or None
+        Elastic moment ``Y_j`` of joint ``j`` (``+Y_j`` on segment ``j-1``,
+        ``-Y_j`` on ``j``), stored on segment ``j``, zero on 0 [N m].
+    theta0 : ndarray, shape (F, N, 3), or None
+        Equilibrium rotation ``theta0_j`` in the frame of segment ``j-1``
+        (``equilibrium initial``), stored on segment ``j`` [rad].
+    anchor_force : ndarray, shape (F, N, 3), or None
+        Reaction ``X_0`` at a pinned start, on segment 0 [N].
+    n_removed, n_escaped : int
+        Fibres removed at walls and escaped through open boundaries up to
+        this time (``nRemoved``, ``nEscaped`` of the state dictionary).
+
+    The optional fields are None when not written (sets without elastic joints).
 
     """
 
@@ -339,25 +292,16 @@ class FiberSetState:
         return int(self.centre.shape[1])
 
     def joints(self) -> NDArray[np.float64]:
-        """Joint points in order along each fibre [m], shape ``(F, N + 1, 3)``.
-
-        Point 0 is the start of segment 0, point ``N`` the end of segment
-        ``N-1``; inner points are the mid-points of the end of segment ``i-1``
-        and the start of segment ``i`` (they coincide when the joints close).
-        """
-        start, end = self.segment_ends()
-        inner = 0.5 * (end[:, :-1] + start[:, 1:])
-        return np.concatenate([start[:, :1], inner, end[:, -1:]], axis=1)
+        """Joint points along each fibre [m], ``(F, N + 1, 3)`` (:meth:`FiberSetSeries.joints`)."""
+        return _joints(*self.segment_ends())
 
     def segment_ends(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         """Start and end point of every segment, ``r -/+ l z / 2`` [m], each ``(F, N, 3)``."""
-        half = 0.5 * self.length[None, :, None] * self.axis
-        return self.centre - half, self.centre + half
+        return _segment_ends(self.centre, self.axis, self.length)
 
     def joint_gaps(self) -> NDArray[np.float64]:
         """Joint gaps ``|P_{i+1} - E_i|`` [m], shape ``(F, N - 1)``."""
-        start, end = self.segment_ends()
-        return np.asarray(np.linalg.norm(start[:, 1:] - end[:, :-1], axis=-1))
+        return _joint_gaps(*self.segment_ends())
 
     def end_to_end(self) -> NDArray[np.float64]:
         """End-to-end length of each fibre [m], shape ``(F,)``."""
@@ -546,80 +490,45 @@ def _optional_blocks(
     return out
 
 
-# --------------------------------------------------------------------------- #
-# every written time
-# --------------------------------------------------------------------------- #
 @dataclass(frozen=True, eq=False)
 class FiberSetSeries:
     """State of one fibre set at every written time, with derived quantities.
 
-    ``T`` written times, ``F`` fibres (constant: see the module documentation
-    for fibres that disappear), ``N`` segments per fibre.
+    ``T`` written times, ``F`` fibres (every one present at some time), ``N``
+    segments. The per-segment arrays are those of :class:`FiberSetState` with
+    a leading time axis, NaN where a fibre is absent.
 
     Attributes
     ----------
-    name
+    name : str
         Set name.
-    times
-        Written times [s], shape ``(T,)``.
-    time_names
-        The time folder names, ``T`` of them.
-    fiber_id
-        Fibre identifiers, sorted, shape ``(F,)``.
-    present
-        Whether fibre ``f`` exists at time ``t``, shape ``(T, F)``.
-    status
-        0 free, 1 stuck, -1 absent, shape ``(T, F)``.
-    centre
-        Segment centres of mass [m], shape ``(T, F, N, 3)`` (NaN where absent).
-    axis
-        Unit segment axes [-], shape ``(T, F, N, 3)``.
-    velocity
-        Segment velocities [m/s], shape ``(T, F, N, 3)``.
-    omega
-        Segment angular velocities [1/s], shape ``(T, F, N, 3)``.
-    joint_force
-        Connectivity force at each segment's end point [N], shape ``(T, F, N, 3)``
-        (zero for the last segment and at the initial time).
-    reynolds
-        Segment Reynolds number ``d |u - v| / nu`` of the last step [-], shape
-        ``(T, F, N)`` (zero at the initial time).
-    d
-        Segment diameters [m], shape ``(N,)``.
-    length
-        Segment lengths [m], shape ``(N,)``.
-    rho
-        Segment densities [kg/m^3], shape ``(N,)``; None when the case has no
-        ``constant/fiberCloudProperties`` to read them from.
-    rho_fluid
-        Fluid density [kg/m^3] (for buoyancy); None when unknown.
-    gravity
-        Gravitational acceleration [m/s^2], shape ``(3,)``, when the set selects
-        ``gravity``; None otherwise.
-    rotational_inertia
+    times : ndarray, shape (T,)
+        Written times [s]; ``time_names`` the folder names.
+    fiber_id : ndarray of int, shape (F,)
+        Fibre identifiers, sorted.
+    present : ndarray of bool, shape (T, F)
+        Whether fibre ``f`` exists at time ``t``.
+    status : ndarray of int, shape (T, F)
+        0 free, 1 stuck, -1 absent.
+    centre, axis, velocity, omega, joint_force : ndarray, shape (T, F, N, 3)
+        [m], [-], [m/s], [1/s], [N] (joint force and ``reynolds`` zero at the
+        initial state).
+    reynolds : ndarray, shape (T, F, N)
+        Segment Reynolds number ``d |u - v| / nu`` [-].
+    d, length : ndarray, shape (N,)
+        Segment diameters and lengths [m].
+    rho : ndarray, shape (N,), or None
+        Segment densities [kg/m^3] (from ``constant/fiberCloudProperties``).
+    rho_fluid : float or None
+        Fluid density [kg/m^3] (buoyancy).
+    gravity : ndarray, shape (3,), or None
+        [m/s^2] when the set selects ``gravity``.
+    rotational_inertia : str
         The set's inertia model (``cylinder``, ``thinRod``, ``none``).
-    frame_y
-        Second frame axis ``y`` of each segment [-], shape ``(T, F, N, 3)``
-        (NaN where absent); None unless the field ``y`` is written at every
-        time (sets with elastic joints; docs/model.md 9.1).
-    joint_moment
-        Joint moment ``Y_j`` stored on segment ``j`` [N m], shape
-        ``(T, F, N, 3)``, zero on segment 0 (see :class:`FiberSetState`); None
-        unless written at every time.
-    theta0
-        Equilibrium rotation vector ``theta0_j`` stored on segment ``j`` [rad],
-        shape ``(T, F, N, 3)``, zero on segment 0 (``equilibrium initial``);
-        None unless written at every time.
-    anchor_force
-        Reaction ``X_0`` at a pinned start point, on segment 0 [N], shape
-        ``(T, F, N, 3)`` (zero on the other segments); None unless written at
-        every time.
-    n_removed
-        Fibres removed at walls up to each time (state counter ``nRemoved``),
-        shape ``(T,)``; None when not known.
-    n_escaped
-        Fibres escaped through open boundaries up to each time (counter
-        ``nEscaped``), shape ``(T,)``; None when not known.
+    frame_y, joint_moment, theta0, anchor_force : ndarray, shape (T, F, N, 3), or None
+        As in :class:`FiberSetState`; None unless written at every time.
+    n_removed, n_escaped : ndarray of int, shape (T,), or None
+        The counters of :class:`FiberSetState` at each time.
 
     """
 
@@ -713,8 +622,7 @@ class FiberSetSeries:
         )
 
     def _ends(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-        half = 0.5 * self.length[:, None] * self.axis
-        return self.centre - half, self.centre + half
+        return _segment_ends(self.centre, self.axis, self.length)
 
     def joints(self) -> NDArray[np.float64]:
         """Points along each fibre [m], shape ``(T, F, N + 1, 3)``.
@@ -723,14 +631,11 @@ class FiberSetSeries:
         ``N-1``, inner points the mid-points of the end of segment ``i-1`` and
         the start of segment ``i``.
         """
-        start, end = self._ends()
-        inner = 0.5 * (end[..., :-1, :] + start[..., 1:, :])
-        return np.concatenate([start[..., :1, :], inner, end[..., -1:, :]], axis=-2)
+        return _joints(*self._ends())
 
     def joint_gaps(self) -> NDArray[np.float64]:
         """Joint gaps ``|P_{i+1} - E_i|`` [m], shape ``(T, F, N - 1)``."""
-        start, end = self._ends()
-        return np.asarray(np.linalg.norm(start[..., 1:, :] - end[..., :-1, :], axis=-1))
+        return _joint_gaps(*self._ends())
 
     def end_to_end_vector(self) -> NDArray[np.float64]:
         """Vector from the start of segment 0 to the end of segment ``N-1`` [m], ``(T, F, 3)``."""
@@ -813,14 +718,12 @@ class Results:
 
     Attributes
     ----------
-    case
+    case : Path
         The case folder.
-    times
-        Written times [s], shape ``(T,)``.
-    time_names
-        Time folder names.
-    sets
-        One :class:`FiberSetSeries` per fibre set, in the order of ``fiberSets``.
+    times : ndarray, shape (T,)
+        Written times [s]; ``time_names`` the folder names.
+    sets : dict of str to FiberSetSeries
+        One per fibre set, in the order of ``fiberSets``.
 
     """
 
@@ -966,15 +869,13 @@ def read_results(
 ) -> Results:
     """Read the fibre state at every written time of a case.
 
-    The solver does not write into the start time (OpenFOAM's convention), so
-    the series begins at the first written time. ``initial=True`` puts the
-    initial state that ``checkFiberCloud -writeInitialState`` writes
-    (:func:`initial_state_root`) in front, for a point at the start.
+    The solver writes nothing at the start time; ``initial=True`` puts the
+    state of ``checkFiberCloud -writeInitialState`` in front.
 
     Parameters
     ----------
     case
-        Case folder (or a folder written by :func:`foamfiber.run_reference`).
+        Case folder.
     cloud
         Cloud name.
     times
@@ -987,9 +888,8 @@ def read_results(
     Returns
     -------
     Results
-        Per fibre set a :class:`FiberSetSeries` of shape ``(T, F, N, ...)``;
-        densities, fluid density, gravity and inertia model are taken from
-        ``constant/fiberCloudProperties`` (for the energies).
+        Per fibre set a :class:`FiberSetSeries` of shape ``(T, F, N, ...)``,
+        with densities, gravity and inertia from ``constant/fiberCloudProperties``.
 
     Raises
     ------

@@ -1,13 +1,8 @@
 """The object API: :class:`FiberCase`, one case folder and what can be done with it.
 
-``FiberCase`` wraps a :class:`foamlib.FoamCase` (its attribute ``foam``) rather
-than subclassing it: foamlib's ``run``, ``clean`` and ``clone`` run the case's
-``Allrun``/``Allclean`` scripts and copy the run output, while a fibre case
-validates with the solver's checker first, copies no output and runs
-``blockMesh`` and the solver itself; a subclass would give ``run`` and
-``clone`` two meanings (and incompatible signatures). Every method is the
-module function of the same meaning (``FiberCase(c).run()`` is
-:func:`foamfiber.run_case`), so scripts can use either.
+It wraps a :class:`foamlib.FoamCase` (``foam``) rather than subclassing it:
+foamlib's ``run`` and ``clone`` run ``Allrun``/``Allclean`` and copy the output,
+which would give them two meanings. Each method is a module function.
 """
 
 from __future__ import annotations
@@ -30,17 +25,7 @@ __all__ = ["FiberCase"]
 
 
 class FiberCase(os.PathLike[str]):
-    """A fiberIcoFoam case folder.
-
-    Parameters
-    ----------
-    path
-        The case folder (it must have ``system/controlDict``).
-
-    Attributes
-    ----------
-    path : Path
-        The resolved folder.
+    """A fiberIcoFoam case folder (``path``, resolved; it must have ``system/controlDict``).
 
     Examples
     --------
@@ -82,7 +67,6 @@ class FiberCase(os.PathLike[str]):
 
         return foamlib.FoamCase(self.path)
 
-    # parameters ----------------------------------------------------------
     def __getitem__(self, key: str) -> Any:
         """Value of one entry, e.g. ``case["flow.G"]`` (:func:`foamfiber.get_parameter`)."""
         return get_parameter(self.path, key)
@@ -98,22 +82,15 @@ class FiberCase(os.PathLike[str]):
         validate: bool = True,
         env: Mapping[str, str] | None = None,
     ) -> list[str]:
-        """Set entries, kept if the checker accepts the case (:func:`foamfiber.set_parameters`).
-
-        Returns the checker's warnings.
-        """
+        """Set entries if the checker accepts them: warnings (:func:`foamfiber.set_parameters`)."""
         return set_parameters(self.path, values, validate=validate, env=env)
 
     def validate(self, *, env: Mapping[str, str] | None = None) -> list[str]:
-        """Check the case with ``checkFiberCloud`` (:func:`foamfiber.validate_case`).
-
-        Returns the warnings; raises :class:`foamfiber.InvalidParameterError`.
-        """
+        """Check the case with ``checkFiberCloud``: warnings (:func:`foamfiber.validate_case`)."""
         from foamfiber._validate import validate_case
 
         return validate_case(self.path, env=env)
 
-    # running -------------------------------------------------------------
     def run(
         self,
         *,
@@ -132,7 +109,6 @@ class FiberCase(os.PathLike[str]):
 
         return run_reference(self.path, **options)
 
-    # results -------------------------------------------------------------
     def results(self, **options: Any) -> Results:
         """Fibre states at the written times (:func:`foamfiber.read_results`)."""
         from foamfiber._results import read_results

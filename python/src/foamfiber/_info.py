@@ -25,33 +25,24 @@ __all__ = ["CaseInfo", "SetInfo", "case_info"]
 
 @dataclass(frozen=True)
 class SetInfo:
-    """One fibre set of a case.
+    """One fibre set of a case (None where it cannot be told or nothing is written).
 
     Attributes
     ----------
     name : str
         Set name.
-    n_segments : int or None
-        Segments per fibre ``N`` (None when the entry is missing or invalid).
-    n_fibers_initial : int or None
-        Fibres the dictionary creates (``count``, the number of ``points``, or
-        the fibres of the shape file); None when it cannot be told.
-    n_fibers_last : int or None
-        Fibres in the last written state; None when nothing is written.
-    n_removed, n_escaped : int or None
-        Fibres removed at walls (``wallInteraction remove``) and escaped
-        through open boundaries up to the last written time, from the
-        counters ``nRemoved`` and ``nEscaped`` of its state dictionary
-        ``uniform/<cloud>State``; None when nothing is written.
-    shape : str
-        ``straight``, ``zigzag`` or ``file``.
-    placement : str
-        ``box``, ``points`` or ``-`` (shape file).
+    n_segments, n_fibers_initial : int or None
+        Segments per fibre; fibres the dictionary creates (``count``, the
+        ``points``, the fibres of the shape file).
+    n_fibers_last, n_removed, n_escaped : int or None
+        At the last written time: fibres, and the counters ``nRemoved``
+        (walls) and ``nEscaped`` (open boundaries) of ``uniform/<cloud>State``.
+    shape, placement : str
+        ``straight``, ``zigzag`` or ``file``; ``box``, ``points`` or ``-``.
     forces : tuple of str
         Selected force terms.
     elastic : str
-        ``E``, ``G`` and the equilibrium of ``elasticJoints`` as text (``""``
-        without elastic joints).
+        ``E``, ``G`` and equilibrium of ``elasticJoints`` as text (or ``""``).
     start_end : str
         ``startEnd``: ``free``, ``pinned`` or ``clamped``.
 
@@ -82,16 +73,12 @@ class CaseInfo:
         ``application`` of the controlDict.
     start_time, end_time, delta_t : float or None
         Time controls [s].
-    flow_type : str or None
-        ``linear`` or ``interpolated`` (None without fibres).
-    flow : dict
-        The ``flow`` dictionary.
+    flow_type, flow : str or None, dict
+        ``linear`` or ``interpolated`` (None without fibres); the ``flow`` dictionary.
     has_mesh : bool
         Whether ``constant/polyMesh`` exists.
-    sets : tuple of SetInfo
-        The fibre sets.
-    written_times : tuple of str
-        Time folders holding a fibre state.
+    sets, written_times : tuple of SetInfo, tuple of str
+        The fibre sets; the time folders holding a fibre state.
 
     """
 
@@ -199,22 +186,8 @@ def _initial_count(entries: Mapping[str, Any], case: Path) -> int | None:
 def case_info(case: str | os.PathLike[str], *, cloud: str = "fiberCloud") -> CaseInfo:
     """Summarise a case: fibre sets, counts, written times, flow type.
 
-    Parameters
-    ----------
-    case
-        Case folder.
-    cloud
-        Cloud name.
-
-    Returns
-    -------
-    CaseInfo
-        The summary (``CaseInfo.format()`` gives the text of ``foamfiber info``).
-
-    Raises
-    ------
-    CaseNotFoundError
-        If the folder is not a case.
+    Returns the :class:`CaseInfo` (``CaseInfo.format()`` is ``foamfiber info``'s
+    text); raises :class:`foamfiber.CaseNotFoundError` if the folder is not a case.
 
     """
     root = case_path(case)
@@ -241,17 +214,17 @@ def case_info(case: str | os.PathLike[str], *, cloud: str = "fiberCloud") -> Cas
             seg = entries.get("segments")
             forces = entries.get("forces", [])
             forces = [forces] if isinstance(forces, str) else list(forces)
-            shape = str(entries.get("shape", "?"))
             pl = entries.get("placement")
+            w = last.get(name)
             sets.append(
                 SetInfo(
                     name=name,
                     n_segments=int(seg) if isinstance(seg, int) else None,
                     n_fibers_initial=_initial_count(entries, root),
-                    n_fibers_last=last[name].n_fibers if name in last else None,
-                    n_removed=last[name].n_removed if name in last else None,
-                    n_escaped=last[name].n_escaped if name in last else None,
-                    shape=shape,
+                    n_fibers_last=None if w is None else w.n_fibers,
+                    n_removed=None if w is None else w.n_removed,
+                    n_escaped=None if w is None else w.n_escaped,
+                    shape=str(entries.get("shape", "?")),
                     placement=str(pl.get("type", "?")) if isinstance(pl, Mapping) else "-",
                     forces=tuple(str(f) for f in forces),
                     elastic=_elastic_text(entries) if "elasticJoints" in forces else "",

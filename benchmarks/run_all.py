@@ -9,6 +9,7 @@ from one run):
     stability.py                   4. stability matrix of the hard cases
     profile_fibres.py              5. callgrind profiles (needs valgrind)
     elastic.py                     6. elastic joints: cost, largest stable step
+    startup_output.py              9. start-up and output of 1e4-1e6 fibres
 
 and writes the targets summary at the top of docs/benchmarks.md. With --only,
 the sections of the scripts run (and their rows of the targets table) replace
@@ -40,6 +41,7 @@ import openfoam_parcels  # noqa: E402
 import profile_fibres  # noqa: E402
 import speed_vs_error  # noqa: E402
 import stability  # noqa: E402
+import startup_output  # noqa: E402
 import throughput  # noqa: E402
 
 SCRIPTS = {
@@ -49,6 +51,7 @@ SCRIPTS = {
     "stability": (stability, []),
     "profile": (profile_fibres, []),
     "elastic": (elastic, []),
+    "startup": (startup_output, []),
 }
 
 
@@ -180,6 +183,15 @@ def targets() -> str:
             f"default {C.fmt(c_def)}, second order {C.fmt(c_sec)} CPU s per simulated s: "
             f"{C.fmt(ratio)} x",
             met(ratio >= 10) if math.isfinite(ratio) else "-"))
+    starts = startup_output.RESULTS.get("startup")
+    if starts:
+        big = max(starts, key=lambda s: s["n"])
+        rows.append((
+            "1e6 fibres start in under 10 s (issue 13)",
+            f"{C.fmt(big['startup'])} s for {big['n']} fibres of 7 segments (placement "
+            f"{C.fmt(big['sets'])} s, locate {C.fmt(big['locate'])} s, flow and initial "
+            f"velocities {C.fmt(big['flow'])} s; section 9)",
+            met(big["startup"] < 10) if big["n"] >= 1000000 else "- (1e6 not run)"))
     if not rows:
         return ""
     return "## Targets\n\n" + C.table(["target", "measured (medians)", "status"], rows) + "\n"

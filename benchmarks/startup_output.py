@@ -27,8 +27,10 @@ restart exactness
     writePrecision 6`` is the 17-digit ascii state rewritten with 6 significant
     digits (what honouring writePrecision for the state would give).
 
-Run: ``.venv/bin/python benchmarks/startup_output.py [--quick] [--fibres 10000 100000 1000000]``
-(--quick: 1e4 and 1e5 fibres, one read repeat). About 3 min at 1e6 on 2 cores.
+Run: ``.venv/bin/python benchmarks/startup_output.py [--quick] [--fibres 10000 100000 1000000]
+[--compare OTHER/platforms/linux64GccDPInt32Opt]`` (``--compare``: the start-up of
+another build, e.g. of the commit before, side by side)
+(--quick: 1e4 and 1e5 fibres, one repeat; default 3, medians). About 3 min at 1e6 on 2 cores.
 """
 
 from __future__ import annotations
@@ -56,11 +58,22 @@ RESULTS: dict[str, object] = {}
 # binary with writeCompression on: OpenFOAM's Time writes it uncompressed
 FORMATS = (("ascii", "off"), ("binary", "off"), ("ascii", "on"))
 FIELDS = ("centre", "axis", "U")
+_WARM: list[bool] = []
 
 
-def _run_timed(cmd: list[str], cwd: Path) -> tuple[float, float, int, str]:
+def _env(platform: Path | None) -> dict[str, str]:
+    """etc/bashrc's environment, with the binaries of `platform` first if given."""
+    env = dict(C.foam_env())
+    if platform is not None:
+        env["PATH"] = f"{platform}/bin:{env['PATH']}"
+        env["LD_LIBRARY_PATH"] = f"{platform}/lib:{env.get('LD_LIBRARY_PATH', '')}"
+    return env
+
+
+def _run_timed(cmd: list[str], cwd: Path,
+               platform: Path | None = None) -> tuple[float, float, int, str]:
     """(seconds to `Starting time loop`, seconds in all, max RSS [kB], stdout)."""
-    env = C.foam_env()
+    env = _env(platform)
     t0 = time.perf_counter()
     with open(os.devnull, "rb") as null:
         p = subprocess.Popen(cmd, cwd=cwd, env=env, stdin=null, stdout=subprocess.PIPE,
@@ -95,18 +108,33 @@ def _dir_size(d: Path) -> int:
     return sum(f.stat().st_size for f in d.iterdir() if f.is_file())
 
 
-def startup(base: Path, tmp: Path, n: int) -> dict[str, float]:
+def startup(base: Path, tmp: Path, n: int, repeats: int,
+            compare: Path | None) -> dict[str, float]:
+    """Medians over `repeats` runs (max RSS: the largest); with `compare`, the
+    start-up of that build in the same repeats (interleaved)."""
     case = K.new_case(base, tmp / f"start{n}", 1)
     K.write_fibres(case, n, frozen=True)
     _control(case, endTime="0")
-    t_loop, _, rss, out = _run_timed(["fiberIcoFoam"], case)
-    m = re.search(r"fiberCloud start-up: sets (\S+) s, locate (\S+) s, flow and initial"
-                  r" velocities (\S+) s", out)
-    if not m:
-        raise RuntimeError(f"no start-up line in the log of {case}")
+    runs = []
+    before: list[tuple[float, float]] = []
+    for _ in range(repeats):
+        if compare is not None:
+            t_b, _, rss_b, _ = _run_timed(["fiberIcoFoam"], case, compare)
+            before.append((t_b, rss_b / 1024))
+        t_loop, _, rss, out = _run_timed(["fiberIcoFoam"], case)
+        m = re.search(r"fiberCloud start-up: sets (\S+) s, locate (\S+) s, flow and initial"
+                      r" velocities (\S+) s", out)
+        if not m:
+            raise RuntimeError(f"no start-up line in the log of {case}")
+        runs.append((t_loop, *(float(g) for g in m.groups()), rss / 1024))
     shutil.rmtree(case)
-    return {"n": n, "startup": t_loop, "sets": float(m.group(1)),
-            "locate": float(m.group(2)), "flow": float(m.group(3)), "rss": rss / 1024}
+    col = list(zip(*runs, strict=True))
+    out = {"n": n, "startup": C.median(col[0]), "sets": C.median(col[1]),
+           "locate": C.median(col[2]), "flow": C.median(col[3]), "rss": max(col[4])}
+    if before:
+        out["before"] = C.median(b[0] for b in before)
+        out["rss_before"] = max(b[1] for b in before)
+    return out
 
 
 def writes(base: Path, tmp: Path, n: int, repeats: int) -> list[dict[str, object]]:
@@ -125,6 +153,9 @@ def writes(base: Path, tmp: Path, n: int, repeats: int) -> list[dict[str, object
         t_name = m.group(1)
         lag = case / t_name / "lagrangian" / "fiberCloud"
         size = _dir_size(lag)
+        if not _WARM:
+            read_results(case, times=[t_name])     # imports and caches: not timed
+            _WARM.append(True)
         reads = []
         for _ in range(repeats):
             t0 = time.perf_counter()
@@ -188,14 +219,18 @@ def main(argv: list[str] | None = None) -> str:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--quick", action="store_true", help="1e4 and 1e5 fibres, 1 read repeat")
     ap.add_argument("--fibres", type=int, nargs="+", default=None)
-    ap.add_argument("--repeats", type=int, default=3, help="read_results repeats")
+    ap.add_argument("--repeats", type=int, default=3,
+                    help="repeats of the start-up and of read_results (medians)")
+    ap.add_argument("--compare", type=Path, default=None,
+                    help="platforms/<WM_OPTIONS> of another build (e.g. the commit before): "
+                         "its start-up side by side")
     args = ap.parse_args(argv)
     counts = args.fibres or ([10000, 100000] if args.quick else [10000, 100000, 1000000])
     repeats = 1 if args.quick else args.repeats
     tmp = Path(tempfile.mkdtemp(prefix="startup_output_"))
     try:
         base = K.spin_up(tmp, 0.1)
-        starts = [startup(base, tmp, n) for n in counts]
+        starts = [startup(base, tmp, n, repeats, args.compare) for n in counts]
         outs = {n: writes(base, tmp, n, repeats) for n in counts}
         exact = restart_exactness(base, tmp, 1000)
     finally:
@@ -204,16 +239,21 @@ def main(argv: list[str] | None = None) -> str:
     RESULTS["writes"] = outs
     RESULTS["restart"] = exact
 
-    text = ["## 8. Start-up and output of large clouds\n",
+    text = ["## 9. Start-up and output of large clouds\n",
             "Straight fibres of 7 segments placed `box` in the 100x100 cavity (frozen spun-up "
             "flow, cellPoint U, initial velocity from the fluid), `benchmarks/startup_output.py`. "
             "*Start-up*: `fiberIcoFoam` with `endTime 0` (no step; nothing is written at the start "
             "time), seconds from the process start to `Starting time loop`, and the cloud's phases "
-            "from its start-up log line; max RSS of that process.\n",
+            "from its start-up log line (medians of the repeats); max RSS of that process."
+            + (f" *Before*: the build `{args.compare}` in the same repeats, interleaved."
+               if args.compare else "") + "\n",
             C.table(["fibres", "start-up [s]", "sets [s]", "locate [s]", "flow, initial U [s]",
-                     "max RSS [MB]"],
+                     "max RSS [MB]"]
+                    + (["before: start-up [s]", "before: max RSS [MB]"] if args.compare else []),
                     [(s["n"], C.fmt(s["startup"]), C.fmt(s["sets"]), C.fmt(s["locate"]),
-                      C.fmt(s["flow"]), f"{s['rss']:.0f}") for s in starts]),
+                      C.fmt(s["flow"]), f"{s['rss']:.0f}")
+                     + ((C.fmt(s["before"]), f"{s['rss_before']:.0f}") if args.compare else ())
+                     for s in starts]),
             "",
             "*Per write* (one step, written): size of `<time>/lagrangian/fiberCloud` (every field "
             "file and `positions`), the cloud's write time (state: field files, `positions`, state "

@@ -232,9 +232,19 @@ def render_flow(
     written: list[Path] = []
     for t, bounds, plane, label, state in scenes:
         path = out / f"{field}_t{t:g}.png"
-        _render_one(bounds, plane, state, t=t, label=label, clim=(lo, hi), path=path,
-                    window_size=window_size, fiber_field=fiber_field,
-                    fiber_radius=fiber_radius, fiber_clim=fiber_clim)
+        _render_one(
+            bounds,
+            plane,
+            state,
+            t=t,
+            label=label,
+            clim=(lo, hi),
+            path=path,
+            window_size=window_size,
+            fiber_field=fiber_field,
+            fiber_radius=fiber_radius,
+            fiber_clim=fiber_clim,
+        )
         written.append(path)
     return written
 
@@ -323,8 +333,14 @@ def _render_one(
         elif tubes and fiber_clim is not None:
             fiber_range = fiber_clim
             for _, tube in tubes:
-                plotter.add_mesh(tube, scalars=fiber_field, cmap="autumn", clim=fiber_range,
-                                 smooth_shading=True, show_scalar_bar=False)
+                plotter.add_mesh(
+                    tube,
+                    scalars=fiber_field,
+                    cmap="autumn",
+                    clim=fiber_range,
+                    smooth_shading=True,
+                    show_scalar_bar=False,
+                )
     plotter.view_xy()
     plotter.enable_parallel_projection()
     cam = plotter.camera
@@ -355,8 +371,15 @@ def _render_one(
         # as many columns as fit the width: nothing clipped
         for ncol in range(min(4, len(handles)), 0, -1):
             # on grey, white and black set colours both stand out
-            leg = fig.legend(handles=handles, loc="outside lower center", ncol=ncol,
-                             title="fibre sets", facecolor="0.6", edgecolor="0.4", framealpha=1.0)
+            leg = fig.legend(
+                handles=handles,
+                loc="outside lower center",
+                ncol=ncol,
+                title="fibre sets",
+                facecolor="0.6",
+                edgecolor="0.4",
+                framealpha=1.0,
+            )
             fig.canvas.draw()
             if ncol == 1 or leg.get_window_extent().width <= 0.98 * w:
                 break

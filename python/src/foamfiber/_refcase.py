@@ -473,9 +473,7 @@ def _fiber_dt(rc: ReferenceCase, flow_dt: float) -> float:
     return flow_dt
 
 
-def _select(
-    f: ref.FiberSet, k: Any, r: Any, z: Any, v: Any, w: Any, y: Any
-) -> ref.FiberSet:
+def _select(f: ref.FiberSet, k: Any, r: Any, z: Any, v: Any, w: Any, y: Any) -> ref.FiberSet:
     """Fibres ``k`` of ``f`` with the centres, axes, velocities and frames given."""
     yk = None if y is None else y[k]
     return ref.make_fibers(r[k], z[k], d=f.d[k], l=f.l[k], rho=f.rho[k], v=v[k], w=w[k], y=yk)

@@ -322,7 +322,11 @@ def run_case(
         foamlib.FoamCase(root).restore_0_dir()
     return [
         run_application(
-            root, a, env=environ, progress=progress and a == control_app, validate=False,
+            root,
+            a,
+            env=environ,
+            progress=progress and a == control_app,
+            validate=False,
             log_to=log_to,
         )
         for a in apps

@@ -119,4 +119,3 @@ def validate_case(
     if errors:
         raise InvalidParameterError(errors)
     return warnings
-

@@ -281,16 +281,19 @@ def _equilibrium(
     so: SetOptions, fibers: ref.FiberSet, theta0_state: FloatArray | None
 ) -> FloatArray | None:
     """``theta0`` per fibre, shape (F, N-1, 3), for the set's equilibrium (None: straight)."""
-    n_f, n = fibers.n_fibers, fibers.n_segments
+    n = fibers.n_segments
     if so.options.elastic is None or so.equilibrium == "straight" or n < 2:
         return None
     if so.equilibrium == "curvature":
         assert so.curvature is not None
         l_joint = 0.5 * (fibers.l[:, :-1] + fibers.l[:, 1:])  # (F, N-1)
         return l_joint[..., None] * so.curvature
-    if theta0_state is not None:  # restart: the equilibrium of the original shape
-        return np.array(theta0_state[:, 1:], dtype=np.float64)
-    return ref.relative_rotations(fibers) if n_f else np.zeros((0, n - 1, 3))
+    # equilibrium initial: the solver's theta0 of the initial state (or of a restart)
+    if theta0_state is None:
+        if fibers.n_fibers:
+            raise ValueError("equilibrium initial: the solver's state has no theta0")
+        return np.zeros((0, n - 1, 3))
+    return np.array(theta0_state[:, 1:], dtype=np.float64)
 
 
 def initial_state(

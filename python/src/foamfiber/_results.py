@@ -60,6 +60,9 @@ OPTIONAL_FIELDS: dict[str, str] = {
     "anchorForce": "anchor_force",
 }
 
+#: Per-segment vector attributes of :class:`FiberSetState` and :class:`FiberSetSeries`
+_SEGMENT_VECTORS = ("centre", "axis", "velocity", "omega", "joint_force")
+
 FieldReader = Callable[[Path], "NDArray[np.float64] | NDArray[np.int64]"]
 
 
@@ -601,24 +604,18 @@ class FiberSetSeries:
     def state(self, index: int) -> FiberSetState:
         """Return the state at time index ``index``, present fibres only."""
         sel = self.present[index]
+        per_segment = (*_SEGMENT_VECTORS, "reynolds", "status", *OPTIONAL_FIELDS.values())
+        at: dict[str, Any] = {
+            a: None if (v := getattr(self, a)) is None else v[index, sel] for a in per_segment
+        }
         return FiberSetState(
             name=self.name,
             fiber_id=self.fiber_id[sel],
-            status=self.status[index, sel],
-            centre=self.centre[index, sel],
-            axis=self.axis[index, sel],
-            velocity=self.velocity[index, sel],
-            omega=self.omega[index, sel],
-            joint_force=self.joint_force[index, sel],
-            reynolds=self.reynolds[index, sel],
             d=self.d,
             length=self.length,
             n_removed=0 if self.n_removed is None else int(self.n_removed[index]),
             n_escaped=0 if self.n_escaped is None else int(self.n_escaped[index]),
-            **{
-                attr: None if getattr(self, attr) is None else getattr(self, attr)[index, sel]
-                for attr in OPTIONAL_FIELDS.values()
-            },
+            **at,
         )
 
     def _ends(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
@@ -801,37 +798,28 @@ def assemble_series(
     """
     ids = np.unique(np.concatenate([s.fiber_id for s in states] or [np.zeros(0, np.int64)]))
     with_fibres = [s for s in states if s.n_fibers]
-    n_seg = with_fibres[0].n_segments if with_fibres else 0
+    first = with_fibres[0] if with_fibres else None
+    n_seg = first.n_segments if first else 0
     n_t, n_f = len(states), ids.size
-    nan3 = np.full((n_t, n_f, n_seg, 3), np.nan)
-    centre, axis, vel, om, xf = (nan3.copy() for _ in range(5))
-    re = np.full((n_t, n_f, n_seg), np.nan)
     present = np.zeros((n_t, n_f), bool)
     status = np.full((n_t, n_f), -1, np.int64)
-    # optional fields: kept when every state with fibres has them
-    optional = {
-        attr: nan3.copy()
-        for attr in OPTIONAL_FIELDS.values()
-        if with_fibres and all(getattr(s, attr) is not None for s in with_fibres)
-    }
+    # per-segment arrays, NaN where absent; optional ones where every state with fibres has them
+    arrays: dict[str, Any] = {a: np.full((n_t, n_f, n_seg, 3), np.nan) for a in _SEGMENT_VECTORS}
+    arrays["reynolds"] = np.full((n_t, n_f, n_seg), np.nan)
+    for attr in OPTIONAL_FIELDS.values():
+        if with_fibres and all(getattr(s, attr) is not None for s in with_fibres):
+            arrays[attr] = np.full((n_t, n_f, n_seg, 3), np.nan)
     for k, s in enumerate(states):
         if not s.n_fibers:
             continue
         idx = np.searchsorted(ids, s.fiber_id)
         present[k, idx] = True
         status[k, idx] = s.status
-        centre[k, idx] = s.centre
-        axis[k, idx] = s.axis
-        vel[k, idx] = s.velocity
-        om[k, idx] = s.omega
-        xf[k, idx] = s.joint_force
-        re[k, idx] = s.reynolds
-        for attr, arr in optional.items():
-            value = getattr(s, attr)
-            if value is not None:
-                arr[k, idx] = value
-    d = with_fibres[0].d if with_fibres else np.zeros(0)
-    length = with_fibres[0].length if with_fibres else np.zeros(0)
+        for attr, arr in arrays.items():
+            arr[k, idx] = getattr(s, attr)
+    per_segment: dict[str, Any] = {
+        a: arrays.get(a) for a in (*_SEGMENT_VECTORS, "reynolds", *OPTIONAL_FIELDS.values())
+    }
     rho = metadata.get("rho")
     if rho is not None and np.shape(rho) != (n_seg,):
         rho = None
@@ -842,21 +830,15 @@ def assemble_series(
         fiber_id=ids.astype(np.int64),
         present=present,
         status=status,
-        centre=centre,
-        axis=axis,
-        velocity=vel,
-        omega=om,
-        joint_force=xf,
-        reynolds=re,
-        d=np.asarray(d, dtype=float),
-        length=np.asarray(length, dtype=float),
+        d=np.asarray(first.d if first else np.zeros(0), dtype=float),
+        length=np.asarray(first.length if first else np.zeros(0), dtype=float),
         rho=None if rho is None else np.asarray(rho, dtype=float),
         rho_fluid=metadata.get("rho_fluid"),
         gravity=metadata.get("gravity"),
         rotational_inertia=str(metadata.get("rotational_inertia", "cylinder")),
         n_removed=np.array([st.n_removed for st in states], dtype=np.int64),
         n_escaped=np.array([st.n_escaped for st in states], dtype=np.int64),
-        **{attr: optional.get(attr) for attr in OPTIONAL_FIELDS.values()},
+        **per_segment,
     )
 
 

@@ -305,16 +305,8 @@ def initial_state(
     """Return the solver's fibre state at the start time (``checkFiberCloud -writeInitialState``).
 
     ``blockMesh`` runs first when the case has no mesh. The state is written to
-    ``postProcessing/<cloud>/initialState/<start>`` (replaced) and read back.
-
-    Parameters
-    ----------
-    case
-        Case folder.
-    env
-        Environment (see :func:`foamfiber.run_application`).
-    cloud
-        Cloud name.
+    ``postProcessing/<cloud>/initialState/<start>`` (replaced) and read back;
+    ``env`` as in :func:`foamfiber.run_application`.
 
     Returns
     -------
@@ -353,27 +345,7 @@ def reference_case(
 ) -> ReferenceCase:
     """Set up a reference run of a case: the solver's initial state, the options, the controls.
 
-    Parameters
-    ----------
-    case
-        Case folder with ``flow { type linear; }``.
-    env
-        Environment of ``blockMesh`` and ``checkFiberCloud``.
-    cloud
-        Cloud name.
-
-    Returns
-    -------
-    ReferenceCase
-        The set-up (the run is :func:`run_reference`).
-
-    Raises
-    ------
-    InvalidParameterError
-        If the case is invalid.
-    ValueError
-        If the flow is not linear or the case is not supported.
-
+    Parameters and errors as :func:`run_reference`, which runs the set-up returned.
     """
     root = case_path(case)
     props = read_dictionary(root / "constant" / f"{cloud}Properties")
@@ -579,8 +551,7 @@ def run_reference(
     Parameters
     ----------
     case
-        Case folder with ``flow { type linear; }`` in
-        ``constant/fiberCloudProperties``.
+        Case folder with ``flow { type linear; }``.
     progress
         Show a tqdm bar of the time steps.
     env
@@ -599,10 +570,8 @@ def run_reference(
 
     Raises
     ------
-    InvalidParameterError
-        If the case is invalid.
-    ValueError
-        If the case is not an imposed linear-flow case.
+    InvalidParameterError, ValueError
+        If the case is invalid, or not an imposed linear-flow case.
     RuntimeError
         If a fibre step gives a non-finite state.
 

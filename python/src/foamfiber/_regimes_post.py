@@ -73,20 +73,12 @@ class SetRegime:
     ----------
     name : str
         Fibre set.
-    young_modulus : float
-        ``elasticJoints.E`` [Pa].
-    stiffness_ratio : float
-        ``S = E I_a/(eta gammadot L^4)`` [-].
-    strain : ndarray, shape (T,)
-        ``gammadot t`` at the written times [-].
-    end_to_end : ndarray, shape (T,)
-        ``R/L`` at the written times [-].
-    min_end_to_end : float
-        ``min R/L`` over the written times after the start [-].
-    strain_at_min : float
-        ``gammadot t`` of the minimum [-].
-    final_end_to_end : float
-        ``R/L`` at the last written time [-].
+    young_modulus, stiffness_ratio : float
+        ``elasticJoints.E`` [Pa]; ``S = E I_a/(eta gammadot L^4)`` [-].
+    strain, end_to_end : ndarray, shape (T,)
+        ``gammadot t`` and ``R/L`` at the written times [-].
+    min_end_to_end, strain_at_min, final_end_to_end : float
+        ``min R/L``, ``gammadot t`` at it, ``R/L`` at the last time [-].
     regime : str
         ``rigid rotation``, ``springy rotation`` or ``snake turn``
         (:func:`foamfiber.reference.classify_rotation` of ``R/L`` after the start).

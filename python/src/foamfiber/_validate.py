@@ -12,9 +12,9 @@ import os
 import subprocess
 from collections.abc import Mapping, Sequence
 
-from foamfiber._case import case_path, merged_set
+from foamfiber._case import case_path
 
-__all__ = ["CHECKER", "InvalidParameterError", "check", "merged_set", "validate_case"]
+__all__ = ["CHECKER", "InvalidParameterError", "check", "validate_case"]
 
 #: The checking application (I1 of issue 12)
 CHECKER = "checkFiberCloud"

@@ -102,3 +102,18 @@ def test_info_shows_removed_and_escaped_counts(tmp_path: Path, foam_env: dict[st
     assert "17 at the last write (0 removed, 0 escaped)" in text
     # nothing written: no counts
     assert all(s.n_removed is None and s.n_escaped is None for s in fresh.sets)
+
+
+def test_initial_count_of_a_shape_file_with_hash_comments(tmp_path: Path) -> None:
+    """Two fibres of 7 segments below 7 '#' lines (a numpy.savetxt header; the solver skips it)."""
+    case = ff.new_case("imposedShear", tmp_path / "shear")
+    rows = [f"{0.01 * k} 0.05 0.05 1 0 0" for k in range(14)]
+    header = [f"# header line {k}" for k in range(7)]
+    (case / "constant" / "two.dat").write_text("\n".join(header + rows) + "\n")
+    ff.set_parameters(
+        case,
+        {"fiberSets.zigzag": '{ shape file; file "<constant>/two.dat"; }'},
+        validate=False,
+    )
+    by_name = {s.name: s for s in ff.case_info(case).sets}
+    assert by_name["zigzag"].n_fibers_initial == 2  # 3 when '#' lines count as segments

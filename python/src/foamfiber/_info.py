@@ -173,7 +173,8 @@ def _initial_count(entries: Mapping[str, Any], case: Path) -> int | None:
         if entries.get("shape") == "file":
             n = int(entries["segments"])
             text = expand_path(str(entries["file"]), case).read_text()
-            lines = [ln for ln in re.sub(r"//[^\n]*", " ", text).splitlines() if ln.split()]
+            text = re.sub(r"//[^\n]*|^\s*#[^\n]*", " ", text, flags=re.MULTILINE)
+            lines = [ln for ln in text.splitlines() if ln.split()]  # '//' and '#' comments
             return len(lines) // n
         pl = entries["placement"]
         if pl.get("type") == "box":

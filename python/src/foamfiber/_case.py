@@ -230,9 +230,27 @@ def parse_value(text: str) -> Any:
 def resolve_key(
     key: str, case: str | os.PathLike[str] | None = None
 ) -> tuple[str, tuple[str, ...]]:
-    """Return the file (relative to the case) and keyword path of a key (``flow.G``).
+    """Return the file and the keyword path of a parameter key.
 
-    Raises KeyError, with the allowed first components, for an unknown one.
+    Parameters
+    ----------
+    key
+        E.g. ``"flow.G"``, ``"fiberSets.horizontal.d"``, ``"controlDict.endTime"``.
+    case
+        Case folder: its fiberCloudProperties' own top-level keywords count too.
+
+    Returns
+    -------
+    file : str
+        Path relative to the case, e.g. ``"constant/fiberCloudProperties"``.
+    keywords : tuple of str
+        The keyword path inside the file, e.g. ``("flow", "G")``.
+
+    Raises
+    ------
+    KeyError
+        If the first component is unknown (the message lists the allowed ones).
+
     """
     parts = tuple(p for p in key.strip().split("."))
     if not parts or any(not p for p in parts):
@@ -277,7 +295,16 @@ def expand_path(text: str, case: str | os.PathLike[str]) -> Path:
 
 
 def merged_set(props: Mapping[str, Any], name: str) -> tuple[dict[str, Any], set[str]]:
-    """Return a fibre set's entries over ``fiberDefaults``, and the keywords inherited."""
+    """Return a fibre set's dictionary with ``fiberDefaults`` merged under it.
+
+    Returns
+    -------
+    entries : dict
+        The set ``name``'s entries of ``props`` (fiberCloudProperties) over the defaults.
+    inherited : set of str
+        The keywords that come from ``fiberDefaults``.
+
+    """
     defaults = props.get("fiberDefaults") or {}
     own = props["fiberSets"][name]
     merged = dict(defaults) if isinstance(defaults, Mapping) else {}
@@ -287,7 +314,26 @@ def merged_set(props: Mapping[str, Any], name: str) -> tuple[dict[str, Any], set
 
 
 def get_parameter(case: str | os.PathLike[str], key: str) -> Any:
-    """Return the value (foamlib's types) of one entry, e.g. ``"flow.G"``; KeyError if none."""
+    """Return the value of one entry of a case.
+
+    Parameters
+    ----------
+    case
+        Case folder.
+    key
+        Parameter key (see the module documentation), e.g. ``"flow.G"``.
+
+    Returns
+    -------
+    Any
+        The value (foamlib's types: numbers, strings, lists, numpy arrays, dicts).
+
+    Raises
+    ------
+    KeyError
+        If the key or the entry does not exist.
+
+    """
     root = case_path(case)
     rel, keywords = resolve_key(key, root)
     data: Any = read_dictionary(root / rel)

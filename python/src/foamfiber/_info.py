@@ -187,8 +187,22 @@ def _initial_count(entries: Mapping[str, Any], case: Path) -> int | None:
 def case_info(case: str | os.PathLike[str], *, cloud: str = "fiberCloud") -> CaseInfo:
     """Summarise a case: fibre sets, counts, written times, flow type.
 
-    Returns the :class:`CaseInfo` (``CaseInfo.format()`` is ``foamfiber info``'s
-    text); raises :class:`foamfiber.CaseNotFoundError` if the folder is not a case.
+    Parameters
+    ----------
+    case
+        Case folder.
+    cloud
+        Cloud name.
+
+    Returns
+    -------
+    CaseInfo
+        The summary (``CaseInfo.format()`` gives the text of ``foamfiber info``).
+
+    Raises
+    ------
+    CaseNotFoundError
+        If the folder is not a case.
 
     """
     root = case_path(case)

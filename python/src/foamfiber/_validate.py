@@ -110,9 +110,24 @@ def validate_case(
 ) -> list[str]:
     """Check a case as fiberIcoFoam will read it (``checkFiberCloud``).
 
-    Returns the warnings, one line each; raises :class:`InvalidParameterError`
-    with the checker's errors, or the errors of :func:`foamfiber.run_application`
-    when the checker is missing. ``env`` as there.
+    Parameters
+    ----------
+    case
+        Case folder.
+    env
+        Environment (see :func:`foamfiber.run_application`).
+
+    Returns
+    -------
+    list of str
+        The warnings, one line each (the case is valid).
+
+    Raises
+    ------
+    InvalidParameterError
+        Listing the checker's errors (its ``problems``), one line each.
+    CaseNotFoundError, OpenFOAMNotFoundError, SolverNotBuiltError
+        If the case, OpenFOAM or ``checkFiberCloud`` is missing.
 
     """
     errors, warnings, _ = check(case, env=env)

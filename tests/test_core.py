@@ -5,6 +5,9 @@ References, by test:
   transcription of docs/model.md); it must report 0 failed checks;
 - agreement: the independent numpy implementation foamfiber.reference on the
   same scene file, 1000 steps, positions and orientations within 1e-9 relative;
+  the same for several fibres stepped together (``--block``: FiberStepper::
+  stepBlock on its AVX2 and SSE2 paths), which must also equal the fibre-by-fibre
+  step bit for bit;
 - pendulum (thesis chapter 4): the exact finite-amplitude period of a rod pivoted
   at its end, T = 4 sqrt(2l/(3g)) K(sin(theta0/2)), within 0.2 %, and the initial
   total energy within 0.5 % over 50 periods, at dt = 1e-4 s;
@@ -45,12 +48,16 @@ AIR = Fluid(rho_f=1.2, nu=1.5e-5)
 D, L, RHO = 50e-6, 1e-3, 1380.0
 
 
-def _driver(scene: Scene, tmp_path: Path, env: dict[str, str], name: str = "scene"):
+def _driver(
+    scene: Scene, tmp_path: Path, env: dict[str, str], name: str = "scene",
+    options: tuple[str, ...] = (),
+):
     src = tmp_path / f"{name}.txt"
     out = tmp_path / f"{name}.state"
     write_scene(src, scene)
     proc = subprocess.run(
-        ["fiberCoreDriver", str(src), str(out)], env=env, capture_output=True, text=True
+        ["fiberCoreDriver", *options, str(src), str(out)], env=env, capture_output=True,
+        text=True,
     )
     assert proc.returncode == 0, proc.stderr
     return read_state(out)
@@ -102,6 +109,52 @@ def test_cpp_agrees_with_numpy_reference(
         assert err < 1e-9, f"{name}: C++ and numpy differ by {err:.3g} (relative)"
     # Not two unmoved states
     assert float(np.abs(ref.r - r).max()) > 1e-4
+
+
+@pytest.mark.parametrize("simd", ["default", "sse2"])
+def test_block_step_agrees_with_numpy_reference(
+    simd: str, tmp_path: Path, foam_env: dict[str, str]
+) -> None:
+    """Seven bent fibres (a group of 4, a pair, one alone) stepped together by
+    stepBlock, 1000 steps, the default terms and gravity: numpy within 1e-9, step
+    bit for bit."""
+    pairs = [_bent(offset=o) for o in (0.0, 0.1, 0.25, 0.4, 0.55, 0.7, 0.85)]
+    r = np.stack([p[0] for p in pairs])
+    z = np.stack([p[1] for p in pairs])
+    fibers = make_fibers(r, z, d=D, l=L, rho=RHO)
+    G = np.array([[0.0, 100.0, 0.0], [20.0, 0.0, 5.0], [0.0, -3.0, 0.0]])
+    flow = LinearFlow(np.array([0.1, 0.0, 0.0]), G)
+    opts = Options(gravity=np.array([0.0, -9.81, 0.0]))
+    dt, n = 1e-4, 1000
+    scene = Scene(fibers=fibers, flow=flow, dt=dt, n_steps=n, options=opts, fluid=AIR)
+    env = dict(foam_env, FOAMFIBER_NO_AVX2="1") if simd == "sse2" else foam_env
+    blk = _driver(scene, tmp_path, env, "block", ("--block",))
+    one = _driver(scene, tmp_path, env, "step")
+    ref, _ = run(fibers, flow, dt, n, opts, AIR)
+    for name, a, b in (("r", blk.r, ref.r), ("z", blk.z, ref.z)):
+        err = float(np.abs(a - b).max() / np.abs(b).max())
+        assert err < 1e-9, f"{name}: stepBlock and numpy differ by {err:.3g} (relative)"
+    for name, a, b in (("r", blk.r, one.r), ("z", blk.z, one.z), ("v", blk.v, one.v),
+                       ("w", blk.w, one.w)):
+        assert np.array_equal(a, b), f"{name}: stepBlock is not step bit for bit"
+    assert float(np.abs(ref.r - r).max()) > 1e-4
+
+
+def test_block_step_refuses_what_it_cannot_step(
+    tmp_path: Path, foam_env: dict[str, str]
+) -> None:
+    """--block with fibres of different segments: an error naming the rule."""
+    pairs = [_bent(offset=o) for o in (0.0, 0.3)]
+    fibers = make_fibers(np.stack([p[0] for p in pairs]), np.stack([p[1] for p in pairs]),
+                         d=np.array([[D] * 7, [2 * D] * 7]), l=L, rho=RHO)
+    scene = Scene(fibers=fibers, flow=LinearFlow(np.zeros(3)), dt=1e-4, n_steps=2,
+                  options=Options(), fluid=AIR)
+    src = tmp_path / "bad.txt"
+    write_scene(src, scene)
+    proc = subprocess.run(["fiberCoreDriver", "--block", str(src)], env=foam_env,
+                          capture_output=True, text=True)
+    assert proc.returncode == 1
+    assert "--block needs fibres of the same segments" in proc.stderr
 
 
 def _ellipk(k: float) -> float:

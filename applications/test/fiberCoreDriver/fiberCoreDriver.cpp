@@ -17,9 +17,15 @@ Description
 
 Usage
     \verbatim
-    fiberCoreDriver [--every K] scene.txt [out.txt]
+    fiberCoreDriver [--every K] [--block] scene.txt [out.txt]
     fiberCoreDriver --bench [nFibers [nSteps [all|free|block|elastic]]]
     \endverbatim
+
+    --block steps all fibres of the scene together with
+    FiberStepper::stepBlock (issue 13) instead of one after the other with
+    step; it needs fibres of the same segments (the same d, l, rho of
+    segment i in every fibre), no frames and options stepBlock vectorises
+    (free chains, solver direct, scheme projected or thesis).
 
     Scene file (plain ASCII, whitespace-separated tokens, lines whose first
     non-blank character is '#' are comments), keywords in this order:
@@ -677,11 +683,95 @@ FiberStepper makeStepper(const ModelOptions& opts, const std::string& file)
 }
 
 
+//- The scene's fibres stepped together by stepBlock (--block)
+void runSceneBlock
+(
+    Scene& s,
+    FiberStepper& stepper,
+    const std::vector<SegmentConstants>& c,
+    const LinearFlow& flow,
+    std::FILE* os,
+    const long every,
+    StepDiagnostics& runDiag
+)
+{
+    const int F = s.F;
+    const int N = s.N;
+    const std::size_t n = static_cast<std::size_t>(F)*N;
+    std::vector<Vec3> r(n), z(n), v(n), w(n), Fext(n), Text(n);
+    for (int f = 0; f < F; ++f)
+    {
+        for (int i = 0; i < N; ++i)
+        {
+            const int k = f*N + i;
+            r[k] = s.states[f].r[i];
+            z[k] = s.states[f].z[i];
+            v[k] = s.states[f].v[i];
+            w[k] = s.states[f].w[i];
+            Fext[k] = s.Fext[f][i];
+            Text[k] = s.Text[f][i];
+        }
+    }
+    std::vector<SegmentFlow> fl(n);
+    std::vector<double> Re(n);
+    std::vector<Vec3> X(n);
+    std::vector<StepDiagnostics> diag(static_cast<std::size_t>(F));
+
+    FiberStepInput in(N, c.data(), nullptr);
+    in.Fext = Fext.data();
+    in.Text = Text.data();
+    FiberBlock blk;
+    blk.nFibres = F;
+    blk.flow = fl.data();
+    blk.r = r.data();
+    blk.z = z.data();
+    blk.v = v.data();
+    blk.w = w.data();
+    blk.forceStride = N;
+    blk.Re = Re.data();
+    blk.jointForce = X.data();
+    blk.diag = diag.data();
+
+    // The block state back into the scene, for writeState
+    auto copyBack = [&]()
+    {
+        for (int f = 0; f < F; ++f)
+        {
+            for (int i = 0; i < N; ++i)
+            {
+                const int k = f*N + i;
+                s.states[f].r[i] = r[k];
+                s.states[f].z[i] = z[k];
+                s.states[f].v[i] = v[k];
+                s.states[f].w[i] = w[k];
+            }
+        }
+    };
+
+    for (long step = 0; step < s.nSteps; ++step)
+    {
+        flow.evaluate(static_cast<int>(n), r.data(), fl.data());
+        stepper.stepBlock(in, s.dt, blk);
+        for (int f = 0; f < F; ++f)
+        {
+            runDiag.combine(diag[static_cast<std::size_t>(f)]);
+        }
+        if (every > 0 && (step + 1) % every == 0 && step + 1 < s.nSteps)
+        {
+            copyBack();
+            writeState(os, s, runDiag);
+        }
+    }
+    copyBack();
+}
+
+
 int runScene
 (
     const std::string& sceneFile,
     const std::string& outFile,
-    const long every
+    const long every,
+    const bool block
 )
 {
     Scene s = readScene(sceneFile);
@@ -730,12 +820,39 @@ int runScene
         }
     }
 
+    if (block)
+    {
+        bool same = !s.frames && stepper.blockSteppable();
+        for (int f = 1; f < s.F && same; ++f)
+        {
+            for (int i = 0; i < s.N; ++i)
+            {
+                const FiberParams& a = s.params[f][i];
+                const FiberParams& b = s.params[0][i];
+                same = same && a.d == b.d && a.l == b.l && a.rho == b.rho;
+            }
+        }
+        if (!same)
+        {
+            throw SceneError
+            (
+                sceneFile + ": --block needs fibres of the same segments, no"
+                " frames, free chains, solver direct and scheme projected or"
+                " thesis"
+            );
+        }
+    }
+
     StepDiagnostics runDiag;
     if (every > 0)
     {
         writeState(os, s, runDiag);
     }
-    for (long n = 0; n < s.nSteps; ++n)
+    if (block)
+    {
+        runSceneBlock(s, stepper, consts[0], flow, os, every, runDiag);
+    }
+    for (long n = 0; n < s.nSteps && !block; ++n)
     {
         for (int f = 0; f < s.F; ++f)
         {
@@ -1042,7 +1159,7 @@ void usage()
     std::fprintf
     (
         stderr,
-        "Usage: fiberCoreDriver [--every K] scene.txt [out.txt]\n"
+        "Usage: fiberCoreDriver [--every K] [--block] scene.txt [out.txt]\n"
         "           (--every K: also the initial state and every K-th step,\n"
         "           as consecutive state blocks)\n"
         "       fiberCoreDriver --bench [nFibers [nSteps [all|free|block|elastic]]]\n"
@@ -1082,15 +1199,29 @@ int main(int argc, char* argv[])
             return runBench(nFibers, nSteps, which);
         }
         long every = 0;
+        bool block = false;
         int a = 1;
-        if (argc >= 3 && std::string(argv[1]) == "--every")
+        while (a < argc)
         {
-            every = std::atol(argv[2]);
-            a = 3;
-            if (every < 1)
+            const std::string opt(argv[a]);
+            if (opt == "--every" && a + 1 < argc)
             {
-                usage();
-                return 1;
+                every = std::atol(argv[a + 1]);
+                a += 2;
+                if (every < 1)
+                {
+                    usage();
+                    return 1;
+                }
+            }
+            else if (opt == "--block")
+            {
+                block = true;
+                ++a;
+            }
+            else
+            {
+                break;
             }
         }
         if (argc - a < 1 || argc - a > 2)
@@ -1098,7 +1229,10 @@ int main(int argc, char* argv[])
             usage();
             return 1;
         }
-        return runScene(argv[a], argc - a == 2 ? argv[a + 1] : "", every);
+        return runScene
+        (
+            argv[a], argc - a == 2 ? argv[a + 1] : "", every, block
+        );
     }
     catch (const SceneError& e)
     {

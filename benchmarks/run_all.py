@@ -9,7 +9,8 @@ from one run):
     stability.py                   4. stability matrix of the hard cases
     profile_fibres.py              5. callgrind profiles (needs valgrind)
     elastic.py                     6. elastic joints: cost, largest stable step
-    startup_output.py              9. start-up and output of 1e4-1e6 fibres
+    startup_output.py              9. start-up and output of 1e4-1e6 fibres (about
+                                      8 min more, --quick about 1)
 
 and writes the targets summary at the top of docs/benchmarks.md. With --only,
 the sections of the scripts run (and their rows of the targets table) replace

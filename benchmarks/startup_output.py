@@ -30,7 +30,8 @@ restart exactness
 Run: ``.venv/bin/python benchmarks/startup_output.py [--quick] [--fibres 10000 100000 1000000]
 [--compare OTHER/platforms/linux64GccDPInt32Opt]`` (``--compare``: the start-up of
 another build, e.g. of the commit before, side by side)
-(--quick: 1e4 and 1e5 fibres, one repeat; default 3, medians). About 3 min at 1e6 on 2 cores.
+(--quick: 1e4 and 1e5 fibres, one repeat, about 1 min; default 3 repeats, medians, one
+read at 1e6, about 8 min on 2 cores, most of it the ascii writes and reads of 1e6 fibres).
 """
 
 from __future__ import annotations
@@ -157,7 +158,7 @@ def writes(base: Path, tmp: Path, n: int, repeats: int) -> list[dict[str, object
             read_results(case, times=[t_name])     # imports and caches: not timed
             _WARM.append(True)
         reads = []
-        for _ in range(repeats):
+        for _ in range(repeats if n < 1000000 else 1):   # 1e6 ascii: a minute a read
             t0 = time.perf_counter()
             read_results(case, times=[t_name])
             reads.append(time.perf_counter() - t0)

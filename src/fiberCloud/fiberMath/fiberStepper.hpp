@@ -35,6 +35,16 @@ Description
         stepper.anchorForce();   // X_0: reaction at a pinned start point
     \endverbatim
 
+    Several free chains of the same segments at once (issue 13; one SIMD
+    lane per fibre, bit for bit the results of step):
+    \verbatim
+        foamfiber::FiberBlock b;        // nFibres fibres of N, one after
+        b.nFibres = F;  b.flow = flow;  // the other: segment i of fibre f
+        b.r = r;  b.z = z;  b.v = v;  b.w = w;   // at f N + i
+        b.skip = stuck;  b.Re = Re;  b.jointForce = X;  b.diag = diag;
+        stepper.stepBlock(in, dt, b);   // in: N, c, Fext, Text
+    \endverbatim
+
     The stepper owns work arrays which grow to the largest N seen and are
     reused: after the first call with a given N no memory is allocated
     (solver direct; tikhonov reallocates when N changes). Terms not selected

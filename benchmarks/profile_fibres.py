@@ -52,10 +52,11 @@ def short(fn: str) -> str:
     return "".join(out).replace("[clone .constprop.0]", "").strip()
 
 
-def callgrind(cmd: list[str], toggle: str, tmp: Path, name: str) -> tuple[int, list]:
+def callgrind(cmd: list[str], toggle: str, tmp: Path, name: str,
+              env: dict[str, str] | None = None) -> tuple[int, list]:
     out = tmp / f"{name}.cg"
     C.run(["valgrind", "--tool=callgrind", f"--callgrind-out-file={out}",
-           f"--toggle-collect={toggle}", *cmd])
+           f"--toggle-collect={toggle}", *cmd], env=env)
     ann = C.run(["callgrind_annotate", "--threshold=99", str(out)]).stdout
     total, rows = 0, []
     for ln in ann.splitlines():
@@ -85,14 +86,18 @@ def main(argv: list[str] | None = None) -> str:
         step = ("*FiberStepper::step(foamfiber::FiberStepInput*",
                 "FiberStepper::step(FiberStepInput, ...)")
         block = ("*FiberStepper::stepBlock*", "FiberStepper::stepBlock")
-        for which, n_sets, label, (toggle, where) in (
-            ("free", 2, "the two free-chain term sets of the bench, fibre by fibre", step),
-            ("block", 2, "the same two with stepBlock, 4 fibres per SIMD group", block),
-            ("elastic", 1, "all terms with elastic joints, E = 10 GPa", step),
+        sse2 = dict(C.foam_env(), FOAMFIBER_NO_AVX2="1")
+        for which, n_sets, label, (toggle, where), env in (
+            ("free", 2, "the two free-chain term sets of the bench, fibre by fibre", step,
+             None),
+            ("block", 2, "the same two with stepBlock, 4 fibres per SIMD group, AVX2 path",
+             block, None),
+            ("block", 2, "the same on the SSE2 path, `FOAMFIBER_NO_AVX2=1`", block, sse2),
+            ("elastic", 1, "all terms with elastic joints, E = 10 GPa", step, None),
         ):
             total, rows = callgrind(
                 ["fiberCoreDriver", "--bench", str(f_core), str(s_core), which], toggle, tmp,
-                f"core-{which}")
+                f"core-{which}{'-sse2' if env else ''}", env)
             seg = f_core * 7 * s_core * n_sets
             out.append(
                 f"Core: `fiberCoreDriver --bench {f_core} {s_core} {which}` ({label}), "

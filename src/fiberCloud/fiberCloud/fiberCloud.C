@@ -17,6 +17,7 @@ License
 #include <cfenv>
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
 
 // * * * * * * * * * * * * * * * Local Functions * * * * * * * * * * * * * * //
 
@@ -149,7 +150,7 @@ void Foam::fiberCloud::read(const dictionary& dict)
         return;
     }
 
-    magSf_ = mag(mesh_.faceAreas());
+    locator_ = &meshLocator::New(mesh_);
 
     flow_ = carrierFlow::New(dict.subDict("flow"), U_);
 
@@ -246,7 +247,7 @@ void Foam::fiberCloud::read(const dictionary& dict)
         {
             flow_->sample
             (
-                N, &s.r()[f*N], &s.cells()[f*N], &s.hints()[2*f*N],
+                N, &s.r()[f*N], &s.cells()[f*N], &s.hints()[f*N],
                 flowBuf_.data()
             );
             for (label i = 0; i < N; ++i)
@@ -276,56 +277,8 @@ Foam::label Foam::fiberCloud::locate
     label& exitFace
 ) const
 {
-    exitFace = -1;
-    if (start < 0)
-    {
-        return mesh_.findCell(p);
-    }
-
-    const labelUList& own = mesh_.faceOwner();
-    const labelUList& nei = mesh_.faceNeighbour();
-    const vectorField& Cf = mesh_.faceCentres();
-    const vectorField& Sf = mesh_.faceAreas();
-    const cellList& cells = mesh_.cells();
-
-    // Walk through the face the point is furthest outside of until no face
-    // has the point outside (exact for convex cells)
-    label c = start;
-    for (label iter = 0; iter < 1000; ++iter)
-    {
-        scalar best = 0;
-        label bestFace = -1;
-        for (const label facei : cells[c])
-        {
-            const scalar d = ((p - Cf[facei]) & Sf[facei])/magSf_[facei];
-            const scalar outside = own[facei] == c ? d : -d;
-            if (outside > best)
-            {
-                best = outside;
-                bestFace = facei;
-            }
-        }
-        if (bestFace < 0)
-        {
-            return c;
-        }
-        if (mesh_.isInternalFace(bestFace))
-        {
-            c = own[bestFace] == c ? nei[bestFace] : own[bestFace];
-        }
-        else
-        {
-            // Outside the domain, unless a non-convex boundary fooled the
-            // walk: the octree decides
-            const label c2 = mesh_.findCell(p);
-            if (c2 < 0)
-            {
-                exitFace = bestFace;
-            }
-            return c2;
-        }
-    }
-    return mesh_.findCell(p);
+    label pyramidFace = -1;
+    return locator_->locate(p, start, exitFace, pyramidFace);
 }
 
 
@@ -337,16 +290,30 @@ bool Foam::fiberCloud::locateFiber
 ) const
 {
     const label N = s.nSegments();
+    const bool weights = flow_->usesWeights();
     for (label i = 0; i < N; ++i)
     {
         const label k = f*N + i;
         const foamfiber::Vec3& r = s.r()[k];
-        const label c = locate(point(r(0), r(1), r(2)), s.cells()[k], exitFace);
+        const point p(r(0), r(1), r(2));
+        label pyramidFace = -1;
+        const label c =
+            locator_->locate(p, s.cells()[k], exitFace, pyramidFace);
         if (c < 0)
         {
             return false;
         }
         s.cells()[k] = c;
+        if (weights)
+        {
+            // The tetrahedron and weights where the centre is located,
+            // read by every sample of this step (interpolatedFlow)
+            if (pyramidFace < 0)
+            {
+                pyramidFace = locator_->pyramidFace(p, c);
+            }
+            locator_->weights(p, c, pyramidFace, s.hints()[k]);
+        }
     }
     return true;
 }
@@ -396,7 +363,78 @@ bool Foam::fiberCloud::stepSet
     in.Fext = s.externalForce();
     in.Text = s.externalTorque();
     in.joints = s.jointConstants();
-    for (label f = 0; f < s.nFibers(); ++f)
+    const label nF = s.nFibers();
+    const bool block =
+        stepper.blockSteppable() && !frames
+     && s.options().startEnd == foamfiber::StartEnd::free;
+    if (block)
+    {
+        // Free chains: laneWidth fibres at a time (FiberStepper::stepBlock,
+        // each fibre exactly as step); the stuck ones skipped
+        if (label(skipBuf_.size()) < nF)
+        {
+            skipBuf_.resize(nF);
+            diagBuf_.resize(nF);
+        }
+        for (label f = 0; f < nF; ++f)
+        {
+            skipBuf_[f] = s.status()[f] == fiberSet::STUCK;
+        }
+        foamfiber::FiberBlock blk;
+        blk.nFibres = static_cast<int>(nF);
+        blk.flow = flowBuf_.data();
+        blk.r = s.r().data();
+        blk.z = s.z().data();
+        blk.v = s.v().data();
+        blk.w = s.w().data();
+        blk.skip = skipBuf_.data();
+        blk.forceStride = 0;
+        blk.Re = s.Re().data();
+        blk.jointForce = s.Xend().data();
+        blk.diag = diagBuf_.data();
+        stepper.stepBlock(in, dt, blk);
+        for (label f = 0; f < nF; ++f)
+        {
+            if (skipBuf_[f])
+            {
+                continue;
+            }
+            const label o = f*N;
+            bool finite = true;
+            for (label i = 0; i < N; ++i)
+            {
+                finite = finite && s.r()[o + i].allFinite()
+                    && s.z()[o + i].allFinite() && s.v()[o + i].allFinite()
+                    && s.w()[o + i].allFinite();
+                maxRe = max(maxRe, s.Re()[o + i]);
+            }
+            if (!finite)
+            {
+                badFiber = f;
+                return false;
+            }
+            diag.combine(diagBuf_[f]);
+        }
+    }
+    // scheme extrapolated: the flow at the half-step centres sampled
+    // (second order in solved flows, docs/model.md 7.1); FOAMFIBER_NO_SAMPLER
+    // set: the core's first-order Taylor expansion (tests/test_sampling.py)
+    static const bool noSampler =
+        std::getenv("FOAMFIBER_NO_SAMPLER") != nullptr;
+    const bool sampled =
+        !block && !noSampler
+     && s.options().scheme == foamfiber::Scheme::extrapolated;
+    if (sampled && !sampler_.valid())
+    {
+        label maxN = 0;
+        for (const fiberSet& t : sets_)
+        {
+            maxN = max(maxN, t.nSegments());
+        }
+        sampler_.reset(new segmentSampler(*locator_, flow_(), maxN));
+    }
+    in.sampler = sampled ? sampler_.get() : nullptr;
+    for (label f = 0; f < nF && !block; ++f)
     {
         if (s.status()[f] == fiberSet::STUCK)
         {
@@ -410,6 +448,10 @@ bool Foam::fiberCloud::stepSet
         Vec3* y = frames ? &s.y()[o] : nullptr;
 
         in.flow = &flowBuf_[o];
+        if (sampled)
+        {
+            sampler_->setFiber(&s.cells()[o], &s.hints()[o]);
+        }
         in.theta0 = s.theta0(f);
         const foamfiber::StepDiagnostics d = stepper.step
         (
@@ -458,7 +500,12 @@ bool Foam::fiberCloud::stepSet
     }
     auto t2 = clock::now();
 
-    // 3. Locate the new centres; wall interaction for fibres that left
+    // 3. Locate the new centres (and their tetrahedra and weights for the
+    //    next sample); wall interaction for fibres that left
+    if (label(locOld_.size()) < N)
+    {
+        locOld_.resize(N);
+    }
     label removedBefore = 0;    // fibres removed earlier in this pass
     for (label f = 0; f < s.nFibers(); /* advanced below */)
     {
@@ -472,6 +519,7 @@ bool Foam::fiberCloud::stepSet
         for (label i = 0; i < N; ++i)
         {
             cellOld_[i] = s.cells()[o + i];
+            locOld_[i] = s.hints()[o + i];
         }
 
         label exitFace = -1;
@@ -502,6 +550,7 @@ bool Foam::fiberCloud::stepSet
             s.r()[o + i] = rOld_[oOld + i];
             s.z()[o + i] = zOld_[oOld + i];
             s.cells()[o + i] = cellOld_[i];
+            s.hints()[o + i] = locOld_[i];
         }
         if (frames)
         {
@@ -564,6 +613,92 @@ bool Foam::fiberCloud::stepSet
 }
 
 
+Foam::fiberCloud::segmentSampler::segmentSampler
+(
+    const meshLocator& locator,
+    const carrierFlow& flow,
+    const label maxN
+)
+:
+    locator_(locator),
+    flow_(flow),
+    cells_(nullptr),
+    locs_(nullptr),
+    c_(maxN, -1),
+    loc_(maxN)
+{}
+
+
+void Foam::fiberCloud::segmentSampler::sample
+(
+    int N,
+    const foamfiber::Vec3* x,
+    foamfiber::SegmentFlow* flow
+) const
+{
+    const bool weights = flow_.usesWeights();
+    for (int i = 0; i < N; ++i)
+    {
+        const point p(x[i](0), x[i](1), x[i](2));
+        label exitFace = -1, pyramidFace = -1;
+        label c = locator_.locate(p, cells_[i], exitFace, pyramidFace);
+        if (c < 0)
+        {
+            // Outside the mesh (a half-step centre beyond a wall): the
+            // segment's cell, the nearest of its tetrahedra
+            c = cells_[i];
+            pyramidFace = -1;
+        }
+        c_[i] = c;
+        loc_[i] = locs_[i];
+        if (weights)
+        {
+            if (pyramidFace < 0)
+            {
+                pyramidFace = locator_.pyramidFace(p, c);
+            }
+            locator_.weights(p, c, pyramidFace, loc_[i]);
+        }
+    }
+    flow_.sample(N, x, c_.data(), loc_.data(), flow);
+}
+
+
+void Foam::fiberCloud::sortFibers(const bool byId)
+{
+    for (fiberSet& s : sets_)
+    {
+        const label n = s.nFibers();
+        const label N = s.nSegments();
+        // Key: the cell of the middle segment (mesh order), or the fibre id
+        std::vector<label> key(n);
+        for (label f = 0; f < n; ++f)
+        {
+            key[f] = byId ? s.fiberIds()[f] : s.cells()[f*N + N/2];
+        }
+        labelList order(identity(n));
+        std::stable_sort
+        (
+            order.begin(), order.end(),
+            [&key](const label a, const label b) { return key[a] < key[b]; }
+        );
+        bool same = true;
+        forAll(order, k)
+        {
+            if (order[k] != k)
+            {
+                same = false;
+                break;
+            }
+        }
+        if (!same)
+        {
+            s.reorder(order);
+        }
+    }
+}
+
+
 Foam::scalar Foam::fiberCloud::fiberDeltaT(const scalar flowDeltaT) const
 {
     return settings_->fiberDeltaT(flowDeltaT, sets_);
@@ -605,12 +740,17 @@ Foam::fiberCloud::fiberCloud
     anyFrames_(false),
     anyTheta0_(false),
     anyPinned_(false),
-    magSf_(),
+    locator_(nullptr),
     flowBuf_(),
     rOld_(),
     zOld_(),
     yOld_(),
     cellOld_(),
+    locOld_(),
+    skipBuf_(),
+    diagBuf_(),
+    stepsSinceSort_(sortInterval),
+    sampler_(),
     timeSample_(0),
     timeStep_(0),
     timeLocate_(0)
@@ -679,6 +819,19 @@ void Foam::fiberCloud::evolve()
 
     flow_->update(needGradient_);
 
+    // Memory order follows the mesh (every sortInterval flow steps, and
+    // after a write): the fibres in the order of their middle segment's
+    // cell, so that sampling and locating read the mesh data in order.
+    // Each fibre's step is independent of the others: the order changes no
+    // result
+    // (FOAMFIBER_NO_SORT set: never, for benchmarks/moving_fibres.py)
+    static const bool noSort = std::getenv("FOAMFIBER_NO_SORT") != nullptr;
+    if (!noSort && ++stepsSinceSort_ >= sortInterval)
+    {
+        sortFibers(false);
+        stepsSinceSort_ = 0;
+    }
+
     const scalar flowDt = mesh_.time().deltaTValue();
     // FatalIOError beyond timeStep.maxSubSteps (the flow deltaT may change)
     const label nSub = settings_->nSubSteps(flowDt, sets_);
@@ -725,6 +878,15 @@ void Foam::fiberCloud::evolve()
     }
 
     restoreFpEnv();
+
+    // A write time writes the fibres in the order of their ids (the order
+    // of placement, restart and removal, as without sorting): the next
+    // step sorts again
+    if (mesh_.time().writeTime())
+    {
+        sortFibers(true);
+        stepsSinceSort_ = sortInterval;
+    }
 
     const double seconds = std::chrono::duration<double>
     (

@@ -21,6 +21,15 @@ Description
     through a wall patch triggers the wall interaction; through any other
     patch the fibre escapes and is removed and counted.
 
+    Locating gives each centre its cell and, for cellPoint sampling, its
+    tetrahedron and barycentric weights (meshLocator), read by the next
+    sample. Free chains are stepped laneWidth fibres at a time
+    (FiberStepper::stepBlock). Every sortInterval flow steps the fibres of
+    each set are put in the order of their middle segment's cell (memory
+    follows the mesh, so the per-step cost stays flat as the fibres mix);
+    at a write time they are put back in fibre-id order, so that the
+    written files are those of an unsorted run.
+
     Output at each write time (never at the start time: the cloud writes
     nothing on its own at start, as OpenFOAM's clouds), after the flow
     fields, in <time>/lagrangian/<cloudName>/ (read by ParaView's OpenFOAM
@@ -142,6 +151,46 @@ public:
     //- How the fibre time step is chosen
     typedef fiberCloudSettings::timeStepType timeStepType;
 
+    //- The flow at given points near one fibre's segments (scheme
+    //  extrapolated, docs/model.md 7.1: the half-step centres): each point
+    //  located by a walk from its segment's cell (the segment's cell if it
+    //  is outside the mesh), then sampled by the carrier flow as the
+    //  centres are (its tetrahedron and weights for cellPoint)
+    class segmentSampler
+    :
+        public foamfiber::FlowSampler
+    {
+        const meshLocator& locator_;
+        const carrierFlow& flow_;
+        const label* cells_;
+        const segmentLocation* locs_;
+        mutable labelList c_;
+        mutable std::vector<segmentLocation> loc_;
+
+    public:
+
+        segmentSampler
+        (
+            const meshLocator& locator,
+            const carrierFlow& flow,
+            const label maxN
+        );
+
+        //- The fibre: the cells and locations of its segments
+        void setFiber(const label* cells, const segmentLocation* locs)
+        {
+            cells_ = cells;
+            locs_ = locs;
+        }
+
+        virtual void sample
+        (
+            int N,
+            const foamfiber::Vec3* x,
+            foamfiber::SegmentFlow* flow
+        ) const;
+    };
+
 
 private:
 
@@ -191,8 +240,9 @@ private:
         bool anyTheta0_;
         bool anyPinned_;
 
-        //- |S_f| of every face, for the locate walk (the mesh is static)
-        scalarField magSf_;
+        //- The mesh's locator (face planes per cell, tetrahedra): the
+        //  locate walk and the sampling weights
+        const meshLocator* locator_;
 
         // Work arrays (largest set, in segments; or largest N)
 
@@ -204,8 +254,19 @@ private:
             std::vector<foamfiber::Vec3> zOld_;
             std::vector<foamfiber::Vec3> yOld_;   //!< sets with frames
 
-            //- Cells of one fibre before the step
+            //- Cells and locations of one fibre before the step
             labelList cellOld_;
+            std::vector<segmentLocation> locOld_;
+
+            //- stepBlock: fibres not stepped (stuck), diagnostics per fibre
+            std::vector<unsigned char> skipBuf_;
+            std::vector<foamfiber::StepDiagnostics> diagBuf_;
+
+        //- Flow steps since the fibres were last put in mesh order
+        label stepsSinceSort_;
+
+        //- The sampler of scheme extrapolated (sets that select it)
+        autoPtr<segmentSampler> sampler_;
 
         //- Wall-clock time of the phases of the last evolve() [s]
         double timeSample_;
@@ -239,6 +300,10 @@ private:
             label& badFiber
         );
 
+        //- Put the fibres of every set in the order of the cell of their
+        //  middle segment (stable), or (byId) of their fibre ids
+        void sortFibers(const bool byId);
+
         //- Fibre time step for a flow step of deltaT
         scalar fiberDeltaT(const scalar flowDeltaT) const;
 
@@ -265,6 +330,13 @@ private:
 
 
 public:
+
+    // Static Data
+
+        //- Flow steps between two sorts of the fibres into mesh order
+        //  (benchmarks/moving_fibres.py: the per-step cost stays flat)
+        static const label sortInterval = 20;
+
 
     // Constructors
 

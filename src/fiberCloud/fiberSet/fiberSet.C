@@ -914,7 +914,7 @@ Foam::fiberSet::fiberSet
         createFibers(dict, runTime);
     }
     cells_.setSize(r_.size(), -1);
-    hints_.setSize(2*r_.size(), -1);
+    hints_.assign(r_.size(), segmentLocation());
     Re_.assign(r_.size(), 0);
     Xend_.assign(r_.size(), foamfiber::Vec3::Zero());
     Ymom_.assign(hasFrames() ? r_.size() : 0, foamfiber::Vec3::Zero());
@@ -1017,7 +1017,7 @@ void Foam::fiberSet::removeFiber(const label f, const bool escaped)
                 const label a = g*N_ + i, b = (g + 1)*N_ + i;
                 r_[a] = r_[b]; z_[a] = z_[b]; v_[a] = v_[b]; w_[a] = w_[b];
                 cells_[a] = cells_[b]; Re_[a] = Re_[b]; Xend_[a] = Xend_[b];
-                hints_[2*a] = hints_[2*b]; hints_[2*a+1] = hints_[2*b+1];
+                hints_[a] = hints_[b];
                 if (!y_.empty())
                 {
                     y_[a] = y_[b]; Ymom_[a] = Ymom_[b];
@@ -1051,10 +1051,65 @@ void Foam::fiberSet::removeFiber(const label f, const bool escaped)
         anchor_.resize(last);
     }
     cells_.setSize(last*N_);
-    hints_.setSize(2*last*N_);
+    hints_.resize(last*N_);
     fiberIds_.setSize(last);
     status_.setSize(last);
     (escaped ? nEscaped_ : nRemoved_)++;
+}
+
+
+namespace
+{
+
+// a[k*N + i] = a[order[k]*N + i] (a permuted copy; empty: nothing)
+template<class Array>
+void permuteFibreArray
+(
+    Array& a,
+    const Foam::labelUList& order,
+    const Foam::label N
+)
+{
+    if (a.empty())
+    {
+        return;
+    }
+    const Array old(a);
+    forAll(order, k)
+    {
+        const Foam::label o = order[k]*N;
+        for (Foam::label i = 0; i < N; ++i)
+        {
+            a[k*N + i] = old[o + i];
+        }
+    }
+}
+
+} // End anonymous namespace
+
+
+void Foam::fiberSet::reorder(const labelUList& order)
+{
+    const label n = nFibers();
+    if (order.size() != n)
+    {
+        FatalErrorInFunction
+            << "Fibre set " << name_ << ": an order of " << order.size()
+            << " fibres for " << n << " fibres" << abort(FatalError);
+    }
+    const label N = N_;
+
+    // Per-segment arrays: segment i of new fibre k from old fibre order[k]
+    permuteFibreArray(r_, order, N); permuteFibreArray(z_, order, N);
+    permuteFibreArray(v_, order, N); permuteFibreArray(w_, order, N);
+    permuteFibreArray(y_, order, N); permuteFibreArray(theta0_, order, N);
+    permuteFibreArray(cells_, order, N); permuteFibreArray(hints_, order, N);
+    permuteFibreArray(Re_, order, N); permuteFibreArray(Xend_, order, N);
+    permuteFibreArray(Ymom_, order, N);
+    // Per-fibre arrays
+    permuteFibreArray(anchor_, order, 1);
+    permuteFibreArray(fiberIds_, order, 1);
+    permuteFibreArray(status_, order, 1);
 }
 
 
@@ -1105,7 +1160,7 @@ void Foam::fiberSet::setState
         theta0_ = std::move(theta0);
     }
     cells_.setSize(r_.size(), -1);
-    hints_.setSize(2*r_.size(), -1);
+    hints_.assign(r_.size(), segmentLocation());
     Re_.assign(r_.size(), 0);
     Xend_.assign(r_.size(), foamfiber::Vec3::Zero());
     Ymom_.assign(hasFrames() ? r_.size() : 0, foamfiber::Vec3::Zero());

@@ -117,6 +117,7 @@ SourceFiles
 #include "scalarList.H"
 #include "vectorList.H"
 #include "fiberStepper.hpp"
+#include "meshLocator.H"
 
 // * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * //
 
@@ -213,9 +214,9 @@ private:
             //- Cell of each segment centre
             labelList cells_;
 
-            //- Two labels per segment kept by the carrier flow to find the
-            //  centre faster (its tetrahedron for cellPoint); -1: none
-            labelList hints_;
+            //- Per segment: its tetrahedron and barycentric weights
+            //  (cellPoint sampling; face -1: not computed)
+            std::vector<segmentLocation> hints_;
 
             //- Per segment: Reynolds number and joint force at its end of the
             //  last step (output only)
@@ -356,7 +357,7 @@ public:
             const std::vector<foamfiber::Vec3>& w() const { return w_; }
             labelList& cells() { return cells_; }
             const labelList& cells() const { return cells_; }
-            labelList& hints() { return hints_; }
+            std::vector<segmentLocation>& hints() { return hints_; }
             std::vector<double>& Re() { return Re_; }
             const std::vector<double>& Re() const { return Re_; }
             std::vector<foamfiber::Vec3>& Xend() { return Xend_; }
@@ -440,6 +441,12 @@ public:
 
             //- Remove fibre f (escaped: through a non-wall patch)
             void removeFiber(const label f, const bool escaped);
+
+            //- Put the fibres in the order `order` (fibre k is the fibre
+            //  order[k] before): every per-segment and per-fibre array
+            //  moves with its fibre, fibre ids stay with their fibres (the
+            //  memory order of the cloud, fiberCloud::sortFibers)
+            void reorder(const labelUList& order);
 
             //- Replace the state by one read at restart. With frames, y
             //  as read or, if empty, parallel-transported frames (9.1);

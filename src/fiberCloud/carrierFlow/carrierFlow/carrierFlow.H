@@ -44,6 +44,7 @@ SourceFiles
 #include "memberFunctionSelectionTables.H"
 #include "autoPtr.H"
 #include "fiberTypes.hpp"
+#include "meshLocator.H"
 
 // * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * //
 
@@ -138,17 +139,25 @@ public:
         //  step): needGradient says whether Omega and E are needed
         virtual void update(const bool needGradient) = 0;
 
+        //- Whether sample() reads the tetrahedra and barycentric weights
+        //  of the locations (cellPoint): then the cloud computes them
+        //  where it locates the centres (meshLocator::weights)
+        virtual bool usesWeights() const
+        {
+            return false;
+        }
+
         //- Flow at n segment centres x[0..n-1] lying in cells[0..n-1]
         //  (cells may be -1 for a flow that needs no mesh). Omega and E
         //  are filled only when needGradient was true in update().
-        //  hints[0..2n-1]: per centre, two labels the flow may keep between
-        //  calls to find the centre faster (-1: none); in and out.
+        //  locs[0..n-1]: per centre, its tetrahedron and weights when
+        //  usesWeights() (computed here where locs[i].face < 0)
         virtual void sample
         (
             const label n,
             const foamfiber::Vec3* x,
             const label* cells,
-            label* hints,
+            segmentLocation* locs,
             foamfiber::SegmentFlow* flow
         ) const = 0;
 };

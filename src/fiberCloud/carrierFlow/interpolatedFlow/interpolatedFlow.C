@@ -9,7 +9,6 @@ License
 #include "interpolatedFlow.H"
 #include "fvcGrad.H"
 #include "volPointInterpolation.H"
-#include "polyMeshTetDecomposition.H"
 #include "dictionaryChecks.H"
 #include "addToRunTimeSelectionTable.H"
 #include "addToMemberFunctionSelectionTable.H"
@@ -130,6 +129,8 @@ Foam::carrierFlows::interpolated::interpolated
     UInterp_(),
     gradUInterp_(),
     cellPoint_(false),
+    cell_(false),
+    locator_(nullptr),
     pointU_(),
     pointGradU_()
 {
@@ -141,6 +142,13 @@ Foam::carrierFlows::interpolated::interpolated
     cellPoint_ =
         UScheme_ == "cellPoint" && gradUScheme_ == "cellPoint"
      && fiberInput::getOrDefault<bool>(dict, "fastCellPoint", true);
+    cell_ =
+        UScheme_ == "cell" && gradUScheme_ == "cell"
+     && fiberInput::getOrDefault<bool>(dict, "fastCellPoint", true);
+    if (cellPoint_)
+    {
+        locator_ = &meshLocator::New(U_.mesh());
+    }
 
     Info<< "    interpolation: U " << UScheme_ << ", grad(U) " << gradUScheme_
         << (frozen_ ? ", frozen flow (not solved)" : "") << endl;
@@ -152,7 +160,10 @@ Foam::carrierFlows::interpolated::interpolated
 void Foam::carrierFlows::interpolated::update(const bool needGradient)
 {
     // A frozen flow never changes: build the interpolators once
-    const bool haveGradient = cellPoint_ ? pointGradU_.valid() : gradUInterp_.valid();
+    const bool haveGradient =
+        cellPoint_ ? pointGradU_.valid()
+      : cell_ ? gradUPtr_.valid()
+      : gradUInterp_.valid();
     if (frozen_ && built_ && (haveGradient || !needGradient))
     {
         return;
@@ -187,6 +198,11 @@ void Foam::carrierFlows::interpolated::update(const bool needGradient)
         }
         return;
     }
+    if (cell_)
+    {
+        // The cell values of U and grad(U)
+        return;
+    }
 
     // Any other scheme: OpenFOAM's interpolation classes
     UInterp_.clear();
@@ -199,139 +215,91 @@ void Foam::carrierFlows::interpolated::update(const bool needGradient)
 }
 
 
-void Foam::carrierFlows::interpolated::cellPointWeights
-(
-    const point& p,
-    const label celli,
-    label* hint,
-    barycentric& w,
-    triFace& tri
-) const
-{
-    const fvMesh& mesh = U_.mesh();
-    const scalar tol = SMALL;       // as cellPointWeight::tol
-    const scalar cellVolume = mesh.cellVolumes()[celli];
-
-    auto inside = [&](const tetIndices& tetIs) -> bool
-    {
-        const scalar det = tetIs.tet(mesh).pointToBarycentric(p, w);
-        return
-            mag(det/cellVolume) > tol
-         && w[0] + tol > 0 && w[1] + tol > 0 && w[2] + tol > 0
-         && w[0] + w[1] + w[2] < 1 + tol;
-    };
-
-    // The tetrahedron of the last call, if it belongs to this cell
-    const label facei = hint[0];
-    if
-    (
-        facei >= 0
-     && (
-            mesh.faceOwner()[facei] == celli
-         || (mesh.isInternalFace(facei) && mesh.faceNeighbour()[facei] == celli)
-        )
-    )
-    {
-        const tetIndices tetIs(celli, facei, hint[1]);
-        if (inside(tetIs))
-        {
-            tri = tetIs.faceTriIs(mesh);
-            return;
-        }
-    }
-
-    // Search the cell's tetrahedra, as cellPointWeight::findTetrahedron
-    const List<tetIndices> cellTets =
-        polyMeshTetDecomposition::cellTetIndices(mesh, celli);
-    for (const tetIndices& tetIs : cellTets)
-    {
-        if (inside(tetIs))
-        {
-            tri = tetIs.faceTriIs(mesh);
-            hint[0] = tetIs.face();
-            hint[1] = tetIs.tetPt();
-            return;
-        }
-    }
-
-    // Not inside any (round-off at a boundary): the nearest tetrahedron
-    scalar minDist = VGREAT;
-    label nearest = 0;
-    forAll(cellTets, t)
-    {
-        const scalar dist =
-            cellTets[t].tet(mesh).nearestPoint(p).distance();
-        if (dist < minDist)
-        {
-            minDist = dist;
-            nearest = t;
-        }
-    }
-    const tetIndices& tetIs = cellTets[nearest];
-    w = tetIs.tet(mesh).pointToBarycentric(p);
-    tri = tetIs.faceTriIs(mesh);
-    hint[0] = tetIs.face();
-    hint[1] = tetIs.tetPt();
-}
-
-
 void Foam::carrierFlows::interpolated::sample
 (
     const label n,
     const foamfiber::Vec3* x,
     const label* cells,
-    label* hints,
+    segmentLocation* locs,
     foamfiber::SegmentFlow* flow
 ) const
 {
-    const bool gradient = cellPoint_ ? pointGradU_.valid() : gradUInterp_.valid();
+    const bool gradient =
+        cellPoint_ ? pointGradU_.valid()
+      : cell_ ? gradUPtr_.valid()
+      : gradUInterp_.valid();
+
+    const vectorField& Uc = U_.primitiveField();
+    const tensorField* gradUc =
+        gradUPtr_.valid() ? &gradUPtr_().primitiveField() : nullptr;
+    const vectorField* pU = cellPoint_ ? &pointU_().primitiveField() : nullptr;
+    const tensorField* pG =
+        cellPoint_ && gradient ? &pointGradU_().primitiveField() : nullptr;
 
     for (label i = 0; i < n; ++i)
     {
-        const point p(x[i](0), x[i](1), x[i](2));
         const label celli = cells[i];
         vector u;
         tensor gU(Zero);
         if (cellPoint_)
         {
-            // u = w0 U_cell + w1 U_a + w2 U_b + w3 U_c (cellPoint)
-            barycentric w;
-            triFace tri;
-            cellPointWeights(p, celli, &hints[2*i], w, tri);
-            const pointVectorField& pU = pointU_();
-            u = U_[celli]*w[0] + pU[tri[0]]*w[1] + pU[tri[1]]*w[2]
-              + pU[tri[2]]*w[3];
+            // u = w0 U_cell + w1 U_a + w2 U_b + w3 U_c (cellPoint, with the
+            // tetrahedron and weights of the segment's location)
+            segmentLocation& loc = locs[i];
+            if (loc.face < 0)
+            {
+                const point p(x[i](0), x[i](1), x[i](2));
+                locator_->weights
+                (
+                    p, celli, locator_->pyramidFace(p, celli), loc
+                );
+            }
+            const scalar* w = loc.w;
+            const label* t = loc.tri;
+            u = w[0]*Uc[celli] + w[1]*(*pU)[t[0]] + w[2]*(*pU)[t[1]]
+              + w[3]*(*pU)[t[2]];
             if (gradient)
             {
-                const volTensorField& gradU = gradUPtr_();
-                const pointTensorField& pG = pointGradU_();
-                gU = gradU[celli]*w[0] + pG[tri[0]]*w[1] + pG[tri[1]]*w[2]
-                   + pG[tri[2]]*w[3];
+                gU = w[0]*(*gradUc)[celli] + w[1]*(*pG)[t[0]]
+                   + w[2]*(*pG)[t[1]] + w[3]*(*pG)[t[2]];
+            }
+        }
+        else if (cell_)
+        {
+            // cell: the cell value (interpolationCell)
+            u = Uc[celli];
+            if (gradient)
+            {
+                gU = (*gradUc)[celli];
             }
         }
         else
         {
+            const point p(x[i](0), x[i](1), x[i](2));
             u = UInterp_->interpolate(p, celli);
             if (gradient)
             {
                 gU = gradUInterp_->interpolate(p, celli);
             }
         }
-        flow[i].u << u.x(), u.y(), u.z();
+        foamfiber::SegmentFlow& fl = flow[i];
+        fl.u << u.x(), u.y(), u.z();
 
         if (gradient)
         {
-            // OpenFOAM's grad(U) is (grad U)_ba = dU_a/dx_b: G = (grad U)^T
-            foamfiber::Mat3 G;
-            G <<
-                gU.xx(), gU.yx(), gU.zx(),
-                gU.xy(), gU.yy(), gU.zy(),
-                gU.xz(), gU.yz(), gU.zz();
-            flow[i].E = 0.5*(G + G.transpose());
-            flow[i].Omega <<
-                0.5*(G(2, 1) - G(1, 2)),
-                0.5*(G(0, 2) - G(2, 0)),
-                0.5*(G(1, 0) - G(0, 1));
+            // OpenFOAM's grad(U) is (grad U)_ba = dU_a/dx_b: G = (grad U)^T,
+            // E = (G + G^T)/2, Omega = (G32 - G23, G13 - G31, G21 - G12)/2
+            const scalar exy = 0.5*(gU.yx() + gU.xy());
+            const scalar exz = 0.5*(gU.zx() + gU.xz());
+            const scalar eyz = 0.5*(gU.zy() + gU.yz());
+            fl.E <<
+                gU.xx(), exy, exz,
+                exy, gU.yy(), eyz,
+                exz, eyz, gU.zz();
+            fl.Omega <<
+                0.5*(gU.yz() - gU.zy()),
+                0.5*(gU.zx() - gU.xz()),
+                0.5*(gU.xy() - gU.yx());
         }
     }
 }

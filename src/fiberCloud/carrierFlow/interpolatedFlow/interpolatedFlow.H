@@ -17,10 +17,13 @@ Description
         E     = symm(interp(grad U))
     grad U = fvc::grad(U) is computed once per flow step, and only when a
     selected term needs it. With cellPoint for both (the default), the point
-    values of U and grad U are interpolated once per flow step and each centre
-    keeps its tetrahedron from the last fibre step: the weights are those of
-    OpenFOAM's cellPointWeight, found without searching the cell's tetrahedra
-    while the centre stays in the same one.
+    values of U and grad U are interpolated once per flow step, and each
+    centre's tetrahedron and barycentric weights (those of OpenFOAM's
+    cellPointWeight) are computed once per fibre step where the centre is
+    located (meshLocator): sampling is one weighted sum of four values of U
+    and of grad U. With cell for both, the cell values are read directly.
+    fastCellPoint false (or any other scheme): OpenFOAM's interpolation
+    classes, the independent reference of the fast paths.
 
     With `frozen true` the solver does not solve the flow: U stays as read
     from the start time (as icoUncoupledKinematicParcelFoam does for
@@ -96,9 +99,16 @@ class interpolated
         autoPtr<interpolation<vector>> UInterp_;
         autoPtr<interpolation<tensor>> gradUInterp_;
 
-        //- cellPoint for U and grad(U): point values of the fields, and the
-        //  tetrahedron of each centre kept from the last call (hints)
+        //- cellPoint for U and grad(U) (fastCellPoint): point values of the
+        //  fields, read with the tetrahedron and weights of each centre
         bool cellPoint_;
+
+        //- cell for U and grad(U): the cell values read directly
+        bool cell_;
+
+        //- The mesh's locator (cellPoint): weights where not given
+        const meshLocator* locator_;
+
         autoPtr<pointVectorField> pointU_;
         autoPtr<pointTensorField> pointGradU_;
 
@@ -114,19 +124,6 @@ class interpolated
             word& UScheme,
             word& gradUScheme
         );
-
-        //- cellPoint weights of p in celli (thesis 3, OpenFOAM's
-        //  cellPointWeight): the tetrahedron (cell centre, triangle of a
-        //  face) that contains p, tried first from hints[0..1], else
-        //  searched as OpenFOAM does; updates the hints
-        void cellPointWeights
-        (
-            const point& p,
-            const label celli,
-            label* hint,
-            barycentric& w,
-            triFace& tri
-        ) const;
 
 
 public:
@@ -159,12 +156,18 @@ public:
 
         virtual void update(const bool needGradient);
 
+        //- cellPoint (fastCellPoint) reads the weights of the locations
+        virtual bool usesWeights() const
+        {
+            return cellPoint_;
+        }
+
         virtual void sample
         (
             const label n,
             const foamfiber::Vec3* x,
             const label* cells,
-            label* hints,
+            segmentLocation* locs,
             foamfiber::SegmentFlow* flow
         ) const;
 };

@@ -95,7 +95,7 @@ public:
             const label n,
             const foamfiber::Vec3* x,
             const label* cells,
-            label* hints,
+            segmentLocation* locs,
             foamfiber::SegmentFlow* flow
         ) const
         {

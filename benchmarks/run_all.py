@@ -242,11 +242,19 @@ measured ones.
   step (point interpolation of U and of grad(U), `fvc::grad(U)`): the *other* column of
   2b, about 2 ms per step on this mesh whatever the number of fibres; it is most of the
   fibres' share at 1e2 fibres.
-- **Start-up** (excluded from all per-step numbers): the start-up column of 2b (mesh,
-  fibre placement, locating every segment, the initial output). The benchmarks place
-  fibres with `placement box`; a `shape file` is read in linear time since commit
-  13ed402 (before it, reading was quadratic and every segment was located by an octree
-  search, about 50 us per segment).
+- **Start-up** (excluded from all per-step numbers; section 9): mesh, fibre placement,
+  locating every segment, the carrier flow and the initial velocities; nothing is
+  written at the start time. 1e6 fibres start in about 3 s (12 s at commit 77cf9d6):
+  each fibre's first segment is located by a walk from the cell of a bin grid of cell
+  centres (a few cells), no longer from the previous fibre's cell (across the mesh for
+  `placement box`), and the placement arrays are reserved once; the initial velocities
+  are sampled as in a step. The benchmarks place fibres with `placement box`; a `shape
+  file` is read in linear time since commit 13ed402 (before it, reading was quadratic
+  and every segment was located by an octree search, about 50 us per segment).
+- **Output (section 9).** Binary field files are half the size of ascii (17 digits),
+  written 4-7x and read by `read_results` 7-13x faster; ascii compressed is the
+  smallest but 3-5x slower to write than ascii (gzip). The VTK `.vtp` is raw appended
+  binary, about the size of the ascii state (every segment value on both end points).
 - **Elastic joints (section 6).** About 4-5x the free chain per segment-step in the
   core (section 5 has its profile). In the coupled step: the shared per-segment pass
   (drag, inertia, as for the free chain), the joint state (two frames, the 3x3 relative

@@ -9,6 +9,8 @@ from one run):
     stability.py                   4. stability matrix of the hard cases
     profile_fibres.py              5. callgrind profiles (needs valgrind)
     elastic.py                     6. elastic joints: cost, largest stable step
+    startup_output.py              9. start-up and output of 1e4-1e6 fibres (about
+                                      8 min more, --quick about 1)
 
 and writes the targets summary at the top of docs/benchmarks.md. With --only,
 the sections of the scripts run (and their rows of the targets table) replace
@@ -40,6 +42,7 @@ import openfoam_parcels  # noqa: E402
 import profile_fibres  # noqa: E402
 import speed_vs_error  # noqa: E402
 import stability  # noqa: E402
+import startup_output  # noqa: E402
 import throughput  # noqa: E402
 
 SCRIPTS = {
@@ -49,6 +52,7 @@ SCRIPTS = {
     "stability": (stability, []),
     "profile": (profile_fibres, []),
     "elastic": (elastic, []),
+    "startup": (startup_output, []),
 }
 
 
@@ -180,6 +184,15 @@ def targets() -> str:
             f"default {C.fmt(c_def)}, second order {C.fmt(c_sec)} CPU s per simulated s: "
             f"{C.fmt(ratio)} x",
             met(ratio >= 10) if math.isfinite(ratio) else "-"))
+    starts = startup_output.RESULTS.get("startup")
+    if starts:
+        big = max(starts, key=lambda s: s["n"])
+        rows.append((
+            "1e6 fibres start in under 10 s (issue 13)",
+            f"{C.fmt(big['startup'])} s for {big['n']} fibres of 7 segments (placement "
+            f"{C.fmt(big['sets'])} s, locate {C.fmt(big['locate'])} s, flow and initial "
+            f"velocities {C.fmt(big['flow'])} s; section 9)",
+            met(big["startup"] < 10) if big["n"] >= 1000000 else "- (1e6 not run)"))
     if not rows:
         return ""
     return "## Targets\n\n" + C.table(["target", "measured (medians)", "status"], rows) + "\n"
@@ -191,18 +204,25 @@ This section is written by hand from the profiles (section 5) and the phase timi
 the fiberCloud log line (sections 2b and 3); the numbers in the tables below are the
 measured ones.
 
-- **Core (target 0.2 us per segment-step).** callgrind counts about 1250 instructions
-  per segment-step in `FiberStepper::step`: about 80 % in the step body (resistance
-  tensors, the 3x3 inverses of M and K, the joint blocks P and R, the right-hand sides,
-  the Rodrigues update and the chain rebuild) and about 20 % in the block Thomas solve
-  (`solveSymmetricBlockTridiagonal`); the rest is inlined into `step`, so the profile
-  does not split it further. At about two instructions per cycle that is 0.14-0.24 us on
-  this machine depending on its load: on the target line rather than safely under it.
-  Closing the gap for good needs fewer instructions per segment, e.g. a
-  structure-of-arrays layout that steps 4-8 fibres of the same N at once so that the
-  compiler vectorises the 3x3 algebra (AVX-512 is available here), and, without
-  dynamic drag, forming A^v, C^v and their inverses from per-segment scalars and one
-  dyad instead of general 3x3 inverses.
+- **Core (targets 0.2 us per segment-step and, issue 13, under 0.25x of a parcel-step
+  at maxCo 1).** `FiberStepper::step`, one fibre at a time, executes about 1290
+  instructions per segment-step (section 5): about 80 % in the step body (resistance
+  tensors, the closed-form inverses of the uniaxial M and U = I/dt + C, Sherman-Morrison
+  for the cylinder's one gyroscopic dyad, the joint blocks P -/+ R, the right-hand
+  sides, the Rodrigues update and the chain rebuild), 18 % in the block Thomas solve.
+  The uniaxial tensors were already formed from per-segment scalars and one dyad, so
+  what was left was the width of the arithmetic: `FiberStepper::stepBlock` steps 4
+  fibres of a set at once in a structure-of-arrays layout, one SIMD lane per fibre, the
+  operations of `step` in its order (bit for bit its results, fiberMathTest): about 385
+  instructions per segment-step with AVX2 (chosen at run time: the library is built for
+  any x86-64, no -march flag) and about 745 on the SSE2 baseline, 0.4-0.45x the time
+  of `step` (section 2a) and the ratio to a parcel-step at maxCo 1 in section 2c. The
+  rest is the tensor arithmetic (about 60 % of those instructions), the gathers and
+  scatters between the cloud's array-of-structures state and the lanes, and the
+  broadcasts of the per-segment constants. AVX-512 (8 lanes) measured no faster than
+  AVX2 here and would contract into FMAs (no longer bit for bit), so it is not used.
+  fiberIcoFoam still calls `step` fibre by fibre (its core phase in 2b and 3): the cloud
+  has to step its free-chain sets through `stepBlock` to get this in the solver.
 - **Fibre step in the solver (target 0.5x OpenFOAM's parcel-step).** Besides the core,
   each segment is sampled (cellPoint U and grad(U) with one set of barycentric weights:
   `cellPointWeights`, `pointToBarycentric`, `faceTriIs`; when the tetrahedron hint
@@ -216,17 +236,25 @@ measured ones.
   sample and locate once per fibre step) a segment-step costs about as much as a
   parcel-step, and the target is missed. What would close it: precomputed unit face
   normals (or the tetrahedron walk of the barycentric tracking) for the locate, no
-  allocation in the sampling, and the vectorised core above (the core alone is about
-  0.2x of a parcel-step at maxCo 1).
+  allocation in the sampling, and the cloud stepping its sets with `stepBlock` (the
+  vectorised core above, section 2c).
 - **Fixed cost per flow step.** With a solved flow the carrier flow is rebuilt every
   step (point interpolation of U and of grad(U), `fvc::grad(U)`): the *other* column of
   2b, about 2 ms per step on this mesh whatever the number of fibres; it is most of the
   fibres' share at 1e2 fibres.
-- **Start-up** (excluded from all per-step numbers): the start-up column of 2b (mesh,
-  fibre placement, locating every segment, the initial output). The benchmarks place
-  fibres with `placement box`; a `shape file` is read in linear time since commit
-  13ed402 (before it, reading was quadratic and every segment was located by an octree
-  search, about 50 us per segment).
+- **Start-up** (excluded from all per-step numbers; section 9): mesh, fibre placement,
+  locating every segment, the carrier flow and the initial velocities; nothing is
+  written at the start time. 1e6 fibres start in about 3 s (12 s at commit 77cf9d6):
+  each fibre's first segment is located by a walk from the cell of a bin grid of cell
+  centres (a few cells), no longer from the previous fibre's cell (across the mesh for
+  `placement box`), and the placement arrays are reserved once; the initial velocities
+  are sampled as in a step. The benchmarks place fibres with `placement box`; a `shape
+  file` is read in linear time since commit 13ed402 (before it, reading was quadratic
+  and every segment was located by an octree search, about 50 us per segment).
+- **Output (section 9).** Binary field files are half the size of ascii (17 digits),
+  written 4-7x and read by `read_results` 7-13x faster; ascii compressed is the
+  smallest but 3-5x slower to write than ascii (gzip). The VTK `.vtp` is raw appended
+  binary, about the size of the ascii state (every segment value on both end points).
 - **Elastic joints (section 6).** About 4-5x the free chain per segment-step in the
   core (section 5 has its profile). In the coupled step: the shared per-segment pass
   (drag, inertia, as for the free chain), the joint state (two frames, the 3x3 relative

@@ -49,6 +49,7 @@ Usage
 #include "fvCFD.H"
 #include "fiberExchange.H"
 #include "carrierFlow.H"
+#include "meshLocator.H"
 #include "OFstream.H"
 #include "processorPolyPatch.H"
 
@@ -393,13 +394,16 @@ int main(int argc, char *argv[])
             label* hints, scalar* values
         )
         {
+            // The tetrahedron and weights are found here, on the
+            // processor holding the point (the hints are not used)
             std::vector<foamfiber::Vec3> xv(n);
             std::vector<foamfiber::SegmentFlow> fl(n);
+            std::vector<segmentLocation> locs(n);
             for (label i = 0; i < n; ++i)
             {
                 xv[i] << x[i].x(), x[i].y(), x[i].z();
             }
-            flow->sample(n, xv.data(), cells, hints, fl.data());
+            flow->sample(n, xv.data(), cells, locs.data(), fl.data());
             for (label i = 0; i < n; ++i)
             {
                 scalar* v = &values[width*i];

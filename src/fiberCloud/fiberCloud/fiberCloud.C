@@ -10,12 +10,132 @@ License
 #include "fvMesh.H"
 #include "Time.H"
 #include "wallPolyPatch.H"
+#include "boundBox.H"
 #include "dictionaryChecks.H"
 
 #include <algorithm>
 #include <cfenv>
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
+
+// * * * * * * * * * * * * * * * Local Functions * * * * * * * * * * * * * * //
+
+namespace
+{
+
+// A cell near any point of the mesh, for the start of the locate walk of a
+// fibre's first segment at start-up: a grid of bins over the bounding box
+// of the mesh, about one bin per cell, each holding a cell whose centre
+// lies in it; the empty bins take the cell of a neighbouring bin (breadth
+// first). The walk from it is a few cells long, where a walk from the
+// previous fibre (placement box puts fibres anywhere) crosses the mesh.
+// The walk ends in the cell holding the point whatever its start (convex
+// cells; a point on a face may end in either cell).
+class startCells
+{
+    Foam::point lo_;
+    Foam::scalar inv_[3];
+    Foam::label n_[3];
+    Foam::labelList cell_;
+
+    Foam::label bin(const Foam::point& p, const int k) const
+    {
+        const Foam::scalar x = (p[k] - lo_[k])*inv_[k];
+        return x <= 0 ? 0 : x >= n_[k] ? n_[k] - 1 : Foam::label(x);
+    }
+
+public:
+
+    explicit startCells(const Foam::polyMesh& mesh)
+    {
+        using namespace Foam;
+        const label nCells = mesh.nCells();
+        if (nCells == 0)
+        {
+            n_[0] = n_[1] = n_[2] = 0;
+            return;
+        }
+        const boundBox bb(mesh.points(), false);
+        const vector span = bb.span();
+        lo_ = bb.min();
+        // Bin side h: volume of the box / nCells, the zero spans left out
+        scalar vol = 1;
+        label dims = 0;
+        for (int k = 0; k < 3; ++k)
+        {
+            if (span[k] > 0)
+            {
+                vol *= span[k];
+                ++dims;
+            }
+        }
+        const scalar h = dims ? std::pow(vol/nCells, 1.0/dims) : 1;
+        label nBins = 1;
+        for (int k = 0; k < 3; ++k)
+        {
+            n_[k] = span[k] > 0 ? max(label(1), label(span[k]/h)) : 1;
+            n_[k] = min(n_[k], label(1024));
+            inv_[k] = span[k] > 0 ? n_[k]/span[k] : 0;
+            nBins *= n_[k];
+        }
+        cell_.setSize(nBins, -1);
+        const vectorField& C = mesh.cellCentres();
+        DynamicList<label> queue(nBins);
+        forAll(C, celli)
+        {
+            const point& c = C[celli];
+            const label b =
+                bin(c, 0) + n_[0]*(bin(c, 1) + n_[1]*bin(c, 2));
+            if (cell_[b] < 0)
+            {
+                cell_[b] = celli;
+                queue.append(b);
+            }
+        }
+        for (label q = 0; q < queue.size(); ++q)
+        {
+            const label b = queue[q];
+            const label i = b % n_[0];
+            const label j = (b/n_[0]) % n_[1];
+            const label k = b/(n_[0]*n_[1]);
+            const label nb[6][3] =
+            {
+                {i-1, j, k}, {i+1, j, k}, {i, j-1, k},
+                {i, j+1, k}, {i, j, k-1}, {i, j, k+1}
+            };
+            for (const auto& c : nb)
+            {
+                if
+                (
+                    c[0] >= 0 && c[0] < n_[0] && c[1] >= 0 && c[1] < n_[1]
+                 && c[2] >= 0 && c[2] < n_[2]
+                )
+                {
+                    const label o = c[0] + n_[0]*(c[1] + n_[1]*c[2]);
+                    if (cell_[o] < 0)
+                    {
+                        cell_[o] = cell_[b];
+                        queue.append(o);
+                    }
+                }
+            }
+        }
+    }
+
+    //- A cell near p (-1: the mesh has no cells)
+    Foam::label operator()(const Foam::point& p) const
+    {
+        if (cell_.empty())
+        {
+            return -1;
+        }
+        return cell_[bin(p, 0) + n_[0]*(bin(p, 1) + n_[1]*bin(p, 2))];
+    }
+};
+
+} // End anonymous namespace
+
 
 // * * * * * * * * * * * * * Private Member Functions  * * * * * * * * * * * //
 
@@ -30,7 +150,7 @@ void Foam::fiberCloud::read(const dictionary& dict)
         return;
     }
 
-    magSf_ = mag(mesh_.faceAreas());
+    locator_ = &meshLocator::New(mesh_);
 
     flow_ = carrierFlow::New(dict.subDict("flow"), U_);
 
@@ -39,6 +159,8 @@ void Foam::fiberCloud::read(const dictionary& dict)
     writeLog_ = settings_->writeLog();
 
     // The fibre sets
+    typedef std::chrono::steady_clock clock;
+    const auto tStart = clock::now();
     const Time& runTime = mesh_.time();
     const bool restart = stateExists(runTime.timeName());
     const dictionary& setsDict = dict.subDict("fiberSets");
@@ -73,12 +195,14 @@ void Foam::fiberCloud::read(const dictionary& dict)
     yOld_.assign(anyFrames_ ? maxSeg : 0, foamfiber::Vec3::Zero());
     cellOld_.setSize(maxN, -1);
 
+    const auto tSets = clock::now();
+
     // Locate every segment; a fibre must start inside the mesh. Each
     // centre is found by a walk from the previous segment's cell, the first
-    // segment from the first segment of the fibre before (cell 0 at first):
-    // the octree of the cells (expensive to build: a third of the start-up
-    // on the cavity tutorial) is built only if a walk leaves the mesh
-    label previousFirst = mesh_.nCells() ? 0 : -1;
+    // segment from a cell near it (startCells): the octree of the cells
+    // (expensive to build: a third of the start-up on the cavity tutorial)
+    // is built only if a walk leaves the mesh
+    const startCells nearCell(mesh_);
     for (fiberSet& s : sets_)
     {
         for (label f = 0; f < s.nFibers(); ++f)
@@ -91,13 +215,9 @@ void Foam::fiberCloud::read(const dictionary& dict)
                 label exitFace = -1;
                 const label c = locate
                 (
-                    p, i == 0 ? previousFirst : s.cells()[f*N + i - 1],
+                    p, i == 0 ? nearCell(p) : s.cells()[f*N + i - 1],
                     exitFace
                 );
-                if (i == 0 && c >= 0)
-                {
-                    previousFirst = c;
-                }
                 if (c < 0)
                 {
                     FatalIOErrorInFunction(setsDict)
@@ -112,6 +232,8 @@ void Foam::fiberCloud::read(const dictionary& dict)
         }
     }
 
+    const auto tLocate = clock::now();
+
     // Initial velocities from the flow
     flow_->update(needGradient_);
     for (fiberSet& s : sets_)
@@ -125,7 +247,7 @@ void Foam::fiberCloud::read(const dictionary& dict)
         {
             flow_->sample
             (
-                N, &s.r()[f*N], &s.cells()[f*N], &s.hints()[2*f*N],
+                N, &s.r()[f*N], &s.cells()[f*N], &s.hints()[f*N],
                 flowBuf_.data()
             );
             for (label i = 0; i < N; ++i)
@@ -135,6 +257,16 @@ void Foam::fiberCloud::read(const dictionary& dict)
             }
         }
     }
+
+    // The start-up phases (benchmarks/startup_output.py reads this line)
+    const auto tEnd = clock::now();
+    auto sec = [](const clock::duration d)
+    {
+        return std::chrono::duration<double>(d).count();
+    };
+    Info<< "    fiberCloud start-up: sets " << sec(tSets - tStart)
+        << " s, locate " << sec(tLocate - tSets) << " s, flow and initial"
+        << " velocities " << sec(tEnd - tLocate) << " s" << endl;
 }
 
 
@@ -145,56 +277,8 @@ Foam::label Foam::fiberCloud::locate
     label& exitFace
 ) const
 {
-    exitFace = -1;
-    if (start < 0)
-    {
-        return mesh_.findCell(p);
-    }
-
-    const labelUList& own = mesh_.faceOwner();
-    const labelUList& nei = mesh_.faceNeighbour();
-    const vectorField& Cf = mesh_.faceCentres();
-    const vectorField& Sf = mesh_.faceAreas();
-    const cellList& cells = mesh_.cells();
-
-    // Walk through the face the point is furthest outside of until no face
-    // has the point outside (exact for convex cells)
-    label c = start;
-    for (label iter = 0; iter < 1000; ++iter)
-    {
-        scalar best = 0;
-        label bestFace = -1;
-        for (const label facei : cells[c])
-        {
-            const scalar d = ((p - Cf[facei]) & Sf[facei])/magSf_[facei];
-            const scalar outside = own[facei] == c ? d : -d;
-            if (outside > best)
-            {
-                best = outside;
-                bestFace = facei;
-            }
-        }
-        if (bestFace < 0)
-        {
-            return c;
-        }
-        if (mesh_.isInternalFace(bestFace))
-        {
-            c = own[bestFace] == c ? nei[bestFace] : own[bestFace];
-        }
-        else
-        {
-            // Outside the domain, unless a non-convex boundary fooled the
-            // walk: the octree decides
-            const label c2 = mesh_.findCell(p);
-            if (c2 < 0)
-            {
-                exitFace = bestFace;
-            }
-            return c2;
-        }
-    }
-    return mesh_.findCell(p);
+    label pyramidFace = -1;
+    return locator_->locate(p, start, exitFace, pyramidFace);
 }
 
 
@@ -206,16 +290,30 @@ bool Foam::fiberCloud::locateFiber
 ) const
 {
     const label N = s.nSegments();
+    const bool weights = flow_->usesWeights();
     for (label i = 0; i < N; ++i)
     {
         const label k = f*N + i;
         const foamfiber::Vec3& r = s.r()[k];
-        const label c = locate(point(r(0), r(1), r(2)), s.cells()[k], exitFace);
+        const point p(r(0), r(1), r(2));
+        label pyramidFace = -1;
+        const label c =
+            locator_->locate(p, s.cells()[k], exitFace, pyramidFace);
         if (c < 0)
         {
             return false;
         }
         s.cells()[k] = c;
+        if (weights)
+        {
+            // The tetrahedron and weights where the centre is located,
+            // read by every sample of this step (interpolatedFlow)
+            if (pyramidFace < 0)
+            {
+                pyramidFace = locator_->pyramidFace(p, c);
+            }
+            locator_->weights(p, c, pyramidFace, s.hints()[k]);
+        }
     }
     return true;
 }
@@ -265,7 +363,78 @@ bool Foam::fiberCloud::stepSet
     in.Fext = s.externalForce();
     in.Text = s.externalTorque();
     in.joints = s.jointConstants();
-    for (label f = 0; f < s.nFibers(); ++f)
+    const label nF = s.nFibers();
+    const bool block =
+        stepper.blockSteppable() && !frames
+     && s.options().startEnd == foamfiber::StartEnd::free;
+    if (block)
+    {
+        // Free chains: laneWidth fibres at a time (FiberStepper::stepBlock,
+        // each fibre exactly as step); the stuck ones skipped
+        if (label(skipBuf_.size()) < nF)
+        {
+            skipBuf_.resize(nF);
+            diagBuf_.resize(nF);
+        }
+        for (label f = 0; f < nF; ++f)
+        {
+            skipBuf_[f] = s.status()[f] == fiberSet::STUCK;
+        }
+        foamfiber::FiberBlock blk;
+        blk.nFibres = static_cast<int>(nF);
+        blk.flow = flowBuf_.data();
+        blk.r = s.r().data();
+        blk.z = s.z().data();
+        blk.v = s.v().data();
+        blk.w = s.w().data();
+        blk.skip = skipBuf_.data();
+        blk.forceStride = 0;
+        blk.Re = s.Re().data();
+        blk.jointForce = s.Xend().data();
+        blk.diag = diagBuf_.data();
+        stepper.stepBlock(in, dt, blk);
+        for (label f = 0; f < nF; ++f)
+        {
+            if (skipBuf_[f])
+            {
+                continue;
+            }
+            const label o = f*N;
+            bool finite = true;
+            for (label i = 0; i < N; ++i)
+            {
+                finite = finite && s.r()[o + i].allFinite()
+                    && s.z()[o + i].allFinite() && s.v()[o + i].allFinite()
+                    && s.w()[o + i].allFinite();
+                maxRe = max(maxRe, s.Re()[o + i]);
+            }
+            if (!finite)
+            {
+                badFiber = f;
+                return false;
+            }
+            diag.combine(diagBuf_[f]);
+        }
+    }
+    // scheme extrapolated: the flow at the half-step centres sampled
+    // (second order in solved flows, docs/model.md 7.1); FOAMFIBER_NO_SAMPLER
+    // set: the core's first-order Taylor expansion (tests/test_sampling.py)
+    static const bool noSampler =
+        std::getenv("FOAMFIBER_NO_SAMPLER") != nullptr;
+    const bool sampled =
+        !block && !noSampler
+     && s.options().scheme == foamfiber::Scheme::extrapolated;
+    if (sampled && !sampler_.valid())
+    {
+        label maxN = 0;
+        for (const fiberSet& t : sets_)
+        {
+            maxN = max(maxN, t.nSegments());
+        }
+        sampler_.reset(new segmentSampler(*locator_, flow_(), maxN));
+    }
+    in.sampler = sampled ? sampler_.get() : nullptr;
+    for (label f = 0; f < nF && !block; ++f)
     {
         if (s.status()[f] == fiberSet::STUCK)
         {
@@ -279,6 +448,10 @@ bool Foam::fiberCloud::stepSet
         Vec3* y = frames ? &s.y()[o] : nullptr;
 
         in.flow = &flowBuf_[o];
+        if (sampled)
+        {
+            sampler_->setFiber(&s.cells()[o], &s.hints()[o]);
+        }
         in.theta0 = s.theta0(f);
         const foamfiber::StepDiagnostics d = stepper.step
         (
@@ -327,7 +500,12 @@ bool Foam::fiberCloud::stepSet
     }
     auto t2 = clock::now();
 
-    // 3. Locate the new centres; wall interaction for fibres that left
+    // 3. Locate the new centres (and their tetrahedra and weights for the
+    //    next sample); wall interaction for fibres that left
+    if (label(locOld_.size()) < N)
+    {
+        locOld_.resize(N);
+    }
     label removedBefore = 0;    // fibres removed earlier in this pass
     for (label f = 0; f < s.nFibers(); /* advanced below */)
     {
@@ -341,6 +519,7 @@ bool Foam::fiberCloud::stepSet
         for (label i = 0; i < N; ++i)
         {
             cellOld_[i] = s.cells()[o + i];
+            locOld_[i] = s.hints()[o + i];
         }
 
         label exitFace = -1;
@@ -371,6 +550,7 @@ bool Foam::fiberCloud::stepSet
             s.r()[o + i] = rOld_[oOld + i];
             s.z()[o + i] = zOld_[oOld + i];
             s.cells()[o + i] = cellOld_[i];
+            s.hints()[o + i] = locOld_[i];
         }
         if (frames)
         {
@@ -433,6 +613,92 @@ bool Foam::fiberCloud::stepSet
 }
 
 
+Foam::fiberCloud::segmentSampler::segmentSampler
+(
+    const meshLocator& locator,
+    const carrierFlow& flow,
+    const label maxN
+)
+:
+    locator_(locator),
+    flow_(flow),
+    cells_(nullptr),
+    locs_(nullptr),
+    c_(maxN, -1),
+    loc_(maxN)
+{}
+
+
+void Foam::fiberCloud::segmentSampler::sample
+(
+    int N,
+    const foamfiber::Vec3* x,
+    foamfiber::SegmentFlow* flow
+) const
+{
+    const bool weights = flow_.usesWeights();
+    for (int i = 0; i < N; ++i)
+    {
+        const point p(x[i](0), x[i](1), x[i](2));
+        label exitFace = -1, pyramidFace = -1;
+        label c = locator_.locate(p, cells_[i], exitFace, pyramidFace);
+        if (c < 0)
+        {
+            // Outside the mesh (a half-step centre beyond a wall): the
+            // segment's cell, the nearest of its tetrahedra
+            c = cells_[i];
+            pyramidFace = -1;
+        }
+        c_[i] = c;
+        loc_[i] = locs_[i];
+        if (weights)
+        {
+            if (pyramidFace < 0)
+            {
+                pyramidFace = locator_.pyramidFace(p, c);
+            }
+            locator_.weights(p, c, pyramidFace, loc_[i]);
+        }
+    }
+    flow_.sample(N, x, c_.data(), loc_.data(), flow);
+}
+
+
+void Foam::fiberCloud::sortFibers(const bool byId)
+{
+    for (fiberSet& s : sets_)
+    {
+        const label n = s.nFibers();
+        const label N = s.nSegments();
+        // Key: the cell of the middle segment (mesh order), or the fibre id
+        std::vector<label> key(n);
+        for (label f = 0; f < n; ++f)
+        {
+            key[f] = byId ? s.fiberIds()[f] : s.cells()[f*N + N/2];
+        }
+        labelList order(identity(n));
+        std::stable_sort
+        (
+            order.begin(), order.end(),
+            [&key](const label a, const label b) { return key[a] < key[b]; }
+        );
+        bool same = true;
+        forAll(order, k)
+        {
+            if (order[k] != k)
+            {
+                same = false;
+                break;
+            }
+        }
+        if (!same)
+        {
+            s.reorder(order);
+        }
+    }
+}
+
+
 Foam::scalar Foam::fiberCloud::fiberDeltaT(const scalar flowDeltaT) const
 {
     return settings_->fiberDeltaT(flowDeltaT, sets_);
@@ -474,12 +740,17 @@ Foam::fiberCloud::fiberCloud
     anyFrames_(false),
     anyTheta0_(false),
     anyPinned_(false),
-    magSf_(),
+    locator_(nullptr),
     flowBuf_(),
     rOld_(),
     zOld_(),
     yOld_(),
     cellOld_(),
+    locOld_(),
+    skipBuf_(),
+    diagBuf_(),
+    stepsSinceSort_(sortInterval),
+    sampler_(),
     timeSample_(0),
     timeStep_(0),
     timeLocate_(0)
@@ -548,6 +819,19 @@ void Foam::fiberCloud::evolve()
 
     flow_->update(needGradient_);
 
+    // Memory order follows the mesh (every sortInterval flow steps, and
+    // after a write): the fibres in the order of their middle segment's
+    // cell, so that sampling and locating read the mesh data in order.
+    // Each fibre's step is independent of the others: the order changes no
+    // result
+    // (FOAMFIBER_NO_SORT set: never, for benchmarks/moving_fibres.py)
+    static const bool noSort = std::getenv("FOAMFIBER_NO_SORT") != nullptr;
+    if (!noSort && ++stepsSinceSort_ >= sortInterval)
+    {
+        sortFibers(false);
+        stepsSinceSort_ = 0;
+    }
+
     const scalar flowDt = mesh_.time().deltaTValue();
     // FatalIOError beyond timeStep.maxSubSteps (the flow deltaT may change)
     const label nSub = settings_->nSubSteps(flowDt, sets_);
@@ -595,6 +879,15 @@ void Foam::fiberCloud::evolve()
 
     restoreFpEnv();
 
+    // A write time writes the fibres in the order of their ids (the order
+    // of placement, restart and removal, as without sorting): the next
+    // step sorts again
+    if (mesh_.time().writeTime())
+    {
+        sortFibers(true);
+        stepsSinceSort_ = sortInterval;
+    }
+
     const double seconds = std::chrono::duration<double>
     (
         std::chrono::steady_clock::now() - start
@@ -636,10 +929,21 @@ void Foam::fiberCloud::write() const
     {
         return;
     }
+    typedef std::chrono::steady_clock clock;
+    const auto t0 = clock::now();
     writeStateTo(mesh_.time().timePath());
+    const auto t1 = clock::now();
     if (writeVTK_)
     {
         writeVTK(mesh_.time().timeName());
+    }
+    if (writeLog_)
+    {
+        // benchmarks/startup_output.py reads this line
+        const auto t2 = clock::now();
+        Info<< "fiberCloud: wrote " << mesh_.time().timeName() << ": state "
+            << std::chrono::duration<double>(t1 - t0).count() << " s, VTK "
+            << std::chrono::duration<double>(t2 - t1).count() << " s" << endl;
     }
 }
 

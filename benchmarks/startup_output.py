@@ -20,6 +20,12 @@ per write
     file, ``positions`` and the state dictionary; ``VTK`` = the ``.vtp``, the
     same in every format), and the time of ``foamfiber.read_results`` on that
     time (median of ``--repeats``). The VTK row gives the ``.vtp`` size.
+steps
+    ``STEPS`` flow steps of the frozen flow, nothing written: the cloud's fibre-step
+    wall time per step from its log line (first step excluded, median), divided by
+    the number of segments: the cost per segment-step at each count, and its ratio
+    to the cost at the smallest count (1 means the large cloud steps in the time
+    the per-segment cost of the small one predicts).
 restart exactness
     on 1000 fibres: two steps, written at both; restarted from the first
     written time, the second step's fields against the uninterrupted run
@@ -173,6 +179,28 @@ def writes(base: Path, tmp: Path, n: int, repeats: int) -> list[dict[str, object
     return rows
 
 
+STEPS = 6
+_STEP_LINE = re.compile(r"^fiberCloud: fibres .*, fibre step (\S+) s \(.*sample (\S+), core (\S+),"
+                        r" locate (\S+)\)", re.M)
+
+
+def steps(base: Path, tmp: Path, n: int) -> dict[str, float]:
+    """Median fibre-step time per step of `STEPS` steps (the first excluded) and
+    its phases, per segment-step [us]."""
+    case = K.new_case(base, tmp / f"steps{n}", STEPS)
+    K.write_fibres(case, n, frozen=True)
+    _, _, _, out = _run_timed(["fiberIcoFoam"], case)
+    rows = [tuple(float(g) for g in m.groups()) for m in _STEP_LINE.finditer(out)][1:]
+    if len(rows) != STEPS - 1:
+        raise RuntimeError(f"expected {STEPS} fibre-step lines in the log of {case}")
+    shutil.rmtree(case)
+    col = list(zip(*rows, strict=True))
+    seg = 7 * n
+    return {"n": n, "step": C.median(col[0]), "per": 1e6 * C.median(col[0]) / seg,
+            "sample": 1e6 * C.median(col[1]) / seg, "core": 1e6 * C.median(col[2]) / seg,
+            "locate": 1e6 * C.median(col[3]) / seg}
+
+
 def _rewrite_ascii(folder: Path, digits: int) -> None:
     """Rewrite the floating-point fields of an ascii state with `digits` digits."""
     num = re.compile(r"-?\d+\.\d*(?:e[-+]?\d+)?|-?\d+e[-+]?\d+")
@@ -232,11 +260,13 @@ def main(argv: list[str] | None = None) -> str:
     try:
         base = K.spin_up(tmp, 0.1)
         starts = [startup(base, tmp, n, repeats, args.compare) for n in counts]
+        stepping = [steps(base, tmp, n) for n in counts]
         outs = {n: writes(base, tmp, n, repeats) for n in counts}
         exact = restart_exactness(base, tmp, 1000)
     finally:
         shutil.rmtree(tmp, ignore_errors=True)
     RESULTS["startup"] = starts
+    RESULTS["steps"] = stepping
     RESULTS["writes"] = outs
     RESULTS["restart"] = exact
 
@@ -255,6 +285,16 @@ def main(argv: list[str] | None = None) -> str:
                       C.fmt(s["flow"]), f"{s['rss']:.0f}")
                      + ((C.fmt(s["before"]), f"{s['rss_before']:.0f}") if args.compare else ())
                      for s in starts]),
+            "",
+            f"*Steps* ({STEPS} flow steps of the frozen flow, nothing written; the fibre-step "
+            "wall time of the cloud's log line, first step excluded, median) per segment-step, "
+            "and against the cost per segment-step of the smallest cloud (1: the larger cloud "
+            "steps in the time that cost predicts):\n",
+            C.table(["fibres", "fibre step [s]", "per segment-step [us]", "sample [us]",
+                     "core [us]", "locate [us]", "vs smallest cloud"],
+                    [(r["n"], C.fmt(r["step"]), C.fmt(r["per"]), C.fmt(r["sample"]),
+                      C.fmt(r["core"]), C.fmt(r["locate"]),
+                      f"{r['per'] / stepping[0]['per']:.3g}") for r in stepping]),
             "",
             "*Per write* (one step, written): size of `<time>/lagrangian/fiberCloud` (every field "
             "file and `positions`), the cloud's write time (state: field files, `positions`, state "

@@ -9,6 +9,9 @@ from one run):
     stability.py                   4. stability matrix of the hard cases
     profile_fibres.py              5. callgrind profiles (needs valgrind)
     elastic.py                     6. elastic joints: cost, largest stable step
+    moving_fibres.py               8. per-step cost of 1e5 moving fibres, step 10
+                                      against step 1000 (about 8 min more,
+                                      --quick about 1)
     startup_output.py              9. start-up and output of 1e4-1e6 fibres (about
                                       8 min more, --quick about 1)
 
@@ -38,6 +41,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 import _common as C  # noqa: E402
 import elastic  # noqa: E402
+import moving_fibres  # noqa: E402
 import openfoam_parcels  # noqa: E402
 import profile_fibres  # noqa: E402
 import speed_vs_error  # noqa: E402
@@ -52,6 +56,7 @@ SCRIPTS = {
     "stability": (stability, []),
     "profile": (profile_fibres, []),
     "elastic": (elastic, []),
+    "moving": (moving_fibres, []),
     "startup": (startup_output, []),
 }
 
@@ -119,6 +124,20 @@ def targets() -> str:
             f"{C.fmt(par['ratio1'])} x",
             f"{met(par['ratio'] <= 0.5)} against the tutorial's maxCo 0.3; "
             f"{met(par['ratio1'] <= 0.5)} against maxCo 1"))
+    mov = moving_fibres.RESULTS.get("res")
+    if mov:
+        srt = mov["mesh order (sorted)"]
+        uns = mov["placement order (FOAMFIBER_NO_SORT)"]
+        n_txt = "2e4 fibres, step 200 (--quick)" if moving_fibres.RESULTS.get("quick") \
+            else "1e5 fibres, step 1000"
+        rows.append((
+            "per-step cost of 1e5 moving fibres at step 1000 within 1.2x of step 10 "
+            "(issue 13)",
+            f"{n_txt}: {C.fmt(srt['early'])} -> {C.fmt(srt['late'])} s per step: "
+            f"{C.fmt(srt['ratio'])} x; without the sort {C.fmt(uns['early'])} -> "
+            f"{C.fmt(uns['late'])} s: {C.fmt(uns['ratio'])} x (section 8)",
+            met(srt["ratio"] <= 1.2)
+            + (" (quick run)" if moving_fibres.RESULTS.get("quick") else "")))
     core = throughput.RESULTS.get("core")
     if core:
         big = [c for c in core if c[0] >= 10000]
@@ -138,7 +157,7 @@ def targets() -> str:
                 f"{C.fmt(par1['r_step'])} x; stepBlock {C.fmt(par1['block'])} us: "
                 f"{C.fmt(par1['r_block'])} x (section 2c)",
                 f"step {met(par1['r_step'] < 0.25)}; stepBlock {met(par1['r_block'] < 0.25)}"
-                " (fiberIcoFoam calls step until the cloud steps its sets by blocks)"))
+                " (fiberIcoFoam steps free-chain sets with stepBlock)"))
         lin = core[-1][1] / core[1][1] if len(core) > 2 else math.nan
         solver = throughput.RESULTS.get("solver") or []
         txt = f"core: us per segment-step at {core[-1][0]} / at {core[1][0]} fibres = " \
@@ -221,23 +240,31 @@ measured ones.
   scatters between the cloud's array-of-structures state and the lanes, and the
   broadcasts of the per-segment constants. AVX-512 (8 lanes) measured no faster than
   AVX2 here and would contract into FMAs (no longer bit for bit), so it is not used.
-  fiberIcoFoam still calls `step` fibre by fibre (its core phase in 2b and 3): the cloud
-  has to step its free-chain sets through `stepBlock` to get this in the solver.
-- **Fibre step in the solver (target 0.5x OpenFOAM's parcel-step).** Besides the core,
-  each segment is sampled (cellPoint U and grad(U) with one set of barycentric weights:
-  `cellPointWeights`, `pointToBarycentric`, `faceTriIs`; when the tetrahedron hint
-  misses, `cellTetIndices` allocates a `List`, hence `_int_free` and `doResize` in the
-  profile) and located by a face walk (`fiberCloud::locate`, which evaluates
-  `mag(Sf)` for every face of every cell it visits). Sample and locate together cost more
-  than the core (section 2b at 1e4 fibres; in section 5 about 1600 of 2850 instructions
-  per segment-step). Against the parcels at the tutorials' maxCo 0.3, which track each
-  parcel in several sub-steps per flow step, the target is met; against parcels at
-  maxCo 1 (about one tracking step per flow step, the closer like-for-like, since we
-  sample and locate once per fibre step) a segment-step costs about as much as a
-  parcel-step, and the target is missed. What would close it: precomputed unit face
-  normals (or the tetrahedron walk of the barycentric tracking) for the locate, no
-  allocation in the sampling, and the cloud stepping its sets with `stepBlock` (the
-  vectorised core above, section 2c).
+  fiberIcoFoam steps its free-chain sets through `stepBlock` (its core phase in 2b and
+  3); sets with elastic joints, a fixed start or scheme extrapolated go fibre by fibre.
+- **Fibre step in the solver (target 0.5x OpenFOAM's parcel-step).** Besides the core
+  (free-chain sets stepped by `stepBlock`), each segment is located and sampled once per
+  fibre step. Locating (`meshLocator`): a walk over the cell's outward face planes
+  (unit normal and offset per cell face, built once: the mesh is static), which also
+  gives the face whose pyramid holds the point (the largest s_f/h); its triangles are
+  tried first, so the tetrahedron and the barycentric weights of cellPoint are found
+  with one or two 3x3 solves and no allocation, then kept with the segment. Sampling
+  is then one weighted sum of four values of U and of grad(U) (`cell`: the cell
+  values), with no search and no allocation (before issue 13: `cellPointWeights` with
+  OpenFOAM's `pointToBarycentric` and `faceTriIs`, `cellTetIndices` allocating a `List`
+  on a missed hint, and a walk that evaluated |S_f| for every face it visited; sample
+  and locate then cost more than the core). Against the parcels at maxCo 1 (about one
+  tracking step per flow step, the like-for-like comparison, since we sample and
+  locate once per fibre step) the target is met in section 3; the phase split of
+  section 3 is wall time on a shared machine, the ratio is CPU time.
+- **Cost flat over time (section 8).** As fibres mix, the placement order no longer
+  follows the mesh, and sampling and locating read the mesh data out of order. Every
+  `fiberCloud::sortInterval` (20) flow steps the fibres of each set are put in the
+  order of the cell of their middle segment (a stable sort, every per-fibre array
+  moved with its fibre; each fibre's step is independent of the others, so no result
+  changes), and back in fibre-id order at write times, so that the written files are
+  byte for byte those of an unsorted run (tests/test_sampling.py) and restarts stay
+  exact.
 - **Fixed cost per flow step.** With a solved flow the carrier flow is rebuilt every
   step (point interpolation of U and of grad(U), `fvc::grad(U)`): the *other* column of
   2b, about 2 ms per step on this mesh whatever the number of fibres; it is most of the
@@ -325,8 +352,16 @@ def main(argv: list[str] | None = None) -> int:
                 f"(commit `{C.commit()}`); the others are from the run stamped above.*\n")
         old = first[0].rstrip("\n") + "\n\n" + note + ("\n## Targets" + first[1]
                                                        if len(first) > 1 else "")
-        old = "\n".join(line for line in old.splitlines()
-                         if not line.startswith("*Sections ") or line == note.strip()) + "\n"
+        # an earlier note stays unless every section it names is regenerated now
+        now = {sec.split(".", 1)[0][3:] for sec in sections}
+
+        def superseded(line: str) -> bool:
+            if not line.startswith("*Sections ") or line == note.strip():
+                return False
+            named = line[len("*Sections "):].split(" and their targets", 1)[0]
+            return {k.strip() for k in named.split(",")} <= now
+
+        old = "\n".join(line for line in old.splitlines() if not superseded(line)) + "\n"
         text = splice(old, sections, targets())
     args.output.parent.mkdir(parents=True, exist_ok=True)
     args.output.write_text(text)

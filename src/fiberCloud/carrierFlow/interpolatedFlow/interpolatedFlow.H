@@ -36,9 +36,12 @@ Usage
         type        interpolated;
         frozen      false;              // optional, default false
         fastCellPoint true;             // optional, default true: cellPoint
-                                        // with tetrahedra kept per centre
-                                        // (false: OpenFOAM's classes; the
-                                        // same values, slower)
+                                        // with each centre's tetrahedron and
+                                        // weights from where it is located,
+                                        // cell with the cell values read
+                                        // directly (false: OpenFOAM's
+                                        // classes; the same values to
+                                        // round-off, slower)
         interpolationSchemes
         {
             U       cellPoint;          // optional, default cellPoint; a

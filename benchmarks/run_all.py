@@ -212,6 +212,18 @@ def targets() -> str:
             f"{C.fmt(big['sets'])} s, locate {C.fmt(big['locate'])} s, flow and initial "
             f"velocities {C.fmt(big['flow'])} s; section 9)",
             met(big["startup"] < 10) if big["n"] >= 1000000 else "- (1e6 not run)"))
+    stepping = startup_output.RESULTS.get("steps")
+    if stepping:
+        small = min(stepping, key=lambda s: s["n"])
+        large = max(stepping, key=lambda s: s["n"])
+        ratio = large["per"] / small["per"]
+        rows.append((
+            "1e6 fibres step in the time the per-segment cost predicts: cost per "
+            "segment-step within 1.25x of that of 1e4 fibres (issue 13)",
+            f"{C.fmt(large['per'])} us per segment-step at {large['n']} fibres "
+            f"({C.fmt(large['step'])} s per step), {C.fmt(small['per'])} us at {small['n']}: "
+            f"{ratio:.3g} x (section 9)",
+            met(ratio <= 1.25) if large["n"] >= 1000000 else "- (1e6 not run)"))
     if not rows:
         return ""
     return "## Targets\n\n" + C.table(["target", "measured (medians)", "status"], rows) + "\n"

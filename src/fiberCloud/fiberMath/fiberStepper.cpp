@@ -556,6 +556,47 @@ double frameError(const int N, const Vec3* y, const Vec3* z)
     return err;
 }
 
+
+//- The chain rebuilt from the axes about segment 0 (docs/model.md section 7,
+//  steps 3-4): q_0 = 0, q_{i+1} = q_i + (l_i/2) z_i + (l_{i+1}/2) z_{i+1}
+//  into r, p_0 = 0, p_{i+1} = p_i + (l_i/2) w_i x z_i + (l_{i+1}/2) w_{i+1} x z_{i+1}
+//  into v, and mq = sum_{i>0} m_i q_i, mp = sum_{i>0} m_i p_i; the caller
+//  shifts r and v to the fibre's end or centre of mass
+inline void chainFromAxes
+(
+    const int N,
+    const SegmentConstants* c,
+    const Vec3* z,
+    const Vec3* w,
+    Vec3* r,
+    Vec3* v,
+    Vec3& mq,
+    Vec3& mp
+)
+{
+    Vec3 q = Vec3::Zero();
+    Vec3 p = Vec3::Zero();
+    mq = Vec3::Zero();
+    mp = Vec3::Zero();
+    Vec3 hzPrev = c[0].halfL*z[0];
+    Vec3 hwPrev = c[0].halfL*w[0].cross(z[0]);
+    r[0] = q;
+    v[0] = p;
+    for (int i = 1; i < N; ++i)
+    {
+        const Vec3 hz = c[i].halfL*z[i];
+        const Vec3 hw = c[i].halfL*w[i].cross(z[i]);
+        q += hzPrev + hz;
+        p += hwPrev + hw;
+        r[i] = q;
+        v[i] = p;
+        mq += c[i].m*q;
+        mp += c[i].m*p;
+        hzPrev = hz;
+        hwPrev = hw;
+    }
+}
+
 } // End anonymous namespace
 
 
@@ -1199,27 +1240,8 @@ StepDiagnostics FiberStepper::stepExtrapolated
     // Chain and velocities rebuilt from the new axes (section 7, steps 3-4):
     // q_0 = 0, q_{i+1} = q_i + (l_i/2) z_i + (l_{i+1}/2) z_{i+1},
     // p_0 = 0, p_{i+1} = p_i + (l_i/2) w_i x z_i + (l_{i+1}/2) w_{i+1} x z_{i+1}
-    Vec3 q = Vec3::Zero();
-    Vec3 p = Vec3::Zero();
-    Vec3 mq = Vec3::Zero();
-    Vec3 mp = Vec3::Zero();
-    Vec3 hzPrev = c[0].halfL*z[0];
-    Vec3 hwPrev = c[0].halfL*w[0].cross(z[0]);
-    r[0] = q;
-    v[0] = p;
-    for (int i = 1; i < N; ++i)
-    {
-        const Vec3 hz = c[i].halfL*z[i];
-        const Vec3 hw = c[i].halfL*w[i].cross(z[i]);
-        q += hzPrev + hz;
-        p += hwPrev + hw;
-        r[i] = q;
-        v[i] = p;
-        mq += c[i].m*q;
-        mp += c[i].m*p;
-        hzPrev = hz;
-        hwPrev = hw;
-    }
+    Vec3 mq, mp;
+    chainFromAxes(N, c, z, w, r, v, mq, mp);
     Vec3 rShift, vShift;
     if (pinned)
     {
@@ -1643,27 +1665,8 @@ StepDiagnostics FiberStepper::stepCoupled
         mv += c[i].m*v[i];
     }
     const Vec3 v0 = v[0];
-    Vec3 q = Vec3::Zero();
-    Vec3 p = Vec3::Zero();
-    Vec3 mq = Vec3::Zero();
-    Vec3 mp = Vec3::Zero();
-    Vec3 hzPrev = c[0].halfL*z[0];
-    Vec3 hwPrev = c[0].halfL*w[0].cross(z[0]);
-    r[0] = q;
-    v[0] = p;
-    for (int i = 1; i < N; ++i)
-    {
-        const Vec3 hz = c[i].halfL*z[i];
-        const Vec3 hw = c[i].halfL*w[i].cross(z[i]);
-        q += hzPrev + hz;
-        p += hwPrev + hw;
-        r[i] = q;
-        v[i] = p;
-        mq += c[i].m*q;
-        mp += c[i].m*p;
-        hzPrev = hz;
-        hwPrev = hw;
-    }
+    Vec3 mq, mp;
+    chainFromAxes(N, c, z, w, r, v, mq, mp);
     Vec3 rShift, vShift;
     if (pinned)
     {

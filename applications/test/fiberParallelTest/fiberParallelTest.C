@@ -51,7 +51,6 @@ Usage
 #include "carrierFlow.H"
 #include "meshLocator.H"
 #include "OFstream.H"
-#include "processorPolyPatch.H"
 
 #include <algorithm>
 #include <chrono>
@@ -84,73 +83,6 @@ public:
     }
 };
 
-
-//- The walk of fiberCloud::locate: from cell start through the face the
-//  point is furthest outside of; -1 and the face when it leaves the part
-//  (through a processor face: at once, without the octree search that
-//  fiberCloud::locate does at a boundary face, docs/parallel.md)
-label walk
-(
-    const polyMesh& mesh,
-    const scalarField& magSf,
-    const point& p,
-    const label start,
-    label& exitFace
-)
-{
-    exitFace = -1;
-    if (start < 0)
-    {
-        return mesh.findCell(p);
-    }
-    const labelUList& own = mesh.faceOwner();
-    const labelUList& nei = mesh.faceNeighbour();
-    const vectorField& Cf = mesh.faceCentres();
-    const vectorField& Sf = mesh.faceAreas();
-    const polyBoundaryMesh& patches = mesh.boundaryMesh();
-    label c = start;
-    for (label iter = 0; iter < 1000; ++iter)
-    {
-        scalar best = 0;
-        label bestFace = -1;
-        for (const label facei : mesh.cells()[c])
-        {
-            const scalar d = ((p - Cf[facei]) & Sf[facei])/magSf[facei];
-            const scalar outside = own[facei] == c ? d : -d;
-            if (outside > best)
-            {
-                best = outside;
-                bestFace = facei;
-            }
-        }
-        if (bestFace < 0)
-        {
-            return c;
-        }
-        if (mesh.isInternalFace(bestFace))
-        {
-            c = own[bestFace] == c ? nei[bestFace] : own[bestFace];
-        }
-        else if (isA<processorPolyPatch>(patches[patches.whichPatch(bestFace)]))
-        {
-            // Into another processor's part: fiberExchange::locate goes on
-            // there (no octree search here: the point is not in this part
-            // unless the cells are non-convex)
-            exitFace = bestFace;
-            return -1;
-        }
-        else
-        {
-            const label c2 = mesh.findCell(p);
-            if (c2 < 0)
-            {
-                exitFace = bestFace;
-            }
-            return c2;
-        }
-    }
-    return mesh.findCell(p);
-}
 
 } // End anonymous namespace
 
@@ -252,12 +184,15 @@ int main(int argc, char *argv[])
     flow->update(true);
 
     fiberExchange exchange(mesh);
-    const scalarField magSf(mag(mesh.faceAreas()));
-    const fiberExchange::locateFunction locateFn =
-        [&](const point& p, const label start, label& exitFace)
-        {
-            return walk(mesh, magSf, p, start, exitFace);
-        };
+    // The walk of fiberCloud::locate (meshLocator::locate: -1 at once at a
+    // processor face, the exchange goes on from that face there)
+    const meshLocator& locator = meshLocator::New(mesh);
+    auto walk = [&](const point& p, const label start, label& exitFace)
+    {
+        label pyramidFace = -1;
+        return locator.locate(p, start, exitFace, pyramidFace);
+    };
+    const fiberExchange::locateFunction locateFn = walk;
 
     // 1. All fibres on every processor, then the own ones
     const scalar l = lRel*span.x();
@@ -349,7 +284,7 @@ int main(int argc, char *argv[])
                 const label sProc = proc[j], sCell = cell[j];
                 label exitFace = -1;
                 const label c = sProc == me
-                    ? walk(mesh, magSf, r[k], sCell, exitFace) : label(-1);
+                    ? walk(r[k], sCell, exitFace) : label(-1);
                 if (c >= 0)
                 {
                     proc[k] = me;

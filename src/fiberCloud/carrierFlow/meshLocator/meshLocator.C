@@ -8,6 +8,7 @@ License
 
 #include "meshLocator.H"
 #include "polyMeshTetDecomposition.H"
+#include "processorPolyPatch.H"
 
 // * * * * * * * * * * * * * * Static Data Members * * * * * * * * * * * * * //
 
@@ -107,6 +108,7 @@ Foam::meshLocator::meshLocator(const polyMesh& mesh)
     const vectorField& Cf = mesh.faceCentres();
     const vectorField& Sf = mesh.faceAreas();
     const vectorField& Cc = mesh.cellCentres();
+    const polyBoundaryMesh& patches = mesh.boundaryMesh();
 
     label n = 0;
     forAll(cells, c)
@@ -131,10 +133,19 @@ Foam::meshLocator::meshLocator(const polyMesh& mesh)
             cf.offset = offset;
             cf.invH = h > 0 ? 1/h : 0;
             cf.face = facei;
-            cf.across =
-                mesh.isInternalFace(facei)
-              ? (owner ? nei[facei] : own[facei])
-              : -1;
+            if (mesh.isInternalFace(facei))
+            {
+                cf.across = owner ? nei[facei] : own[facei];
+            }
+            else
+            {
+                cf.across =
+                    isA<processorPolyPatch>
+                    (
+                        patches[patches.whichPatch(facei)]
+                    )
+                  ? acrossProcessor : acrossBoundary;
+            }
         }
     }
 }
@@ -194,6 +205,14 @@ Foam::label Foam::meshLocator::locate
         if (bestFace->across >= 0)
         {
             c = bestFace->across;
+        }
+        else if (bestFace->across == acrossProcessor)
+        {
+            // Into another processor's part: at once, no octree search (the
+            // point is not in this part unless the cells are non-convex);
+            // fiberExchange::locate goes on from this face there
+            exitFace = bestFace->face;
+            return -1;
         }
         else
         {

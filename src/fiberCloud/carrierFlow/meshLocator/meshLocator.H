@@ -79,8 +79,14 @@ public:
         scalar offset;      //!< n.C_f
         scalar invH;        //!< 1/(n.(C_f - C_c))
         label face;
-        label across;       //!< the cell across; -1: a boundary face
+        label across;       //!< the cell across, or one of the below
     };
+
+    //- across of a face on a boundary patch
+    static constexpr label acrossBoundary = -1;
+
+    //- across of a face on a processor patch (another processor's part)
+    static constexpr label acrossProcessor = -2;
 
 
 private:
@@ -139,6 +145,10 @@ public:
         //- Cell containing p, walking from cell `start` (-1: octree
         //  search). Returns -1 when p is outside the mesh; then exitFace
         //  is the boundary face the walk left through (or -1 if unknown).
+        //  At a processor-patch face the walk returns -1 at once with that
+        //  face as exitFace (p is in another processor's part: no octree
+        //  search, fiberExchange::locate continues there); the octree
+        //  search (start < 0) looks in this processor's part only.
         //  pyramidFace: the face of the cell whose pyramid holds p (see
         //  above), -1 after an octree search
         label locate

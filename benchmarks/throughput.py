@@ -176,7 +176,7 @@ def plot(core: list[tuple], solver: list[dict], path: Path) -> None:
         ax.loglog(ns, [s["us_core"] for s in solver], "x--", label="fiberIcoFoam: core phase")
     ax.axhline(0.2, color="gray", ls=":", label="target: core 0.2 us")
     ax.set_xlabel("fibres (7 segments each)")
-    ax.set_ylabel("us per segment-step (core, numpy: CPU; fiberIcoFoam: wall)")
+    ax.set_ylabel("us per segment-step\n(core, numpy: CPU time; fiberIcoFoam: wall time)")
     ax.grid(True, which="both", alpha=0.3)
     ax.legend(fontsize=8)
     fig.tight_layout()

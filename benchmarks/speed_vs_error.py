@@ -366,7 +366,10 @@ def plot(rows: list[dict], costs: dict, panels: list[tuple[str, str]], title: st
             shown = label if np.isfinite(y).any() else label + " (every run diverged)"
             ax.loglog(x, y, label=shown, **STYLE[scheme, solver])
             for xi, yi, r in zip(x, y, sel, strict=True):
-                if math.isfinite(yi) and r["dt"] in (sel[0]["dt"], sel[-1]["dt"]):
+                # dt at the two ends of the default's sweep only (the other methods
+                # sweep the same dt: labels on every curve overlapped)
+                if ((scheme, solver) == ("projected", "direct") and math.isfinite(yi)
+                        and r["dt"] in (sel[0]["dt"], sel[-1]["dt"])):
                     ax.annotate(f"dt={r['dt']:g}", (xi, yi), fontsize=7,
                                 textcoords="offset points", xytext=(3, 3))
         if extra and key in extra[0]:
@@ -378,7 +381,8 @@ def plot(rows: list[dict], costs: dict, panels: list[tuple[str, str]], title: st
         ax.grid(True, which="both", alpha=0.3)
     for ax in np.atleast_1d(axes):
         ax.legend(fontsize=7)
-    fig.suptitle(title)
+    fig.suptitle(f"{title} (dt labels: ends of the default's sweep; every method sweeps"
+                 " the same dt)")
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)

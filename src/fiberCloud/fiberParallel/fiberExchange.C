@@ -46,6 +46,27 @@ void receiveAll
     }
 }
 
+//- The order of segment records by their key (set, fibre, segment): the
+//  first three labels of each record
+Foam::labelList keyOrder(const Foam::UList<Foam::labelList>& records)
+{
+    Foam::labelList order(records.size());
+    std::iota(order.begin(), order.end(), 0);
+    std::sort
+    (
+        order.begin(), order.end(),
+        [&](const Foam::label a, const Foam::label b)
+        {
+            const Foam::labelList& x = records[a];
+            const Foam::labelList& y = records[b];
+            return x[0] != y[0] ? x[0] < y[0]
+                : x[1] != y[1] ? x[1] < y[1]
+                : x[2] < y[2];
+        }
+    );
+    return order;
+}
+
 } // End anonymous namespace
 
 
@@ -634,20 +655,7 @@ void Foam::fiberExchange::regroup
 
     // 2. Whole fibres, sorted by (set, fibre, segment); each to the
     //    processor that read its segment 0
-    labelList order(lAll.size());
-    std::iota(order.begin(), order.end(), 0);
-    std::sort
-    (
-        order.begin(), order.end(),
-        [&](const label a, const label b)
-        {
-            const labelList& x = lAll[a];
-            const labelList& y = lAll[b];
-            return x[0] != y[0] ? x[0] < y[0]
-                : x[1] != y[1] ? x[1] < y[1]
-                : x[2] < y[2];
-        }
-    );
+    const labelList order(keyOrder(lAll));
     labelList fibreDest(order.size(), -1);
     List<labelList> lFib(order.size());
     List<scalarList> sFib(order.size());
@@ -722,20 +730,7 @@ void Foam::fiberExchange::regroup
         lMine.append(std::move(lIn[j]));
         sMine.append(std::move(sIn[j]));
     }
-    labelList mineOrder(lMine.size());
-    std::iota(mineOrder.begin(), mineOrder.end(), 0);
-    std::sort
-    (
-        mineOrder.begin(), mineOrder.end(),
-        [&](const label a, const label b)
-        {
-            const labelList& x = lMine[a];
-            const labelList& y = lMine[b];
-            return x[0] != y[0] ? x[0] < y[0]
-                : x[1] != y[1] ? x[1] < y[1]
-                : x[2] < y[2];
-        }
-    );
+    const labelList mineOrder(keyOrder(lMine));
     labelsOut.setSize(lMine.size());
     scalarsOut.setSize(sMine.size());
     forAll(mineOrder, i)

@@ -1757,29 +1757,44 @@ void testZeroStiffnessIsFreeChain()
 }
 
 
-void testCoupledNoAllocationAndValidation()
+//- A pinned fibre with elastic joints (implicit moments, damping), external
+//  force and torque, stepped 100 times with the given scheme: no heap
+//  allocation, the pin and the joints kept, frames orthonormal; returns the
+//  case for further checks
+struct CoupledCase
 {
-    std::printf("coupled step: no heap allocation, validation\n");
-    ModelOptions o = allTerms();
-    o.terms.externalTorque = true;
-    o.elastic.active = true;
-    o.elastic.E = 1e10;
-    o.elastic.dampingTime = 1e-5;
-    o.startEnd = StartEnd::pinned;
-    FiberStepper stepper(o);
+    ModelOptions o;
+    FiberState s;
+    std::vector<SegmentConstants> c;
+    std::vector<JointConstants> jc;
+    std::vector<SegmentFlow> fl;
+    std::vector<Vec3> F, T;
+};
+
+CoupledCase checkCoupledNoAllocation(const Scheme scheme, const std::string& prefix)
+{
+    CoupledCase k;
+    k.o = allTerms();
+    k.o.scheme = scheme;
+    k.o.terms.externalTorque = true;
+    k.o.elastic.active = true;
+    k.o.elastic.E = 1e10;
+    k.o.elastic.dampingTime = 1e-5;
+    k.o.startEnd = StartEnd::pinned;
+    FiberStepper stepper(k.o);
     const int N = 7;
     std::mt19937_64 rng(9);
-    FiberState s = zigzagFibre(N, 0.3, rng);
+    FiberState& s = k.s;
+    s = zigzagFibre(N, 0.3, rng);
     s.y = transportedFrames(s);
-    const std::vector<SegmentConstants> c =
-        stepper.computeConstants(std::vector<FiberParams>(N, thesisSegment));
-    const std::vector<JointConstants> jc = stepper.jointConstants(c);
-    std::vector<SegmentFlow> fl(N);
-    const std::vector<Vec3> F(N, Vec3(0, 0, 1e-10));
-    const std::vector<Vec3> T(N, Vec3(0, 0, 1e-14));
+    k.c = stepper.computeConstants(std::vector<FiberParams>(N, thesisSegment));
+    k.jc = stepper.jointConstants(k.c);
+    k.fl.resize(N);
+    k.F.assign(N, Vec3(0, 0, 1e-10));
+    k.T.assign(N, Vec3(0, 0, 1e-14));
     const LinearFlow flow = generalFlow();
-    flow.evaluate(N, s.r.data(), fl.data());
-    stepFibre(stepper, c, jc, nullptr, fl, &F, &T, 1e-4, s);
+    flow.evaluate(N, s.r.data(), k.fl.data());
+    stepFibre(stepper, k.c, k.jc, nullptr, k.fl, &k.F, &k.T, 1e-4, s);
     const Vec3 P0 = s.r[0] - 0.5*thesisSegment.l*s.z[0];
     const long before = allocationCount;
 #ifdef EIGEN_RUNTIME_NO_MALLOC
@@ -1788,21 +1803,35 @@ void testCoupledNoAllocationAndValidation()
     StepDiagnostics d;
     for (int n = 0; n < 100; ++n)
     {
-        flow.evaluate(N, s.r.data(), fl.data());
-        d.combine(stepFibre(stepper, c, jc, nullptr, fl, &F, &T, 1e-4, s));
+        flow.evaluate(N, s.r.data(), k.fl.data());
+        d.combine(stepFibre(stepper, k.c, k.jc, nullptr, k.fl, &k.F, &k.T, 1e-4, s));
     }
 #ifdef EIGEN_RUNTIME_NO_MALLOC
     Eigen::internal::set_is_malloc_allowed(true);
 #endif
     const long count = allocationCount - before;
-    report(count == 0, "no operator new in 100 coupled steps", fmt("%.0f allocations", double(count)));
+    report
+    (
+        count == 0, prefix + "no operator new in 100 coupled steps",
+        fmt("%.0f allocations", double(count))
+    );
     checkBelow
     (
-        "pinned start point fixed",
+        prefix + "pinned start point fixed",
         (s.r[0] - 0.5*thesisSegment.l*s.z[0] - P0).norm(), 1e-15
     );
-    checkBelow("coupled joint gap", d.maxJointGap, 1e-13);
-    checkBelow("coupled frames", d.maxFrameError, 1e-14);
+    checkBelow(prefix + "coupled joint gap", d.maxJointGap, 1e-13);
+    checkBelow(prefix + "coupled frames", d.maxFrameError, 1e-14);
+    return k;
+}
+
+
+void testCoupledNoAllocationAndValidation()
+{
+    std::printf("coupled step: no heap allocation, validation\n");
+    const CoupledCase k = checkCoupledNoAllocation(Scheme::projected, "");
+    const ModelOptions& o = k.o;
+    const int N = 7;
 
     bool threw = false;
     try
@@ -1829,12 +1858,14 @@ void testCoupledNoAllocationAndValidation()
     }
     report(threw, "negative E rejected", "");
     threw = false;
+    FiberStepper stepper(o);
+    FiberState s = k.s;
     try
     {
-        FiberStepInput in(N, c.data(), fl.data());
-        in.Fext = F.data();
-        in.Text = T.data();
-        in.joints = jc.data();
+        FiberStepInput in(N, k.c.data(), k.fl.data());
+        in.Fext = k.F.data();
+        in.Text = k.T.data();
+        in.joints = k.jc.data();
         stepper.step(in, 1e-4, FiberStateView(s.r.data(), s.z.data(), s.v.data(), s.w.data()));
     }
     catch (const std::invalid_argument&)
@@ -2021,54 +2052,8 @@ void testExtrapolated()
 
     // Coupled: elastic joints, pinned start, implicit moments
     {
-        ModelOptions o = allTerms();
-        o.scheme = Scheme::extrapolated;
-        o.terms.externalTorque = true;
-        o.elastic.active = true;
-        o.elastic.E = 1e10;
-        o.elastic.dampingTime = 1e-5;
-        o.startEnd = StartEnd::pinned;
-        FiberStepper stepper(o);
-        const int N = 7;
-        std::mt19937_64 rng(9);
-        FiberState s = zigzagFibre(N, 0.3, rng);
-        s.y = transportedFrames(s);
-        const std::vector<SegmentConstants> c =
-            stepper.computeConstants(std::vector<FiberParams>(N, thesisSegment));
-        const std::vector<JointConstants> jc = stepper.jointConstants(c);
-        std::vector<SegmentFlow> fl(N);
-        const std::vector<Vec3> F(N, Vec3(0, 0, 1e-10));
-        const std::vector<Vec3> T(N, Vec3(0, 0, 1e-14));
-        const LinearFlow flow = generalFlow();
-        flow.evaluate(N, s.r.data(), fl.data());
-        stepFibre(stepper, c, jc, nullptr, fl, &F, &T, 1e-4, s);
-        const Vec3 P0 = s.r[0] - 0.5*thesisSegment.l*s.z[0];
-        const long before = allocationCount;
-#ifdef EIGEN_RUNTIME_NO_MALLOC
-        Eigen::internal::set_is_malloc_allowed(false);
-#endif
-        StepDiagnostics d;
-        for (int n = 0; n < 100; ++n)
-        {
-            flow.evaluate(N, s.r.data(), fl.data());
-            d.combine(stepFibre(stepper, c, jc, nullptr, fl, &F, &T, 1e-4, s));
-        }
-#ifdef EIGEN_RUNTIME_NO_MALLOC
-        Eigen::internal::set_is_malloc_allowed(true);
-#endif
-        const long count = allocationCount - before;
-        report
-        (
-            count == 0, "extrapolated: no operator new in 100 coupled steps",
-            fmt("%.0f allocations", double(count))
-        );
-        checkBelow
-        (
-            "extrapolated: pinned start point fixed",
-            (s.r[0] - 0.5*thesisSegment.l*s.z[0] - P0).norm(), 1e-15
-        );
-        checkBelow("extrapolated: coupled joint gap", d.maxJointGap, 1e-13);
-        checkBelow("extrapolated: coupled frames", d.maxFrameError, 1e-14);
+        const ModelOptions o =
+            checkCoupledNoAllocation(Scheme::extrapolated, "extrapolated: ").o;
 
         bool threw = false;
         try

@@ -5,7 +5,9 @@ read back: one time with :func:`read_state` (shapes ``(F, N, ...)``), every
 written time with :func:`read_results` (``(T, F, N, ...)``) and derived
 quantities. ``F`` is the union of the fibre identifiers over the times; a fibre
 absent at a time (removed, escaped) is NaN there, ``status`` -1, ``present``
-False (python/README.md, "Results"). SI units, angles in radians.
+False (python/README.md, "Results"). Segments are read by (set, fibre id,
+segment), whatever their order in the files (a reconstructed parallel run).
+SI units, angles in radians.
 """
 
 from __future__ import annotations
@@ -346,7 +348,15 @@ def read_state(
         ``lagrangian/<cloud>/fiberId`` or no ``uniform/<cloud>State``, either
         possibly ``.gz``).
     ValueError
-        If a field is unreadable or its size does not match ``setId``.
+        If a field is unreadable or its size does not match ``setId``, or a
+        fibre does not have the segments ``0 .. N-1`` exactly once each.
+
+    Notes
+    -----
+    The segments are read by their keys (``fiberId``, ``segmentId``), not by
+    their order in the files: a case reconstructed from a parallel run (whose
+    fields are the processors' lists one after the other) reads as the serial
+    run of the same state.
 
     """
     return _read_state(Path(case) if root is None else Path(root), time, cloud, read_field)
@@ -387,9 +397,8 @@ def _read_state(base: Path, time: str, cloud: str, reader: FieldReader) -> dict[
             optional[k] = a
     out: dict[str, FiberSetState] = {}
     for si, name in enumerate(names):
-        sel = np.flatnonzero(f["setId"] == si)
-        seg = f["segmentId"][sel]
-        n_seg = int(seg.max()) + 1 if sel.size else 0
+        sel = _set_order(f["setId"], f["fiberId"], f["segmentId"], si, name, folder)
+        n_seg = int(f["segmentId"][sel[-1]]) + 1 if sel.size else 0
         n_fib = sel.size // n_seg if n_seg else 0
 
         def shaped(
@@ -421,6 +430,85 @@ def _read_state(base: Path, time: str, cloud: str, reader: FieldReader) -> dict[
             **_optional_blocks(optional, shaped, sel.size, _flags(sd)),
         )
     return out
+
+
+def _set_order(
+    set_id: NDArray[np.int64],
+    fiber_id: NDArray[np.int64],
+    segment_id: NDArray[np.int64],
+    index: int,
+    name: str,
+    folder: Path,
+) -> NDArray[np.intp]:
+    """Return the indices of set ``index``'s segments in the fields, by (fiberId, segmentId).
+
+    A serial run writes each set's segments fibre by fibre in ascending id;
+    ``reconstructPar`` of a parallel run concatenates the processors' lists,
+    a permutation of that. Sorting by the keys reads both alike.
+
+    Parameters
+    ----------
+    set_id, fiber_id, segment_id
+        The ``setId``, ``fiberId`` and ``segmentId`` fields, shape ``(S,)``.
+    index
+        The set's index in ``sets`` of the state dictionary.
+    name
+        The set's name (for messages).
+    folder
+        The ``lagrangian/<cloud>`` folder (for messages).
+
+    Returns
+    -------
+    numpy.ndarray of intp, shape (F * N,)
+        Segment ``i`` of the ``f``-th fibre (ascending id) at ``f * N + i``.
+
+    Raises
+    ------
+    ValueError
+        If a fibre of the set does not have the segments ``0 .. N-1`` exactly
+        once each (``N`` the largest ``segmentId`` of the set plus one),
+        naming the set and the first such fibre.
+
+    """
+    sel = np.flatnonzero(set_id == index)
+    if not sel.size:
+        return sel
+    sel = sel[np.lexsort((segment_id[sel], fiber_id[sel]))]
+    fib, seg = fiber_id[sel], segment_id[sel]
+    n_seg = int(seg.max()) + 1
+    ids, first, counts = np.unique(fib, return_index=True, return_counts=True)
+    want = np.arange(n_seg)
+    if np.all(counts == n_seg) and np.array_equal(
+        seg.reshape(ids.size, n_seg), np.broadcast_to(want, (ids.size, n_seg))
+    ):
+        return sel
+    for k in range(ids.size):  # the error path: find the first fibre in error
+        have = seg[first[k] : first[k] + counts[k]]
+        if np.array_equal(have, want):
+            continue
+        missing = np.setdiff1d(want, have)
+        uniq, times = np.unique(have, return_counts=True)
+        raise ValueError(
+            f"{folder}: set {name}, fibre {int(ids[k])}: segments {_ranges(have)} in the "
+            f"fields, expected 0..{n_seg - 1} once each"
+            + (f"; missing {_ranges(missing)}" if missing.size else "")
+            + (f"; repeated {_ranges(uniq[times > 1])}" if np.any(times > 1) else "")
+        )
+    raise AssertionError("unreachable: some fibre has other segments")  # pragma: no cover
+
+
+def _ranges(values: NDArray[np.int64]) -> str:
+    """Return ``values`` (sorted integers) as ``a..b`` runs, comma separated."""
+    out: list[str] = []
+    v = [int(x) for x in values]
+    i = 0
+    while i < len(v):
+        j = i
+        while j + 1 < len(v) and v[j + 1] == v[j] + 1:
+            j += 1
+        out.append(str(v[i]) if i == j else f"{v[i]}..{v[j]}")
+        i = j + 1
+    return ", ".join(out) if out else "none"
 
 
 def _read_state_dict(path: Path) -> tuple[list[str], dict[str, Any]]:

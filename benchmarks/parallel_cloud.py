@@ -68,6 +68,9 @@ Z_MID = 0.005              # mid-plane of the one-cell-deep mesh [m]
 SIZES = (10_000, 100_000)
 MPIRUN = ["mpirun", "--allow-run-as-root", "--oversubscribe"]
 
+#: for run_all.py's targets row: {"derived": {(placement, fibres): {...}}, "quick": bool}
+RESULTS: dict[str, object] = {}
+
 _REMOTE = re.compile(r"remote samples ([0-9.eE+-]+) %, received ([0-9.eE+-]+) kB")
 _FIBRES = re.compile(r"fiberCloud: fibres (\d+) \(removed (\d+), escaped (\d+), stuck (\d+)\)")
 _STARTUP = re.compile(
@@ -328,6 +331,8 @@ def main(argv: list[str] | None = None) -> str:
                 "" if np_ == 1 else C.fmt(bps),
                 C.fmt(_med(rs, "startup")),
             ])
+    RESULTS["derived"] = derived
+    RESULTS["quick"] = quick
     table = C.table(
         ["placement", "fibres", "ranks", "owned by rank 0 (end)", "fibre step T [s]",
          "sample [s]", "core [s]", "locate [s]", "whole step CPU [s]", "whole step wall [s]",

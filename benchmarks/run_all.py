@@ -14,6 +14,9 @@ from one run):
                                       --quick about 1)
     startup_output.py              9. start-up and output of 1e4-1e6 fibres (about
                                       8 min more, --quick about 1)
+    parallel_cloud.py             10. the fibre cloud in parallel: fiberIcoFoam 1 -> 2
+                                      ranks, 1e4 and 1e5 fibres (about 6 min more,
+                                      --quick under 1)
 
 and writes the targets summary at the top of docs/benchmarks.md. With --only,
 the sections of the scripts run (and their rows of the targets table) replace
@@ -43,6 +46,7 @@ import _common as C  # noqa: E402
 import elastic  # noqa: E402
 import moving_fibres  # noqa: E402
 import openfoam_parcels  # noqa: E402
+import parallel_cloud  # noqa: E402
 import profile_fibres  # noqa: E402
 import speed_vs_error  # noqa: E402
 import stability  # noqa: E402
@@ -58,6 +62,7 @@ SCRIPTS = {
     "elastic": (elastic, []),
     "moving": (moving_fibres, []),
     "startup": (startup_output, []),
+    "parallel_cloud": (parallel_cloud, []),
 }
 
 
@@ -224,6 +229,19 @@ def targets() -> str:
             f"({C.fmt(large['step'])} s per step), {C.fmt(small['per'])} us at {small['n']}: "
             f"{ratio:.3g} x (section 9)",
             met(ratio <= 1.25) if large["n"] >= 1000000 else "- (1e6 not run)"))
+    pc = parallel_cloud.RESULTS.get("derived")
+    if isinstance(pc, dict) and pc:
+        bal = sorted((k, v) for k, v in pc.items() if k[0] == "balanced")
+        txt = "; ".join(
+            f"{n:.0e} fibres: fibre step {v['f1'] / v['f2']:.2f} x (efficiency "
+            f"{v['f1'] / (2 * v['f2']):.2f}), whole step {v['c1'] / v['c2']:.2f} x "
+            f"({v['c1'] / (2 * v['c2']):.2f}), remote samples {v['remote']:.1f} %, "
+            f"{C.fmt(v['bps'])} bytes per remote segment" for (_, n), v in bal)
+        rows.append((
+            "strong scaling 1 -> 2 ranks on the 200x200 cavity, 1e4 and 1e5 fibres, and what "
+            "it predicts for 1e7 fibres on 64 ranks (issue 14)",
+            txt + " (section 10)",
+            "reported" + (" (quick run)" if parallel_cloud.RESULTS.get("quick") else "")))
     if not rows:
         return ""
     return "## Targets\n\n" + C.table(["target", "measured (medians)", "status"], rows) + "\n"

@@ -242,3 +242,17 @@ def test_repeated_segment_is_an_error(tmp_path: Path) -> None:
     with pytest.raises(ValueError, match=r"set flexible, fibre 5: .*expected 0\.\.3 once each; "
                        r"missing 3; repeated 2"):
         ff.read_state(tmp_path, "1")
+
+
+def test_empty_binary_field_reads_as_empty(tmp_path: Path) -> None:
+    """A binary empty list is written ``0`` without brackets (as OpenFOAM does for a
+    processor of a parallel run that holds no segment): an empty array."""
+    for cls, shape, dtype in (("labelField", (0,), np.int64), ("vectorField", (0, 3), np.float64),
+                              ("scalarField", (0,), np.float64)):
+        text = HEADER.format(cls=cls, time="1", name="f").replace(
+            "format      ascii;", "format      binary;\n    arch        \"LSB;label=32;scalar=64\";"
+        )
+        path = tmp_path / cls
+        path.write_text(text + "\n0\n\n\n// " + "*" * 20 + " //\n")
+        a = ff.read_field(path)
+        assert a.shape == shape and a.dtype == dtype, (cls, a.shape, a.dtype)

@@ -177,6 +177,11 @@ def _parse_field(raw: bytes) -> NDArray[np.float64] | NDArray[np.int64]:
         arr = np.tile(vals, (n, 1)) if ncomp == 3 else np.full(n, vals[0])
         return arr.astype(np.int64) if is_label else arr
     m = re.match(rb"(\d+)\s*\(", body)
+    if m is None and re.match(rb"0\s*(//|$)", body):
+        # an empty list in binary form (``0`` without brackets): a processor
+        # of a parallel run without segments, a cloud without fibres
+        shape = (0, 3) if ncomp == 3 else (0,)
+        return np.zeros(shape, np.int64) if is_label else np.zeros(shape, np.float64)
     if m is None:
         raise ValueError("no list 'N (' found")
     n = int(m.group(1))

@@ -16,7 +16,7 @@ mid-plane), the flow velocity at the start:
 - ``balanced``: x within +-20 mm of the interface (shifted by 2.1 mm so that
   the segments 0, which decide the owner, split 50/50), y in [20, 80] mm;
 - ``middle``: the middle 60 % of the cavity, [20, 80]^2 mm (the box of
-  docs/parallel.md section 9): 82 % of the fibres start on rank 0, since
+  docs/parallel.md section 9): 86 % of the fibres start on rank 0, since
   decomposePar balances cells, not fibres (1e5 fibres only).
 
 Per run: ``W`` warm-up flow steps, ``M`` measured ones and a last step that
@@ -266,6 +266,16 @@ def _med(rs: list[Result], attr: str) -> float:
     return C.median(float(getattr(r, attr)) for r in rs)
 
 
+def _su(v: dict[str, float], a: str) -> str:
+    """Speed-up of quantity ``a``: its serial value over its 2-rank value."""
+    return f"{v[a + '1'] / v[a + '2']:.2f}"
+
+
+def _ef(v: dict[str, float], a: str) -> str:
+    """Parallel efficiency of quantity ``a`` at 2 ranks."""
+    return f"{v[a + '1'] / (2 * v[a + '2']):.2f}"
+
+
 def main(argv: list[str] | None = None) -> str:
     """Run the benchmark; return the Markdown section."""
     p = argparse.ArgumentParser(description=(__doc__ or "").splitlines()[0])
@@ -297,52 +307,64 @@ def main(argv: list[str] | None = None) -> str:
                           flush=True)
     elapsed = time.perf_counter() - t0
 
-    rows, checks = [], []
     derived: dict[tuple[str, int], dict[str, float]] = {}
+    checks: list[str] = []
+    times_rows, scaling_rows = [], []
     for place, n in pairs:
         one, two = runs[(place, n, 1)], runs[(place, n, 2)]
-        f1, f2 = _med(one, "fibre"), _med(two, "fibre")
-        c1, c2 = _med(one, "cpu"), _med(two, "cpu")
-        w1, w2 = _med(one, "wall"), _med(two, "wall")
-        remote, kb = _med(two, "remote"), _med(two, "kb")
+        v = {f"{a}{k}": _med(rs, attr) for k, rs in (("1", one), ("2", two))
+             for a, attr in (("f", "fibre"), ("s", "sample"), ("k", "core"), ("l", "locate"),
+                             ("c", "cpu"), ("w", "wall"), ("u", "startup"))}
+        v["remote"], v["kb"], v["share"] = _med(two, "remote"), _med(two, "kb"), \
+            _med(two, "share0")
         n_sub = max(r.n_sub for r in two)
-        n_remote = remote / 100 * n * N_SEG * n_sub
-        bps = kb * 1024 / n_remote if n_remote > 0 else math.nan
-        derived[(place, n)] = {"f1": f1, "f2": f2, "c1": c1, "c2": c2, "w1": w1, "w2": w2,
-                               "remote": remote, "kb": kb, "bps": bps,
-                               "s1": _med(one, "sample"), "s2": _med(two, "sample"),
-                               "k1": _med(one, "core"), "k2": _med(two, "core"),
-                               "l1": _med(one, "locate"), "l2": _med(two, "locate"),
-                               "share": _med(two, "share0"),
-                               "u1": _med(one, "startup"), "u2": _med(two, "startup")}
+        # remote samples per flow step, over all ranks
+        v["n_remote"] = v["remote"] / 100 * n * N_SEG * n_sub
+        v["bps"] = v["kb"] * 1024 / v["n_remote"] if v["n_remote"] > 0 else math.nan
+        # time of the parallel fibre step beyond a perfect halving, per remote sample of a
+        # rank (half of them); lumps the exchanges, the waits and any imbalance
+        v["excess"] = (v["f2"] - v["f1"] / 2) / (v["n_remote"] / 2) if v["n_remote"] > 0 \
+            else math.nan
+        derived[(place, n)] = v
         for np_, rs in ((1, one), (2, two)):
             if {r.counts for r in rs} != {one[0].counts}:
                 checks.append(f"{place} {n:.0e} np {np_}: end counts {[r.counts for r in rs]} "
                               f"differ from the serial {one[0].counts}")
-            rows.append([
+            k = str(np_)
+            times_rows.append([
                 place, f"{n:.0e}", np_, f"{100 * _med(rs, 'share0'):.0f} %",
-                C.fmt(_med(rs, "fibre")), C.fmt(_med(rs, "sample")), C.fmt(_med(rs, "core")),
-                C.fmt(_med(rs, "locate")), C.fmt(_med(rs, "cpu")), C.fmt(_med(rs, "wall")),
-                "" if np_ == 1 else f"{f1 / f2:.2f} / {f1 / (2 * f2):.2f}",
-                "" if np_ == 1 else f"{c1 / c2:.2f} / {c1 / (2 * c2):.2f}",
-                "" if np_ == 1 else f"{w1 / w2:.2f} / {w1 / (2 * w2):.2f}",
-                "" if np_ == 1 else f"{remote:.2f} %",
-                "" if np_ == 1 else f"{kb:.0f}",
-                "" if np_ == 1 else C.fmt(bps),
-                C.fmt(_med(rs, "startup")),
+                C.fmt(v["f" + k]), C.fmt(v["s" + k]), C.fmt(v["k" + k]), C.fmt(v["l" + k]),
+                C.fmt(v["f" + k] - v["s" + k] - v["k" + k] - v["l" + k]),
+                C.fmt(v["c" + k]), C.fmt(v["w" + k]), C.fmt(v["u" + k]),
             ])
+        scaling_rows.append([
+            place, f"{n:.0e}", _su(v, "f"), _ef(v, "f"), _su(v, "c"), _ef(v, "c"),
+            _su(v, "w"), _ef(v, "w"), _su(v, "s"), _su(v, "k"), _su(v, "l"),
+            f"{v['remote']:.2f} %", f"{v['kb']:.0f}",
+            C.fmt(v["bps"]), C.fmt(1e6 * v["excess"]),
+        ])
     RESULTS["derived"] = derived
     RESULTS["quick"] = quick
-    table = C.table(
-        ["placement", "fibres", "ranks", "owned by rank 0 (end)", "fibre step T [s]",
-         "sample [s]", "core [s]", "locate [s]", "whole step CPU [s]", "whole step wall [s]",
-         "fibre step speed-up / eff.", "whole CPU speed-up / eff.", "whole wall speed-up / eff.",
-         "remote samples", "kB received/step", "bytes/remote segment", "fibre start-up [s]"],
-        rows,
+    t_times = C.table(
+        ["placement", "fibres", "ranks", "fibres owned by rank 0 (end)", "fibre step T [s]",
+         "sample [s]", "core [s]", "locate [s]", "other [s]", "whole step CPU [s]",
+         "whole step wall [s]", "fibre start-up [s]"],
+        times_rows,
+    )
+    t_scaling = C.table(
+        ["placement", "fibres", "fibre step speed-up", "efficiency", "whole step (CPU) "
+         "speed-up", "efficiency", "whole step (wall) speed-up", "efficiency",
+         "sample speed-up", "core speed-up", "locate speed-up", "remote samples",
+         "kB received/step", "bytes/remote segment", "excess per remote segment [us]"],
+        scaling_rows,
     )
     text = (
         "## 10. Parallel fibre cloud: strong scaling 1 -> 2 ranks, 200x200 cavity\n\n"
-        + setup_text(repeats, warm, steps, t_spin) + "\n\n" + table + "\n\n"
+        + setup_text(repeats, warm, steps, t_spin) + "\n\n"
+        + "Per flow step (medians; other = T - sample - core - locate: the carrier-flow "
+        "update and the sort):\n\n" + t_times + "\n\n"
+        + "2 ranks against 1 (speed-up T1/T2, efficiency T1/(2 T2)); traffic of the parallel "
+        "runs:\n\n" + t_scaling + "\n\n"
         + f"*Load average {load0:.2f} at the start; {elapsed:.0f} s in all.* "
         + C.stamp(C.command_line()) + "\n\n"
         + ("*Checks failed:* " + "; ".join(checks) + "\n\n" if checks else "")
@@ -352,80 +374,155 @@ def main(argv: list[str] | None = None) -> str:
     return text
 
 
+def start_share(box: tuple[tuple[float, float], tuple[float, float]]) -> float:
+    """Fraction of the fibres whose segment 0 starts in rank 0's slab (x below the
+    interface): segment 0 of a straight fibre along (1 1 0) lies 3 l / sqrt(2) below
+    its centre of mass in x, and the centres are uniform in the box."""
+    (x0, x1), _ = box
+    xs = interface_x() + 3 * L / math.sqrt(2)
+    return min(1.0, max(0.0, (xs - x0) / (x1 - x0)))
+
+
 def setup_text(repeats: int, warm: int, steps: int, t_spin: float) -> str:
-    """The paragraph above the table: what one row is."""
+    """The paragraph above the tables: the case and what a number is."""
+    b = boxes()
     return (
-        f"`fiberIcoFoam` serially and under `mpirun -np 2 ... -parallel` (decomposePar, simple "
-        f"(2 1 1): two slabs, interface at x = {1e3 * interface_x():.1f} mm) on the cavity "
-        f"tutorial refined to 200x200 cells, dt {1e3 * DT:g} ms, the flow spun up to "
-        f"{t_spin:g} s by icoFoam and solved in the run (whole step = flow + fibres). "
-        "Fibres of the tutorial's kind (7 segments of 1 mm, d 50 um, along (1 1 0)), "
-        "`placement box`: *balanced* within +-20 mm of the interface (segments 0 split "
-        "50/50 at the start), *middle* in [20, 80]^2 mm (82 % of the fibres start on rank 0). "
-        f"Medians over {steps} flow steps after {warm} warm-up steps, then over {repeats} "
-        "repeats, serial and parallel runs interleaved. Fibre step T: the fiberCloud log "
-        "line (wall time of the master, whole `evolve`: carrier-flow update, sample, core, "
-        "locate with migration); whole step: `ExecutionTime` differences (master CPU time, "
-        "including MPI's busy wait) and the arrival times of those lines (wall). Speed-up "
-        "T1/T2, efficiency T1/(2 T2). Traffic: kB (1024 bytes) received per flow step by all "
-        "ranks; bytes per remote segment = that over the remote samples of the step."
+        f"`benchmarks/parallel_cloud.py`: `fiberIcoFoam` serially and under `mpirun -np 2 "
+        f"fiberIcoFoam -parallel` after `decomposePar -force` (simple (2 1 1): two slabs of "
+        f"equal cell counts; the mesh is graded, so the interface is at x = "
+        f"{1e3 * interface_x():.1f} mm) on the cavity tutorial refined to 200x200 cells, "
+        f"dt {1e3 * DT:g} ms, the flow spun up from rest to {t_spin:g} s by icoFoam and solved "
+        "in the runs (whole step = flow + fibres). Fibres of the tutorial's kind (straight, 7 "
+        "segments of 1 mm, d 50 um, 1380 kg/m3, along (1 1 0), initial velocity of the "
+        "fluid), `placement box` in the mid-plane: *balanced*, x within +-20 mm of the "
+        "interface (shifted so that the segments 0, which decide the owner, split "
+        f"{100 * start_share(b['balanced']):.0f}/{100 - 100 * start_share(b['balanced']):.0f}"
+        " at the start), y in [20, 80] mm; *middle*, the middle 60 % [20, 80]^2 mm of "
+        f"docs/parallel.md section 9 ({100 * start_share(b['middle']):.0f} % of the fibres "
+        f"start on rank 0). Medians over {steps} flow steps after {warm} warm-up steps (a last "
+        f"step writes the state, from which the owner split at the end is counted), then "
+        f"over {repeats} repeats; in each repeat the serial and the parallel run of a row "
+        "follow each other, the order alternating. Fibre step T: the fiberCloud log line "
+        "(wall time of the master, the whole of `evolve`); whole step: `ExecutionTime` "
+        "differences (CPU time of the master, Open MPI's busy wait included) and the arrival "
+        "times of those lines (wall). Traffic: kB (1024 bytes, as the log) received per flow "
+        "step by all ranks, and that over the remote samples of the step; the excess per "
+        "remote segment is 2 (T2 - T1/2) / (remote samples per step): the time the 2-rank "
+        "fibre step takes beyond a perfect halving, per remote segment of a rank (it lumps "
+        "the exchanges, the processor-face hand-overs, waits for a core and any imbalance)."
     )
 
 
+def excess_fit(d: dict[tuple[str, int], dict[str, float]]) -> tuple[float, float]:
+    """(A [s], B [s]) of T2 - T1/2 = A + B R/2 over the balanced rows (R: remote samples
+    per flow step); one row: A = 0 and B its excess per remote segment."""
+    pts = [(d[k]["n_remote"] / 2, d[k]["f2"] - d[k]["f1"] / 2)
+           for k in sorted(d) if k[0] == "balanced" and d[k]["n_remote"] > 0]
+    if len(pts) < 2:
+        return 0.0, pts[0][1] / pts[0][0] if pts else math.nan
+    xs, ys = [x for x, _ in pts], [y for _, y in pts]
+    mx, my = sum(xs) / len(xs), sum(ys) / len(ys)
+    b = sum((x - mx) * (y - my) for x, y in pts) / sum((x - mx) ** 2 for x in xs)
+    return my - b * mx, b
+
+
 def analysis(d: dict[tuple[str, int], dict[str, float]], quick: bool) -> str:
-    """The paragraph under the table: the phases, and what this predicts for 1e7 on 64 ranks."""
+    """The paragraphs under the tables: the phases, and what they predict for 1e7 on 64 ranks."""
     big = max((k for k in d if k[0] == "balanced"), key=lambda k: k[1])
     b = d[big]
     n = big[1]
     us_seg = b["f1"] / (n * N_SEG) * 1e6          # serial fibre step per segment-step [us]
     bps = b["bps"]
+    a_fix, excess = excess_fit(d)
     per_rank = 1e7 * N_SEG / 64
-    lines = [
-        f"At {n:.0e} balanced fibres the fibre step went from {C.fmt(b['f1'])} to "
-        f"{C.fmt(b['f2'])} s (speed-up {b['f1'] / b['f2']:.2f}): sample "
-        f"{C.fmt(b['s1'])} -> {C.fmt(b['s2'])} s, core {C.fmt(b['k1'])} -> {C.fmt(b['k2'])} "
-        f"s, locate (with migration) {C.fmt(b['l1'])} -> {C.fmt(b['l2'])} s; the whole step "
-        f"{C.fmt(b['c1'])} -> {C.fmt(b['c2'])} s CPU. Remote samples {b['remote']:.2f} % "
-        f"(model of docs/parallel.md section 9, one interface across the 40 mm wide "
-        f"region, fibres along (1 1 0) at the start: 3 l cos 45 / 40 mm = "
-        f"{100 * 3 * L * math.cos(math.pi / 4) / 0.04:.1f} %), {b['kb']:.0f} kB per step, "
-        f"{C.fmt(bps)} bytes per remote segment and step.",
+    model = 3 * L * math.cos(math.pi / 4) / 0.04
+    bal = sorted(k for k in d if k[0] == "balanced")
+    out = [
+        f"At {n:.0e} balanced fibres the fibre step went from {C.fmt(b['f1'])} s on 1 rank to "
+        f"{C.fmt(b['f2'])} s on 2 (speed-up {b['f1'] / b['f2']:.2f}); per phase: sample "
+        f"{C.fmt(b['s1'])} -> {C.fmt(b['s2'])} s, core {C.fmt(b['k1'])} -> "
+        f"{C.fmt(b['k2'])} s, locate with migration {C.fmt(b['l1'])} -> {C.fmt(b['l2'])} s. "
+        f"The core has no communication and each rank steps half the fibres, so its "
+        f"speed-up ({b['k1'] / b['k2']:.2f}) is about what the two ranks got of two cores "
+        "(2 with two free cores): the rest of the gap is the exchanges. The whole step went "
+        f"from {C.fmt(b['c1'])} to {C.fmt(b['c2'])} s CPU of the master ({C.fmt(b['w1'])} to "
+        f"{C.fmt(b['w2'])} s wall). Remote samples "
+        + ", ".join(f"{d[k]['remote']:.2f} % ({k[1]:.0e})" for k in bal)
+        + f": the model of docs/parallel.md section 9 (one interface across the 40 mm wide "
+        f"region, every fibre along (1 1 0) at the start) gives 3 l cos 45 / 40 mm = "
+        f"{100 * model:.1f} %. Traffic "
+        + (f"{C.fmt(bps)} bytes in every row" if len({C.fmt(d[k]['bps']) for k in d}) == 1
+           else ", ".join(f"{C.fmt(d[k]['bps'])} bytes ({k[0]}, {k[1]:.0e})" for k in sorted(d)))
+        + " per remote segment and step (the sample request and its 15 doubles back, the "
+        "locate hand-over, migrations): proportional to the remote segments, as designed. "
+        "Excess per remote segment "
+        + ", ".join(f"{C.fmt(1e6 * d[k]['excess'])} us ({k[1]:.0e})" for k in bal)
+        + (f"; as a fixed part per step plus a part per remote segment of a rank (the "
+           f"balanced rows, T2 - T1/2 = A + B R/2): A = {C.fmt(1e3 * a_fix)} ms, "
+           f"B = {C.fmt(1e6 * excess)} us" if len(bal) > 1 else "")
+        + f". B is {C.fmt(excess * 1e6 / us_seg)} times the serial cost of a whole "
+        f"segment-step ({C.fmt(us_seg)} us at {n:.0e} fibres): a remote segment costs far "
+        "more CPU in the exchanges than its bytes take to move.",
     ]
     if ("middle", n) in d:
         m = d[("middle", n)]
-        lines.append(
-            f"With the *middle* box (rank 0 owns {100 * m['share']:.0f} % of the fibres) the "
-            f"fibre-step speed-up is {m['f1'] / m['f2']:.2f} (the imbalance alone bounds it "
-            f"by {1 / max(m['share'], 1 - m['share']):.2f}): decomposePar balances cells, "
-            "not fibres."
+        out.append(
+            f"With the *middle* box rank 0 owns {100 * m['share']:.0f} % of the fibres at the "
+            f"end, which alone bounds the fibre-step speed-up by "
+            f"{1 / max(m['share'], 1 - m['share']):.2f}; measured {m['f1'] / m['f2']:.2f} "
+            f"(balanced: {b['f1'] / b['f2']:.2f}). decomposePar balances cells, not fibres."
         )
+    if b["u1"] > 0:
+        out.append(
+            f"Start-up of the fibres (the cloud's start-up line: placement, locate, flow and "
+            f"initial velocities) at {n:.0e} fibres: {C.fmt(b['u1'])} s serially, "
+            f"{C.fmt(b['u2'])} s on 2 ranks ({b['u2'] / b['u1']:.0f} x; it is once per run, "
+            "not in the per-step numbers)."
+        )
+    step = per_rank * us_seg * 1e-6
+    parts = []
+    cpu_bound = True
     for a_mm in (25.0, 100.0):
         frac = 4.5 * L / (a_mm * 1e-3)
         mb = frac * per_rank * bps / 1e6
-        step = per_rank * us_seg * 1e-6
-        lines.append(
-            f"**1e7 fibres on 64 ranks** (4x4x4 cubic parts of side a = {a_mm:g} mm, "
-            f"balanced, {per_rank:.2e} segments per rank): remote fraction 4.5 l/a = "
-            f"{100 * frac:.1f} %, {mb:.0f} MB received per rank and step at the measured "
-            f"{C.fmt(bps)} bytes per remote segment: {C.fmt(mb / 3)} ms at 3 GB/s, "
-            f"{C.fmt(mb)} ms at 1 GB/s per rank, against a per-rank fibre step of "
-            f"{C.fmt(step)} s at the measured serial {C.fmt(us_seg)} us per segment-step: "
-            f"{C.fmt(100 * mb / 3e3 / step)}-{C.fmt(100 * mb / 1e3 / step)} % of it."
+        extra = frac * per_rank * excess
+        cpu_bound = cpu_bound and extra > mb / 1e3
+        parts.append(
+            f"for parts of side a = {a_mm:g} mm the remote fraction 4.5 l/a is "
+            f"{100 * frac:.1f} %, {C.fmt(frac * per_rank)} remote segments and {C.fmt(mb)} MB "
+            f"received per rank and step at the measured {C.fmt(bps)} bytes: "
+            f"{C.fmt(mb / 3)}-{C.fmt(mb)} ms at 3-1 GB/s, {C.fmt(100 * mb / 3e3 / step)}-"
+            f"{C.fmt(100 * mb / 1e3 / step)} % of the fibre step if only the bytes counted; "
+            f"at the measured B = {C.fmt(1e6 * excess)} us per remote segment, "
+            f"{C.fmt(extra)} s per rank and step, a fibre-step efficiency of about "
+            f"{1 / (1 + extra / step):.2f} (A not counted)"
         )
-    lines.append(
+    out.append(
+        f"**1e7 fibres of 7 segments on 64 ranks** (4x4x4 cubic parts, balanced: "
+        f"{per_rank:.3g} segments and, at the measured serial {C.fmt(us_seg)} us per "
+        f"segment-step, a fibre step of {C.fmt(step)} s per rank): " + "; ".join(parts)
+        + (". So the volume is not what limits the fibre step; the per-remote-segment cost "
+           "of the exchange is (even at 1 GB/s), and it has to come down (or the parts be "
+           "large against the fibre length) before 64 ranks pay off for the fibres."
+           if cpu_bound else
+           ". The volume at 1 GB/s costs as much as the measured per-remote-segment excess: "
+           "both have to be watched.")
+    )
+    out.append(
         "What 2 shared cores can and cannot show: the remote fraction, the bytes per remote "
-        "segment and the owner split are properties of the algorithm and the decomposition "
-        "and do not depend on the load; the times do. With 2 ranks on 2 cores that other "
-        "jobs share (see the load average), a rank that waits for a core stalls the other at "
-        "every exchange, so the speed-ups are lower bounds of what 2 free cores give, and "
-        "the traffic here goes through shared memory, not a network: the latency of 64 "
-        "ranks' exchanges (each rank with up to 26 neighbours, several exchanges per step: "
-        "sample round trip, locate hand-overs until no walk is in transit, migration), "
-        "memory-bandwidth contention of many ranks on one node and the fibre imbalance of a "
-        "real flow are not measured."
+        "segment and the owner split are properties of the algorithm and of the "
+        "decomposition and do not depend on the load; the times do. With 2 ranks on 2 "
+        "cores that other jobs share (load average above), a rank that waits for a core "
+        "stalls the other at every exchange, so the speed-ups and the excess per remote "
+        "segment are bounds (low and high) of what 2 free cores give, and the traffic goes "
+        "through shared memory, not a network. Not measured at all: the latency of the "
+        "exchanges of 64 ranks (up to 26 neighbours each, several exchanges per fibre "
+        "step: the sample round trip, the locate hand-overs until no walk is in transit, "
+        "the migration), the memory-bandwidth contention of many ranks on a node, and the "
+        "fibre imbalance of a real 3D flow."
         + (" (Quick run: one repeat, few steps.)" if quick else "")
     )
-    return "\n\n".join(lines)
+    return "\n\n".join(out)
 
 
 if __name__ == "__main__":

@@ -13,9 +13,10 @@ ids and status, the same counters ``nRemoved``/``nEscaped`` and the same log
 line of global counts, and every per-segment field (centre, axis, velocity,
 omega, joint force, Re, and the frames, joint moments, theta0 and anchor force
 where the set has them) equal to 1e-12 relative to the field's largest value
-(the measured difference is in the assertion message; 0 is bitwise). Where the
-arithmetic is the same the states are bitwise equal; they differ by round-off
-where the flow is: the parallel linear solvers sum in another order (the
+over the cloud (the measured difference is printed and in the assertion
+message; 0 is bitwise). In a linear flow the arithmetic is the serial one, so
+the states are asserted bitwise equal; they differ by round-off where the flow
+does: the parallel linear solvers sum in another order (the
 solved cavity uses PCG/PBiCGStab to 1e-13, so that the flows agree to about
 1e-14), and cellPoint's point values at processor points are synchronised
 sums. Every decomposition used cuts fibres: some fibre has segments in two
@@ -100,7 +101,7 @@ def _decompose(
 
 #: a parallel run of these cases takes about a second: one that takes longer
 #: than this hangs (a deadlock), and is stopped so that the suite goes on
-TIMEOUT = 90.0
+TIMEOUT = float(os.environ.get("FOAMFIBER_TEST_MPI_TIMEOUT", "90"))
 
 
 def _mpirun(case: Path, env: dict[str, str], n: int) -> str:
@@ -159,19 +160,23 @@ def _counts_line(log: str) -> str:
     return str(found[-1])
 
 
-def _rel(a: np.ndarray, b: np.ndarray) -> float:
-    """Largest ``|b - a|`` relative to the largest ``|a|`` (0 when both are 0)."""
-    scale = float(np.abs(a).max()) if a.size else 0.0
-    diff = float(np.abs(b - a).max()) if a.size else 0.0
-    return diff / scale if scale > 0 else (0.0 if diff == 0 else np.inf)
-
-
 def _compare_sets(
     ref: dict[str, FiberSetState], got: dict[str, FiberSetState], label: str
 ) -> float:
     """Assert two states equal (ids, status, counters exactly, fields to RTOL); the
-    largest relative difference."""
+    largest relative difference.
+
+    A field's difference is relative to its largest value over the cloud (every
+    set): a set whose value is near zero (the angular velocity of a pinned fibre
+    hanging at rest, 1e-6 of the others') is compared at the scale of the field,
+    not at the scale of its own round-off.
+    """
     assert list(got) == list(ref), f"{label}: sets {list(got)} != {list(ref)}"
+    scale = {
+        q: max((float(np.abs(v).max()) for a in ref.values()
+                if (v := getattr(a, q)) is not None and v.size), default=0.0)
+        for q in FIELDS
+    }
     worst = 0.0
     for name, a in ref.items():
         b = got[name]
@@ -187,15 +192,17 @@ def _compare_sets(
         for q in FIELDS:
             x, y = getattr(a, q), getattr(b, q)
             assert (x is None) == (y is None), f"{where}: {q} written in one run only"
-            if x is None:
+            if x is None or not x.size:
                 continue
-            err = _rel(x, y)
+            diff = float(np.abs(y - x).max())
+            err = diff / scale[q] if scale[q] > 0 else (0.0 if diff == 0 else np.inf)
             if err > RTOL:
                 i = np.unravel_index(np.argmax(np.abs(y - x)), x.shape)
                 raise AssertionError(
-                    f"{where}: {q} differs by {err:.3g} relative (> {RTOL:g}); largest at "
-                    f"fibre {int(a.fiber_id[i[0]])}, segment {int(i[1])}: "
-                    f"{x[i[:2]]} (serial) vs {y[i[:2]]}"
+                    f"{where}: {q} differs by {err:.3g} relative to the field's largest "
+                    f"value {scale[q]:.3g} (> {RTOL:g}); largest at fibre "
+                    f"{int(a.fiber_id[i[0]])}, segment {int(i[1])}: {x[i[:2]]!r} (serial) "
+                    f"vs {y[i[:2]]!r}"
                 )
             worst = max(worst, err)
     return worst
@@ -277,8 +284,15 @@ def _check_vtk(case: Path, label: str) -> None:
 
 
 def _check_parallel(
-    serial: tuple[Path, str], parallel: tuple[Path, str], label: str, *, vtk: bool = True
+    serial: tuple[Path, str],
+    parallel: tuple[Path, str],
+    label: str,
+    *,
+    vtk: bool = True,
+    bitwise: bool = False,
 ) -> float:
+    """Assert a reconstructed parallel run equal to the serial run (see the module
+    docstring); ``bitwise``: exactly (a linear flow: the same arithmetic)."""
     (s_case, s_log), (p_case, p_log) = serial, parallel
     assert _counts_line(p_log) == _counts_line(s_log), label
     _check_cut(p_case, label)
@@ -286,6 +300,8 @@ def _check_parallel(
         _check_vtk(p_case, label)
     worst = _compare(s_case, p_case, label)
     assert worst <= RTOL, f"{label}: {worst:.3g}"
+    if bitwise:
+        assert worst == 0, f"{label}: {worst:.3g} relative, not bitwise (linear flow)"
     return worst
 
 
@@ -496,7 +512,9 @@ def test_linear_shear_equals_serial(
 ) -> None:
     template, serial = shear
     par = _run_parallel(template, tmp_path / "par", foam_env, decomposition)
-    _check_parallel(serial, par, f"shear np {decomposition[0]}", vtk=decomposition[0] == 4)
+    _check_parallel(
+        serial, par, f"shear np {decomposition[0]}", vtk=decomposition[0] == 4, bitwise=True
+    )
     # some fibres stuck at the wall (status 1), in both runs
     end = read_state(serial[0], written_times(serial[0])[-1])
     assert np.any(end["nearWall"].status == 1), end["nearWall"].status
@@ -547,7 +565,7 @@ def test_escape_and_removal_counted_globally(
         end["leaving"].n_escaped, end["falling"].n_removed)
     assert end["staying"].n_fibers == 4
     par = _run_parallel(template, tmp_path / "par", foam_env, decomposition)
-    _check_parallel(serial, par, f"open np {decomposition[0]}", vtk=False)
+    _check_parallel(serial, par, f"open np {decomposition[0]}", vtk=False, bitwise=True)
 
 
 # --------------------------------------------------------------------------- #

@@ -104,11 +104,12 @@ def _decompose(
 TIMEOUT = float(os.environ.get("FOAMFIBER_TEST_MPI_TIMEOUT", "90"))
 
 
-def _mpirun(case: Path, env: dict[str, str], n: int) -> str:
+def _mpirun(case: Path, env: dict[str, str], n: int, *, check: bool = True) -> str:
     """Run ``fiberIcoFoam -parallel`` on ``n`` ranks; its output (log kept in the case).
 
     A run still going after TIMEOUT seconds is stopped (its process group
-    terminated) and fails the test with the end of its output.
+    terminated) and fails the test with the end of its output. ``check``: a
+    non-zero exit fails the test; otherwise a zero exit does.
     """
     app = [*MPIRUN, "-np", str(n), "fiberIcoFoam", "-parallel", "-case", str(case)]
     proc = subprocess.Popen(
@@ -126,6 +127,9 @@ def _mpirun(case: Path, env: dict[str, str], n: int) -> str:
             f"{TIMEOUT:g} s (stopped); last output:\n{out[-3000:]}"
         ) from None
     (case / "log.fiberIcoFoam").write_text(out)
+    if not check:
+        assert proc.returncode != 0, f"mpirun -np {n}: exit 0\n{out[-3000:]}"
+        return out
     if proc.returncode != 0:
         raise AssertionError(
             f"mpirun -np {n} fiberIcoFoam -parallel failed ({proc.returncode}):\n{out[-4000:]}"
@@ -225,19 +229,33 @@ def _compare(ref: Path, got: Path, label: str, times: list[str] | None = None) -
     return worst
 
 
-def _straddling(case: Path, time: str) -> int:
-    """Number of fibres with segments in two or more processors' folders at ``time``."""
-    where: dict[tuple[int, int], set[int]] = {}
+def _processors(case: Path, time: str) -> dict[tuple[int, int, int], int]:
+    """Processor of every segment (set, fibre, segment) at ``time``, from the folders
+    ``processorP/<time>/lagrangian/fiberCloud`` (the segments whose centre lies in P)."""
+    where: dict[tuple[int, int, int], int] = {}
     for proc in sorted(case.glob("processor*")):
         folder = proc / time / "lagrangian" / "fiberCloud"
         if not (folder / "fiberId").is_file():
             continue
         p = int(proc.name.removeprefix("processor"))
-        keys = zip(read_field(folder / "setId").tolist(), read_field(folder / "fiberId").tolist(),
-                   strict=True)
+        keys = zip(
+            read_field(folder / "setId").tolist(),
+            read_field(folder / "fiberId").tolist(),
+            read_field(folder / "segmentId").tolist(),
+            strict=True,
+        )
         for k in keys:
-            where.setdefault((int(k[0]), int(k[1])), set()).add(p)
-    return sum(len(v) > 1 for v in where.values())
+            assert k not in where, f"{folder}: segment {k} also in processor{where[k]}"
+            where[k] = p
+    return where
+
+
+def _straddling(case: Path, time: str) -> int:
+    """Number of fibres with segments in two or more processors' folders at ``time``."""
+    procs: dict[tuple[int, int], set[int]] = {}
+    for (s, f, _), p in _processors(case, time).items():
+        procs.setdefault((s, f), set()).add(p)
+    return sum(len(v) > 1 for v in procs.values())
 
 
 def _check_cut(case: Path, label: str) -> None:
@@ -245,6 +263,17 @@ def _check_cut(case: Path, label: str) -> None:
     times = written_times(case)
     cut = {t: _straddling(case, t) for t in times}
     assert any(cut.values()), f"{label}: no fibre cut by the decomposition at {cut}"
+
+
+def _owner_changes(case: Path) -> int:
+    """Number of times a fibre's segment 0 lies in another processor's part than at
+    the previous written time (fibres that migrated)."""
+    times = written_times(case)
+    procs = [_processors(case, t) for t in times]
+    return sum(
+        1 for a, b in zip(procs, procs[1:], strict=False) for k, p in a.items()
+        if k[2] == 0 and k in b and b[k] != p
+    )
 
 
 def _check_vtk(case: Path, label: str) -> None:
@@ -347,7 +376,7 @@ def _developed_cavity(root: Path, env: dict[str, str]) -> Path:
         shutil.copy(case / "5" / field, case / "0" / field)
     shutil.rmtree(case / "5")
     props.write_text(text)
-    set_control(case, endTime="1", writeInterval="25")  # written at 0.5 and 1
+    set_control(case, endTime="1", writeInterval="10")  # written at 0.2, 0.4, ... 1
     return case
 
 
@@ -381,6 +410,8 @@ def test_cavity_equals_serial(
     label = f"cavity np {decomposition[0]} {decomposition[1]}"
     par = _run_parallel(template, tmp_path / "par", foam_env, decomposition)
     _check_parallel(serial, par, label)
+    # fibres changed owner during the run (migrated whole)
+    assert _owner_changes(par[0]) > 0, label
     # the fibres moved (several cells): not a comparison of initial states
     s = read_state(serial[0], written_times(serial[0])[-1])["zigzag"]
     assert np.abs(s.centre - read_state(serial[0], written_times(serial[0])[0])["zigzag"].centre
@@ -577,7 +608,7 @@ def test_serial_start_continued_in_parallel(
     """Serial to the first write time, decomposePar of that time at np 3, parallel to the
     end, reconstructPar: equal to the uninterrupted serial run (elastic and pinned sets)."""
     template, serial = frozen
-    first, last = written_times(serial[0])
+    first, *_, last = written_times(serial[0])
     case = shutil.copytree(template, tmp_path / "case")
     set_control(case, endTime=first)
     run(["fiberIcoFoam"], case, foam_env)
@@ -585,30 +616,63 @@ def test_serial_start_continued_in_parallel(
     _decompose(case, foam_env, HIER3, "-latestTime")
     log = _mpirun(case, foam_env, 3)
     assert "Restart: read" in log
-    run(["reconstructPar", "-latestTime"], case, foam_env)
+    run(["reconstructPar", "-newTimes"], case, foam_env)
     assert _counts_line(log) == _counts_line(serial[1])
-    worst = _compare(serial[0], case, "serial -> np 3 restart", times=[last])
+    worst = _compare(serial[0], case, "serial -> np 3 restart")
     assert worst <= RTOL
 
 
-def test_parallel_start_continued_in_serial(
-    cavity: tuple[Path, tuple[Path, str]], tmp_path: Path, foam_env: dict[str, str]
+@pytest.mark.parametrize("after", [1, 4], ids=["serial", "np4"])
+def test_parallel_start_continued(
+    cavity: tuple[Path, tuple[Path, str]], tmp_path: Path, foam_env: dict[str, str], after: int
 ) -> None:
-    """np 2 to the first write time, reconstructPar, serial to the end: equal to the
-    uninterrupted serial run (solved flow: U, p, phi restart from the binary files)."""
+    """np 2 to the first write time, reconstructPar, then to the end in serial or at np 4
+    (decomposePar of that time): equal to the uninterrupted serial run (solved flow: U,
+    p, phi restart from the binary files)."""
     template, serial = cavity
-    first, last = written_times(serial[0])
+    first, *_, last = written_times(serial[0])
     case = shutil.copytree(template, tmp_path / "case")
     set_control(case, endTime=first)
     _decompose(case, foam_env, SIMPLE2)
     _mpirun(case, foam_env, 2)
     run(["reconstructPar"], case, foam_env)
     assert written_times(case) == [first]
-    shutil.rmtree(case / "processor0")
-    shutil.rmtree(case / "processor1")
+    for proc in case.glob("processor*"):
+        shutil.rmtree(proc)
     set_control(case, endTime=last, startFrom="latestTime")
-    log = run(["fiberIcoFoam"], case, foam_env).stdout
+    if after == 1:
+        log = run(["fiberIcoFoam"], case, foam_env).stdout
+    else:
+        _decompose(case, foam_env, SIMPLE4, "-latestTime")
+        log = _mpirun(case, foam_env, after)
+        run(["reconstructPar", "-newTimes"], case, foam_env)
     assert "Restart: read" in log
     assert _counts_line(log) == _counts_line(serial[1])
-    worst = _compare(serial[0], case, "np 2 -> serial restart", times=[first, last])
+    worst = _compare(serial[0], case, f"np 2 -> np {after} restart")
     assert worst <= RTOL
+
+
+def test_scheme_extrapolated_is_refused_in_parallel(
+    shear: tuple[Path, tuple[Path, str]], tmp_path: Path, foam_env: dict[str, str]
+) -> None:
+    """``scheme extrapolated`` does not run in parallel yet: a FatalError naming the
+    set and the entry, nothing written (the serial run of the same case works)."""
+    template, _ = shear
+    case = shutil.copytree(template, tmp_path / "case")
+    sets = SHEAR_SETS.replace(
+        "shape zigzag; direction (1 0 0);", "shape zigzag; scheme extrapolated; direction (1 0 0);"
+    )
+    assert sets != SHEAR_SETS
+    write_cloud_properties(
+        case, flow="type linear; U0 (-0.5 0.2 0); G (0 10 0 0 0 0 0 0 0);", sets=sets,
+        extra="wallInteraction stick;",
+    )
+    serial = shutil.copytree(case, tmp_path / "serial")
+    run(["fiberIcoFoam"], serial, foam_env)
+    assert written_times(serial) == ["0.025", "0.05"]
+    _decompose(case, foam_env, SIMPLE2)
+    out = _mpirun(case, foam_env, 2, check=False)
+    assert "Fibre set nearWall: scheme extrapolated" in out, out[-3000:]
+    assert "fiberSets.nearWall.scheme" in out, out[-3000:]
+    assert not written_times(case)
+    assert not list(case.glob("processor*/0.025"))

@@ -265,6 +265,23 @@ def _check_cut(case: Path, label: str) -> None:
     assert any(cut.values()), f"{label}: no fibre cut by the decomposition at {cut}"
 
 
+def _check_split_as_decomposepar(
+    serial: Path, par: Path, env: dict[str, str], decomposition: tuple[int, str, int, int],
+    dst: Path,
+) -> None:
+    """Each processor's written segments are those decomposePar puts there when it
+    splits the serial run's state of the same time (the form reconstructPar and
+    ParaView's decomposed reader expect)."""
+    split = shutil.copytree(serial, dst)
+    times = written_times(serial)
+    _decompose(split, env, decomposition, "-time", ",".join(times))
+    for t in times:
+        want, have = _processors(split, t), _processors(par, t)
+        assert have.keys() == want.keys(), f"t={t}: other segments than the serial state's"
+        moved = {k: (want[k], have[k]) for k in want if want[k] != have[k]}
+        assert not moved, f"t={t}: (set, fibre, segment): (decomposePar, run) {moved}"
+
+
 def _owner_changes(case: Path) -> int:
     """Number of times a fibre's segment 0 lies in another processor's part than at
     the previous written time (fibres that migrated)."""
@@ -412,6 +429,7 @@ def test_cavity_equals_serial(
     _check_parallel(serial, par, label)
     # fibres changed owner during the run (migrated whole)
     assert _owner_changes(par[0]) > 0, label
+    _check_split_as_decomposepar(serial[0], par[0], foam_env, decomposition, tmp_path / "split")
     # the fibres moved (several cells): not a comparison of initial states
     s = read_state(serial[0], written_times(serial[0])[-1])["zigzag"]
     assert np.abs(s.centre - read_state(serial[0], written_times(serial[0])[0])["zigzag"].centre

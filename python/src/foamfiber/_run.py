@@ -10,7 +10,7 @@ its step and write), drains its output into the log, kills it after
 In parallel (``np`` > 1, docs/parallel.md) an application runs as
 ``mpirun -np N APP -parallel`` on the decomposed case; :func:`run_case` with
 ``np`` decomposes (``decomposePar``), runs the solver so, and reconstructs
-(``reconstructPar``).
+(``reconstructPar``, then ``reconstructFiberCloud`` for the fibre state).
 """
 
 from __future__ import annotations
@@ -360,7 +360,10 @@ def run_case(
     must have ``numberOfSubdomains np``; a simple decomposition in x is written
     when there is none), the solver under ``mpirun -np np ... -parallel`` and
     ``reconstructPar``, so that the case's time folders hold the results as after
-    a serial run. Parameters and errors as :func:`run_application`; returns one
+    a serial run (with fibres, ``decomposeFiberCloud`` after ``decomposePar``
+    and ``reconstructFiberCloud`` after ``reconstructPar``: the fibre states
+    exactly, in the serial order, as a serial run writes them).
+    Parameters and errors as :func:`run_application`; returns one
     :class:`RunResult` per application, in order.
 
     """
@@ -374,7 +377,16 @@ def run_case(
     if np < 1:
         raise ValueError(f"np = {np}: the number of processors must be 1 or more")
     apps = ([] if has_mesh(root) else ["blockMesh"]) + [control_app]
-    parallel = ["decomposePar", "reconstructPar", "mpirun"] if np > 1 else []
+    # The fibre cloud decomposed and reconstructed exactly (decomposePar and
+    # reconstructPar write it at the case's writePrecision, reconstructPar in
+    # processor order): decomposeFiberCloud, reconstructFiberCloud
+    fibres = (root / "constant" / "fiberCloudProperties").is_file()
+    parallel = (
+        ["decomposePar", "reconstructPar", "mpirun"]
+        + (["decomposeFiberCloud", "reconstructFiberCloud"] if fibres else [])
+        if np > 1
+        else []
+    )
     for a in apps + parallel:
         _find(a, environ)
     validate_case(root, env=environ)
@@ -403,6 +415,8 @@ def run_case(
     return [
         *results,
         one("decomposePar", args=["-force"]),
+        *([one("decomposeFiberCloud")] if fibres else []),
         one(control_app, n=np),
         one("reconstructPar"),
+        *([one("reconstructFiberCloud")] if fibres else []),
     ]

@@ -165,6 +165,67 @@ void Foam::fiberCloud::read(const dictionary& dict)
     const bool restart = stateExists(runTime.timeName());
     const dictionary& setsDict = dict.subDict("fiberSets");
     settings_->createSets(runTime, nu_, restart, sets_);
+    if (Pstream::parRun())
+    {
+        // docs/parallel.md: every fibre owned whole by one processor
+        exchange_.reset(new fiberExchange(mesh_));
+        for (const fiberSet& s : sets_)
+        {
+            if (s.options().scheme == foamfiber::Scheme::extrapolated)
+            {
+                FatalIOErrorInFunction(setsDict)
+                    << "Fibre set " << s.name() << ": scheme extrapolated"
+                    << " (entry fiberSets." << s.name() << ".scheme) does not"
+                    << " run in parallel yet (its half-step samples are"
+                    << " located inside the fibre step)" << nl
+                    << "    Use scheme projected (or thesis) in a parallel"
+                    << " run, or run the case on one processor" << nl
+                    << exit(FatalIOError);
+            }
+        }
+    }
+    if (exchange_.valid() && !restart)
+    {
+        // A start from the dictionary: every processor created every fibre
+        // (the serial placement, so ids and shapes are the serial ones)
+        // and keeps those whose segment 0 lies in its part, the lowest
+        // processor on a tie (fiberExchange::claim)
+        const label me = Pstream::myProcNo();
+        for (fiberSet& s : sets_)
+        {
+            const label N = s.nSegments();
+            List<point> p0(s.nFibers());
+            forAll(p0, f)
+            {
+                const foamfiber::Vec3& r = s.r()[f*N];
+                p0[f] = point(r(0), r(1), r(2));
+            }
+            labelList cell0;
+            const labelList owner = exchange_->claim(p0, cell0);
+            DynamicList<label> own;
+            forAll(owner, f)
+            {
+                if (owner[f] < 0)
+                {
+                    FatalIOErrorInFunction(setsDict)
+                        << "Fibre set " << s.name() << ", fibre "
+                        << s.fiberIds()[f] << ": segment 0 starts outside"
+                        << " the mesh, at " << p0[f] << nl
+                        << "    Move the placement (min/max/points) inside"
+                        << " the domain" << nl << exit(FatalIOError);
+                }
+                if (owner[f] == me)
+                {
+                    own.append(f);
+                }
+            }
+            s.reorder(own);
+            forAll(own, j)
+            {
+                s.cells()[j*N] = cell0[own[j]];
+            }
+        }
+    }
     label maxN = 0;
     for (const fiberSet& s : sets_)
     {
@@ -205,6 +266,18 @@ void Foam::fiberCloud::read(const dictionary& dict)
     const startCells nearCell(mesh_);
     for (fiberSet& s : sets_)
     {
+        if (exchange_.valid())
+        {
+            locateStartParallel
+            (
+                s, setsDict,
+                [&nearCell](const point& p) { return nearCell(p); }
+            );
+            // At a restart a centre on a processor face may have been read
+            // by the other processor: segment 0's processor owns the fibre
+            migrateSet(s);
+            continue;
+        }
         for (label f = 0; f < s.nFibers(); ++f)
         {
             const label N = s.nSegments();
@@ -242,19 +315,11 @@ void Foam::fiberCloud::read(const dictionary& dict)
         {
             continue;
         }
-        const label N = s.nSegments();
-        for (label f = 0; f < s.nFibers(); ++f)
+        sampleSet(s);
+        for (std::size_t k = 0; k < s.r().size(); ++k)
         {
-            flow_->sample
-            (
-                N, &s.r()[f*N], &s.cells()[f*N], &s.hints()[f*N],
-                flowBuf_.data()
-            );
-            for (label i = 0; i < N; ++i)
-            {
-                s.v()[f*N + i] = flowBuf_[i].u;
-                s.w()[f*N + i] = flowBuf_[i].Omega;
-            }
+            s.v()[k] = flowBuf_[k].u;
+            s.w()[k] = flowBuf_[k].Omega;
         }
     }
 
@@ -335,14 +400,21 @@ bool Foam::fiberCloud::stepSet
     const label nSeg = s.r().size();
     foamfiber::FiberStepper& stepper = s.stepper();
     const polyBoundaryMesh& patches = mesh_.boundaryMesh();
+    if (label(flowBuf_.size()) < nSeg)
+    {
+        // Fibres that migrated here (parallel runs): room for them
+        flowBuf_.resize(nSeg);
+        rOld_.resize(nSeg);
+        zOld_.resize(nSeg);
+        if (anyFrames_)
+        {
+            yOld_.resize(nSeg);
+        }
+    }
 
     // 1. The flow at every segment centre of the set
     auto t0 = clock::now();
-    flow_->sample
-    (
-        nSeg, s.r().data(), s.cells().data(), s.hints().data(),
-        flowBuf_.data()
-    );
+    sampleSet(s);
     auto t1 = clock::now();
 
     // 2. One step of every free fibre, from a copy of its state (with the
@@ -506,8 +578,15 @@ bool Foam::fiberCloud::stepSet
     {
         locOld_.resize(N);
     }
+    if (exchange_.valid())
+    {
+        // Walks continued across processors, then the fibres whose
+        // segment 0 changed part sent whole to their new owner
+        locateSetParallel(s);
+        migrateSet(s);
+    }
     label removedBefore = 0;    // fibres removed earlier in this pass
-    for (label f = 0; f < s.nFibers(); /* advanced below */)
+    for (label f = 0; f < s.nFibers() && !exchange_.valid(); /* below */)
     {
         const label o = f*N;
         const label oOld = o + removedBefore*N;   // index in rOld_, zOld_
@@ -543,65 +622,16 @@ bool Foam::fiberCloud::stepSet
         }
 
         // Kept where it was before the step
-        Vec3* v = &s.v()[o];
-        Vec3* w = &s.w()[o];
         for (label i = 0; i < N; ++i)
         {
-            s.r()[o + i] = rOld_[oOld + i];
-            s.z()[o + i] = zOld_[oOld + i];
             s.cells()[o + i] = cellOld_[i];
             s.hints()[o + i] = locOld_[i];
         }
-        if (frames)
-        {
-            for (label i = 0; i < N; ++i)
-            {
-                s.y()[o + i] = yOld_[oOld + i];
-            }
-        }
-        if (wallInteraction_ == wallInteraction::stick)
-        {
-            for (label i = 0; i < N; ++i)
-            {
-                v[i] = Vec3::Zero();
-                w[i] = Vec3::Zero();
-            }
-            s.status()[f] = fiberSet::STUCK;
-        }
-        else if (s.options().startEnd != foamfiber::StartEnd::free)
-        {
-            // Rebound of a fibre with a fixed start end (pinned, clamped):
-            // a uniform velocity change would move the fixed point, so the
-            // fibre is stopped where it was (an inelastic stop, not stuck)
-            for (label i = 0; i < N; ++i)
-            {
-                v[i] = Vec3::Zero();
-                w[i] = Vec3::Zero();
-            }
-        }
-        else
-        {
-            // Rebound: reflect the centre-of-mass velocity normal to the
-            // wall (a uniform change keeps the joint constraint)
-            const vector nf = mesh_.faceAreas()[exitFace]
-                /mag(mesh_.faceAreas()[exitFace]);
-            const Vec3 n(nf.x(), nf.y(), nf.z());
-            Vec3 vc = Vec3::Zero();
-            scalar mTot = 0;
-            for (label i = 0; i < N; ++i)
-            {
-                vc += s.constants()[i].m*v[i];
-                mTot += s.constants()[i].m;
-            }
-            const scalar vn = vc.dot(n)/mTot;
-            if (vn > 0)
-            {
-                for (label i = 0; i < N; ++i)
-                {
-                    v[i] -= 2*vn*n;
-                }
-            }
-        }
+        keepAtWall
+        (
+            s, f, oOld,
+            mesh_.faceAreas()[exitFace]/mag(mesh_.faceAreas()[exitFace])
+        );
         ++f;
     }
     auto t3 = clock::now();
@@ -610,6 +640,75 @@ bool Foam::fiberCloud::stepSet
     timeStep_ += std::chrono::duration<double>(t2 - t1).count();
     timeLocate_ += std::chrono::duration<double>(t3 - t2).count();
     return true;
+}
+
+
+void Foam::fiberCloud::keepAtWall
+(
+    fiberSet& s,
+    const label f,
+    const label oOld,
+    const vector& nf
+)
+{
+    using foamfiber::Vec3;
+    const label N = s.nSegments();
+    const label o = f*N;
+    Vec3* v = &s.v()[o];
+    Vec3* w = &s.w()[o];
+    for (label i = 0; i < N; ++i)
+    {
+        s.r()[o + i] = rOld_[oOld + i];
+        s.z()[o + i] = zOld_[oOld + i];
+    }
+    if (s.hasFrames())
+    {
+        for (label i = 0; i < N; ++i)
+        {
+            s.y()[o + i] = yOld_[oOld + i];
+        }
+    }
+    if (wallInteraction_ == wallInteraction::stick)
+    {
+        for (label i = 0; i < N; ++i)
+        {
+            v[i] = Vec3::Zero();
+            w[i] = Vec3::Zero();
+        }
+        s.status()[f] = fiberSet::STUCK;
+    }
+    else if (s.options().startEnd != foamfiber::StartEnd::free)
+    {
+        // Rebound of a fibre with a fixed start end (pinned, clamped):
+        // a uniform velocity change would move the fixed point, so the
+        // fibre is stopped where it was (an inelastic stop, not stuck)
+        for (label i = 0; i < N; ++i)
+        {
+            v[i] = Vec3::Zero();
+            w[i] = Vec3::Zero();
+        }
+    }
+    else
+    {
+        // Rebound: reflect the centre-of-mass velocity normal to the
+        // wall (a uniform change keeps the joint constraint)
+        const Vec3 n(nf.x(), nf.y(), nf.z());
+        Vec3 vc = Vec3::Zero();
+        scalar mTot = 0;
+        for (label i = 0; i < N; ++i)
+        {
+            vc += s.constants()[i].m*v[i];
+            mTot += s.constants()[i].m;
+        }
+        const scalar vn = vc.dot(n)/mTot;
+        if (vn > 0)
+        {
+            for (label i = 0; i < N; ++i)
+            {
+                v[i] -= 2*vn*n;
+            }
+        }
+    }
 }
 
 
@@ -753,7 +852,13 @@ Foam::fiberCloud::fiberCloud
     sampler_(),
     timeSample_(0),
     timeStep_(0),
-    timeLocate_(0)
+    timeLocate_(0),
+    exchange_(),
+    cellsPrev_(),
+    procsPrev_(),
+    hintsPrev_(),
+    nSampled_(0),
+    nRemote_(0)
 {
     IOobject io
     (
@@ -781,11 +886,18 @@ Foam::fiberCloud::fiberCloud
         return;
     }
 
-    Info<< "    " << nFibers() << " fibres in " << sets_.size() << " sets:";
+    Info<< "    " << returnReduce(nFibers(), sumOp<label>()) << " fibres in "
+        << sets_.size() << " sets:";
     for (const fiberSet& s : sets_)
     {
-        Info<< ' ' << s.name() << " (" << s.nFibers() << " x "
+        Info<< ' ' << s.name() << " ("
+            << returnReduce(s.nFibers(), sumOp<label>()) << " x "
             << s.nSegments() << " segments)";
+    }
+    if (exchange_.valid())
+    {
+        Info<< nl << "    on " << Pstream::nProcs() << " processors (each fibre"
+            << " owned whole by the processor of its segment 0)";
     }
     Info<< nl << endl;
 
@@ -851,6 +963,9 @@ void Foam::fiberCloud::evolve()
     foamfiber::StepDiagnostics diag;
     scalar maxRe = 0;
     timeSample_ = timeStep_ = timeLocate_ = 0;
+    nSampled_ = nRemote_ = 0;
+    const double bytesBefore =
+        exchange_.valid() ? exchange_->bytesReceived() : 0;
     for (label sub = 0; sub < nSub; ++sub)
     {
         for (fiberSet& s : sets_)
@@ -895,6 +1010,7 @@ void Foam::fiberCloud::evolve()
 
     if (writeLog_)
     {
+        // Whole fibres, each counted by its owner: global sums and maxima
         label nRemoved = 0, nEscaped = 0, nStuck = 0;
         for (const fiberSet& s : sets_)
         {
@@ -905,7 +1021,19 @@ void Foam::fiberCloud::evolve()
                 nStuck += (st == fiberSet::STUCK);
             }
         }
-        Info<< name_ << ": fibres " << nFibers()
+        label nFib = nFibers();
+        if (exchange_.valid())
+        {
+            reduce(nRemoved, sumOp<label>());
+            reduce(nEscaped, sumOp<label>());
+            reduce(nStuck, sumOp<label>());
+            reduce(nFib, sumOp<label>());
+            reduce(maxRe, maxOp<scalar>());
+            reduce(diag.maxJointGap, maxOp<scalar>());
+            reduce(diag.maxAxisNormError, maxOp<scalar>());
+            reduce(diag.maxFrameError, maxOp<scalar>());
+        }
+        Info<< name_ << ": fibres " << nFib
             << " (removed " << nRemoved << ", escaped " << nEscaped
             << ", stuck " << nStuck << "), max Re_s " << maxRe
             << ", max joint gap " << diag.maxJointGap << " l"
@@ -918,7 +1046,22 @@ void Foam::fiberCloud::evolve()
         Info
             << ", fibre step " << seconds << " s (" << nSub
             << " x " << dt << " s; sample " << timeSample_ << ", core "
-            << timeStep_ << ", locate " << timeLocate_ << ")" << endl;
+            << timeStep_ << ", locate " << timeLocate_ << ")";
+        if (exchange_.valid())
+        {
+            // benchmarks/parallel_cloud.py reads this: the remote share of
+            // the samples and the bytes received, over all processors
+            const scalar nS = returnReduce(scalar(nSampled_), sumOp<scalar>());
+            const scalar nR = returnReduce(scalar(nRemote_), sumOp<scalar>());
+            const scalar kB = returnReduce
+            (
+                scalar(exchange_->bytesReceived() - bytesBefore),
+                sumOp<scalar>()
+            )/1024;
+            Info<< ", remote samples " << 100*nR/max(nS, scalar(1))
+                << " %, received " << kB << " kB";
+        }
+        Info<< endl;
     }
 }
 

@@ -114,9 +114,22 @@ Usage
     the checker and the solver share one copy of each rule); a keyword given
     twice is an error.
 
+    Parallel runs (decomposePar, mpirun -np N ... -parallel, reconstructPar;
+    docs/parallel.md): each fibre is owned whole by the processor whose
+    part holds its segment 0 and migrates whole when segment 0 moves to
+    another part; segments in another processor's part are located and
+    sampled there (fiberExchange: one exchange per sample and per locate
+    pass); the counters of the log and of the state are global. Each
+    processor writes the segments whose centres lie in its part (as
+    decomposePar splits a state) with a global state dictionary; a
+    restart reads the segments by (setId, fiberId, segmentId), so that a
+    state reconstructed by reconstructPar, decomposed by decomposePar with
+    any number of processors, or written serially is read alike.
+
 SourceFiles
     fiberCloud.C
     fiberCloudIO.C
+    fiberCloudParallel.C
 
 \*---------------------------------------------------------------------------*/
 
@@ -131,6 +144,7 @@ SourceFiles
 #include "fiberSet.H"
 #include "carrierFlow.H"
 #include "fiberCloudSettings.H"
+#include "fiberExchange.H"
 
 // * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * //
 
@@ -273,6 +287,20 @@ private:
         double timeStep_;
         double timeLocate_;
 
+        //- Parallel runs only: the exchanges with the other processors
+        autoPtr<fiberExchange> exchange_;
+
+        //- Parallel locate: cells, processors and locations of a set
+        //  before the step (restored for a fibre kept at a wall)
+        labelList cellsPrev_;
+        labelList procsPrev_;
+        std::vector<segmentLocation> hintsPrev_;
+
+        //- Segments sampled, and sampled on another processor, in the
+        //  last evolve() (this processor)
+        label nSampled_;
+        label nRemote_;
+
 
     // Private Member Functions
 
@@ -299,6 +327,42 @@ private:
             scalar& maxRe,
             label& badFiber
         );
+
+        //- The fibre f of s, a segment of which left the domain through a
+        //  wall (unit normal n): the wall interaction; the centres, axes
+        //  and frames are those before the step (rOld_, zOld_, yOld_ from
+        //  oOld), the caller restores the cells
+        void keepAtWall
+        (
+            fiberSet& s,
+            const label f,
+            const label oOld,
+            const vector& n
+        );
+
+        //- The flow at every segment centre of s into flowBuf_; in a
+        //  parallel run the segments in another processor's part are
+        //  sampled there (collective)
+        void sampleSet(fiberSet& s);
+
+        //- Parallel start: locate every segment of s, segment 0 from its
+        //  cell (claimed, or nearCell), segment i from segment i-1's cell,
+        //  walks continued across processors (collective)
+        void locateStartParallel
+        (
+            fiberSet& s,
+            const dictionary& setsDict,
+            const std::function<label(const point&)>& nearCell
+        );
+
+        //- Parallel step: locate every segment of the free fibres of s
+        //  (walks continued across processors), the wall interaction and
+        //  removal of fibres that left, as the serial pass (collective)
+        void locateSetParallel(fiberSet& s);
+
+        //- Send the fibres of s whose segment 0 lies in another
+        //  processor's part to that processor, whole (collective)
+        void migrateSet(fiberSet& s);
 
         //- Put the fibres of every set in the order of the cell of their
         //  middle segment (stable), or (byId) of their fibre ids
@@ -376,7 +440,7 @@ public:
             return !active_ || !flow_.valid() || flow_->solveFlow();
         }
 
-        //- Number of fibres in all sets
+        //- Number of fibres in all sets (on this processor)
         label nFibers() const;
 
         //- Number of fibre sets
@@ -391,6 +455,35 @@ public:
         (
             const dictionary& cloudDict,
             const word& setName
+        );
+
+        //- The cloud state of time timeName of a decomposed case (every
+        //  processor's processorP/<time>/lagrangian/<cloudName>) written
+        //  into the case's time folder exactly as a serial run writes it:
+        //  the serial order (set, fibre id, segment), 17 digits, the
+        //  cells of the undecomposed mesh (cellProcAddressing), the state
+        //  dictionary last. reconstructPar writes the fields at the
+        //  case's writePrecision, so a restart from its output would not
+        //  continue the trajectory (the reconstructFiberCloud utility)
+        static void reconstructState
+        (
+            const Time& runTime,
+            const PtrList<Time>& procTimes,
+            const word& cloudName,
+            const word& timeName
+        );
+
+        //- The inverse: the cloud state of time timeName of the case,
+        //  split into every processorP/<time>/lagrangian/<cloudName> by the
+        //  cell of each segment (cellProcAddressing of decomposePar), in
+        //  the serial order, exactly (decomposePar writes the fields at
+        //  writePrecision); the decomposeFiberCloud utility
+        static void decomposeState
+        (
+            const Time& runTime,
+            const PtrList<Time>& procTimes,
+            const word& cloudName,
+            const word& timeName
         );
 
         //- Advance the fibres over the flow time step just solved (writes

@@ -77,6 +77,9 @@ Description
 #include "OStringStream.H"
 #include "HashPtrTable.H"
 #include "dictionaryChecks.H"
+#include "IFstream.H"
+#include "labelIOList.H"
+#include "polyMesh.H"
 
 #include <algorithm>
 #include <cstdint>
@@ -159,6 +162,8 @@ struct segmentFields
     std::vector<std::pair<word, Foam::scalarField>> scalars;
     std::vector<std::pair<word, Foam::labelField>> labels;
     Foam::labelList cells;
+    //- The processor holding each segment (parallel runs)
+    Foam::labelList procs;
 
     Foam::wordList names() const
     {
@@ -211,6 +216,7 @@ segmentFields collect
         out.scalars.emplace_back(name, scalarField(n, 0));
     }
     out.cells.setSize(n);
+    out.procs.setSize(n, Pstream::myProcNo());
 
     label k = 0;
     for (const fiberSet& s : sets)
@@ -248,10 +254,107 @@ segmentFields collect
                 out.scalars[1].second[k] = s.params()[i].l;
                 out.scalars[2].second[k] = s.Re()[j];
                 out.cells[k] = s.cells()[j];
+                if (!s.procs().empty())
+                {
+                    out.procs[k] = s.procs()[j];
+                }
             }
         }
     }
     return out;
+}
+
+
+// Parallel runs: every segment to the processor whose part holds it (its
+// cell there is the one the owner keeps), so that each processor writes
+// the segments of its part with its own cells, as decomposePar splits a
+// state (docs/parallel.md section 4). Collective
+void redistribute(segmentFields& f)
+{
+    using namespace Foam;
+    const label me = Pstream::myProcNo();
+    const label nProcs = Pstream::nProcs();
+    List<DynamicList<label>> send(nProcs);
+    forAll(f.procs, k)
+    {
+        send[f.procs[k]].append(k);
+    }
+
+    PstreamBuffers pBufs(Pstream::commsTypes::nonBlocking);
+    for (label proci = 0; proci < nProcs; ++proci)
+    {
+        if (proci == me || send[proci].empty())
+        {
+            continue;
+        }
+        const labelList& idx = send[proci];
+        UOPstream os(proci, pBufs);
+        for (const auto& v : f.vectors)
+        {
+            os << vectorField(UIndirectList<vector>(v.second, idx));
+        }
+        for (const auto& v : f.scalars)
+        {
+            os << scalarField(UIndirectList<scalar>(v.second, idx));
+        }
+        for (const auto& v : f.labels)
+        {
+            os << labelField(UIndirectList<label>(v.second, idx));
+        }
+        os << labelList(UIndirectList<label>(f.cells, idx));
+    }
+    labelList recvSizes;
+    pBufs.finishedSends(recvSizes);
+
+    // The segments held here first (in the owner's order), then those
+    // received, by sending processor
+    const labelList& keep = send[me];
+    for (auto& v : f.vectors)
+    {
+        v.second = vectorField(UIndirectList<vector>(v.second, keep));
+    }
+    for (auto& v : f.scalars)
+    {
+        v.second = scalarField(UIndirectList<scalar>(v.second, keep));
+    }
+    for (auto& v : f.labels)
+    {
+        v.second = labelField(UIndirectList<label>(v.second, keep));
+    }
+    f.cells = labelList(UIndirectList<label>(f.cells, keep));
+    for (label proci = 0; proci < nProcs; ++proci)
+    {
+        if (proci == me || recvSizes[proci] == 0)
+        {
+            continue;
+        }
+        UIPstream is(proci, pBufs);
+        for (auto& v : f.vectors)
+        {
+            v.second.append(vectorField(is));
+        }
+        for (auto& v : f.scalars)
+        {
+            v.second.append(scalarField(is));
+        }
+        for (auto& v : f.labels)
+        {
+            v.second.append(labelField(is));
+        }
+        f.cells.append(labelList(is));
+    }
+    f.procs.setSize(f.cells.size(), me);
+}
+
+
+// a[k] = a[order[k]] (empty: nothing)
+template<class Type>
+void permuted(Foam::Field<Type>& a, const Foam::labelList& order)
+{
+    if (a.size())
+    {
+        a = Foam::Field<Type>(Foam::UIndirectList<Type>(a, order));
+    }
 }
 
 
@@ -327,6 +430,324 @@ void writeWhole(const Foam::fileName& file, Writer writer)
         writeFailed(file);
     }
 }
+
+
+// Parallel runs: whether the processor's part holds no segment of the state
+// (none of its field files: decomposePar writes nothing for an empty part)
+bool emptyPart(const Foam::fileName& lagDir, const Foam::wordList& fields)
+{
+    if (!Foam::Pstream::parRun())
+    {
+        return false;
+    }
+    for (const word& f : fields)
+    {
+        if (f != "positions" && Foam::isFile(lagDir/f))
+        {
+            return false;
+        }
+    }
+    return true;
+}
+
+
+// The legacy positions file "(x y z) celli" at the given precision
+void writePositions
+(
+    const Foam::IOobject& io,
+    const Foam::fileName& dir,
+    const Foam::vectorField& centre,
+    const Foam::labelUList& cells,
+    const unsigned precision,
+    const Foam::IOstream::compressionType cmp
+)
+{
+    using namespace Foam;
+    const fileName file(dir/"positions");
+    OFstream os(file, IOstream::ASCII, IOstream::currentVersion, cmp);
+    os.precision(precision);
+    if (!os.good() || !io.writeHeader(os, "Cloud<passiveParticle>"))
+    {
+        writeFailed(file);
+    }
+    os << centre.size() << nl << token::BEGIN_LIST << nl;
+    forAll(centre, i)
+    {
+        os << centre[i] << token::SPACE << cells[i] << nl;
+    }
+    os << token::END_LIST << nl;
+    IOobject::writeEndDivider(os);
+    checkWritten(os, file);
+}
+
+
+// uniform/lagrangian/<name>/cloudProperties: the legacy positions format,
+// without which decomposePar and reconstructPar skip the cloud
+void writeCloudProperties
+(
+    const Foam::objectRegistry& obr,
+    const word& instance,
+    const word& name,
+    const Foam::fileName& uniformDir
+)
+{
+    using namespace Foam;
+    const fileName cpDir = uniformDir/"lagrangian"/name;
+    if (!mkDir(cpDir) || !isDir(cpDir))
+    {
+        writeFailed(cpDir);
+    }
+    const IOobject cpIO
+    (
+        "cloudProperties", instance, fileName("uniform")/"lagrangian"/name,
+        obr, IOobject::NO_READ, IOobject::NO_WRITE, false
+    );
+    writeWhole
+    (
+        cpDir/"cloudProperties",
+        [&](OFstream& os)
+        {
+            cpIO.writeHeader(os, "dictionary");
+            os.writeEntry("geometry", word("positions"));
+            IOobject::writeEndDivider(os);
+        }
+    );
+}
+
+
+// The state dictionary <time>/uniform/<cloud>State of db (a processor of a
+// decomposed case, or the case); FatalError when there is none (a write
+// cut short)
+Foam::dictionary readStateDict
+(
+    const Foam::Time& db,
+    const word& cloudName,
+    const word& timeName
+)
+{
+    using namespace Foam;
+    const word stateName = cloudName + "State";
+    const fileName f = db.path()/timeName/"uniform"/stateName;
+    if (!isFile(f, false))
+    {
+        FatalErrorInFunction
+            << "Time " << timeName << ": no " << f << ": the fibre state there"
+            << " is incomplete (a run stopped during its write); nothing"
+            << " converted for this time" << nl << exit(FatalError);
+    }
+    const IOdictionary d
+    (
+        IOobject
+        (
+            stateName, timeName, "uniform", db,
+            IOobject::MUST_READ, IOobject::NO_WRITE, false
+        )
+    );
+    return dictionary(d);
+}
+
+
+// The per-segment fields of one or more written states (reconstruction and
+// decomposition of a state: fiberCloud::reconstructState, decomposeState)
+struct stateTable
+{
+    Foam::HashTable<Foam::vectorField> vectors;
+    Foam::HashTable<Foam::scalarField> scalars;
+    Foam::HashTable<Foam::labelField> labels;
+    //- The cell of each segment (positions), through addressing if given
+    Foam::labelList cells;
+
+    //- Append the fields written at <time>/lagrangian/<cloud> of db
+    void append
+    (
+        const Foam::Time& db,
+        const word& timeName,
+        const word& cloudName,
+        const Foam::wordList& fields,
+        const Foam::labelList* addressing
+    )
+    {
+        using namespace Foam;
+        const fileName local = fileName("lagrangian")/cloudName;
+        const fileName dir = db.path()/timeName/local;
+        auto io = [&](const word& f)
+        {
+            return IOobject
+            (
+                f, timeName, local, db, IOobject::MUST_READ,
+                IOobject::NO_WRITE, false
+            );
+        };
+        bool any = false;
+        for (const word& f : fields)
+        {
+            any = any || (f != "positions" && isFile(dir/f));
+        }
+        if (!any)
+        {
+            return;     // a processor without segments (decomposePar)
+        }
+        for (const word& f : fields)
+        {
+            if (f == "positions")
+            {
+                continue;
+            }
+            if (labelFieldNames.found(f))
+            {
+                labels(f).append(IOField<label>(io(f)));
+            }
+            else if (scalarFieldNames.found(f))
+            {
+                scalars(f).append(IOField<scalar>(io(f)));
+            }
+            else
+            {
+                vectors(f).append(IOField<vector>(io(f)));
+            }
+        }
+        // The cells of the legacy positions "(x y z) celli"
+        const fileName posFile = dir/"positions";
+        IFstream is(posFile);
+        IOobject posIO(io("positions"));
+        if (!is.good() || !posIO.readHeader(is))
+        {
+            FatalErrorInFunction
+                << "Cannot read " << posFile << " (the cell of every segment,"
+                << " written by the fibre cloud)" << exit(FatalError);
+        }
+        const label m = readLabel(is);
+        is.readBegin("positions");
+        for (label i = 0; i < m; ++i)
+        {
+            point p;
+            label c;
+            is >> p >> c;
+            cells.append(addressing ? (*addressing)[c] : c);
+        }
+        is.readEnd("positions");
+    }
+
+    //- The serial order (set, fibre id, segment), after checking the
+    //  number of values against the state's nValues
+    Foam::labelList keyOrder
+    (
+        const Foam::dictionary& state,
+        const word& timeName
+    ) const
+    {
+        using namespace Foam;
+        const label n = state.get<label>("nValues");
+        const labelField& setId = labels["setId"];
+        const labelField& fiberId = labels["fiberId"];
+        const labelField& segmentId = labels["segmentId"];
+        if (setId.size() != n || cells.size() != n)
+        {
+            FatalErrorInFunction
+                << "Time " << timeName << ": the fields hold " << setId.size()
+                << " segments (" << cells.size() << " positions), the state "
+                << "has nValues " << n << exit(FatalError);
+        }
+        labelList order(identity(n));
+        std::stable_sort
+        (
+            order.begin(), order.end(),
+            [&](const label a, const label b)
+            {
+                return setId[a] != setId[b] ? setId[a] < setId[b]
+                    : fiberId[a] != fiberId[b] ? fiberId[a] < fiberId[b]
+                    : segmentId[a] < segmentId[b];
+            }
+        );
+        return order;
+    }
+
+    //- Write the segments sub (in that order) with the cells given into
+    //  <time> of db as a run writes a state: the same writers, db's format
+    //  and compression, 17 digits (the caller's precisionGuard), positions
+    //  at the case's precision, the state dictionary last. What was there
+    //  (reconstructPar's or decomposePar's fields at writePrecision,
+    //  coordinates) is replaced
+    void write
+    (
+        const Foam::Time& db,
+        const word& timeName,
+        const word& cloudName,
+        const Foam::wordList& fields,
+        const Foam::dictionary& state,
+        const Foam::labelUList& sub,
+        const Foam::labelUList& subCells,
+        const unsigned positionsPrecision
+    ) const
+    {
+        using namespace Foam;
+        const fileName local = fileName("lagrangian")/cloudName;
+        const fileName timeDir = db.path()/timeName;
+        const fileName dir = timeDir/local;
+        const fileName uniformDir = timeDir/"uniform";
+        const word stateName = cloudName + "State";
+        rm(uniformDir/stateName);
+        rmDir(dir, true);
+        if (!mkDir(dir) || !mkDir(uniformDir))
+        {
+            writeFailed(dir);
+        }
+        auto wio = [&](const word& f)
+        {
+            return IOobject
+            (
+                f, timeName, local, db, IOobject::NO_READ,
+                IOobject::NO_WRITE, false
+            );
+        };
+        const IOstream::streamFormat fmt = db.writeFormat();
+        const IOstream::compressionType cmp = db.writeCompression();
+        for (const word& f : fields)
+        {
+            if (f == "positions")
+            {
+                continue;
+            }
+            if (labelFieldNames.found(f))
+            {
+                const labelField a(UIndirectList<label>(labels[f], sub));
+                writeFieldFile(wio(f), a, dir, fmt, cmp);
+            }
+            else if (scalarFieldNames.found(f))
+            {
+                const scalarField a(UIndirectList<scalar>(scalars[f], sub));
+                writeFieldFile(wio(f), a, dir, fmt, cmp);
+            }
+            else
+            {
+                const vectorField a(UIndirectList<vector>(vectors[f], sub));
+                writeFieldFile(wio(f), a, dir, fmt, cmp);
+            }
+        }
+        writePositions
+        (
+            wio("positions"), dir,
+            vectorField(UIndirectList<vector>(vectors["centre"], sub)),
+            subCells, positionsPrecision, cmp
+        );
+        writeCloudProperties(db, timeName, cloudName, uniformDir);
+        writeWhole
+        (
+            uniformDir/stateName,
+            [&](OFstream& os)
+            {
+                const IOobject stateIO
+                (
+                    stateName, timeName, "uniform", db,
+                    IOobject::NO_READ, IOobject::NO_WRITE, false
+                );
+                stateIO.writeHeader(os, "dictionary");
+                state.write(os, false);
+                IOobject::writeEndDivider(os);
+            }
+        );
+    }
+};
 
 
 // The value of an entry as one line of text, numbers with the given
@@ -413,6 +834,7 @@ class appendedArrays
     {
         int group;              // the element it belongs to
         std::string xml;        // the DataArray element
+        std::string pxml;       // its PDataArray (a .pvtp)
         std::string bytes;      // header and values
     };
 
@@ -440,6 +862,9 @@ public:
         a.xml = std::string("<DataArray type=\"") + type + "\" Name=\"" + name
           + "\" NumberOfComponents=\"" + std::to_string(nComponents)
           + "\" format=\"appended\" offset=\"" + std::to_string(offset_)
+          + "\"/>";
+        a.pxml = std::string("<PDataArray type=\"") + type + "\" Name=\""
+          + name + "\" NumberOfComponents=\"" + std::to_string(nComponents)
           + "\"/>";
         const uint64_t n = values.size()*sizeof(T);
         a.bytes.resize(sizeof(n) + n);
@@ -487,6 +912,40 @@ public:
         }
         out << "\n</AppendedData>\n</VTKFile>\n";
     }
+
+    //- The .pvtp of a parallel write: the arrays (of any piece: every
+    //  processor writes the same arrays) and the pieces' file names
+    void writeParallel
+    (
+        Foam::OFstream& os,
+        const std::vector<std::string>& pieces
+    ) const
+    {
+        std::ostream& out = os.stdStream();
+        out << "<?xml version=\"1.0\"?>\n"
+            << "<VTKFile type=\"PPolyData\" version=\"1.0\">\n"
+            << "<PPolyData GhostLevel=\"0\">\n";
+        auto section = [&](const char* tag, const char* attr, const int group)
+        {
+            out << "<" << tag << attr << ">\n";
+            for (const array& x : arrays_)
+            {
+                if (x.group == group)
+                {
+                    out << x.pxml << "\n";
+                }
+            }
+            out << "</" << tag << ">\n";
+        };
+        section("PPointData", " Scalars=\"Re\" Vectors=\"U\"", pointData);
+        section("PCellData", " Scalars=\"fiberId\"", cellData);
+        section("PPoints", "", points);
+        for (const std::string& p : pieces)
+        {
+            out << "<Piece Source=\"" << p << "\"/>\n";
+        }
+        out << "</PPolyData>\n</VTKFile>\n";
+    }
 };
 
 } // End anonymous namespace
@@ -526,11 +985,13 @@ bool Foam::fiberCloud::stateExists(const word& timeName) const
               + Foam::name(stateVersion) + " with nValues and fields (not"
                 " written by this version of the solver)";
         }
-        else
+        else if (!emptyPart(lagDir, state.get<wordList>("fields")))
         {
+            // positions is for display only (decomposePar writes
+            // coordinates instead): the restart reads centre
             for (const word& f : state.get<wordList>("fields"))
             {
-                if (!isFile(lagDir/f))
+                if (f != "positions" && !isFile(lagDir/f))
                 {
                     missing = "no field file " + lagDir/f;
                     break;
@@ -698,8 +1159,12 @@ void Foam::fiberCloud::writeStateTo(const fileName& timeDir) const
     rm(stateFile);
     rm(stateFile + ".gz");
 
-    const segmentFields fields =
+    segmentFields fields =
         collect(sets_, anyFrames_, anyTheta0_, anyPinned_);
+    if (Pstream::parRun())
+    {
+        redistribute(fields);
+    }
     const label n = fields.cells.size();
     const wordList names = fields.names();
     for (const word& f : optionalFieldNames)
@@ -737,26 +1202,17 @@ void Foam::fiberCloud::writeStateTo(const fileName& timeDir) const
     // Legacy positions "(x y z) celli", which ParaView's reader needs: for
     // display only (a restart reads centre), so ascii at the case's
     // writePrecision and with its writeCompression (positions.gz)
-    {
-        const vectorField& centre = fields.vectors[0].second;
-        const fileName file(dir/"positions");
-        OFstream os(file, IOstream::ASCII, IOstream::currentVersion, cmp);
-        os.precision(guard.previous());
-        if (!os.good() || !io("positions").writeHeader(os, "Cloud<passiveParticle>"))
-        {
-            writeFailed(file);
-        }
-        os << n << nl << token::BEGIN_LIST << nl;
-        forAll(centre, i)
-        {
-            os << centre[i] << token::SPACE << fields.cells[i] << nl;
-        }
-        os << token::END_LIST << nl;
-        IOobject::writeEndDivider(os);
-        checkWritten(os, file);
-    }
+    writePositions
+    (
+        io("positions"), dir, fields.vectors[0].second, fields.cells,
+        guard.previous(), cmp
+    );
 
-    // Last: the state dictionary, which makes the state complete
+    writeCloudProperties(mesh_, instance, name_, uniformDir);
+
+    // Last: the state dictionary, which makes the state complete. Global
+    // counts (the same dictionary on every processor of a parallel run:
+    // reconstructPar copies processor0's)
     dictionary state;
     state.add("stateVersion", stateVersion);
     wordList setNames(sets_.size());
@@ -765,18 +1221,18 @@ void Foam::fiberCloud::writeStateTo(const fileName& timeDir) const
         setNames[si] = sets_[si].name();
     }
     state.add("sets", setNames);
-    state.add("nValues", n);
+    state.add("nValues", returnReduce(n, sumOp<label>()));
     wordList fileNames(names);
     fileNames.append("positions");
     state.add("fields", fileNames);
     for (const fiberSet& s : sets_)
     {
         dictionary sd;
-        sd.add("fibers", s.nFibers());
+        sd.add("fibers", returnReduce(s.nFibers(), sumOp<label>()));
         sd.add("segments", s.nSegments());
-        sd.add("nRemoved", s.nRemoved());
-        sd.add("nEscaped", s.nEscaped());
-        sd.add("nextId", s.nextId());
+        sd.add("nRemoved", returnReduce(s.nRemoved(), sumOp<label>()));
+        sd.add("nEscaped", returnReduce(s.nEscaped(), sumOp<label>()));
+        sd.add("nextId", returnReduce(s.nextId(), maxOp<label>()));
         // Which per-segment state the restart reads back (section 9)
         sd.add("frames", s.hasFrames());
         sd.add("theta0", s.initialEquilibrium());
@@ -848,10 +1304,36 @@ void Foam::fiberCloud::readState(const word& timeName)
             << " initial conditions (startFrom/startTime in"
             << " system/controlDict)" << nl << exit(FatalError);
     };
+    // The values of this processor (all of them in serial): the same number
+    // in every field, nValues in all
+    label m = -1;
+    word mField;
+    const bool empty = emptyPart(dir, fields);
     for (const word& f : fields)
     {
         if (f == "positions")
         {
+            continue;
+        }
+        if (empty)
+        {
+            // No segment in this processor's part
+            IOobject noRead(io(f));
+            noRead.readOpt() = IOobject::NO_READ;
+            if (labelFieldNames.found(f))
+            {
+                labels.set(f, new IOField<label>(noRead, label(0)));
+            }
+            else if (scalarFieldNames.found(f))
+            {
+                scalars.set(f, new IOField<scalar>(noRead, label(0)));
+            }
+            else
+            {
+                vectors.set(f, new IOField<vector>(noRead, label(0)));
+            }
+            m = 0;
+            mField = f;
             continue;
         }
         // A truncated file is a parse error: reported as a damaged state
@@ -888,12 +1370,40 @@ void Foam::fiberCloud::readState(const word& timeName)
         {
             damaged(f, failure);
         }
-        if (size != n)
+        if (!Pstream::parRun() && size != n)
         {
             damaged
             (
                 f,
                 "has " + Foam::name(size) + " values, the state "
+              + state.objectPath() + " has nValues " + Foam::name(n)
+            );
+        }
+        if (m >= 0 && size != m)
+        {
+            damaged
+            (
+                f,
+                "has " + Foam::name(size) + " values, " + mField + " "
+              + Foam::name(m)
+            );
+        }
+        if (m < 0)
+        {
+            m = size;
+            mField = f;
+        }
+    }
+    if (Pstream::parRun())
+    {
+        const label total = returnReduce(max(m, label(0)), sumOp<label>());
+        if (total != n)
+        {
+            damaged
+            (
+                mField,
+                "and the same field of the other processors have "
+              + Foam::name(total) + " values, the state "
               + state.objectPath() + " has nValues " + Foam::name(n)
             );
         }
@@ -916,15 +1426,6 @@ void Foam::fiberCloud::readState(const word& timeName)
                 << f << nl << exit(FatalIOError);
         }
     }
-    const IOField<vector>& centre = *vectors["centre"];
-    const IOField<vector>& axis = *vectors["axis"];
-    const IOField<vector>& U = *vectors["U"];
-    const IOField<vector>& omega = *vectors["omega"];
-    const IOField<label>& setId = *labels["setId"];
-    const IOField<label>& fiberId = *labels["fiberId"];
-    const IOField<label>& segmentId = *labels["segmentId"];
-    const IOField<label>& status = *labels["status"];
-
     // Frames and equilibrium rotations (section 9), when written
     const IOField<vector>* yPtr =
         anyFrames_ && vectors.found("y") ? vectors["y"] : nullptr;
@@ -938,8 +1439,8 @@ void Foam::fiberCloud::readState(const word& timeName)
             << flatOutput(names) << " but fiberSets has " << sets_.size()
             << " sets" << nl << exit(FatalIOError);
     }
-
-    for (fiberSet& s : sets_)
+    labelList nSegments(names.size(), 1);
+    for (const fiberSet& s : sets_)
     {
         const label si = names.find(s.name());
         if (si < 0)
@@ -949,6 +1450,108 @@ void Foam::fiberCloud::readState(const word& timeName)
                 << " is not in the written state (sets "
                 << flatOutput(names) << ")" << nl << exit(FatalIOError);
         }
+        nSegments[si] = s.nSegments();
+    }
+
+    // The segments by (setId, fiberId, segmentId): the order of a serial
+    // write. A reconstructed or decomposed state holds them in another
+    // order (split by processor part); in parallel, whole fibres are
+    // regrouped on the processor that read their segment 0
+    // (fiberExchange::regroup)
+    vectorField centreIn(*vectors["centre"]);
+    vectorField axisIn(*vectors["axis"]);
+    vectorField UIn(*vectors["U"]);
+    vectorField omegaIn(*vectors["omega"]);
+    labelField setId(*labels["setId"]);
+    labelField fiberId(*labels["fiberId"]);
+    labelField segmentId(*labels["segmentId"]);
+    labelField status(*labels["status"]);
+    vectorField yF(yPtr ? vectorField(*yPtr) : vectorField());
+    vectorField theta0F(theta0Ptr ? vectorField(*theta0Ptr) : vectorField());
+    if (!Pstream::parRun())
+    {
+        labelList order(identity(setId.size()));
+        std::stable_sort
+        (
+            order.begin(), order.end(),
+            [&](const label a, const label b)
+            {
+                return setId[a] != setId[b] ? setId[a] < setId[b]
+                    : fiberId[a] != fiberId[b] ? fiberId[a] < fiberId[b]
+                    : segmentId[a] < segmentId[b];
+            }
+        );
+        permuted(centreIn, order); permuted(axisIn, order);
+        permuted(UIn, order); permuted(omegaIn, order);
+        permuted(setId, order); permuted(fiberId, order);
+        permuted(segmentId, order); permuted(status, order);
+        permuted(yF, order); permuted(theta0F, order);
+    }
+    else
+    {
+        const fiberExchange exchange(mesh_);
+        const bool hasY = yPtr, hasTh = theta0Ptr;
+        List<labelList> L(setId.size());
+        List<scalarList> S(setId.size());
+        forAll(L, k)
+        {
+            L[k] = labelList({setId[k], fiberId[k], segmentId[k], status[k]});
+            DynamicList<scalar> v(18);
+            for (const vector* a : {&centreIn[k], &axisIn[k], &UIn[k], &omegaIn[k]})
+            {
+                v.append(a->x()); v.append(a->y()); v.append(a->z());
+            }
+            if (hasY)
+            {
+                v.append(yF[k].x()); v.append(yF[k].y()); v.append(yF[k].z());
+            }
+            if (hasTh)
+            {
+                v.append(theta0F[k].x()); v.append(theta0F[k].y());
+                v.append(theta0F[k].z());
+            }
+            S[k].transfer(v);
+        }
+        List<labelList> Lout;
+        List<scalarList> Sout;
+        exchange.regroup(nSegments, L, S, Lout, Sout);
+        const label nk = Lout.size();
+        centreIn.setSize(nk); axisIn.setSize(nk); UIn.setSize(nk);
+        omegaIn.setSize(nk); setId.setSize(nk); fiberId.setSize(nk);
+        segmentId.setSize(nk); status.setSize(nk);
+        yF.setSize(hasY ? nk : 0);
+        theta0F.setSize(hasTh ? nk : 0);
+        forAll(Lout, k)
+        {
+            setId[k] = Lout[k][0];
+            fiberId[k] = Lout[k][1];
+            segmentId[k] = Lout[k][2];
+            status[k] = Lout[k][3];
+            const scalarList& v = Sout[k];
+            auto vec = [&v](const label j) { return vector(v[j], v[j+1], v[j+2]); };
+            centreIn[k] = vec(0);
+            axisIn[k] = vec(3);
+            UIn[k] = vec(6);
+            omegaIn[k] = vec(9);
+            if (hasY)
+            {
+                yF[k] = vec(12);
+            }
+            if (hasTh)
+            {
+                theta0F[k] = vec(hasY ? 15 : 12);
+            }
+        }
+    }
+    const vectorField& centre = centreIn;
+    const vectorField& axis = axisIn;
+    const vectorField& U = UIn;
+    const vectorField& omega = omegaIn;
+    const label nLocal = setId.size();
+
+    for (fiberSet& s : sets_)
+    {
+        const label si = names.find(s.name());   // found: checked above
         const label N = s.nSegments();
         const dictionary& sd = state.subDict(s.name());
         if (sd.get<label>("segments") != N)
@@ -961,11 +1564,11 @@ void Foam::fiberCloud::readState(const word& timeName)
         }
 
         // y and theta0 of this set: written for it and used by the set
-        const IOField<vector>* yIn =
-            s.hasFrames() && sd.get<bool>("frames") ? yPtr : nullptr;
-        const IOField<vector>* theta0In =
-            s.initialEquilibrium() && sd.get<bool>("theta0")
-          ? theta0Ptr : nullptr;
+        const vectorField* yIn =
+            s.hasFrames() && sd.get<bool>("frames") && yPtr ? &yF : nullptr;
+        const vectorField* theta0In =
+            s.initialEquilibrium() && sd.get<bool>("theta0") && theta0Ptr
+          ? &theta0F : nullptr;
         if (s.initialEquilibrium() && !theta0In)
         {
             FatalIOErrorInFunction(state)
@@ -987,7 +1590,7 @@ void Foam::fiberCloud::readState(const word& timeName)
 
         std::vector<foamfiber::Vec3> r, z, v, w, y, th0;
         DynamicList<label> ids, st;
-        for (label k = 0; k < n; ++k)
+        for (label k = 0; k < nLocal; ++k)
         {
             if (setId[k] != si)
             {
@@ -1035,29 +1638,35 @@ void Foam::fiberCloud::readState(const word& timeName)
                 th0.push_back(toVec3((*theta0In)[k]));
             }
         }
+        const label nSegRead =
+            returnReduce(label(r.size()), sumOp<label>());
         if
         (
-            r.size() % N != 0
-         || label(r.size()/N) != sd.get<label>("fibers")
+            nSegRead % N != 0
+         || nSegRead/N != sd.get<label>("fibers")
         )
         {
             FatalIOErrorInFunction(state)
                 << "Restart from " << timeName << ", set " << s.name()
-                << ": the fields hold " << label(r.size()) << " segments,"
+                << ": the fields hold " << nSegRead << " segments,"
                 << " the state " << sd.get<label>("fibers") << " fibres of "
                 << N << " segments: the state is damaged" << nl
                 << exit(FatalIOError);
         }
+        // The counters are global: held by the master in a parallel run
+        const bool master = Pstream::master();
         s.setState
         (
             ids, st, std::move(r), std::move(z), std::move(v), std::move(w),
             std::move(y), std::move(th0),
-            sd.get<label>("nRemoved"), sd.get<label>("nEscaped"),
+            master ? sd.get<label>("nRemoved") : 0,
+            master ? sd.get<label>("nEscaped") : 0,
             sd.get<label>("nextId")
         );
     }
 
-    Info<< "    Restart: read " << nFibers() << " fibres from "
+    Info<< "    Restart: read " << returnReduce(nFibers(), sumOp<label>())
+        << " fibres from "
         << (timeName/local).c_str() << endl;
 }
 
@@ -1111,12 +1720,21 @@ Foam::string Foam::fiberCloud::faultCause
 
 void Foam::fiberCloud::writeVTK(const word& timeName) const
 {
-    const fileName dir = mesh_.time().path()/"VTK"/name_;
+    // A parallel run: each processor writes its own fibres whole as a
+    // piece <name>_<time>_<processor>.vtp in the case's VTK folder, the
+    // master the <name>_<time>.pvtp naming them (docs/parallel.md 5)
+    const bool parallel = Pstream::parRun();
+    const fileName dir =
+        (parallel ? mesh_.time().globalPath() : mesh_.time().path())
+       /"VTK"/name_;
     if (!mkDir(dir) || !isDir(dir))
     {
         writeFailed(dir);
     }
-    const word fName = name_ + "_" + timeName + ".vtp";
+    const word base = name_ + "_" + timeName;
+    const word fName =
+        parallel ? base + "_" + Foam::name(Pstream::myProcNo()) + ".vtp"
+      : base + ".vtp";
 
     const segmentFields fields =
         collect(sets_, anyFrames_, anyTheta0_, anyPinned_);
@@ -1218,18 +1836,47 @@ void Foam::fiberCloud::writeVTK(const word& timeName) const
             arrays.write(os, 2*nSeg, nFib);
         }
     );
+    if (parallel)
+    {
+        if (!Pstream::master())
+        {
+            return;
+        }
+        std::vector<std::string> pieces;
+        for (label proci = 0; proci < Pstream::nProcs(); ++proci)
+        {
+            pieces.push_back(base + "_" + Foam::name(proci) + ".vtp");
+        }
+        writeWhole
+        (
+            dir/(base + ".pvtp"),
+            [&](OFstream& os)
+            {
+                arrays.writeParallel(os, pieces);
+            }
+        );
+    }
 
-    // The time series: every <name>_<time>.vtp in the folder, by time
+    // The time series: every <name>_<time>.vtp or .pvtp in the folder (not
+    // the pieces <name>_<time>_<processor>.vtp), by time
     const word prefix = name_ + "_";
     std::vector<std::pair<scalar, word>> series;
     for (const fileName& f : readDir(dir, fileName::FILE))
     {
         const word base = f.name();
-        if (base.startsWith(prefix) && base.hasExt("vtp"))
+        if
+        (
+            base.startsWith(prefix)
+         && (base.hasExt("vtp") || base.hasExt("pvtp"))
+        )
         {
             const word t
             (
-                base.substr(prefix.size(), base.size() - prefix.size() - 4)
+                base.substr
+                (
+                    prefix.size(),
+                    base.size() - prefix.size() - base.ext().size() - 1
+                )
             );
             scalar value;
             if (readScalar(t, value))
@@ -1256,6 +1903,119 @@ void Foam::fiberCloud::writeVTK(const word& timeName) const
             js  << "  ]" << nl << "}" << nl;
         }
     );
+}
+
+
+void Foam::fiberCloud::reconstructState
+(
+    const Time& runTime,
+    const PtrList<Time>& procTimes,
+    const word& cloudName,
+    const word& timeName
+)
+{
+    precisionGuard guard(17);
+    const dictionary state(readStateDict(procTimes[0], cloudName, timeName));
+    for (label proci = 1; proci < procTimes.size(); ++proci)
+    {
+        readStateDict(procTimes[proci], cloudName, timeName);
+    }
+    const wordList fields(state.get<wordList>("fields"));
+
+    // The fields of every processor, concatenated in processor order; the
+    // cells of the undecomposed mesh through cellProcAddressing
+    stateTable t;
+    forAll(procTimes, proci)
+    {
+        const labelIOList addressing
+        (
+            IOobject
+            (
+                "cellProcAddressing", "constant", polyMesh::meshSubDir,
+                procTimes[proci], IOobject::MUST_READ, IOobject::NO_WRITE,
+                false
+            )
+        );
+        t.append(procTimes[proci], timeName, cloudName, fields, &addressing);
+    }
+    const labelList order = t.keyOrder(state, timeName);
+    t.write
+    (
+        runTime, timeName, cloudName, fields, state, order,
+        labelList(UIndirectList<label>(t.cells, order)), guard.previous()
+    );
+}
+
+
+void Foam::fiberCloud::decomposeState
+(
+    const Time& runTime,
+    const PtrList<Time>& procTimes,
+    const word& cloudName,
+    const word& timeName
+)
+{
+    precisionGuard guard(17);
+    const dictionary state(readStateDict(runTime, cloudName, timeName));
+    const wordList fields(state.get<wordList>("fields"));
+
+    stateTable t;
+    t.append(runTime, timeName, cloudName, fields, nullptr);
+    const labelList order = t.keyOrder(state, timeName);
+
+    // Every cell of the undecomposed mesh: its processor and its cell there
+    labelList cellProc, cellLocal;
+    forAll(procTimes, proci)
+    {
+        const labelIOList addressing
+        (
+            IOobject
+            (
+                "cellProcAddressing", "constant", polyMesh::meshSubDir,
+                procTimes[proci], IOobject::MUST_READ, IOobject::NO_WRITE,
+                false
+            )
+        );
+        forAll(addressing, c)
+        {
+            const label g = addressing[c];
+            if (g >= cellProc.size())
+            {
+                cellProc.setSize(g + 1, -1);
+                cellLocal.setSize(g + 1, -1);
+            }
+            cellProc[g] = proci;
+            cellLocal[g] = c;
+        }
+    }
+
+    // Each processor: the segments in its cells, in the serial order, as
+    // decomposePar splits a state (by the cell of each position)
+    forAll(procTimes, proci)
+    {
+        DynamicList<label> sub, cells;
+        for (const label k : order)
+        {
+            const label g = t.cells[k];
+            if (g < 0 || g >= cellProc.size() || cellProc[g] < 0)
+            {
+                FatalErrorInFunction
+                    << "Time " << timeName << ": a segment in cell " << g
+                    << ", which no processor holds (cellProcAddressing of"
+                    << " another decomposition?)" << exit(FatalError);
+            }
+            if (cellProc[g] == proci)
+            {
+                sub.append(k);
+                cells.append(cellLocal[g]);
+            }
+        }
+        t.write
+        (
+            procTimes[proci], timeName, cloudName, fields, state, sub, cells,
+            guard.previous()
+        );
+    }
 }
 
 

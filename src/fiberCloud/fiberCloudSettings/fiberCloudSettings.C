@@ -93,14 +93,6 @@ Foam::fiberCloudSettings::fiberCloudSettings(const dictionary& dict)
         return;
     }
 
-    if (Pstream::parRun())
-    {
-        FatalIOErrorInFunction(dict)
-            << "fiberCloud does not run in parallel yet: run the case on one"
-            << " processor, or set 'active false;'" << nl
-            << exit(FatalIOError);
-    }
-
     rhoFluid_ = fiberInput::readPositive(dict, "rhoFluid", true);
     g_ = fiberInput::getOrDefault<vector>(dict, "g", Zero);
 
@@ -191,7 +183,8 @@ Foam::autoPtr<Foam::IOdictionary> Foam::fiberCloudSettings::readDictionary
     autoPtr<IOdictionary> dictPtr;
     try
     {
-        IFstream is(io.objectPath());
+        // The case's constant/ in a parallel run too (a global object)
+        IFstream is(typeFilePath<IOdictionary>(io));
         dictionary check;
         check.name() = is.name();
         entry::globalInputMode = entry::inputMode::ERROR;

@@ -106,6 +106,12 @@ Foam::fiberExchange::fiberExchange(const polyMesh& mesh)
     Pstream::gatherList(procBb_);
     Pstream::scatterList(procBb_);
 
+    // The tet base points, which findCell builds on its first call, are
+    // synchronised across processors (collective): built here by every
+    // processor, so that a findCell on some processors only (claim,
+    // locate's searches) cannot wait for the others
+    (void)mesh_.tetBasePtIs();
+
     const polyBoundaryMesh& patches = mesh_.boundaryMesh();
     forAll(patches, patchi)
     {

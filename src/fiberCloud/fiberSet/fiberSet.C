@@ -7,6 +7,7 @@ License
 \*---------------------------------------------------------------------------*/
 
 #include "fiberSet.H"
+#include "Pstream.H"
 #include "dictionaryChecks.H"
 #include "IStringStream.H"
 #include "Time.H"
@@ -914,6 +915,7 @@ Foam::fiberSet::fiberSet
         createFibers(dict, runTime);
     }
     cells_.setSize(r_.size(), -1);
+    procs_.setSize(Pstream::parRun() ? r_.size() : 0, Pstream::myProcNo());
     hints_.assign(r_.size(), segmentLocation());
     Re_.assign(r_.size(), 0);
     Xend_.assign(r_.size(), foamfiber::Vec3::Zero());
@@ -1018,6 +1020,10 @@ void Foam::fiberSet::removeFiber(const label f, const bool escaped)
                 r_[a] = r_[b]; z_[a] = z_[b]; v_[a] = v_[b]; w_[a] = w_[b];
                 cells_[a] = cells_[b]; Re_[a] = Re_[b]; Xend_[a] = Xend_[b];
                 hints_[a] = hints_[b];
+                if (!procs_.empty())
+                {
+                    procs_[a] = procs_[b];
+                }
                 if (!y_.empty())
                 {
                     y_[a] = y_[b]; Ymom_[a] = Ymom_[b];
@@ -1051,6 +1057,10 @@ void Foam::fiberSet::removeFiber(const label f, const bool escaped)
         anchor_.resize(last);
     }
     cells_.setSize(last*N_);
+    if (!procs_.empty())
+    {
+        procs_.setSize(last*N_);
+    }
     hints_.resize(last*N_);
     fiberIds_.setSize(last);
     status_.setSize(last);
@@ -1061,7 +1071,8 @@ void Foam::fiberSet::removeFiber(const label f, const bool escaped)
 namespace
 {
 
-// a[k*N + i] = a[order[k]*N + i] (a permuted copy; empty: nothing)
+// a[k*N + i] = a[order[k]*N + i] (a permuted copy of order.size() fibres;
+// empty: nothing)
 template<class Array>
 void permuteFibreArray
 (
@@ -1075,6 +1086,7 @@ void permuteFibreArray
         return;
     }
     const Array old(a);
+    a.resize(order.size()*N);
     forAll(order, k)
     {
         const Foam::label o = order[k]*N;
@@ -1091,11 +1103,14 @@ void permuteFibreArray
 void Foam::fiberSet::reorder(const labelUList& order)
 {
     const label n = nFibers();
-    if (order.size() != n)
+    for (const label o : order)
     {
-        FatalErrorInFunction
-            << "Fibre set " << name_ << ": an order of " << order.size()
-            << " fibres for " << n << " fibres" << abort(FatalError);
+        if (o < 0 || o >= n)
+        {
+            FatalErrorInFunction
+                << "Fibre set " << name_ << ": fibre " << o << " in an order"
+                << " of " << n << " fibres" << abort(FatalError);
+        }
     }
     const label N = N_;
 
@@ -1104,6 +1119,7 @@ void Foam::fiberSet::reorder(const labelUList& order)
     permuteFibreArray(v_, order, N); permuteFibreArray(w_, order, N);
     permuteFibreArray(y_, order, N); permuteFibreArray(theta0_, order, N);
     permuteFibreArray(cells_, order, N); permuteFibreArray(hints_, order, N);
+    permuteFibreArray(procs_, order, N);
     permuteFibreArray(Re_, order, N); permuteFibreArray(Xend_, order, N);
     permuteFibreArray(Ymom_, order, N);
     // Per-fibre arrays
@@ -1160,6 +1176,7 @@ void Foam::fiberSet::setState
         theta0_ = std::move(theta0);
     }
     cells_.setSize(r_.size(), -1);
+    procs_.setSize(Pstream::parRun() ? r_.size() : 0, Pstream::myProcNo());
     hints_.assign(r_.size(), segmentLocation());
     Re_.assign(r_.size(), 0);
     Xend_.assign(r_.size(), foamfiber::Vec3::Zero());
@@ -1168,6 +1185,120 @@ void Foam::fiberSet::setState
     nRemoved_ = nRemoved;
     nEscaped_ = nEscaped;
     nextId_ = nextId;
+}
+
+
+void Foam::fiberSet::packFiber
+(
+    const label f,
+    labelList& L,
+    scalarList& S
+) const
+{
+    const label N = N_;
+    L.setSize(2 + 2*N);
+    L[0] = fiberIds_[f];
+    L[1] = status_[f];
+    for (label i = 0; i < N; ++i)
+    {
+        L[2 + 2*i] = procs_.empty() ? Pstream::myProcNo() : procs_[f*N + i];
+        L[3 + 2*i] = cells_[f*N + i];
+    }
+    DynamicList<scalar> s(N*25 + 3);
+    auto put = [&s](const foamfiber::Vec3& a)
+    {
+        s.append(a(0));
+        s.append(a(1));
+        s.append(a(2));
+    };
+    for (label i = 0; i < N; ++i)
+    {
+        const label k = f*N + i;
+        put(r_[k]); put(z_[k]); put(v_[k]); put(w_[k]);
+        s.append(Re_[k]);
+        put(Xend_[k]);
+        if (!y_.empty())
+        {
+            put(y_[k]);
+            put(Ymom_[k]);
+        }
+        if (!theta0_.empty())
+        {
+            put(theta0_[k]);
+        }
+    }
+    if (!anchor_.empty())
+    {
+        put(anchor_[f]);
+    }
+    S.transfer(s);
+}
+
+
+void Foam::fiberSet::appendPacked(const labelUList& L, const scalarUList& S)
+{
+    const label N = N_;
+    const label f = nFibers();
+    const std::size_t ns = std::size_t(f + 1)*N;
+    label j = 0;
+    auto get = [&S, &j]()
+    {
+        const foamfiber::Vec3 a(S[j], S[j + 1], S[j + 2]);
+        j += 3;
+        return a;
+    };
+    const bool frames = hasFrames();
+    const bool th0 = initialEquilibrium();
+    if
+    (
+        L.size() != 2 + 2*N
+     || S.size() != N*(16 + (frames ? 6 : 0) + (th0 ? 3 : 0))
+          + (pinned() ? 3 : 0)
+    )
+    {
+        FatalErrorInFunction
+            << "Fibre set " << name_ << ": a migrated fibre record of "
+            << L.size() << " labels and " << S.size() << " scalars for "
+            << N << " segments" << abort(FatalError);
+    }
+    r_.resize(ns); z_.resize(ns); v_.resize(ns); w_.resize(ns);
+    Re_.resize(ns); Xend_.resize(ns);
+    hints_.resize(ns);
+    cells_.setSize(ns);
+    procs_.setSize(ns);
+    if (frames)
+    {
+        y_.resize(ns); Ymom_.resize(ns);
+    }
+    if (th0)
+    {
+        theta0_.resize(ns);
+    }
+    for (label i = 0; i < N; ++i)
+    {
+        const label k = f*N + i;
+        procs_[k] = L[2 + 2*i];
+        cells_[k] = L[3 + 2*i];
+        hints_[k] = segmentLocation();
+        r_[k] = get(); z_[k] = get(); v_[k] = get(); w_[k] = get();
+        Re_[k] = S[j++];
+        Xend_[k] = get();
+        if (frames)
+        {
+            y_[k] = get();
+            Ymom_[k] = get();
+        }
+        if (th0)
+        {
+            theta0_[k] = get();
+        }
+    }
+    if (pinned())
+    {
+        anchor_.push_back(get());
+    }
+    fiberIds_.append(L[0]);
+    status_.append(L[1]);
 }
 
 

@@ -211,8 +211,14 @@ private:
             //  initial shape; else empty
             std::vector<foamfiber::Vec3> theta0_;
 
-            //- Cell of each segment centre
+            //- Cell of each segment centre (on the processor procs_ names)
             labelList cells_;
+
+            //- Parallel runs only (empty in serial): the processor whose
+            //  part of the mesh holds each segment centre (docs/parallel.md
+            //  section 1); the fibre is this processor's, the centre may
+            //  lie in another's part
+            labelList procs_;
 
             //- Per segment: its tetrahedron and barycentric weights
             //  (cellPoint sampling; face -1: not computed)
@@ -357,6 +363,8 @@ public:
             const std::vector<foamfiber::Vec3>& w() const { return w_; }
             labelList& cells() { return cells_; }
             const labelList& cells() const { return cells_; }
+            labelList& procs() { return procs_; }
+            const labelList& procs() const { return procs_; }
             std::vector<segmentLocation>& hints() { return hints_; }
             std::vector<double>& Re() { return Re_; }
             const std::vector<double>& Re() const { return Re_; }
@@ -445,8 +453,22 @@ public:
             //- Put the fibres in the order `order` (fibre k is the fibre
             //  order[k] before): every per-segment and per-fibre array
             //  moves with its fibre, fibre ids stay with their fibres (the
-            //  memory order of the cloud, fiberCloud::sortFibers)
+            //  memory order of the cloud, fiberCloud::sortFibers). The
+            //  fibres not in `order` are dropped (a parallel start keeps
+            //  the fibres this processor owns)
             void reorder(const labelUList& order);
+
+            //- The record of fibre f for migration to another processor
+            //  (docs/parallel.md section 2.4): labels (id, status, then
+            //  processor and cell of every segment), scalars (r, z, v, w,
+            //  Re, jointForce of every segment; y and jointMoment with
+            //  frames; theta0 with equilibrium initial; the anchor force
+            //  when pinned)
+            void packFiber(const label f, labelList& L, scalarList& S) const;
+
+            //- Append a fibre from its record (packFiber); its tetrahedra
+            //  and weights are not computed (face -1)
+            void appendPacked(const labelUList& L, const scalarUList& S);
 
             //- Replace the state by one read at restart. With frames, y
             //  as read or, if empty, parallel-transported frames (9.1);

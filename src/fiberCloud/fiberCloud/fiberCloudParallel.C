@@ -1,0 +1,420 @@
+/*---------------------------------------------------------------------------*\
+  foamfiber: flexible fibres in OpenFOAM flows
+-------------------------------------------------------------------------------
+License
+    GPL-3.0-or-later, as OpenFOAM.
+
+Description
+    The fibre cloud under domain decomposition (docs/parallel.md): the
+    sampling of every segment (remote segments on the processor holding
+    them), the locate passes with walks continued across processors, and
+    the migration of whole fibres. Without -parallel only sampleSet is
+    used (one call of the carrier flow for the set).
+
+\*---------------------------------------------------------------------------*/
+
+#include "fiberCloud.H"
+#include "fvMesh.H"
+#include "wallPolyPatch.H"
+#include "processorPolyPatch.H"
+
+// * * * * * * * * * * * * * Private Member Functions  * * * * * * * * * * * //
+
+void Foam::fiberCloud::sampleSet(fiberSet& s)
+{
+    const label nSeg = s.r().size();
+    if (!exchange_.valid())
+    {
+        flow_->sample
+        (
+            nSeg, s.r().data(), s.cells().data(), s.hints().data(),
+            flowBuf_.data()
+        );
+        return;
+    }
+
+    // Runs of segments held here, sampled as in serial; the others sent to
+    // the processor holding them (fiberExchange::evaluate: one round trip)
+    const label me = Pstream::myProcNo();
+    const labelList& procs = s.procs();
+    DynamicList<label> remote;
+    for (label k = 0; k < nSeg; /* below */)
+    {
+        label e = k;
+        while (e < nSeg && procs[e] == me)
+        {
+            ++e;
+        }
+        if (e > k)
+        {
+            flow_->sample
+            (
+                e - k, &s.r()[k], &s.cells()[k], &s.hints()[k], &flowBuf_[k]
+            );
+        }
+        while (e < nSeg && procs[e] != me)
+        {
+            remote.append(e++);
+        }
+        k = e;
+    }
+
+    List<point> p(remote.size());
+    labelList proc(remote.size()), cell(remote.size());
+    forAll(remote, j)
+    {
+        const foamfiber::Vec3& r = s.r()[remote[j]];
+        p[j] = point(r(0), r(1), r(2));
+        proc[j] = procs[remote[j]];
+        cell[j] = s.cells()[remote[j]];
+    }
+    labelList hints(2*remote.size(), -1);
+    const label width = 15;
+    const carrierFlow& flow = flow_();
+    const scalarField values = exchange_->evaluate
+    (
+        p, proc, cell, hints, width,
+        [&flow]
+        (
+            const label n, const point* x, const label* cells, label*,
+            scalar* v
+        )
+        {
+            // On the processor holding the points: the tetrahedron and
+            // weights are found by the sample itself (face -1), as for a
+            // centre located by the walk (the same pyramid face)
+            std::vector<foamfiber::Vec3> xv(n);
+            std::vector<foamfiber::SegmentFlow> fl(n);
+            std::vector<segmentLocation> locs(n);
+            for (label i = 0; i < n; ++i)
+            {
+                xv[i] << x[i].x(), x[i].y(), x[i].z();
+            }
+            flow.sample(n, xv.data(), cells, locs.data(), fl.data());
+            for (label i = 0; i < n; ++i)
+            {
+                scalar* vi = &v[width*i];
+                for (int a = 0; a < 3; ++a)
+                {
+                    vi[a] = fl[i].u(a);
+                    vi[3 + a] = fl[i].Omega(a);
+                }
+                for (int a = 0; a < 9; ++a)
+                {
+                    vi[6 + a] = fl[i].E(a/3, a%3);
+                }
+            }
+        }
+    );
+    forAll(remote, j)
+    {
+        foamfiber::SegmentFlow& fl = flowBuf_[remote[j]];
+        const scalar* vj = &values[width*j];
+        for (int a = 0; a < 3; ++a)
+        {
+            fl.u(a) = vj[a];
+            fl.Omega(a) = vj[3 + a];
+        }
+        for (int a = 0; a < 9; ++a)
+        {
+            fl.E(a/3, a%3) = vj[6 + a];
+        }
+    }
+    nSampled_ += nSeg;
+    nRemote_ += remote.size();
+}
+
+
+void Foam::fiberCloud::locateStartParallel
+(
+    fiberSet& s,
+    const dictionary& setsDict,
+    const std::function<label(const point&)>& nearCell
+)
+{
+    const label me = Pstream::myProcNo();
+    const label N = s.nSegments();
+    const label nF = s.nFibers();
+    const fiberExchange::locateFunction walk =
+        [this](const point& p, const label start, label& exitFace)
+        {
+            return locate(p, start, exitFace);
+        };
+
+    // Segment by segment: the walk of segment i starts from the cell of
+    // segment i-1 (on any processor), as in serial
+    for (label i = 0; i < N; ++i)
+    {
+        DynamicList<point> qp;
+        DynamicList<label> qFace, qProc, qCell, qk;
+        for (label f = 0; f < nF; ++f)
+        {
+            const label k = f*N + i;
+            const foamfiber::Vec3& r = s.r()[k];
+            const point p(r(0), r(1), r(2));
+            label sProc = me;
+            label sCell = -1;
+            if (i == 0)
+            {
+                // The claimed cell (a start) or a cell near p (a restart:
+                // this processor read segment 0, so p is in its part)
+                sCell = s.cells()[k] >= 0 ? s.cells()[k] : nearCell(p);
+            }
+            else
+            {
+                sProc = s.procs()[k - 1];
+                sCell = s.cells()[k - 1];
+            }
+            if (sProc == me)
+            {
+                label exitFace = -1;
+                const label c = locate(p, sCell, exitFace);
+                if (c >= 0)
+                {
+                    s.procs()[k] = me;
+                    s.cells()[k] = c;
+                    continue;
+                }
+                qp.append(p);
+                qFace.append(exitFace);
+                qProc.append(-1);
+                qCell.append(-1);
+            }
+            else
+            {
+                qp.append(p);
+                qFace.append(-1);
+                qProc.append(sProc);
+                qCell.append(sCell);
+            }
+            qk.append(k);
+        }
+        const List<fiberExchange::location> loc =
+            exchange_->locate(qp, qFace, qProc, qCell, walk);
+        forAll(qk, j)
+        {
+            const label k = qk[j];
+            if (loc[j].proc < 0)
+            {
+                FatalIOErrorInFunction(setsDict)
+                    << "Fibre set " << s.name() << ", fibre "
+                    << s.fiberIds()[k/N] << ": segment " << i
+                    << " starts outside the mesh, at " << qp[j] << nl
+                    << "    Move the placement (min/max/points) inside"
+                    << " the domain" << nl << exit(FatalIOError);
+            }
+            s.procs()[k] = loc[j].proc;
+            s.cells()[k] = loc[j].cell;
+        }
+    }
+}
+
+
+void Foam::fiberCloud::locateSetParallel(fiberSet& s)
+{
+    const label me = Pstream::myProcNo();
+    const label N = s.nSegments();
+    const label nF = s.nFibers();
+    const bool weights = flow_->usesWeights();
+    const polyBoundaryMesh& patches = mesh_.boundaryMesh();
+    const fiberExchange::locateFunction walk =
+        [this](const point& p, const label start, label& exitFace)
+        {
+            return locate(p, start, exitFace);
+        };
+    auto setWeights = [&](const point& p, const label k, label pyramidFace)
+    {
+        // The tetrahedron and weights where the centre is located, read by
+        // every sample of the next step (as locateFiber)
+        const label c = s.cells()[k];
+        if (pyramidFace < 0)
+        {
+            pyramidFace = locator_->pyramidFace(p, c);
+        }
+        locator_->weights(p, c, pyramidFace, s.hints()[k]);
+    };
+
+    // Where the segments were (restored for a fibre kept at a wall)
+    cellsPrev_ = s.cells();
+    procsPrev_ = s.procs();
+    hintsPrev_.assign(s.hints().begin(), s.hints().end());
+
+    // Per fibre: the first segment that left the domain (N: none), whether
+    // through a wall and the wall's unit normal
+    labelList out(nF, N);
+    boolList outWall(nF, false);
+    List<vector> outNormal(nF, Zero);
+
+    DynamicList<point> qp;
+    DynamicList<label> qFace, qProc, qCell, qk;
+    for (label f = 0; f < nF; ++f)
+    {
+        if (s.status()[f] == fiberSet::STUCK)
+        {
+            continue;
+        }
+        for (label i = 0; i < N; ++i)
+        {
+            const label k = f*N + i;
+            const foamfiber::Vec3& r = s.r()[k];
+            const point p(r(0), r(1), r(2));
+            if (s.procs()[k] != me)
+            {
+                // Walked from its last cell on the processor holding it
+                qp.append(p);
+                qFace.append(-1);
+                qProc.append(s.procs()[k]);
+                qCell.append(s.cells()[k]);
+                qk.append(k);
+                continue;
+            }
+            label exitFace = -1, pyramidFace = -1;
+            const label c =
+                locator_->locate(p, s.cells()[k], exitFace, pyramidFace);
+            if (c >= 0)
+            {
+                s.cells()[k] = c;
+                if (weights)
+                {
+                    setWeights(p, k, pyramidFace);
+                }
+                continue;
+            }
+            const label patchi =
+                exitFace >= 0 ? patches.whichPatch(exitFace) : -1;
+            if (patchi >= 0 && isA<processorPolyPatch>(patches[patchi]))
+            {
+                // Into another processor's part: the walk goes on there
+                qp.append(p);
+                qFace.append(exitFace);
+                qProc.append(-1);
+                qCell.append(-1);
+                qk.append(k);
+                continue;
+            }
+            // Left the domain here (as the serial walk)
+            if (i < out[f])
+            {
+                out[f] = i;
+                outWall[f] =
+                    patchi >= 0 && isA<wallPolyPatch>(patches[patchi]);
+                if (outWall[f])
+                {
+                    outNormal[f] = mesh_.faceAreas()[exitFace]
+                        /mag(mesh_.faceAreas()[exitFace]);
+                }
+            }
+        }
+    }
+
+    const List<fiberExchange::location> loc =
+        exchange_->locate(qp, qFace, qProc, qCell, walk);
+    forAll(qk, j)
+    {
+        const label k = qk[j];
+        const label f = k/N;
+        const label i = k % N;
+        if (loc[j].proc >= 0)
+        {
+            s.procs()[k] = loc[j].proc;
+            s.cells()[k] = loc[j].cell;
+            if (weights && loc[j].proc == me)
+            {
+                setWeights(qp[j], k, -1);
+            }
+        }
+        else if (i < out[f])
+        {
+            out[f] = i;
+            outWall[f] = loc[j].wall;
+            outNormal[f] = loc[j].normal;
+        }
+    }
+
+    // The fibres that left, in order (as the serial pass): removed, or
+    // kept where they were with the wall interaction
+    label f = 0;
+    for (label g = 0; g < nF; ++g)
+    {
+        if (out[g] == N)
+        {
+            ++f;
+            continue;
+        }
+        if (!outWall[g] || wallInteraction_ == wallInteraction::remove)
+        {
+            s.removeFiber(f, !outWall[g]);
+            continue;   // fibre f is now the next one
+        }
+        for (label i = 0; i < N; ++i)
+        {
+            s.cells()[f*N + i] = cellsPrev_[g*N + i];
+            s.procs()[f*N + i] = procsPrev_[g*N + i];
+            s.hints()[f*N + i] = hintsPrev_[g*N + i];
+        }
+        keepAtWall(s, f, g*N, outNormal[g]);
+        ++f;
+    }
+}
+
+
+void Foam::fiberCloud::migrateSet(fiberSet& s)
+{
+    const label me = Pstream::myProcNo();
+    const label N = s.nSegments();
+    const label nF = s.nFibers();
+
+    DynamicList<label> stay(nF), dest;
+    DynamicList<labelList> L;
+    DynamicList<scalarList> S;
+    for (label f = 0; f < nF; ++f)
+    {
+        const label owner = s.procs()[f*N];
+        if (owner == me)
+        {
+            stay.append(f);
+            continue;
+        }
+        dest.append(owner);
+        L.append(labelList());
+        S.append(scalarList());
+        s.packFiber(f, L.last(), S.last());
+    }
+
+    List<labelList> Lin;
+    List<scalarList> Sin;
+    exchange_->migrate(dest, L, S, Lin, Sin);
+
+    if (stay.size() != nF)
+    {
+        s.reorder(stay);
+    }
+    const bool weights = flow_->usesWeights();
+    forAll(Lin, j)
+    {
+        const label f = s.nFibers();
+        s.appendPacked(Lin[j], Sin[j]);
+        if (!weights)
+        {
+            continue;
+        }
+        // The tetrahedra and weights of the segments held here
+        for (label i = 0; i < N; ++i)
+        {
+            const label k = f*N + i;
+            if (s.procs()[k] == me)
+            {
+                const foamfiber::Vec3& r = s.r()[k];
+                const point p(r(0), r(1), r(2));
+                const label c = s.cells()[k];
+                locator_->weights
+                (
+                    p, c, locator_->pyramidFace(p, c), s.hints()[k]
+                );
+            }
+        }
+    }
+}
+
+
+// ************************************************************************* //

@@ -249,7 +249,8 @@ def measure(case: Path, n_fibres: int, np_: int, warm: int, steps: int) -> Resul
         sample=C.median(fib[i][1] for i in idx),
         core=C.median(fib[i][2] for i in idx),
         locate=C.median(fib[i][3] for i in idx),
-        cpu=C.median(execs[i][1] - execs[i - 1][1] for i in idx),
+        # ExecutionTime has 10 ms resolution: the mean over the measured steps
+        cpu=(execs[warm + steps - 1][1] - execs[warm - 1][1]) / steps,
         wall=C.median(execs[i][0] - execs[i - 1][0] for i in idx),
         remote=C.median(rem[i][0] for i in idx) if rem else 0.0,
         kb=C.median(rem[i][1] for i in idx) if rem else 0.0,
@@ -404,8 +405,9 @@ def setup_text(repeats: int, warm: int, steps: int, t_spin: float) -> str:
         f"over {repeats} repeats; in each repeat the serial and the parallel run of a row "
         "follow each other, the order alternating. Fibre step T: the fiberCloud log line "
         "(wall time of the master, the whole of `evolve`); whole step: `ExecutionTime` "
-        "differences (CPU time of the master, Open MPI's busy wait included) and the arrival "
-        "times of those lines (wall). Traffic: kB (1024 bytes, as the log) received per flow "
+        "differences (CPU time of the master, Open MPI's busy wait included; their mean over "
+        "the measured steps, as ExecutionTime has a 10 ms resolution) and the arrival times "
+        "of those lines (wall, median). Traffic: kB (1024 bytes, as the log) received per flow "
         "step by all ranks, and that over the remote samples of the step; the excess per "
         "remote segment is 2 (T2 - T1/2) / (remote samples per step): the time the 2-rank "
         "fibre step takes beyond a perfect halving, per remote segment of a rank (it lumps "
@@ -450,10 +452,12 @@ def analysis(d: dict[tuple[str, int], dict[str, float]], quick: bool) -> str:
         + ", ".join(f"{d[k]['remote']:.2f} % ({k[1]:.0e})" for k in bal)
         + f": the model of docs/parallel.md section 9 (one interface across the 40 mm wide "
         f"region, every fibre along (1 1 0) at the start) gives 3 l cos 45 / 40 mm = "
-        f"{100 * model:.1f} %. Traffic "
-        + (f"{C.fmt(bps)} bytes in every row" if len({C.fmt(d[k]['bps']) for k in d}) == 1
-           else ", ".join(f"{C.fmt(d[k]['bps'])} bytes ({k[0]}, {k[1]:.0e})" for k in sorted(d)))
-        + " per remote segment and step (the sample request and its 15 doubles back, the "
+        f"{100 * model:.1f} %. Traffic: "
+        + (f"{C.fmt(bps)} bytes per remote segment and step in every row"
+           if len({C.fmt(d[k]['bps']) for k in d}) == 1
+           else ", ".join(f"{C.fmt(d[k]['bps'])} bytes ({k[0]}, {k[1]:.0e})" for k in sorted(d))
+           + " per remote segment and step")
+        + " (the sample request and its 15 doubles back, the "
         "locate hand-over, migrations): proportional to the remote segments, as designed. "
         "Excess per remote segment "
         + ", ".join(f"{C.fmt(1e6 * d[k]['excess'])} us ({k[1]:.0e})" for k in bal)
@@ -461,8 +465,12 @@ def analysis(d: dict[tuple[str, int], dict[str, float]], quick: bool) -> str:
            f"balanced rows, T2 - T1/2 = A + B R/2): A = {C.fmt(1e3 * a_fix)} ms, "
            f"B = {C.fmt(1e6 * excess)} us" if len(bal) > 1 else "")
         + f". B is {C.fmt(excess * 1e6 / us_seg)} times the serial cost of a whole "
-        f"segment-step ({C.fmt(us_seg)} us at {n:.0e} fibres): a remote segment costs far "
-        "more CPU in the exchanges than its bytes take to move.",
+        f"segment-step ({C.fmt(us_seg)} us at {n:.0e} fibres) and "
+        f"{C.fmt(excess / (bps / 1e9))} times the time its {C.fmt(bps)} bytes take at 1 GB/s. "
+        f"By phase at {n:.0e} fibres, per remote segment of a rank: sample "
+        f"{C.fmt(1e6 * (b['s2'] - b['s1'] / 2) / (b['n_remote'] / 2))} us, locate with "
+        f"migration {C.fmt(1e6 * (b['l2'] - b['l1'] / 2) / (b['n_remote'] / 2))} us beyond "
+        f"a halving (the core: {b['k1'] / b['k2']:.2f} x faster).",
     ]
     if ("middle", n) in d:
         m = d[("middle", n)]

@@ -401,7 +401,9 @@ def setup_text(repeats: int, warm: int, steps: int, t_spin: float) -> str:
         " at the start), y in [20, 80] mm; *middle*, the middle 60 % [20, 80]^2 mm of "
         f"docs/parallel.md section 9 ({100 * start_share(b['middle']):.0f} % of the fibres "
         f"start on rank 0). Medians over {steps} flow steps after {warm} warm-up steps (a last "
-        f"step writes the state, from which the owner split at the end is counted), then "
+        f"step writes the state, from which the owner split at the end is counted; checked: "
+        "every fibre is written once, and the fibre counts of the last log line, removed, "
+        "escaped and stuck, are the serial run's), then "
         f"over {repeats} repeats; in each repeat the serial and the parallel run of a row "
         "follow each other, the order alternating. Fibre step T: the fiberCloud log line "
         "(wall time of the master, the whole of `evolve`); whole step: `ExecutionTime` "
@@ -463,7 +465,9 @@ def analysis(d: dict[tuple[str, int], dict[str, float]], quick: bool) -> str:
         + ", ".join(f"{C.fmt(1e6 * d[k]['excess'])} us ({k[1]:.0e})" for k in bal)
         + (f"; as a fixed part per step plus a part per remote segment of a rank (the "
            f"balanced rows, T2 - T1/2 = A + B R/2): A = {C.fmt(1e3 * a_fix)} ms, "
-           f"B = {C.fmt(1e6 * excess)} us" if len(bal) > 1 else "")
+           f"B = {C.fmt(1e6 * excess)} us"
+           + (" (A is zero within the noise: no fixed cost per step shows)" if a_fix <= 0
+              else "") if len(bal) > 1 else "")
         + f". B is {C.fmt(excess * 1e6 / us_seg)} times the serial cost of a whole "
         f"segment-step ({C.fmt(us_seg)} us at {n:.0e} fibres) and "
         f"{C.fmt(excess / (bps / 1e9))} times the time its {C.fmt(bps)} bytes take at 1 GB/s. "
@@ -518,16 +522,15 @@ def analysis(d: dict[tuple[str, int], dict[str, float]], quick: bool) -> str:
     )
     out.append(
         "What 2 shared cores can and cannot show: the remote fraction, the bytes per remote "
-        "segment and the owner split are properties of the algorithm and of the "
-        "decomposition and do not depend on the load; the times do. With 2 ranks on 2 "
-        "cores that other jobs share (load average above), a rank that waits for a core "
-        "stalls the other at every exchange, so the speed-ups and the excess per remote "
-        "segment are bounds (low and high) of what 2 free cores give, and the traffic goes "
-        "through shared memory, not a network. Not measured at all: the latency of the "
-        "exchanges of 64 ranks (up to 26 neighbours each, several exchanges per fibre "
-        "step: the sample round trip, the locate hand-overs until no walk is in transit, "
-        "the migration), the memory-bandwidth contention of many ranks on a node, and the "
-        "fibre imbalance of a real 3D flow."
+        "segment and the owner split do not depend on the load; the times do. With 2 ranks "
+        "on 2 cores that other jobs share, a rank waiting for a core stalls the other at "
+        "every exchange (the core's speed-up above says how much CPU the ranks got), so the "
+        "speed-ups are lower and the excess per remote segment upper bounds of what 2 free "
+        "cores give; the traffic goes through shared memory, not a network. Not measured: "
+        "the latency of 64 ranks' exchanges (up to 26 neighbours each; per fibre step the "
+        "sample round trip, the locate hand-overs until no walk is in transit, the "
+        "migration), the fixed cost A at that scale, memory-bandwidth contention of many "
+        "ranks on a node, and the fibre imbalance of a real 3D flow."
         + (" (Quick run: one repeat, few steps.)" if quick else "")
     )
     return "\n\n".join(out)

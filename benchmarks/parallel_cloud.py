@@ -36,8 +36,9 @@ hits both alike.
 
     .venv/bin/python benchmarks/parallel_cloud.py [--quick] [--repeats R]
 
-About 5-8 minutes on the 2 shared cores (``--quick``: 1e4 balanced fibres,
-one repeat, a short spin-up, under a minute). Not part of the test suite.
+About 4 minutes on the 2 cores when quiet, up to twice that under load
+(``--quick``: 1e4 balanced fibres, one repeat, a short spin-up, under 20 s).
+Not part of the test suite.
 """
 
 from __future__ import annotations
@@ -282,10 +283,11 @@ def main(argv: list[str] | None = None) -> str:
     p = argparse.ArgumentParser(description=(__doc__ or "").splitlines()[0])
     p.add_argument("--quick", action="store_true",
                    help="1e4 balanced fibres, 1 repeat, short spin-up and run (< 1 min)")
-    p.add_argument("--repeats", type=int, default=None, help="repeats (default 3, quick 1)")
+    p.add_argument("--repeats", type=int, default=None, help="repeats (default 5, quick 1)")
     args = p.parse_args(argv)
     quick = bool(args.quick)
-    repeats = args.repeats or (1 if quick else 3)
+    # 5: one run disturbed by another job does not move the median
+    repeats = args.repeats or (1 if quick else 5)
     t_spin, warm, steps = (0.05, 2, 4) if quick else (0.5, 3, 15)
     pairs = [("balanced", n) for n in (SIZES[:1] if quick else SIZES)]
     if not quick:

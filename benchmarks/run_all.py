@@ -15,7 +15,7 @@ from one run):
     startup_output.py              9. start-up and output of 1e4-1e6 fibres (about
                                       8 min more, --quick about 1)
     parallel_cloud.py             10. the fibre cloud in parallel: fiberIcoFoam 1 -> 2
-                                      ranks, 1e4 and 1e5 fibres (about 6 min more,
+                                      ranks, 1e4 and 1e5 fibres (about 4 min more,
                                       --quick under 1)
 
 and writes the targets summary at the top of docs/benchmarks.md. With --only,

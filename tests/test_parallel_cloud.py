@@ -40,6 +40,7 @@ import re
 import shutil
 import signal
 import subprocess
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -694,3 +695,92 @@ def test_scheme_extrapolated_is_refused_in_parallel(
     assert "fiberSets.nearWall.scheme" in out, out[-3000:]
     assert not written_times(case)
     assert not list(case.glob("processor*/0.025"))
+
+
+# --------------------------------------------------------------------------- #
+# ascii output: decomposeFiberCloud / reconstructFiberCloud (exact, serial order)
+# --------------------------------------------------------------------------- #
+@pytest.fixture(scope="module")
+def shear_ascii(
+    shear: tuple[Path, tuple[Path, str]],
+    tmp_path_factory: pytest.TempPathFactory,
+    foam_env: dict[str, str],
+) -> tuple[Path, tuple[Path, str]]:
+    """The shear case with the tutorial's ascii output at 6 digits; its serial run."""
+    root = tmp_path_factory.mktemp("ascii")
+    template = shutil.copytree(shear[0], root / "template")
+    set_control(template, writeFormat="ascii", writePrecision="6")
+    return template, _run_serial(template, root / "serial", foam_env)
+
+
+def _same_files(ref: Path, got: Path, time: str, label: str) -> None:
+    """Every fibre file the serial run wrote at ``time`` is byte-identical in ``got``.
+
+    Tolerated, with a warning: a field whose values are the serial ones but for
+    the sign of some zeros (``-0`` against ``0``; equal doubles, other bits).
+    """
+    folder = ref / time / "lagrangian" / "fiberCloud"
+    files = [p.relative_to(ref / time) for p in folder.iterdir()]
+    files.append(Path("uniform") / "fiberCloudState")
+    for f in files:
+        a, b = (ref / time / f).read_bytes(), (got / time / f).read_bytes()
+        if a == b:
+            continue
+        where = f"{label} t={time}: {f}"
+        assert f.parts[0] == "lagrangian", f"{where} differs from the serial run's"
+        x, y = read_field(ref / time / f), read_field(got / time / f)
+        assert x.shape == y.shape and np.array_equal(x, y), (
+            f"{where}: values differ from the serial run's, by up to "
+            f"{float(np.abs(y - x).max()) if x.shape == y.shape else np.inf:.3g}"
+        )
+        signs = np.signbit(x) != np.signbit(y)
+        assert np.all(x[signs] == 0), where
+        warnings.warn(
+            f"{where}: {int(signs.sum())} zeros with the other sign than in the serial "
+            "run's file (-0 against 0), the values equal",
+            stacklevel=2,
+        )
+
+
+def test_reconstruct_fiber_cloud_writes_the_serial_files(
+    shear_ascii: tuple[Path, tuple[Path, str]], tmp_path: Path, foam_env: dict[str, str]
+) -> None:
+    """ascii output at 6 digits: reconstructPar alone gives the fibres at 6 digits;
+    reconstructFiberCloud after it rewrites every time's cloud byte-identical to the
+    serial run's files (a linear flow: the same doubles), state dictionary included."""
+    template, serial = shear_ascii
+    case = shutil.copytree(template, tmp_path / "case")
+    _decompose(case, foam_env, SIMPLE4)
+    run(["decomposeFiberCloud"], case, foam_env)
+    _mpirun(case, foam_env, 4)
+    run(["reconstructPar"], case, foam_env)
+    times = written_times(serial[0])
+    # 6 digits: not the serial values (the difference the utility removes)
+    a, b = read_state(serial[0], times[-1]), read_state(case, times[-1])
+    six = max(float(np.abs(b[n].centre - a[n].centre).max()) for n in a)
+    assert 1e-10 < six < 1e-6, six
+    run(["reconstructFiberCloud"], case, foam_env)
+    for t in times:
+        _same_files(serial[0], case, t, "np 4 + reconstructFiberCloud")
+
+
+def test_decompose_fiber_cloud_restart_is_exact(
+    shear_ascii: tuple[Path, tuple[Path, str]], tmp_path: Path, foam_env: dict[str, str]
+) -> None:
+    """ascii output at 6 digits: serial to the first write time, decomposePar and
+    decomposeFiberCloud of that time at np 3, parallel to the end, reconstructPar and
+    reconstructFiberCloud: the files of the uninterrupted serial run, byte for byte."""
+    template, serial = shear_ascii
+    first, *_, last = written_times(serial[0])
+    case = shutil.copytree(template, tmp_path / "case")
+    set_control(case, endTime=first)
+    run(["fiberIcoFoam"], case, foam_env)
+    set_control(case, endTime=last, startFrom="latestTime")
+    _decompose(case, foam_env, (3, "hierarchical", 3, 1), "-latestTime")
+    run(["decomposeFiberCloud", "-latestTime"], case, foam_env)
+    log = _mpirun(case, foam_env, 3)
+    assert "Restart: read" in log
+    run(["reconstructPar", "-newTimes"], case, foam_env)
+    run(["reconstructFiberCloud"], case, foam_env)
+    assert _counts_line(log) == _counts_line(serial[1])
+    _same_files(serial[0], case, last, "serial -> np 3 (decomposeFiberCloud)")

@@ -1,0 +1,401 @@
+#!/usr/bin/env python3
+"""Pictures of the ductContraction tutorial: the 3D duct, its flow and its fibres.
+
+``foamfiber pictures`` draws a z-plane seen from above, which for this case
+would hide every fibre below the plane; this script draws, off screen (pyvista
+through EGL, as ``foamfiber pictures``), for each written time:
+
+``images/fibres_t<time>.png``
+    The duct in perspective from above: the mean-flow speed |U| on the
+    mid-plane z = 0 (viridis), the outline of the walls, and the fibres of the
+    upper half (centre of mass z > 0) as tubes coloured by fibre set.
+``images/alignment_t<time>.png``
+    A closer view of the contraction, the fibres coloured by their alignment
+    with the duct axis, |e_x . (end - start)| / (end-to-end length) (1: along the flow).
+
+and once:
+
+``images/alignment.png``
+    The mean alignment of the fibres against x, per set, at the last time,
+    with the contraction marked (matplotlib).
+``images/fibres.png``
+    The number of fibres in the duct, injected and escaped per set against
+    time, from the ``fiberCloud:`` lines of the solver log.
+
+The fibres come from ``VTK/fiberCloud/fiberCloud.vtp.series`` (one ``.vtp``
+per time, or a ``.pvtp`` of a parallel run); the flow from the time folders
+(``pyvista.POpenFOAMReader``, a parallel case after ``reconstructPar``).
+The tubes are drawn 20 times thicker than the fibres (20 um would be invisible).
+
+Usage: ``python pictures.py [CASE] [--times T ...]`` (default: this folder,
+every time with fibres).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import re
+import sys
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+# Must be set before vtk is imported: no X display, render via EGL.
+os.environ.setdefault("VTK_DEFAULT_OPENGL_WINDOW", "vtkEGLRenderWindow")
+
+#: Colours of the fibre sets in the order of ``fiberSets`` (red, black, orange, ...)
+SET_COLOURS = ("#e41a1c", "#000000", "#ff7f00", "#377eb8", "#ff33cc", "#a6cee3")
+
+#: Where the contraction starts and ends along x [m] (system/blockMeshDict)
+CONTRACTION = (0.1, 0.2)
+
+
+def set_names(case: Path) -> list[str]:
+    """Return the fibre set names of ``constant/fiberCloudProperties`` in setId order."""
+    import foamfiber
+
+    return [str(name) for name in foamfiber.FiberCase(case)["fiberSets"]]
+
+
+def fibre_series(case: Path) -> list[tuple[float, Path]]:
+    """Return (time [s], file) of every fibre VTK file of the case, by time."""
+    series = case / "VTK" / "fiberCloud" / "fiberCloud.vtp.series"
+    if not series.is_file():
+        raise FileNotFoundError(f"{series}: no fibre VTK output; run the case first")
+    files = json.loads(series.read_text())["files"]
+    return sorted((float(f["time"]), series.parent / f["name"]) for f in files)
+
+
+def read_fibres(path: Path) -> Any:
+    """Read one fibre VTK file (``.vtp`` or ``.pvtp``) as a pyvista PolyData.
+
+    One polyline cell per fibre through the 2 N segment end points; cell data
+    ``setId``, point data ``centre`` [m], ``U`` [m/s], ``Re`` [-], ...
+    """
+    import pyvista as pv
+
+    return pv.read(str(path))
+
+
+def fibre_geometry(
+    poly: Any,
+) -> tuple[NDArray[np.int64], NDArray[np.float64], NDArray[np.float64]]:
+    """Return per fibre its set index, the centre of its points and its end-to-end vector.
+
+    Returns
+    -------
+    set_id : ndarray, shape (F,)
+        ``setId`` of each fibre (the order of ``fiberSets``).
+    centre : ndarray, shape (F, 3)
+        Mean of the fibre's points [m] (its centre of mass for equal segments).
+    end_to_end : ndarray, shape (F, 3)
+        Last point minus first point [m].
+
+    """
+    n = poly.n_cells
+    set_id = np.asarray(poly.cell_data["setId"], dtype=np.int64) if n else np.zeros(0, np.int64)
+    centre = np.zeros((n, 3))
+    e2e = np.zeros((n, 3))
+    pts = np.asarray(poly.points, dtype=float)
+    for c in range(n):
+        ids = np.asarray(poly.get_cell(c).point_ids)
+        centre[c] = pts[ids].mean(axis=0)
+        e2e[c] = pts[ids[-1]] - pts[ids[0]]
+    return set_id, centre, e2e
+
+
+def alignment(e2e: NDArray[np.float64]) -> NDArray[np.float64]:
+    """|cos| of the angle between each end-to-end vector ``(F, 3)`` [m] and x, ``(F,)`` [-]."""
+    length = np.linalg.norm(e2e, axis=1)
+    return np.abs(e2e[:, 0]) / np.where(length > 0, length, 1.0)
+
+
+def flow_slice(case: Path, t: float) -> tuple[Any, Any, float]:
+    """Return the mid-plane z = 0 with |U| (cell data ``speed`` [m/s]), walls' edges, max |U|."""
+    import pyvista as pv
+
+    foam = case / "case.foam"
+    foam.touch(exist_ok=True)
+    reader: Any = pv.POpenFOAMReader(str(foam))
+    reader.enable_all_cell_arrays()
+    times = np.asarray(reader.time_values, dtype=float)
+    reader.set_active_time_value(float(times[np.argmin(np.abs(times - t))]))
+    data: Any = reader.read()
+    mesh = data["internalMesh"]
+    plane = mesh.slice(normal="z", origin=(0.15, 0.0, 0.0))
+    plane.cell_data["speed"] = np.linalg.norm(np.asarray(plane.cell_data["U"]), axis=1)
+    walls = data["boundary"]["walls"].extract_feature_edges(
+        boundary_edges=True, feature_edges=True, manifold_edges=False, feature_angle=20
+    )
+    return plane, walls, float(np.max(plane.cell_data["speed"]))
+
+
+def _plotter(window_size: tuple[int, int]) -> Any:
+    import pyvista as pv
+
+    pv.OFF_SCREEN = True
+    plotter: Any = pv.Plotter(off_screen=True, window_size=list(window_size))
+    plotter.set_background("white")
+    return plotter
+
+
+def _camera(plotter: Any, zoom: bool) -> None:
+    """Look from above and the inlet side: at the whole duct, or at the contraction (zoom)."""
+    cam = plotter.camera
+    cam.up = (0.0, 0.0, 1.0)
+    cam.view_angle = 30.0
+    if zoom:
+        cam.focal_point = (0.155, 0.0, 0.0)
+        cam.position = (0.105, -0.075, 0.13)
+    else:
+        cam.focal_point = (0.15, 0.0, 0.0)
+        cam.position = (0.10, -0.20, 0.32)
+        plotter.reset_camera()  # the whole duct, seen from this direction
+        cam.zoom(1.7)
+
+
+def _compose(
+    img: NDArray[np.uint8],
+    path: Path,
+    *,
+    title: str,
+    bars: Sequence[tuple[str, str, tuple[float, float]]],
+    handles: Sequence[tuple[str, str]],
+) -> None:
+    """Save the rendered image with colour bars (label, colour map, range) and a legend."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from matplotlib.cm import ScalarMappable
+    from matplotlib.colors import Normalize
+    from matplotlib.lines import Line2D
+
+    h, w = img.shape[:2]
+    fig, ax = plt.subplots(
+        figsize=(w / 100 + 2.2 * len(bars), h / 100 + 0.9), dpi=100, layout="constrained"
+    )
+    ax.imshow(img)
+    ax.set_axis_off()
+    ax.set_title(title)
+    for label, cmap, (lo, hi) in bars:
+        bar = fig.colorbar(ScalarMappable(Normalize(lo, hi), cmap=cmap), ax=ax, shrink=0.7)
+        bar.set_label(label)
+    if handles:
+        lines = [Line2D([], [], color=c, lw=4, label=lab) for lab, c in handles]
+        fig.legend(
+            handles=lines,
+            loc="outside lower center",
+            ncol=len(lines),
+            title="fibre sets",
+            facecolor="0.85",
+        )
+    fig.savefig(path)
+    plt.close(fig)
+
+
+def render_time(
+    case: Path,
+    t: float,
+    vtk_file: Path,
+    names: Sequence[str],
+    *,
+    speed_max: float,
+    out: Path,
+    window_size: tuple[int, int] = (1400, 700),
+    radius: float = 2e-4,
+) -> list[Path]:
+    """Render ``fibres_t<t>.png`` and ``alignment_t<t>.png`` for one time; return their paths.
+
+    Parameters
+    ----------
+    case
+        The case folder.
+    t
+        Time [s] of the fibre file; the flow of the nearest time folder.
+    vtk_file
+        The fibre ``.vtp``/``.pvtp`` at ``t``.
+    names
+        Fibre set names in ``setId`` order.
+    speed_max
+        Upper end of the |U| colour range [m/s] (one range for every time).
+    out
+        Folder of the pictures.
+    window_size
+        Size of the rendered scene in pixels (width, height).
+    radius
+        Tube radius [m].
+
+    """
+    plane, walls, _ = flow_slice(case, t)
+    poly = read_fibres(vtk_file)
+    set_id, centre, e2e = fibre_geometry(poly)
+    upper = np.flatnonzero(centre[:, 2] > 0.0) if poly.n_cells else np.zeros(0, np.int64)
+    speed_bar = ("|U| on the mid-plane z = 0 [m/s]", "viridis", (0.0, speed_max))
+    written = []
+    for kind in ("fibres", "alignment"):
+        plotter = _plotter(window_size)
+        plotter.add_mesh(
+            plane,
+            scalars="speed",
+            cmap="viridis",
+            clim=(0.0, speed_max),
+            lighting=False,
+            show_scalar_bar=False,
+        )
+        plotter.add_mesh(walls, color="#595959", line_width=1)
+        handles: list[tuple[str, str]] = []
+        bars = [speed_bar]
+        if kind == "fibres":
+            for k, name in enumerate(names):
+                colour = SET_COLOURS[k % len(SET_COLOURS)]
+                handles.append((f"{name} ({int(np.sum(set_id == k))} fibres)", colour))
+                cells = upper[set_id[upper] == k]
+                if not cells.size:
+                    continue
+                tubes = (
+                    poly.extract_cells(cells)
+                    .extract_surface(algorithm="dataset_surface")
+                    .tube(radius=radius, n_sides=8)
+                )
+                plotter.add_mesh(tubes, color=colour, smooth_shading=True)
+        else:
+            bars.append(("fibre alignment |cos(end-to-end, x)| [-]", "autumn", (0.0, 1.0)))
+            if upper.size:
+                sub = poly.extract_cells(upper).extract_surface(algorithm="dataset_surface")
+                sub.cell_data["alignment"] = alignment(e2e[upper])
+                tubes = sub.tube(radius=radius, n_sides=8)
+                plotter.add_mesh(
+                    tubes,
+                    scalars="alignment",
+                    cmap="autumn",
+                    clim=(0.0, 1.0),
+                    smooth_shading=True,
+                    show_scalar_bar=False,
+                )
+        _camera(plotter, zoom=kind == "alignment")
+        img = np.asarray(plotter.screenshot(return_img=True))
+        plotter.close()
+        where = "the contraction" if kind == "alignment" else "the duct"
+        title = (
+            f"t = {t:g} s: {poly.n_cells} fibres in the duct; {where}, "
+            "fibres of the upper half (z > 0) drawn, 20x thicker"
+        )
+        path = out / f"{kind}_t{t:g}.png"
+        _compose(img, path, title=title, bars=bars, handles=handles)
+        written.append(path)
+    return written
+
+
+def plot_alignment(
+    t: float, vtk_file: Path, names: Sequence[str], out: Path, bins: int = 15
+) -> Path:
+    """Plot the mean alignment |cos(fibre, x)| per set in ``bins`` bins of x at time ``t`` [s]."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    set_id, centre, e2e = fibre_geometry(read_fibres(vtk_file))
+    align = alignment(e2e)
+    edges = np.linspace(0.0, 0.3, bins + 1)
+    mid = 0.5 * (edges[:-1] + edges[1:])
+    fig, ax = plt.subplots(figsize=(8, 4.5), dpi=100, layout="constrained")
+    ax.axvspan(*CONTRACTION, color="0.9", label="contraction")
+    colours = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+    for k, name in enumerate(names):
+        s = set_id == k
+        which = np.digitize(centre[s, 0], edges) - 1
+        mean = [
+            float(np.mean(align[s][which == b])) if np.any(which == b) else np.nan
+            for b in range(bins)
+        ]
+        ax.plot(mid, mean, "o-", color=colours[k % len(colours)], label=f"{name} ({s.sum()})")
+    ax.axhline(0.5, color="0.5", ls=":", lw=1, label="random in 3D (mean 0.5)")
+    ax.set_xlim(0.0, 0.3)
+    ax.set_ylim(0.0, 1.0)
+    ax.set_xlabel("x, centre of the fibre [m]")
+    ax.set_ylabel("mean |cos(end-to-end, x)| [-]")
+    ax.set_title(f"fibre alignment with the duct axis, t = {t:g} s")
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize="small")
+    path = out / "alignment.png"
+    fig.savefig(path)
+    plt.close(fig)
+    return path
+
+
+_LOG_LINE = re.compile(r"^fiberCloud: fibres (\d+) \(removed (\d+), escaped (\d+)")
+
+
+def plot_counts(log: Path, out: Path) -> Path | None:
+    """Plot the fibres in the duct and the escaped ones against time from the solver log."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    if not log.is_file():
+        return None
+    t_now = 0.0
+    rows = []
+    for line in log.read_text(errors="replace").splitlines():
+        if line.startswith("Time = "):
+            t_now = float(line.split()[2])
+        m = _LOG_LINE.match(line)
+        if m:
+            rows.append((t_now, *(int(g) for g in m.groups())))
+    if not rows:
+        return None
+    a = np.array(rows, dtype=float)
+    fig, ax = plt.subplots(figsize=(8, 4.5), dpi=100, layout="constrained")
+    ax.plot(a[:, 0], a[:, 1], label="in the duct")
+    ax.plot(a[:, 0], a[:, 3], label="escaped through the outlet")
+    ax.plot(a[:, 0], a[:, 2], label="removed")
+    ax.set_xlabel("time [s]")
+    ax.set_ylabel("fibres")
+    ax.set_title(f"{log.parent.name}: fibre count ({log.name})")
+    ax.grid(True, alpha=0.3)
+    ax.legend()
+    path = out / "fibres.png"
+    fig.savefig(path)
+    plt.close(fig)
+    return path
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Write every picture of the case; print their paths."""
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("case", nargs="?", default=str(Path(__file__).resolve().parent))
+    parser.add_argument("--times", nargs="*", type=float, help="times [s] (default: all)")
+    parser.add_argument("--log", default=None, help="solver log (default: CASE/log.<application>)")
+    args = parser.parse_args(argv)
+    case = Path(args.case).resolve()
+    out = case / "images"
+    out.mkdir(exist_ok=True)
+    names = set_names(case)
+    series = fibre_series(case)
+    if args.times:
+        series = [min(series, key=lambda s: abs(s[0] - t)) for t in args.times]
+    speed_max = max(flow_slice(case, t)[2] for t, _ in series[-1:])
+    for t, f in series:
+        for p in render_time(case, t, f, names, speed_max=speed_max, out=out):
+            print(p)
+    print(plot_alignment(*series[-1], names, out))
+    log = Path(args.log) if args.log else None
+    if log is None:
+        logs = sorted(case.glob("log.*Foam"))
+        log = logs[0] if logs else case / "log.pimpleFoam"
+    counts = plot_counts(log, out)
+    if counts is not None:
+        print(counts)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -26,10 +26,15 @@ Cases: the cavity tutorial (a developed solved flow) at np 2, 3, 4; a frozen
 interpolated flow (the same developed cavity flow) with an elastic set
 (solver direct, scheme projected) and a pinned set; the imposedShear box with
 a linear flow, fibres sticking at a wall; the box with an outlet and removing
-walls (fibres escape and are removed, so the global counters are tested);
-restarts with another number of processors in both directions. The VTK output
-of a parallel run (``.pvtp`` per time, pieces per processor) reads with
-pyvista as one polyline per fibre.
+or rebounding walls (fibres escape and are removed or rebound across the cuts,
+so the global counters are tested); restarts with another number of processors
+in both directions. The VTK output of a parallel run (``.pvtp`` per time, pieces
+per processor) reads with pyvista as one polyline per fibre, and each
+processor's written segments are decomposePar's split of the serial state.
+With the tutorials' ascii output at 6 digits, ``reconstructFiberCloud`` (after
+``reconstructPar``) writes the serial run's files byte for byte, and a restart
+through ``decomposeFiberCloud`` (after ``decomposePar``) is exact (a linear
+flow: reference the serial run's files).
 """
 
 from __future__ import annotations
@@ -571,7 +576,7 @@ def test_linear_shear_equals_serial(
 
 
 #: u = (0.3, -0.2, 0) + (2 y, 0, 0): the leaving set leaves through the outlet
-#: (x = 0.1), the falling set reaches the wall y = 0 (removed)
+#: (x = 0.1), the falling set reaches the wall y = 0 (removed or rebound)
 OPEN_SETS = (
     fiber_set(
         "leaving", "shape straight; direction (0 1 0);",
@@ -579,7 +584,7 @@ OPEN_SETS = (
     )
     + fiber_set(
         "falling", "shape straight; direction (1 0 0);",
-        "type box; count 4; min (0.045 0.008 0.045); max (0.055 0.012 0.045); seed 6;",
+        "type box; count 4; min (0.032 0.006 0.045); max (0.042 0.01 0.045); seed 6;",
     )
     + fiber_set(
         "staying", "shape zigzag; direction (1 1 0); normal (0 0 1); angle 90;",
@@ -588,34 +593,53 @@ OPEN_SETS = (
 )
 
 
-@pytest.fixture(scope="module")
+@pytest.fixture(scope="module", params=["remove", "rebound"])
 def open_box(
-    tmp_path_factory: pytest.TempPathFactory, foam_env: dict[str, str]
-) -> tuple[Path, tuple[Path, str]]:
-    root = tmp_path_factory.mktemp("open")
+    request: pytest.FixtureRequest,
+    tmp_path_factory: pytest.TempPathFactory,
+    foam_env: dict[str, str],
+) -> tuple[Path, tuple[Path, str], str]:
+    """The box with an outlet, walls removing or rebounding fibres; its serial run."""
+    interaction = str(request.param)
+    root = tmp_path_factory.mktemp(f"open_{interaction}")
     template = _box(root / "template", foam_env, outlet=True)
     write_cloud_properties(
         template, flow="type linear; U0 (0.3 -0.2 0); G (0 2 0 0 0 0 0 0 0);",
-        sets=OPEN_SETS, extra="wallInteraction remove;",
+        sets=OPEN_SETS, extra=f"wallInteraction {interaction};",
     )
-    return template, _run_serial(template, root / "serial", foam_env)
+    return template, _run_serial(template, root / "serial", foam_env), interaction
 
 
 @pytest.mark.parametrize("decomposition", [SIMPLE2, SIMPLE4], ids=["np2", "np4"])
-def test_escape_and_removal_counted_globally(
-    open_box: tuple[Path, tuple[Path, str]],
+def test_walls_and_outlet_counted_globally(
+    open_box: tuple[Path, tuple[Path, str], str],
     tmp_path: Path,
     foam_env: dict[str, str],
     decomposition: tuple[int, str, int, int],
 ) -> None:
-    template, serial = open_box
-    end = read_state(serial[0], written_times(serial[0])[-1])
-    # the serial reference has escaped and removed fibres, and fibres left
-    assert end["leaving"].n_escaped > 0 and end["falling"].n_removed > 0, (
-        end["leaving"].n_escaped, end["falling"].n_removed)
+    """Fibres escape through the outlet and reach the wall y = 0 (removed, or rebound
+    and kept against the wall: the wall's normal comes from the processor where the
+    segment left), some of them across the cuts."""
+    template, serial, interaction = open_box
+    times = written_times(serial[0])
+    end = read_state(serial[0], times[-1])
+    # the serial reference: escaped fibres, and fibres removed at or kept against the wall
+    assert end["leaving"].n_escaped > 0, end["leaving"].n_escaped
+    falling = end["falling"]
+    if interaction == "remove":
+        assert falling.n_removed > 0, falling.n_removed
+    else:
+        assert falling.n_removed == 0 and falling.n_fibers == 4
+        # they started 6 to 10 mm above the wall moving towards it at 0.2 m/s: without
+        # the wall they would have left by 0.05 s (with remove, every one is removed);
+        # kept near it (about x = 0.05, across the cut), all present
+        lowest = falling.centre[..., 1].min(axis=1)
+        assert np.all(lowest < 5e-3), lowest
     assert end["staying"].n_fibers == 4
     par = _run_parallel(template, tmp_path / "par", foam_env, decomposition)
-    _check_parallel(serial, par, f"open np {decomposition[0]}", vtk=False, bitwise=True)
+    _check_parallel(
+        serial, par, f"open {interaction} np {decomposition[0]}", vtk=False, bitwise=True
+    )
 
 
 # --------------------------------------------------------------------------- #

@@ -12,6 +12,7 @@ License
 #include "wallPolyPatch.H"
 #include "boundBox.H"
 #include "dictionaryChecks.H"
+#include "fiberCloudKinematicView.H"
 
 #include <algorithm>
 #include <cfenv>
@@ -239,6 +240,25 @@ void Foam::fiberCloud::read(const dictionary& dict)
     // The sub-step cap and the warnings on the fibre time step, once
     settings_->checkStart(runTime.deltaTValue(), sets_);
 
+    // Continuous injection, for the sets that select it
+    injectors_.setSize(sets_.size());
+    nInjectedStep_ = labelList(sets_.size(), 0);
+    forAll(sets_, si)
+    {
+        if (sets_[si].injection().active)
+        {
+            injectors_.set
+            (
+                si,
+                new fiberInjector
+                (
+                    mesh_, sets_[si],
+                    setDictionary(dict, sets_[si].name())
+                )
+            );
+        }
+    }
+
     if (restart)
     {
         readState(runTime.timeName());
@@ -400,10 +420,9 @@ bool Foam::fiberCloud::stepSet
     const label nSeg = s.r().size();
     foamfiber::FiberStepper& stepper = s.stepper();
     const polyBoundaryMesh& patches = mesh_.boundaryMesh();
-    if (label(flowBuf_.size()) < nSeg)
+    if (label(rOld_.size()) < nSeg)
     {
-        // Fibres that migrated here (parallel runs): room for them
-        flowBuf_.resize(nSeg);
+        // Fibres that migrated here or were injected: room for them
         rOld_.resize(nSeg);
         zOld_.resize(nSeg);
         if (anyFrames_)
@@ -858,7 +877,10 @@ Foam::fiberCloud::fiberCloud
     procsPrev_(),
     hintsPrev_(),
     nSampled_(0),
-    nRemote_(0)
+    nRemote_(0),
+    injectors_(),
+    nInjectedStep_(),
+    kinematicView_()
 {
     IOobject io
     (
@@ -885,6 +907,21 @@ Foam::fiberCloud::fiberCloud
         Info<< "    " << io.name() << ": inactive, flow only" << nl << endl;
         return;
     }
+
+    // OpenFOAM's cloud function objects (cloudInfo) find the cloud as a
+    // kinematicCloud under its name
+    kinematicView_.reset
+    (
+        new fiberCloudKinematicView
+        (
+            IOobject
+            (
+                name_, mesh_.time().timeName(), mesh_, IOobject::NO_READ,
+                IOobject::NO_WRITE, true
+            ),
+            *this
+        )
+    );
 
     Info<< "    " << returnReduce(nFibers(), sumOp<label>()) << " fibres in "
         << sets_.size() << " sets:";
@@ -942,6 +979,12 @@ void Foam::fiberCloud::evolve()
     {
         sortFibers(false);
         stepsSinceSort_ = 0;
+    }
+
+    // The fibres entering over this flow step (sets with injection)
+    if (injectors_.size())
+    {
+        inject();
     }
 
     const scalar flowDt = mesh_.time().deltaTValue();
@@ -1062,6 +1105,30 @@ void Foam::fiberCloud::evolve()
                 << " %, received " << kB << " kB";
         }
         Info<< endl;
+        bool anyInjection = false;
+        forAll(injectors_, si)
+        {
+            anyInjection = anyInjection || injectors_.set(si);
+        }
+        if (anyInjection)
+        {
+            // Per set: fibres in the domain, injected (this step, in all),
+            // escaped through outlets, removed at walls (global)
+            Info<< name_ << ": per set:";
+            for (const fiberSet& s : sets_)
+            {
+                const label si = s.index();
+                Info<< ' ' << s.name() << " (fibres "
+                    << returnReduce(s.nFibers(), sumOp<label>())
+                    << ", injected " << nInjectedStep_[si] << " now, "
+                    << s.injection().count(mesh_.time().value())
+                    << " in all, escaped "
+                    << returnReduce(s.nEscaped(), sumOp<label>())
+                    << ", removed "
+                    << returnReduce(s.nRemoved(), sumOp<label>()) << ")";
+            }
+            Info<< endl;
+        }
     }
 }
 

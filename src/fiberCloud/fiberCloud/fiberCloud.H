@@ -145,6 +145,7 @@ SourceFiles
 #include "carrierFlow.H"
 #include "fiberCloudSettings.H"
 #include "fiberExchange.H"
+#include "fiberInjector.H"
 
 // * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * //
 
@@ -301,6 +302,16 @@ private:
         label nSampled_;
         label nRemote_;
 
+        //- Per set: its continuous injection (null without)
+        PtrList<fiberInjector> injectors_;
+
+        //- Fibres injected in the last evolve(), per set (global)
+        labelList nInjectedStep_;
+
+        //- The kinematicCloud view of the cloud for OpenFOAM's cloud
+        //  function objects (cloudInfo), registered under the cloud's name
+        autoPtr<regIOobject> kinematicView_;
+
 
     // Private Member Functions
 
@@ -340,10 +351,16 @@ private:
             const vector& n
         );
 
-        //- The flow at every segment centre of s into flowBuf_; in a
-        //  parallel run the segments in another processor's part are
-        //  sampled there (collective)
-        void sampleSet(fiberSet& s);
+        //- The flow at every segment centre of s (of the fibres from
+        //  firstFiber on) into flowBuf_; in a parallel run the segments in
+        //  another processor's part are sampled there (collective)
+        void sampleSet(fiberSet& s, const label firstFiber = 0);
+
+        //- The fibres injected over the flow step just solved, each set's
+        //  count(t) - count(t - deltaT) (fiberInjector): created alike on
+        //  every processor, kept by the owner of segment 0, located, at
+        //  the fluid velocity (collective)
+        void inject();
 
         //- Parallel start: locate every segment of s, segment 0 from its
         //  cell (claimed, or nearCell), segment i from segment i-1's cell,
@@ -352,7 +369,8 @@ private:
         (
             fiberSet& s,
             const dictionary& setsDict,
-            const std::function<label(const point&)>& nearCell
+            const std::function<label(const point&)>& nearCell,
+            const label firstFiber = 0
         );
 
         //- Parallel step: locate every segment of the free fibres of s
@@ -447,6 +465,12 @@ public:
         label nSets() const
         {
             return sets_.size();
+        }
+
+        //- The fibre sets (this processor's fibres)
+        const PtrList<fiberSet>& sets() const
+        {
+            return sets_;
         }
 
         //- The dictionary of fibre set setName in the cloud dictionary

@@ -20,16 +20,25 @@ Description
 
 // * * * * * * * * * * * * * Private Member Functions  * * * * * * * * * * * //
 
-void Foam::fiberCloud::sampleSet(fiberSet& s)
+void Foam::fiberCloud::sampleSet(fiberSet& s, const label firstFiber)
 {
     const label nSeg = s.r().size();
+    const label k0 = firstFiber*s.nSegments();
+    if (label(flowBuf_.size()) < nSeg)
+    {
+        // Fibres that migrated here or were injected: room for them
+        flowBuf_.resize(nSeg);
+    }
     if (!exchange_.valid())
     {
-        flow_->sample
-        (
-            nSeg, s.r().data(), s.cells().data(), s.hints().data(),
-            flowBuf_.data()
-        );
+        if (nSeg > k0)
+        {
+            flow_->sample
+            (
+                nSeg - k0, &s.r()[k0], &s.cells()[k0], &s.hints()[k0],
+                &flowBuf_[k0]
+            );
+        }
         return;
     }
 
@@ -38,7 +47,7 @@ void Foam::fiberCloud::sampleSet(fiberSet& s)
     const label me = Pstream::myProcNo();
     const labelList& procs = s.procs();
     DynamicList<label> remote;
-    for (label k = 0; k < nSeg; /* below */)
+    for (label k = k0; k < nSeg; /* below */)
     {
         label e = k;
         while (e < nSeg && procs[e] == me)
@@ -120,7 +129,7 @@ void Foam::fiberCloud::sampleSet(fiberSet& s)
             fl.E(a/3, a%3) = vj[6 + a];
         }
     }
-    nSampled_ += nSeg;
+    nSampled_ += nSeg - k0;
     nRemote_ += remote.size();
 }
 
@@ -129,7 +138,8 @@ void Foam::fiberCloud::locateStartParallel
 (
     fiberSet& s,
     const dictionary& setsDict,
-    const std::function<label(const point&)>& nearCell
+    const std::function<label(const point&)>& nearCell,
+    const label firstFiber
 )
 {
     const label me = Pstream::myProcNo();
@@ -147,7 +157,7 @@ void Foam::fiberCloud::locateStartParallel
     {
         DynamicList<point> qp;
         DynamicList<label> qFace, qProc, qCell, qk;
-        for (label f = 0; f < nF; ++f)
+        for (label f = firstFiber; f < nF; ++f)
         {
             const label k = f*N + i;
             const foamfiber::Vec3& r = s.r()[k];
@@ -354,6 +364,116 @@ void Foam::fiberCloud::locateSetParallel(fiberSet& s)
         }
         keepAtWall(s, f, g*N, outNormal[g]);
         ++f;
+    }
+}
+
+
+void Foam::fiberCloud::inject()
+{
+    const Time& runTime = mesh_.time();
+    const scalar t1 = runTime.value();
+    const scalar t0 = t1 - runTime.deltaTValue();
+    const dictionary& setsDict = dictPtr_->subDict("fiberSets");
+    const label me = Pstream::myProcNo();
+    nInjectedStep_ = labelList(sets_.size(), 0);
+    forAll(sets_, si)
+    {
+        if (!injectors_.set(si))
+        {
+            continue;
+        }
+        fiberSet& s = sets_[si];
+        const fiberInjector& inj = injectors_[si];
+        const label n0 = s.injection().count(t0);
+        const label n1 = s.injection().count(t1);
+        if (n1 <= n0)
+        {
+            continue;   // the same on every processor (a function of time)
+        }
+        const label N = s.nSegments();
+        const label f0 = s.nFibers();
+        const label id0 = s.nextId();
+
+        // Every processor draws every new fibre; the owner of segment 0
+        // keeps it (fiberExchange::claim; in serial all are kept)
+        std::vector<std::vector<foamfiber::Vec3>> R(n1 - n0), Z(n1 - n0);
+        List<point> p0(n1 - n0);
+        for (label k = n0; k < n1; ++k)
+        {
+            inj.fiber(k, R[k - n0], Z[k - n0]);
+            const foamfiber::Vec3& r = R[k - n0][0];
+            p0[k - n0] = point(r(0), r(1), r(2));
+        }
+        labelList owner(p0.size(), me), cell0(p0.size(), -1);
+        if (exchange_.valid())
+        {
+            owner = exchange_->claim(p0, cell0);
+        }
+        forAll(p0, j)
+        {
+            if (owner[j] < 0)
+            {
+                FatalIOErrorInFunction(setsDict)
+                    << "Fibre set " << s.name() << ": injected fibre "
+                    << id0 + j << " has segment 0 outside the mesh, at "
+                    << p0[j] << " (patch " << s.injection().patch << ")"
+                    << nl << "    The domain next to the patch must hold a"
+                    << " sphere of the fibre's bounding radius "
+                    << s.shapeRadius() << " m" << nl << exit(FatalIOError);
+            }
+            if (owner[j] == me)
+            {
+                s.appendInjected(R[j], Z[j], id0 + j);
+                s.cells()[(s.nFibers() - 1)*N] = cell0[j];
+            }
+        }
+        s.advanceNextId(n1 - n0);
+        nInjectedStep_[si] = n1 - n0;
+
+        // Located as at a start (segment i from segment i-1's cell)
+        if (exchange_.valid())
+        {
+            locateStartParallel
+            (
+                s, setsDict, [](const point&) { return label(-1); }, f0
+            );
+        }
+        else
+        {
+            for (label f = f0; f < s.nFibers(); ++f)
+            {
+                for (label i = 0; i < N; ++i)
+                {
+                    const label k = f*N + i;
+                    const foamfiber::Vec3& r = s.r()[k];
+                    const point p(r(0), r(1), r(2));
+                    label exitFace = -1;
+                    const label c =
+                        locate(p, i == 0 ? label(-1) : s.cells()[k - 1], exitFace);
+                    if (c < 0)
+                    {
+                        FatalIOErrorInFunction(setsDict)
+                            << "Fibre set " << s.name() << ": segment " << i
+                            << " of injected fibre " << s.fiberIds()[f]
+                            << " is outside the mesh, at " << p << nl
+                            << "    The domain next to patch "
+                            << s.injection().patch << " must hold a sphere"
+                            << " of the fibre's bounding radius "
+                            << s.shapeRadius() << " m" << nl
+                            << exit(FatalIOError);
+                    }
+                    s.cells()[k] = c;
+                }
+            }
+        }
+
+        // At the fluid velocity
+        sampleSet(s, f0);
+        for (std::size_t k = f0*N; k < s.r().size(); ++k)
+        {
+            s.v()[k] = flowBuf_[k].u;
+            s.w()[k] = flowBuf_[k].Omega;
+        }
     }
 }
 

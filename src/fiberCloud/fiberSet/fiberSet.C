@@ -439,6 +439,119 @@ void Foam::fiberSet::reserveFibers(const label nF)
 }
 
 
+const Foam::Enum<Foam::fiberSet::injectionOrientation>
+Foam::fiberSet::injectionOrientationNames
+({
+    { injectionOrientation::random, "random" },
+    { injectionOrientation::fixed, "fixed" },
+    { injectionOrientation::normal, "normal" },
+});
+
+
+void Foam::fiberSet::readInjection(const dictionary& dict)
+{
+    const dictionary* ip = dict.findDict("injection");
+    if (!ip)
+    {
+        if (dict.found("injection"))
+        {
+            FatalIOErrorInFunction(dict)
+                << "Entry 'fiberSets." << name_ << ".injection' must be a"
+                << " sub-dictionary { type none|patch; ... }" << nl
+                << exit(FatalIOError);
+        }
+        return;
+    }
+    const dictionary& id = *ip;
+    const word type =
+        fiberInput::readChoice(id, "type", wordList({"none", "patch"}));
+    if (type == "none")
+    {
+        fiberInput::checkKeywords(id, wordList({"type"}));
+        return;
+    }
+    fiberInput::checkKeywords
+    (
+        id,
+        wordList
+        ({
+            "type", "patch", "rate", "start", "end", "orientation", "seed"
+        })
+    );
+    if (fiberInput::readChoice
+        (
+            dict, "shape", wordList({"straight", "zigzag", "file"})
+        ) == "file")
+    {
+        FatalIOErrorInFunction(dict)
+            << "Fibre set " << name_ << ": injection needs shape straight or"
+            << " zigzag (the shape of every injected fibre); shape file gives"
+            << " absolute centres" << nl << exit(FatalIOError);
+    }
+    injection_.active = true;
+    injection_.patch = fiberInput::get<word>(id, "patch");
+    injection_.rate = fiberInput::readPositive(id, "rate");
+    injection_.start = fiberInput::getOrDefault<scalar>(id, "start", 0);
+    injection_.end = fiberInput::getOrDefault<scalar>(id, "end", GREAT);
+    if (!(injection_.end > injection_.start))
+    {
+        FatalIOErrorInEntry(id, "end")
+            << "Entry 'fiberSets." << name_ << ".injection.end' = "
+            << injection_.end << " s must be after start = "
+            << injection_.start << " s" << nl << exit(FatalIOError);
+    }
+    injection_.orientation = fiberInput::readEnum
+    (
+        id, "orientation", injectionOrientationNames,
+        injectionOrientation::random
+    );
+    injection_.seed = fiberInput::getOrDefault<label>(id, "seed", 1);
+}
+
+
+Foam::label Foam::fiberSet::injectionSpec::count(const scalar t) const
+{
+    if (!active || !(t > start))
+    {
+        return 0;
+    }
+    // A small tolerance: the same count for a time read back at a restart
+    // (a round-off away from the time of the uninterrupted run)
+    return label(std::floor(rate*(min(t, end) - start)*(1 + 1e-12) + 1e-9));
+}
+
+
+void Foam::fiberSet::appendInjected
+(
+    const std::vector<foamfiber::Vec3>& r,
+    const std::vector<foamfiber::Vec3>& z,
+    const label id
+)
+{
+    const label f = nFibers();
+    const std::size_t ns = std::size_t(f + 1)*N_;
+    appendFiber(r, z, std::vector<foamfiber::Vec3>());
+    --nextId_;  // appendFiber took the next id: the cloud gives it
+    fiberIds_[f] = id;
+    cells_.setSize(ns, -1);
+    if (Pstream::parRun())
+    {
+        procs_.setSize(ns, Pstream::myProcNo());
+    }
+    hints_.resize(ns);
+    Re_.resize(ns, 0);
+    Xend_.resize(ns, foamfiber::Vec3::Zero());
+    if (hasFrames())
+    {
+        Ymom_.resize(ns, foamfiber::Vec3::Zero());
+    }
+    if (pinned())
+    {
+        anchor_.push_back(foamfiber::Vec3::Zero());
+    }
+}
+
+
 void Foam::fiberSet::appendFiber
 (
     const std::vector<foamfiber::Vec3>& r,
@@ -482,7 +595,12 @@ void Foam::fiberSet::appendFiber
 }
 
 
-void Foam::fiberSet::createFibers(const dictionary& dict, const Time& runTime)
+void Foam::fiberSet::createFibers
+(
+    const dictionary& dict,
+    const Time& runTime,
+    const bool shapeOnly
+)
 {
     using foamfiber::Vec3;
 
@@ -715,6 +833,26 @@ void Foam::fiberSet::createFibers(const dictionary& dict, const Time& runTime)
     }
     qc /= mTot;
 
+    if (injection_.active)
+    {
+        // The shape about its centre of mass, for the injected fibres
+        shapeQ_.resize(N_);
+        shapeZ_ = axes;
+        shapeRadius_ = 0;
+        for (label i = 0; i < N_; ++i)
+        {
+            shapeQ_[i] = q[i] - qc;
+            shapeRadius_ = max
+            (
+                shapeRadius_, scalar(shapeQ_[i].norm() + params_[i].l/2)
+            );
+        }
+        if (shapeOnly || !dict.found("placement"))
+        {
+            return;     // a restart, or no fibre at the start
+        }
+    }
+
     // Centres of mass of the fibres
     const dictionary& pl = dict.subDict("placement");
     const word type = fiberInput::readChoice
@@ -792,6 +930,10 @@ Foam::fiberSet::fiberSet
     initialVelocityFluid_(false),
     joints_(),
     equilibrium_(equilibriumType::straight),
+    injection_(),
+    shapeQ_(),
+    shapeZ_(),
+    shapeRadius_(0),
     theta0Set_(),
     nRemoved_(0),
     nEscaped_(0),
@@ -805,9 +947,11 @@ Foam::fiberSet::fiberSet
             "segments", "d", "l", "rho", "shape", "direction", "angle",
             "normal", "file", "placement", "initialVelocity", "forces", "cD",
             "externalForce", "rotationalInertia", "solver", "tikhonovAlpha",
-            "scheme", "elasticJoints", "externalTorque", "startEnd"
+            "scheme", "elasticJoints", "externalTorque", "startEnd",
+            "injection"
         })
     );
+    readInjection(dict);
 
     if (N_ < 1)
     {
@@ -910,9 +1054,10 @@ Foam::fiberSet::fiberSet
         }
     }
 
-    if (!restart)
+    if (!restart || injection_.active)
     {
-        createFibers(dict, runTime);
+        // At a restart only the shape of the injected fibres
+        createFibers(dict, runTime, restart);
     }
     cells_.setSize(r_.size(), -1);
     procs_.setSize(Pstream::parRun() ? r_.size() : 0, Pstream::myProcNo());

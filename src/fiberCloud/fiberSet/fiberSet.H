@@ -112,6 +112,7 @@ SourceFiles
 #define fiberSet_H
 
 #include "dictionary.H"
+#include "Enum.H"
 #include "labelList.H"
 #include "DynamicList.H"
 #include "scalarList.H"
@@ -140,6 +141,35 @@ public:
         straight,   //!< theta0_j = 0
         initial,    //!< the joint rotations of each fibre's initial shape
         curvature   //!< theta0_j = l_joint,j (kappa_x, kappa_y, tau)
+    };
+
+    //- Orientation of an injected fibre (injection.orientation)
+    enum class injectionOrientation
+    {
+        random,     //!< uniformly random rotation of the shape
+        fixed,      //!< the shape as given (direction, normal)
+        normal      //!< direction along the patch normal, into the domain
+    };
+
+    static const Enum<injectionOrientation> injectionOrientationNames;
+
+    //- Continuous injection through a patch (sub-dictionary injection;
+    //  type none or absent: inactive). The mesh part (the patch) is the
+    //  cloud's (fiberInjector)
+    struct injectionSpec
+    {
+        bool active = false;
+        word patch;
+        scalar rate = 0;        //!< fibres per second
+        scalar start = 0;       //!< [s]
+        scalar end = GREAT;     //!< [s]
+        injectionOrientation orientation = injectionOrientation::random;
+        label seed = 1;
+
+        //- Fibres injected from start to time t: floor(rate (min(t, end)
+        //  - start)), 0 before start (a function of the time only, so a
+        //  restart continues the count)
+        label count(const scalar t) const;
     };
 
     //- Status of a fibre
@@ -190,6 +220,16 @@ private:
 
         //- Equilibrium rotations (section 9.2)
         equilibriumType equilibrium_;
+
+        //- Continuous injection (inactive unless selected)
+        injectionSpec injection_;
+
+        //- With injection: the shape's centres relative to its centre of
+        //  mass and its axes (N), and the radius of the sphere about the
+        //  centre of mass that holds the fibre [m]; else empty
+        std::vector<foamfiber::Vec3> shapeQ_;
+        std::vector<foamfiber::Vec3> shapeZ_;
+        scalar shapeRadius_;
 
         //- equilibrium curvature: theta0_j = l_joint,j (kappa_x, kappa_y,
         //  tau), l_joint,j = (l_{j-1} + l_j)/2, at j-1 (N-1); else empty
@@ -264,6 +304,9 @@ private:
         //- Build the options of the core from the dictionary
         void readOptions(const dictionary& dict, const vector& g);
 
+        //- Read the sub-dictionary injection (every mesh-free rule)
+        void readInjection(const dictionary& dict);
+
         //- Read the sub-dictionary elasticJoints (and check it is given
         //  exactly when the term is selected); curvature rotations after
         //  the segment lengths are known
@@ -278,8 +321,14 @@ private:
             foamfiber::Vec3* theta
         ) const;
 
-        //- Build the initial fibres from shape and placement
-        void createFibers(const dictionary& dict, const Time& runTime);
+        //- Build the initial fibres from shape and placement (shapeOnly:
+        //  only the shape of the injected fibres, at a restart)
+        void createFibers
+        (
+            const dictionary& dict,
+            const Time& runTime,
+            const bool shapeOnly
+        );
 
         //- Room for nF fibres in the per-segment and per-fibre arrays
         //  (placement: one allocation each, not a doubling per append)
@@ -341,6 +390,21 @@ public:
 
             //- Whether a selected term needs Omega or E of the flow
             bool needsGradient() const;
+
+            //- Continuous injection of the set
+            const injectionSpec& injection() const { return injection_; }
+
+            //- With injection: the shape about its centre of mass (centres,
+            //  axes) and its bounding radius
+            const std::vector<foamfiber::Vec3>& shapeCentres() const
+            {
+                return shapeQ_;
+            }
+            const std::vector<foamfiber::Vec3>& shapeAxes() const
+            {
+                return shapeZ_;
+            }
+            scalar shapeRadius() const { return shapeRadius_; }
 
             //- Largest fibre time step at which explicit elastic moments
             //  are stable, 2/omega_max of the highest joint mode (fiberSet.C,
@@ -469,6 +533,19 @@ public:
             //- Append a fibre from its record (packFiber); its tetrahedra
             //  and weights are not computed (face -1)
             void appendPacked(const labelUList& L, const scalarUList& S);
+
+            //- Append an injected fibre (centres, axes; frames parallel
+            //  transported) with the given id (the cloud numbers injected
+            //  fibres alike on every processor, then advanceNextId)
+            void appendInjected
+            (
+                const std::vector<foamfiber::Vec3>& r,
+                const std::vector<foamfiber::Vec3>& z,
+                const label id
+            );
+
+            //- The next n ids are taken (injected fibres)
+            void advanceNextId(const label n) { nextId_ += n; }
 
             //- Replace the state by one read at restart. With frames, y
             //  as read or, if empty, parallel-transported frames (9.1);

@@ -1,0 +1,101 @@
+/*---------------------------------------------------------------------------*\
+  foamfiber: flexible fibres in OpenFOAM flows
+-------------------------------------------------------------------------------
+License
+    GPL-3.0-or-later, as OpenFOAM.
+
+Class
+    Foam::fiberInjector
+
+Description
+    Continuous injection of the fibres of one set through a patch (the
+    set's sub-dictionary injection, fiberSet::injectionSpec): fibre k of the
+    injection (k = 0, 1, ...; the set injects floor(rate (t - start)) fibres
+    by time t) is drawn from a random generator seeded with (seed, k) only:
+      - a point p on the patch, uniform over its area (a face triangle
+        chosen by area, then a uniform point in it);
+      - an orientation R: random (uniform over rotations), fixed (the
+        set's shape as given) or normal (the minimal rotation of the
+        shape's end-to-end direction onto the inward unit normal n of the
+        face);
+      - the centre of mass c = p + R_f n, R_f the radius of the sphere about
+        the centre of mass that holds the fibre (fiberSet::shapeRadius), so
+        that the fibre lies inside the domain whatever its orientation;
+      - segment centres r_i = c + R q_i and axes z_i = R z0_i from the
+        set's shape about its centre of mass (q_i, z0_i).
+    The patch's triangles are gathered on every processor and ordered by
+    their geometry, so that fibre k is the same fibre in serial and in any
+    decomposition, and after a restart.
+
+SourceFiles
+    fiberInjector.C
+
+\*---------------------------------------------------------------------------*/
+
+#ifndef fiberInjector_H
+#define fiberInjector_H
+
+#include "polyMesh.H"
+#include "fiberSet.H"
+#include "scalarField.H"
+
+// * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * //
+
+namespace Foam
+{
+
+/*---------------------------------------------------------------------------*\
+                        Class fiberInjector Declaration
+\*---------------------------------------------------------------------------*/
+
+class fiberInjector
+{
+    // Private Data
+
+        //- The set (its injection entries and shape)
+        const fiberSet& set_;
+
+        //- Triangles of the patch, every processor's, in geometric order:
+        //  corners and the inward unit normal of their face
+        List<point> a_, b_, c_;
+        List<vector> normal_;
+
+        //- Cumulative triangle areas, normalised to end at 1
+        scalarField cumArea_;
+
+
+public:
+
+    // Constructors
+
+        //- From the mesh and the set; FatalIOError naming the entry when
+        //  the patch is not a patch of the mesh (collective)
+        fiberInjector
+        (
+            const polyMesh& mesh,
+            const fiberSet& set,
+            const dictionary& setDict
+        );
+
+
+    // Member Functions
+
+        //- Fibre k of the injection: segment centres r and axes z (N each)
+        void fiber
+        (
+            const label k,
+            std::vector<foamfiber::Vec3>& r,
+            std::vector<foamfiber::Vec3>& z
+        ) const;
+};
+
+
+// * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * //
+
+} // End namespace Foam
+
+// * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * //
+
+#endif
+
+// ************************************************************************* //

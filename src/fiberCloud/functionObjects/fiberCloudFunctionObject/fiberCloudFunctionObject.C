@@ -1,0 +1,148 @@
+/*---------------------------------------------------------------------------*\
+  foamfiber: flexible fibres in OpenFOAM flows
+-------------------------------------------------------------------------------
+License
+    GPL-3.0-or-later, as OpenFOAM.
+
+\*---------------------------------------------------------------------------*/
+
+#include "fiberCloudFunctionObject.H"
+#include "addToRunTimeSelectionTable.H"
+#include "IOdictionary.H"
+#include "volFields.H"
+
+// * * * * * * * * * * * * * * Static Data Members * * * * * * * * * * * * * //
+
+namespace Foam
+{
+namespace functionObjects
+{
+    defineTypeNameAndDebug(fiberCloudFunctionObject, 0);
+
+    addToRunTimeSelectionTable
+    (
+        functionObject,
+        fiberCloudFunctionObject,
+        dictionary
+    );
+}
+}
+
+
+// * * * * * * * * * * * * * Private Member Functions  * * * * * * * * * * * //
+
+Foam::dimensionedScalar
+Foam::functionObjects::fiberCloudFunctionObject::readNu() const
+{
+    // The solver's transportProperties: icoFoam's IOdictionary, or the
+    // singlePhaseTransportModel of pimpleFoam, pisoFoam, simpleFoam (an
+    // IOdictionary too); read from constant/ if nothing registered it
+    autoPtr<IOdictionary> own;
+    const IOdictionary* tp =
+        mesh_.foundObject<IOdictionary>("transportProperties")
+      ? &mesh_.lookupObject<IOdictionary>("transportProperties")
+      : nullptr;
+    if (!tp)
+    {
+        own.reset
+        (
+            new IOdictionary
+            (
+                IOobject
+                (
+                    "transportProperties", time_.constant(), mesh_,
+                    IOobject::MUST_READ, IOobject::NO_WRITE, false
+                )
+            )
+        );
+        tp = own.get();
+    }
+    const word model =
+        tp->lookupOrDefault<word>("transportModel", "Newtonian");
+    if (model != "Newtonian")
+    {
+        FatalIOErrorInFunction(*tp)
+            << "Function object " << name() << " (fiberCloud): transportModel "
+            << model << ": the fibre model needs a Newtonian fluid (one"
+            << " kinematic viscosity nu); valid: Newtonian" << nl
+            << exit(FatalIOError);
+    }
+    return dimensionedScalar("nu", dimViscosity, *tp);
+}
+
+
+// * * * * * * * * * * * * * * * * Constructors  * * * * * * * * * * * * * * //
+
+Foam::functionObjects::fiberCloudFunctionObject::fiberCloudFunctionObject
+(
+    const word& name,
+    const Time& runTime,
+    const dictionary& dict
+)
+:
+    fvMeshFunctionObject(name, runTime, dict),
+    cloud_()
+{
+    const word cloudName = dict.lookupOrDefault<word>("cloud", "fiberCloud");
+    const word UName = dict.lookupOrDefault<word>("U", "U");
+    if (!mesh_.foundObject<volVectorField>(UName))
+    {
+        FatalIOErrorInFunction(dict)
+            << "Function object " << name << " (fiberCloud): the solver has"
+            << " no velocity field " << UName << " (entry U)" << nl
+            << exit(FatalIOError);
+    }
+    const dictionary& ddtDict = mesh_.schemesDict().subDict("ddtSchemes");
+    word ddt;
+    if (ddtDict.found("default"))
+    {
+        ITstream& is = ddtDict.lookup("default");
+        if (is.size() && is[0].isWord())
+        {
+            ddt = is[0].wordToken();
+        }
+    }
+    if (ddt == "steadyState")
+    {
+        FatalIOErrorInFunction(dict)
+            << "Function object " << name << " (fiberCloud): the solver is"
+            << " steady (ddtSchemes default steadyState): the fibres would"
+            << " move by the pseudo time step through a flow that is not yet"
+            << " converged" << nl
+            << "    Converge the flow, then run the fibres through it with"
+            << " fiberIcoFoam and flow { type interpolated; frozen true; }"
+            << " (docs/function-object.md)" << nl << exit(FatalIOError);
+    }
+
+    Info<< "Function object " << name << ": constructing the fibre cloud "
+        << cloudName << endl;
+    cloud_.reset
+    (
+        new Foam::fiberCloud
+        (
+            cloudName, mesh_.lookupObject<volVectorField>(UName), readNu()
+        )
+    );
+}
+
+
+// * * * * * * * * * * * * * * * Member Functions  * * * * * * * * * * * * * //
+
+bool Foam::functionObjects::fiberCloudFunctionObject::execute()
+{
+    // The step just solved: time, deltaT and U of that step (Time::run()
+    // executes before the next increment), and written into its folder
+    // after the flow fields
+    cloud_->evolve();
+    cloud_->write();
+    return true;
+}
+
+
+bool Foam::functionObjects::fiberCloudFunctionObject::write()
+{
+    return true;
+}
+
+
+// ************************************************************************* //

@@ -54,28 +54,7 @@ int main(int argc, char *argv[])
     #include "createTime.H"
 
     const word cloudName = args.getOrDefault<word>("cloud", "fiberCloud");
-    const label nProcs = fileHandler().nProcs(args.path());
-    if (nProcs == 0)
-    {
-        FatalErrorInFunction
-            << "No processor* folders in " << args.path()
-            << ": not a decomposed case" << exit(FatalError);
-    }
-
-    PtrList<Time> databases(nProcs);
-    forAll(databases, proci)
-    {
-        databases.set
-        (
-            proci,
-            new Time
-            (
-                Time::controlDictName,
-                args.rootPath(),
-                args.caseName()/("processor" + Foam::name(proci))
-            )
-        );
-    }
+    #include "createProcessorTimes.H"
 
     const instantList times =
         timeSelector::select(databases[0].times(), args);

@@ -843,6 +843,28 @@ class appendedArrays
 
     std::size_t offset_ = 0;
 
+    //- One element of the arrays of a group: DataArray (a piece) or
+    //  PDataArray (parallel) entries
+    void section
+    (
+        std::ostream& out,
+        const char* tag,
+        const char* attr,
+        const int group,
+        const bool parallel
+    ) const
+    {
+        out << "<" << tag << attr << ">\n";
+        for (const array& x : arrays_)
+        {
+            if (x.group == group)
+            {
+                out << (parallel ? x.pxml : x.xml) << "\n";
+            }
+        }
+        out << "</" << tag << ">\n";
+    }
+
 public:
 
     enum { pointData, cellData, points, lines };
@@ -889,22 +911,10 @@ public:
             << "<Piece NumberOfPoints=\"" << nPoints << "\" NumberOfVerts=\"0\""
             << " NumberOfLines=\"" << nLines << "\" NumberOfStrips=\"0\""
             << " NumberOfPolys=\"0\">\n";
-        auto section = [&](const char* tag, const char* attr, const int group)
-        {
-            out << "<" << tag << attr << ">\n";
-            for (const array& x : arrays_)
-            {
-                if (x.group == group)
-                {
-                    out << x.xml << "\n";
-                }
-            }
-            out << "</" << tag << ">\n";
-        };
-        section("PointData", " Scalars=\"Re\" Vectors=\"U\"", pointData);
-        section("CellData", " Scalars=\"fiberId\"", cellData);
-        section("Points", "", points);
-        section("Lines", "", lines);
+        section(out, "PointData", " Scalars=\"Re\" Vectors=\"U\"", pointData, false);
+        section(out, "CellData", " Scalars=\"fiberId\"", cellData, false);
+        section(out, "Points", "", points, false);
+        section(out, "Lines", "", lines, false);
         out << "</Piece>\n</PolyData>\n<AppendedData encoding=\"raw\">\n_";
         for (const array& x : arrays_)
         {
@@ -925,21 +935,9 @@ public:
         out << "<?xml version=\"1.0\"?>\n"
             << "<VTKFile type=\"PPolyData\" version=\"1.0\">\n"
             << "<PPolyData GhostLevel=\"0\">\n";
-        auto section = [&](const char* tag, const char* attr, const int group)
-        {
-            out << "<" << tag << attr << ">\n";
-            for (const array& x : arrays_)
-            {
-                if (x.group == group)
-                {
-                    out << x.pxml << "\n";
-                }
-            }
-            out << "</" << tag << ">\n";
-        };
-        section("PPointData", " Scalars=\"Re\" Vectors=\"U\"", pointData);
-        section("PCellData", " Scalars=\"fiberId\"", cellData);
-        section("PPoints", "", points);
+        section(out, "PPointData", " Scalars=\"Re\" Vectors=\"U\"", pointData, true);
+        section(out, "PCellData", " Scalars=\"fiberId\"", cellData, true);
+        section(out, "PPoints", "", points, true);
         for (const std::string& p : pieces)
         {
             out << "<Piece Source=\"" << p << "\"/>\n";

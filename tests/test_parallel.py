@@ -121,7 +121,7 @@ def test_run_np_decomposes_runs_and_reconstructs(
 
     Reference: the serial run of the same case; the flow agrees to the linear
     solvers' tolerance (1e-6 residual), not to round-off (the parallel solvers
-    sum in another order). No fibres: the cloud does not run in parallel yet.
+    sum in another order). No fibres here (test_run_np_with_fibres has them).
     """
     import shutil
 
@@ -183,3 +183,65 @@ def test_regroup_refuses_a_missing_segment(serial: Path, foam_env: dict[str, str
     text = out.stdout + out.stderr
     assert "Fibre set 0, fibre 0: the decomposed state has the segments" in text
     assert "the state is damaged" in text
+
+
+def test_run_np_with_fibres_is_the_serial_run(tmp_path: Path, foam_env: dict[str, str]) -> None:
+    """``foamfiber run --np 2`` on the cavity tutorial with fibres, in a frozen flow.
+
+    Reference: the serial ``foamfiber run`` of the same case. The runner
+    decomposes (decomposePar), runs ``mpirun -np 2 fiberIcoFoam -parallel``,
+    reconstructs (reconstructPar, then reconstructFiberCloud): the fibre files of
+    every written time are then those of the serial run in the serial order with
+    17 digits, so ``read_results`` gives the serial arrays to round-off (1e-12
+    relative: cellPoint point values at processor points are sums in another
+    order) and the fibre ids and status exactly; a restart of the reconstructed
+    case at ``np`` 3 (decomposePar + decomposeFiberCloud by the runner) continues
+    the same trajectory.
+    """
+    from foamfiber._results import read_results, written_times
+    from foamfiber._run import run_case
+
+    from cloudcase import coarsen_cavity, copy_tutorial, set_control
+
+    serial = copy_tutorial("cavity", tmp_path / "s")
+    coarsen_cavity(serial, 20)
+    props = serial / "constant" / "fiberCloudProperties"
+    text = props.read_text()
+    frozen = text.replace("type        interpolated;", "type interpolated; frozen true;", 1)
+    props.write_text(frozen)
+    assert "frozen true" in props.read_text()
+    set_control(serial, endTime="0.4", writeInterval="0.1")
+    par = tmp_path / "p"
+    import shutil
+
+    shutil.copytree(serial, par)
+    run_case(serial, env=foam_env, progress=False)
+    run_case(par, env=foam_env, progress=False, np=2)
+    assert (par / "processor1").is_dir()
+    assert written_times(par) == written_times(serial)
+    a, b = read_results(serial), read_results(par)
+    for name in [s.name for s in a]:
+        sa, sb = a[name], b[name]
+        np.testing.assert_array_equal(sb.fiber_id, sa.fiber_id)
+        for field in ("centre", "axis", "velocity", "omega"):
+            x, y = getattr(sa, field), getattr(sb, field)
+            scale = np.abs(x).max()
+            assert np.abs(y - x).max() <= 1e-12 * scale, (name, field)
+    # The serial order with 17 digits: the files themselves
+    t = written_times(serial)[-1]
+    fid = "lagrangian/fiberCloud/fiberId"
+    assert (par / t / fid).read_bytes() == (serial / t / fid).read_bytes()
+
+    # Restart at np 3 from a middle time of the reconstructed case
+    set_control(par, startFrom="startTime", startTime="0.2", endTime="0.4")
+    (par / "system" / "decomposeParDict").write_text(
+        DECOMPOSE.format(n=3, method="simple", nx=3, ny=1)
+    )
+    for t in written_times(par):
+        if float(t) > 0.2:
+            shutil.rmtree(par / t)
+    run_case(par, env=foam_env, progress=False, np=3)
+    c = read_results(par)
+    for name in [s.name for s in a]:
+        x, y = a[name].centre, c[name].centre
+        assert np.abs(y - x).max() <= 1e-12 * np.abs(x).max(), name

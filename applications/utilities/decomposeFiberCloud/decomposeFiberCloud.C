@@ -18,7 +18,9 @@ Description
     order, with 17 significant digits and the processors' cells, and the
     state dictionary last. Run it after decomposePar (which decomposes the
     flow, and the cloud at the case's writePrecision only); `foamfiber run
-    --np N` does. A time without a fibre state in the case is skipped.
+    --np N` does. The times are decomposePar's: the start time of the
+    controlDict unless -time, -latestTime etc. select others; a selected
+    time without a fibre state in the case is skipped.
 
 Usage
     \b decomposeFiberCloud [-cloud fiberCloud] [time selection options]
@@ -54,7 +56,8 @@ int main(int argc, char *argv[])
     const word cloudName = args.getOrDefault<word>("cloud", "fiberCloud");
     #include "createProcessorTimes.H"
 
-    const instantList times = timeSelector::select(runTime.times(), args);
+    // As decomposePar: the start time, unless times are selected
+    const instantList times = timeSelector::selectIfPresent(runTime, args);
     label nDone = 0;
     for (const instant& t : times)
     {

@@ -392,6 +392,13 @@ def run_case(
     validate_case(root, env=environ)
     if np > 1:
         _decompose_dict(root, np)
+        # v1912's decomposePar -force removes the processor folders only when
+        # run from inside the case (it tests the folder names relative to the
+        # working directory): the old decomposition would be mixed with the
+        # new one, so the runner removes them
+        for old in root.glob("processor[0-9]*"):
+            if old.is_dir() and old.name[len("processor") :].isdigit():
+                shutil.rmtree(old)
     if not (root / "0").is_dir() and (root / "0.orig").is_dir():
         import foamlib
 

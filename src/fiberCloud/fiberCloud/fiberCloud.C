@@ -909,7 +909,20 @@ Foam::fiberCloud::fiberCloud
     }
 
     // OpenFOAM's cloud function objects (cloudInfo) find the cloud as a
-    // kinematicCloud under its name
+    // kinematicCloud under its name; a second cloud of the same name (the
+    // fiberCloud function object in fiberIcoFoam, which carries its own)
+    // would move the same fibres twice
+    if (mesh_.foundObject<fiberCloudKinematicView>(name_))
+    {
+        FatalErrorInFunction
+            << "A fibre cloud " << name_ << " already runs in this solver:"
+            << " fiberIcoFoam carries its own cloud, so a 'type fiberCloud'"
+            << " function object for the same cloud would move the fibres"
+            << " twice" << nl
+            << "    Remove the function object (or run icoFoam, pimpleFoam,"
+            << " ... with it), or give it another cloud (entry cloud)" << nl
+            << exit(FatalError);
+    }
     kinematicView_.reset
     (
         new fiberCloudKinematicView

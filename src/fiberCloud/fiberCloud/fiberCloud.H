@@ -467,6 +467,12 @@ public:
             return sets_.size();
         }
 
+        //- The cloud dictionary constant/<name>Properties (active clouds)
+        const dictionary& dict() const
+        {
+            return dictPtr_();
+        }
+
         //- The fibre sets (this processor's fibres)
         const PtrList<fiberSet>& sets() const
         {

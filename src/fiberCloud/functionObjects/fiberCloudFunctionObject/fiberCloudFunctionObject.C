@@ -116,13 +116,47 @@ Foam::functionObjects::fiberCloudFunctionObject::fiberCloudFunctionObject
 
     Info<< "Function object " << name << ": constructing the fibre cloud "
         << cloudName << endl;
-    cloud_.reset
-    (
-        new Foam::fiberCloud
+    try
+    {
+        cloud_.reset
         (
-            cloudName, mesh_.lookupObject<volVectorField>(UName), readNu()
-        )
-    );
+            new Foam::fiberCloud
+            (
+                cloudName, mesh_.lookupObject<volVectorField>(UName), readNu()
+            )
+        );
+    }
+    catch (const IOerror&)
+    {
+        throw;      // functionObjectList stops the run (exit 1)
+    }
+    catch (const error& err)
+    {
+        // functionObjectList would only warn about a FatalError and run the
+        // solver on without fibres: every error of the cloud stops the run
+        FatalIOErrorInFunction(dict)
+            << "Function object " << name << " (fiberCloud): "
+            << err.message().c_str() << nl << exit(FatalIOError);
+    }
+
+    // The solver solves the flow: a frozen flow (fiberIcoFoam's, which
+    // then solves nothing) would sample the initial point values with the
+    // solved cell values
+    if (!cloud_->active())
+    {
+        return;     // no or an inactive dictionary: nothing to do
+    }
+    const dictionary& flowDict = cloud_->dict().subDict("flow");
+    if (flowDict.lookupOrDefault<bool>("frozen", false))
+    {
+        FatalIOErrorInFunction(flowDict)
+            << "Function object " << name << " (fiberCloud): flow { frozen"
+            << " true; } in " << cloud_->dict().name() << ": the solver"
+            << " solves the flow every step, so it cannot be frozen here" << nl
+            << "    Run a frozen flow with fiberIcoFoam (which then solves"
+            << " nothing), or use frozen false (the solved U) or a linear"
+            << " flow" << nl << exit(FatalIOError);
+    }
 }
 
 

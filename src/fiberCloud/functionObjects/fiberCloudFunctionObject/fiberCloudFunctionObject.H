@@ -30,6 +30,14 @@ Description
     (tests/test_function_object.py). A restart reads the state of the start
     time as fiberIcoFoam does.
 
+    Refused at start (exit 1, nothing written; functionObjectList would
+    only warn about a FatalError and run on without fibres, so every error
+    of the cloud is raised as a FatalIOError): flow { frozen true; } (the
+    solver solves the flow; a frozen flow runs in fiberIcoFoam, which then
+    solves nothing), a second cloud of the same name (the function object
+    in fiberIcoFoam, which carries its own cloud), a non-Newtonian
+    transportModel.
+
     Steady solvers (simpleFoam; ddtSchemes default steadyState): the
     fibres would advance by the pseudo time step through a flow that is not
     yet converged, so this is refused at start; run the fibres through the

@@ -473,10 +473,12 @@ def _fibre_mass(case: Path, name: str) -> float:
 
 
 def test_cloud_info_counts_and_mass(duct_injection: tuple[Path, str]) -> None:
-    """OpenFOAM's cloudInfo on the fibre cloud (the duct with injection): at every
-    write time the number of parcels is the number of fibres of the state, and the
-    mass in the system sum over sets of N_fibres rho pi d^2 l / 4 summed over the
-    segments; at every step the parcels equal the log's fibre count.
+    """OpenFOAM's cloudInfo on the fibre cloud (the duct with injection, three sets
+    of other d, l, rho): at every write time the number of parcels is the number of
+    fibres of the state, the mass in the system sum over sets of N_fibres times
+    sum over segments of rho pi d^2 l / 4, and the diameters those of the segments
+    (fiberCloudKinematicView.H: Dmax the largest d, D10 the mean d, D32 = sum d^3 /
+    sum d^2); at every step the parcels printed equal the log's fibre count.
 
     Reference: the written states' fibre counts and the dictionary's d, l, rho.
     """
@@ -489,13 +491,19 @@ def test_cloud_info_counts_and_mass(duct_injection: tuple[Path, str]) -> None:
     counts = [int(n) for n in re.findall(r"fiberCloud: fibres (\d+) \(", log)]
     assert len(printed) == len(counts) >= 60
     assert [int(p[0]) for p in printed] == counts
+    assert len(rows) == len(counts)
     for t in written_times(case):
         state = read_state(case, t)
         row = by_time[round(float(t), 9)]
         n = sum(s.n_fibers for s in state.values())
         mass = sum(s.n_fibers * _fibre_mass(case, name) for name, s in state.items())
+        d = np.concatenate([np.tile(s.d, s.n_fibers) for s in state.values()])
         assert int(row[1]) == n, f"t={t}: cloudInfo {int(row[1])} parcels, {n} fibres"
-        assert row[2] == pytest.approx(mass, rel=1e-6), f"t={t}: mass {row[2]} vs {mass}"
+        assert row[2] == pytest.approx(mass, rel=1e-12), f"t={t}: mass {row[2]} vs {mass}"
+        np.testing.assert_allclose(
+            row[3:6], [d.max(), d.mean(), np.sum(d**3) / np.sum(d**2)], rtol=1e-12,
+            err_msg=f"t={t}: Dmax, D10, D32",
+        )
     assert max(int(p[0]) for p in printed) > 20
 
 
@@ -670,11 +678,11 @@ def _all_fibre_files_equal(a: Path, b: Path, label: str) -> None:
 def test_injection_reproducible_and_restart(
     linear_injection: tuple[Path, Path], tmp_path: Path, foam_env: dict[str, str]
 ) -> None:
-    """The same case twice gives byte-identical fibre files; a restart from 0.1
-    (state read back from ascii at 6 digits: the rounded state, so compared with the
-    uninterrupted run to 1e-5 relative) continues the same injected fibres: the same
-    ids, the same counts, fibres injected after the restart in the same places
-    (those are drawn from (seed, k) alone). Fibres escape through the outlet.
+    """The same case twice gives byte-identical fibre files; a restart from 0.1 (the
+    fibre state is written at 17 digits whatever writePrecision) continues the same
+    injected fibres: the fibre files of 0.2 and 0.3 byte for byte those of the
+    uninterrupted run, and the log's per-set counts of every step after 0.1 the
+    same. Fibres escape through the outlet and are injected after the restart.
 
     Reference: the uninterrupted serial run of the same case.
     """
@@ -690,26 +698,15 @@ def test_injection_reproducible_and_restart(
     set_control(restart, startFrom="latestTime")
     log = run(["pimpleFoam"], restart, foam_env).stdout
     assert "Restart: read" in log
-    for t in ("0.2", "0.3"):
-        a, b = read_state(serial, t), read_state(restart, t)
-        for name in a:
-            x, y = a[name], b[name]
-            np.testing.assert_array_equal(y.fiber_id, x.fiber_id, err_msg=f"t={t} {name}")
-            assert (y.n_escaped, y.n_removed) == (x.n_escaped, x.n_removed), (t, name)
-            err = float(np.abs(y.centre - x.centre).max())
-            assert err < 1e-5 * 0.1, f"t={t}, {name}: centres differ by {err:.3g} m"
-    # fibres injected after the restart (ids beyond those present at 0.1) are equal to
-    # round-off of the 6-digit output only: they never went through the rounded state
-    new = {n: set(s.fiber_id.tolist()) for n, s in read_state(serial, "0.1").items()}
-    a, b = read_state(serial, "0.2"), read_state(restart, "0.2")
-    newer = 0
-    for name in a:
-        sel = np.array([i not in new[name] and i > max(new[name], default=-1)
-                        for i in a[name].fiber_id])
-        newer += int(sel.sum())
-        np.testing.assert_allclose(b[name].centre[sel], a[name].centre[sel], rtol=0,
-                                   atol=1e-12, err_msg=f"{name}: fibres injected after 0.1")
-    assert newer > 5, newer
+    _same_files(serial, restart, ["0.2", "0.3"], [], "restart from 0.1")
+    after = [line for line in _per_set_lines((serial / "log.pimpleFoam").read_text())
+             if line[0] > 0.1 + 1e-9]
+    assert _per_set_lines(log) == after
+    # fibres injected after the restart: ids beyond those of 0.1
+    first = read_state(serial, "0.1")
+    later = sum(int((s.fiber_id > first[n].fiber_id.max(initial=-1)).sum())
+                for n, s in read_state(serial, "0.2").items())
+    assert later > 5, later
 
 
 def test_injection_serial_equals_np2(

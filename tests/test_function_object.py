@@ -58,6 +58,9 @@ CLOUD_INFO = (
     'info { type cloudInfo; libs ("liblagrangianFunctionObjects.so"); clouds (fiberCloud); }'
 )
 
+#: the cloud's dictionary
+PROPS = "constant/fiberCloudProperties"
+
 #: a parallel run of these cases takes a few seconds; one still going after this
 #: hangs (a deadlock) and is stopped
 TIMEOUT = float(os.environ.get("FOAMFIBER_TEST_MPI_TIMEOUT", "90"))
@@ -305,6 +308,33 @@ def test_icofoam_equals_fibericofoam(tmp_path: Path, foam_env: dict[str, str]) -
     r_ico = _restart(case, tmp_path / "restart_fiberIcoFoam", "0.2", "fiberIcoFoam", foam_env)
     r_fo = _restart(fo, tmp_path / "restart_fo", "0.2", "icoFoam", foam_env)
     _same_files(r_ico, r_fo, ["0.3", "0.4"], ["U", "p", "phi"], "restarted from 0.2")
+
+
+def test_two_clouds_by_name(tmp_path: Path, foam_env: dict[str, str]) -> None:
+    """Two function objects in one icoFoam run, the clouds fiberCloud and fibres2
+    (entry cloud: constant/fibres2Properties, the same dictionary), on the cavity:
+    each writes its own lagrangian/<cloud> and state, equal to fiberIcoFoam's
+    fibres (the two clouds do not disturb each other, nor the flow).
+
+    Reference: fiberIcoFoam on the same case (one cloud).
+    """
+    case = copy_tutorial("cavity", tmp_path)
+    coarsen_cavity(case, 20)
+    set_control(case, endTime="0.2", writeInterval="0.1")
+    run(["blockMesh"], case, foam_env)
+    fo = shutil.copytree(case, tmp_path / "fo")
+    shutil.copy(fo / PROPS, fo / "constant" / "fibres2Properties")
+    _functions(fo, FIBRES, 'two { type fiberCloud; libs ("libfiberCloud.so"); cloud fibres2;'
+               ' U U; }')
+    run(["fiberIcoFoam"], case, foam_env)
+    run(["icoFoam"], fo, foam_env)
+    for t in ("0.1", "0.2"):
+        assert (fo / t / "uniform" / "fibres2State").is_file(), sorted((fo / t).rglob("*"))
+        want = read_state(case, t)
+        for cloud in ("fiberCloud", "fibres2"):
+            got = read_state(fo, t, cloud)
+            assert _compare_sets(want, got, f"t={t}, cloud {cloud}") == 0.0
+        assert filecmp.cmp(case / t / "U", fo / t / "U", shallow=False)
 
 
 # --------------------------------------------------------------------------- #
@@ -853,9 +883,6 @@ def duct_template(tmp_path_factory: pytest.TempPathFactory, foam_env: dict[str, 
     return case
 
 
-PROPS = "constant/fiberCloudProperties"
-
-
 #: name: (solver, file, text replaced, by, texts expected in the output)
 REFUSALS: dict[str, tuple[str, str, str, str, list[str]]] = {
     "steady solver": ("simpleFoam", "system/fvSchemes", "default Euler;", "default steadyState;",
@@ -876,6 +903,9 @@ REFUSALS: dict[str, tuple[str, str, str, str, list[str]]] = {
                     ["flow { frozen true; }", "cannot be frozen here"]),
     "in fiberIcoFoam": ("fiberIcoFoam", PROPS, "fiberSets", "fiberSets",
                         ["already runs in this solver", "move the fibres twice"]),
+    "no such U": ("pimpleFoam", "system/controlDict", "type fiberCloud;",
+                  "type fiberCloud; U Uwrong;",
+                  ["the solver has no velocity field Uwrong (entry U)"]),
     "non-Newtonian": ("pimpleFoam", "constant/transportProperties", "transportModel Newtonian;",
                       "transportModel CrossPowerLaw;\nCrossPowerLawCoeffs { nu0 [0 2 -1 0 0 0 0]"
                       " 1e-4; nuInf [0 2 -1 0 0 0 0] 1e-5; m [0 0 1 0 0 0 0] 1; n [0 0 0 0 0 0 0]"

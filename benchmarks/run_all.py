@@ -36,6 +36,7 @@ from __future__ import annotations
 import argparse
 import math
 import os
+import re
 import sys
 import time
 from pathlib import Path
@@ -392,6 +393,9 @@ def main(argv: list[str] | None = None) -> int:
             return {k.strip() for k in named.split(",")} <= now
 
         old = "\n".join(line for line in old.splitlines() if not superseded(line)) + "\n"
+        # the blank lines of removed notes do not pile up above the targets
+        top, sep, rest = old.partition("\n## Targets")
+        old = re.sub(r"\n{3,}", "\n\n", top) + sep + rest
         text = splice(old, sections, targets())
     args.output.parent.mkdir(parents=True, exist_ok=True)
     args.output.write_text(text)

@@ -767,18 +767,14 @@ def test_injection_serial_equals_np2(
                    for t in ("0.1", "0.2", "0.3")), p
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="C++ bug (fiberInjector): a fibre drawn near the edge of an inlet bordered by "
-    "walls, at a random orientation, crosses the side wall (its centre is R_f from the "
-    "inlet plane only), and the run stops: 'segment 0 of injected fibre 146 is outside "
-    "the mesh ... must hold a sphere of the fibre's bounding radius'",
-)
 def test_random_injection_through_a_duct_inlet(tmp_path: Path, foam_env: dict[str, str]
                                                ) -> None:
     """Random orientation through the duct's inlet (bordered by walls on its four
     edges), 1000 zigzag fibres in 0.05 s: the run ends, every fibre injected is
     counted (in the domain + escaped + removed = floor(rate t)) and lies inside.
+    (Found by this test: fibres drawn within R_f of the inlet's edge crossed the
+    side walls and stopped the run; points are now drawn at least R_f from the
+    patch's perimeter.)
 
     Reference: the issue's use case (fibres entering a duct through its inlet at
     random orientations) and the analytic count.

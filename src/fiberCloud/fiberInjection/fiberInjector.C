@@ -10,10 +10,13 @@ License
 #include "Pstream.H"
 #include "FlatOutput.H"
 #include "ListListOps.H"
+#include "boundBox.H"
 
 #include <Eigen/Geometry>
 
 #include <algorithm>
+#include <array>
+#include <map>
 #include <cmath>
 #include <cstdint>
 #include <numeric>
@@ -172,22 +175,30 @@ Foam::fiberInjector::fiberInjector
             << exit(FatalIOError);
     }
 
-    // Geometric order: face centre, then the triangle's points
-    labelList order(identity(a.size()));
-    auto less = [](const point& x, const point& y)
+    // Geometric order: face centre, then the triangle's points, each
+    // rounded to 1e-9 of the patch's size (a mesh written at another
+    // precision moves its points by round-off: the same order)
+    const boundBox bb(a, false);
+    const scalar q = 1e-9*max(mag(bb.span()), VSMALL);
+    auto key = [q](const point& x)
     {
-        return x.x() != y.x() ? x.x() < y.x()
-            : x.y() != y.y() ? x.y() < y.y()
-            : x.z() < y.z();
+        return std::array<long long, 3>
+        {{
+            std::llround(x.x()/q), std::llround(x.y()/q),
+            std::llround(x.z()/q)
+        }};
     };
+    labelList order(identity(a.size()));
     std::sort
     (
         order.begin(), order.end(),
         [&](const label i, const label j)
         {
-            if (a[i] != a[j]) return less(a[i], a[j]);
-            if (b[i] != b[j]) return less(b[i], b[j]);
-            return less(c[i], c[j]);
+            const auto ai = key(a[i]), aj = key(a[j]);
+            if (ai != aj) return ai < aj;
+            const auto bi = key(b[i]), bj = key(b[j]);
+            if (bi != bj) return bi < bj;
+            return key(c[i]) < key(c[j]);
         }
     );
     a_ = UIndirectList<point>(a, order);
@@ -202,6 +213,53 @@ Foam::fiberInjector::fiberInjector
         cumArea_[i] = sum;
     }
     cumArea_ /= sum;
+
+    // The patch's perimeter: the face edges (b, c of the triangles) that
+    // only one face of the patch has, over all processors (the points of a
+    // decomposed mesh are the serial points)
+    std::map<std::pair<std::array<long long, 3>, std::array<long long, 3>>, label>
+        edgeCount;
+    std::vector<std::pair<point, point>> edges(b_.size());
+    forAll(b_, i)
+    {
+        auto kb = key(b_[i]), kc = key(c_[i]);
+        edges[i] = kb < kc ? std::make_pair(b_[i], c_[i])
+          : std::make_pair(c_[i], b_[i]);
+        ++edgeCount[kb < kc ? std::make_pair(kb, kc) : std::make_pair(kc, kb)];
+    }
+    DynamicList<point> e0, e1;
+    forAll(b_, i)
+    {
+        auto kb = key(b_[i]), kc = key(c_[i]);
+        if
+        (
+            edgeCount[kb < kc ? std::make_pair(kb, kc) : std::make_pair(kc, kb)]
+         == 1
+        )
+        {
+            e0.append(edges[i].first);
+            e1.append(edges[i].second);
+        }
+    }
+    edge0_.transfer(e0);
+    edge1_.transfer(e1);
+}
+
+
+// * * * * * * * * * * * * * Private Member Functions  * * * * * * * * * * * //
+
+Foam::scalar Foam::fiberInjector::edgeDistance(const point& p) const
+{
+    scalar d2 = GREAT;
+    forAll(edge0_, i)
+    {
+        const vector e = edge1_[i] - edge0_[i];
+        const scalar ee = magSqr(e);
+        const scalar s =
+            ee > 0 ? min(max(((p - edge0_[i]) & e)/ee, scalar(0)), scalar(1)) : 0;
+        d2 = min(d2, magSqr(p - (edge0_[i] + s*e)));
+    }
+    return std::sqrt(d2);
 }
 
 
@@ -218,17 +276,38 @@ void Foam::fiberInjector::fiber
     const fiberSet::injectionSpec& spec = set_.injection();
     streamRng rng(spec.seed, k);
 
-    // A point uniform over the patch's area
-    const scalar u = rng.uniform();
-    const label t = min
-    (
-        label(std::upper_bound(cumArea_.begin(), cumArea_.end(), u)
-      - cumArea_.begin()),
-        cumArea_.size() - 1
-    );
-    const scalar s = std::sqrt(rng.uniform());
-    const scalar w = rng.uniform();
-    const point p = (1 - s)*a_[t] + s*(1 - w)*b_[t] + s*w*c_[t];
+    // A point uniform over the part of the patch at least R_f from its
+    // perimeter (rejection: the draws go on in the fibre's stream), so that
+    // the fibre's sphere does not cross the walls along the patch's edges
+    const scalar Rf = set_.shapeRadius();
+    point p;
+    label t = -1;
+    for (label attempt = 0; t < 0; ++attempt)
+    {
+        if (attempt == 10000)
+        {
+            FatalErrorInFunction
+                << "Fibre set " << set_.name() << ", injection through patch "
+                << spec.patch << ": no point of the patch found at the"
+                << " fibre's bounding radius " << Rf << " m from its edges in"
+                << " 10000 draws: the patch is too narrow for these fibres"
+                << exit(FatalError);
+        }
+        const scalar u = rng.uniform();
+        const label ti = min
+        (
+            label(std::upper_bound(cumArea_.begin(), cumArea_.end(), u)
+          - cumArea_.begin()),
+            cumArea_.size() - 1
+        );
+        const scalar s = std::sqrt(rng.uniform());
+        const scalar w = rng.uniform();
+        p = (1 - s)*a_[ti] + s*(1 - w)*b_[ti] + s*w*c_[ti];
+        if (edgeDistance(p) >= Rf)
+        {
+            t = ti;
+        }
+    }
     const Vec3 n(normal_[t].x(), normal_[t].y(), normal_[t].z());
 
     // The orientation

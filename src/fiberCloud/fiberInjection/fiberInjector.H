@@ -12,15 +12,19 @@ Description
     set's sub-dictionary injection, fiberSet::injectionSpec): fibre k of the
     injection (k = 0, 1, ...; the set injects floor(rate (t - start)) fibres
     by time t) is drawn from a random generator seeded with (seed, k) only:
-      - a point p on the patch, uniform over its area (a face triangle
-        chosen by area, then a uniform point in it);
+      - a point p on the patch, uniform over the part of it at least R_f
+        from its perimeter (a face triangle chosen by area, a uniform point
+        in it, drawn again while it is nearer the perimeter: the walls
+        along the patch's edges are not crossed);
       - an orientation R: random (uniform over rotations), fixed (the
         set's shape as given) or normal (the minimal rotation of the
         shape's end-to-end direction onto the inward unit normal n of the
         face);
       - the centre of mass c = p + R_f n, R_f the radius of the sphere about
         the centre of mass that holds the fibre (fiberSet::shapeRadius), so
-        that the fibre lies inside the domain whatever its orientation;
+        that the fibre lies inside the domain whatever its orientation next
+        to a plane patch whose side walls are normal to it (a fibre with a
+        segment centre outside the mesh stops the run, naming it);
       - segment centres r_i = c + R q_i and axes z_i = R z0_i from the
         set's shape about its centre of mass (q_i, z0_i).
     The patch's triangles are gathered on every processor and ordered by
@@ -62,6 +66,16 @@ class fiberInjector
 
         //- Cumulative triangle areas, normalised to end at 1
         scalarField cumArea_;
+
+        //- The patch's perimeter edges (edges of one face of the patch
+        //  only), every processor's
+        List<point> edge0_, edge1_;
+
+
+    // Private Member Functions
+
+        //- Distance of p from the patch's perimeter
+        scalar edgeDistance(const point& p) const;
 
 
 public:

@@ -185,6 +185,8 @@ void Foam::fiberCloud::read(const dictionary& dict)
             }
         }
     }
+    // A cell near any point: the start of the locate walks at start-up
+    const startCells nearCell(mesh_);
     if (exchange_.valid() && !restart)
     {
         // A start from the dictionary: every processor created every fibre
@@ -202,7 +204,16 @@ void Foam::fiberCloud::read(const dictionary& dict)
                 p0[f] = point(r(0), r(1), r(2));
             }
             labelList cell0;
-            const labelList owner = exchange_->claim(p0, cell0);
+            // A walk from a cell near p (not an octree search per point)
+            const labelList owner = exchange_->claim
+            (
+                p0, cell0,
+                [&](const point& p)
+                {
+                    label exitFace = -1;
+                    return locate(p, nearCell(p), exitFace);
+                }
+            );
             DynamicList<label> own;
             forAll(owner, f)
             {
@@ -283,7 +294,6 @@ void Foam::fiberCloud::read(const dictionary& dict)
     // segment from a cell near it (startCells): the octree of the cells
     // (expensive to build: a third of the start-up on the cavity tutorial)
     // is built only if a walk leaves the mesh
-    const startCells nearCell(mesh_);
     for (fiberSet& s : sets_)
     {
         if (exchange_.valid())

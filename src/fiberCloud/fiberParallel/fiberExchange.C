@@ -130,26 +130,48 @@ Foam::fiberExchange::fiberExchange(const polyMesh& mesh)
 Foam::labelList Foam::fiberExchange::claim
 (
     const UList<point>& p,
-    labelList& cell
+    labelList& cell,
+    const std::function<label(const point&)>& find
 ) const
 {
     const label me = Pstream::myProcNo();
     labelList owner(p.size(), labelMax);
     cell.setSize(p.size());
-    forAll(p, i)
+    auto search = [&](const std::function<label(const point&)>& f)
     {
-        cell[i] =
-            procBb_[me].contains(p[i]) ? mesh_.findCell(p[i]) : label(-1);
-        if (cell[i] >= 0)
+        forAll(p, i)
         {
-            owner[i] = me;
+            if (owner[i] == labelMax || owner[i] == -2)
+            {
+                cell[i] = procBb_[me].contains(p[i]) ? f(p[i]) : label(-1);
+                owner[i] = cell[i] >= 0 ? me : labelMax;
+            }
+        }
+        Pstream::listCombineGather(owner, minEqOp<label>());
+        Pstream::listCombineScatter(owner);
+    };
+    // The caller's search (a walk), then findCell for the points nobody
+    // found (the same on every processor: owner is global)
+    search(find ? find : [this](const point& x) { return mesh_.findCell(x); });
+    if (find)
+    {
+        bool again = false;
+        forAll(owner, i)
+        {
+            if (owner[i] == labelMax)
+            {
+                owner[i] = -2;
+                again = true;
+            }
+        }
+        if (again)
+        {
+            search([this](const point& x) { return mesh_.findCell(x); });
         }
     }
-    Pstream::listCombineGather(owner, minEqOp<label>());
-    Pstream::listCombineScatter(owner);
     forAll(p, i)
     {
-        if (owner[i] == labelMax)
+        if (owner[i] == labelMax || owner[i] == -2)
         {
             owner[i] = -1;
         }

@@ -155,11 +155,19 @@ public:
         }
 
         //- The owner of each of the points p, which every processor gives
-        //  in the same order: the lowest processor whose part holds it
-        //  (findCell), -1 outside the domain; cell is the local cell on the
-        //  owner, -1 elsewhere. O(p.size()) on every processor: for the
-        //  start from the dictionary only
-        labelList claim(const UList<point>& p, labelList& cell) const;
+        //  in the same order: the lowest processor whose part holds it,
+        //  -1 outside the domain; cell is the local cell on the owner, -1
+        //  elsewhere. Found by find (the caller's walk, -1 when p is not in
+        //  this part), or findCell: the points no processor's find found
+        //  are searched again with findCell (an octree search costs tens of
+        //  microseconds a point, a short walk far less). O(p.size()) on
+        //  every processor: the start from the dictionary and injection
+        labelList claim
+        (
+            const UList<point>& p,
+            labelList& cell,
+            const std::function<label(const point&)>& find = nullptr
+        ) const;
 
         //- Locate points anywhere in the decomposed mesh. For every point
         //  i, where its walk starts:

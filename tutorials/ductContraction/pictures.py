@@ -16,11 +16,12 @@ through EGL, as ``foamfiber pictures``), for each written time:
 and once:
 
 ``images/alignment.png``
-    The mean alignment of the fibres against x, per set, at the last time,
-    with the contraction marked (matplotlib).
+    The mean alignment of the fibres and their end-to-end length over their
+    contour length against x, per set, at the last time, with the
+    contraction marked (matplotlib).
 ``images/fibres.png``
-    The number of fibres in the duct, injected and escaped per set against
-    time, from the ``fiberCloud:`` lines of the solver log.
+    The number of fibres injected, in the duct and escaped per set against
+    time, from the ``fiberCloud: per set:`` lines of the solver log.
 
 The fibres come from ``VTK/fiberCloud/fiberCloud.vtp.series`` (one ``.vtp``
 per time, or a ``.pvtp`` of a parallel run); the flow from the time folders
@@ -295,46 +296,99 @@ def render_time(
 def plot_alignment(
     t: float, vtk_file: Path, names: Sequence[str], out: Path, bins: int = 15
 ) -> Path:
-    """Plot the mean alignment |cos(fibre, x)| per set in ``bins`` bins of x at time ``t`` [s]."""
+    """Plot, per set in ``bins`` bins of x at time ``t`` [s], the fibres' alignment and extension.
+
+    Top: the mean |cos(end-to-end, x)| [-]; bottom: the mean end-to-end length
+    over the contour length (the sum of the segment lengths) [-], 1 for a
+    straight fibre. Returns the path of ``alignment.png``.
+    """
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    set_id, centre, e2e = fibre_geometry(read_fibres(vtk_file))
+    poly = read_fibres(vtk_file)
+    set_id, centre, e2e = fibre_geometry(poly)
     align = alignment(e2e)
+    contour = _contour_lengths(poly)
+    extension = np.linalg.norm(e2e, axis=1) / np.where(contour > 0, contour, 1.0)
     edges = np.linspace(0.0, 0.3, bins + 1)
     mid = 0.5 * (edges[:-1] + edges[1:])
-    fig, ax = plt.subplots(figsize=(8, 4.5), dpi=100, layout="constrained")
-    ax.axvspan(*CONTRACTION, color="0.9", label="contraction")
+    fig, (ax, bx) = plt.subplots(2, 1, figsize=(8, 7), dpi=100, sharex=True, layout="constrained")
     colours = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+    for axis in (ax, bx):
+        axis.axvspan(*CONTRACTION, color="0.9", label="contraction")
     for k, name in enumerate(names):
         s = set_id == k
         which = np.digitize(centre[s, 0], edges) - 1
-        mean = [
-            float(np.mean(align[s][which == b])) if np.any(which == b) else np.nan
-            for b in range(bins)
-        ]
-        ax.plot(mid, mean, "o-", color=colours[k % len(colours)], label=f"{name} ({s.sum()})")
+        for axis, values in ((ax, align[s]), (bx, extension[s])):
+            mean = [
+                float(np.mean(values[which == b])) if np.any(which == b) else np.nan
+                for b in range(bins)
+            ]
+            axis.plot(mid, mean, "o-", color=colours[k % len(colours)], label=f"{name} ({s.sum()})")
     ax.axhline(0.5, color="0.5", ls=":", lw=1, label="random in 3D (mean 0.5)")
-    ax.set_xlim(0.0, 0.3)
     ax.set_ylim(0.0, 1.0)
-    ax.set_xlabel("x, centre of the fibre [m]")
     ax.set_ylabel("mean |cos(end-to-end, x)| [-]")
-    ax.set_title(f"fibre alignment with the duct axis, t = {t:g} s")
-    ax.grid(True, alpha=0.3)
+    ax.set_title(f"fibres against x (centre of the fibre), t = {t:g} s")
     ax.legend(fontsize="small")
+    bx.set_ylim(0.0, 1.05)
+    bx.set_xlim(0.0, 0.3)
+    bx.set_xlabel("x [m]")
+    bx.set_ylabel("mean end-to-end / contour length [-]")
+    for axis in (ax, bx):
+        axis.grid(True, alpha=0.3)
     path = out / "alignment.png"
     fig.savefig(path)
     plt.close(fig)
     return path
 
 
-_LOG_LINE = re.compile(r"^fiberCloud: fibres (\d+) \(removed (\d+), escaped (\d+)")
+def _contour_lengths(poly: Any) -> NDArray[np.float64]:
+    """Return each fibre's contour length [m], the sum of its segment lengths, ``(F,)``.
+
+    The polyline of a fibre runs through both end points of every segment, in
+    order: segment j is the pair of points 2 j, 2 j + 1.
+    """
+    pts = np.asarray(poly.points, dtype=float)
+    out = np.zeros(poly.n_cells)
+    for c in range(poly.n_cells):
+        p = pts[np.asarray(poly.get_cell(c).point_ids)]
+        out[c] = float(np.sum(np.linalg.norm(p[1::2] - p[0::2], axis=1)))
+    return out
+
+
+_SET_COUNTS = re.compile(
+    r"(\w+) \(fibres (\d+), injected \d+ now, (\d+) in all, escaped (\d+), removed (\d+)\)"
+)
+
+
+def read_counts(log: Path) -> tuple[NDArray[np.float64], dict[str, NDArray[np.int64]]]:
+    """Read the per-set counts of the ``fiberCloud: per set:`` lines of a solver log.
+
+    Returns
+    -------
+    times : ndarray, shape (T,)
+        Flow time [s] of each line.
+    counts : dict of ndarray, shape (T, 4)
+        Per set: fibres in the domain, injected in all, escaped, removed.
+
+    """
+    t_now = 0.0
+    times: list[float] = []
+    rows: dict[str, list[list[int]]] = {}
+    for line in log.read_text(errors="replace").splitlines():
+        if line.startswith("Time = "):
+            t_now = float(line.split()[2])
+        elif line.startswith("fiberCloud: per set:"):
+            times.append(t_now)
+            for m in _SET_COUNTS.finditer(line):
+                rows.setdefault(m.group(1), []).append([int(g) for g in m.groups()[1:]])
+    return np.array(times), {k: np.array(v, dtype=np.int64) for k, v in rows.items()}
 
 
 def plot_counts(log: Path, out: Path) -> Path | None:
-    """Plot the fibres in the duct and the escaped ones against time from the solver log."""
+    """Plot per set the fibres in the duct, injected and escaped against time; None without."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -342,26 +396,24 @@ def plot_counts(log: Path, out: Path) -> Path | None:
 
     if not log.is_file():
         return None
-    t_now = 0.0
-    rows = []
-    for line in log.read_text(errors="replace").splitlines():
-        if line.startswith("Time = "):
-            t_now = float(line.split()[2])
-        m = _LOG_LINE.match(line)
-        if m:
-            rows.append((t_now, *(int(g) for g in m.groups())))
-    if not rows:
+    times, counts = read_counts(log)
+    if not counts:
         return None
-    a = np.array(rows, dtype=float)
     fig, ax = plt.subplots(figsize=(8, 4.5), dpi=100, layout="constrained")
-    ax.plot(a[:, 0], a[:, 1], label="in the duct")
-    ax.plot(a[:, 0], a[:, 3], label="escaped through the outlet")
-    ax.plot(a[:, 0], a[:, 2], label="removed")
+    colours = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+    for k, (name, c) in enumerate(counts.items()):
+        col = colours[k % len(colours)]
+        t = times[: len(c)]
+        ax.plot(t, c[:, 1], ":", color=col, label=f"{name}: injected")
+        ax.plot(t, c[:, 0], "-", color=col, label=f"{name}: in the duct")
+        ax.plot(t, c[:, 2], "--", color=col, label=f"{name}: escaped (outlet)")
+        if np.any(c[:, 3]):
+            ax.plot(t, c[:, 3], "-.", color=col, label=f"{name}: removed")
     ax.set_xlabel("time [s]")
     ax.set_ylabel("fibres")
-    ax.set_title(f"{log.parent.name}: fibre count ({log.name})")
+    ax.set_title(f"fibre count per set ({log.name})")
     ax.grid(True, alpha=0.3)
-    ax.legend()
+    ax.legend(fontsize="small")
     path = out / "fibres.png"
     fig.savefig(path)
     plt.close(fig)

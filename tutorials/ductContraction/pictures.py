@@ -26,7 +26,8 @@ and once:
 The fibres come from ``VTK/fiberCloud/fiberCloud.vtp.series`` (one ``.vtp``
 per time, or a ``.pvtp`` of a parallel run); the flow from the time folders
 (``pyvista.POpenFOAMReader``, a parallel case after ``reconstructPar``).
-The tubes are drawn 20 times thicker than the fibres (20 um would be invisible).
+The tubes are drawn 20 (close view) and 35 (whole duct) times thicker than the
+fibres (20 um would be invisible).
 
 Usage: ``python pictures.py [CASE] [--times T ...]`` (default: this folder,
 every time with fibres).
@@ -157,7 +158,7 @@ def _camera(plotter: Any, zoom: bool) -> None:
         cam.focal_point = (0.15, 0.0, 0.0)
         cam.position = (0.10, -0.20, 0.32)
         plotter.reset_camera()  # the whole duct, seen from this direction
-        cam.zoom(1.7)
+        cam.zoom(1.9)
 
 
 def _compose(
@@ -208,7 +209,7 @@ def render_time(
     *,
     speed_max: float,
     out: Path,
-    window_size: tuple[int, int] = (1400, 700),
+    window_size: tuple[int, int] = (1400, 640),
     radius: float = 2e-4,
 ) -> list[Path]:
     """Render ``fibres_t<t>.png`` and ``alignment_t<t>.png`` for one time; return their paths.
@@ -230,7 +231,7 @@ def render_time(
     window_size
         Size of the rendered scene in pixels (width, height).
     radius
-        Tube radius [m].
+        Tube radius [m] of the close view; 1.75 times it in the view of the whole duct.
 
     """
     plane, walls, _ = flow_slice(case, t)
@@ -240,6 +241,7 @@ def render_time(
     speed_bar = ("|U| on the mid-plane z = 0 [m/s]", "viridis", (0.0, speed_max))
     written = []
     for kind in ("fibres", "alignment"):
+        r_tube = radius if kind == "alignment" else 1.75 * radius
         plotter = _plotter(window_size)
         plotter.add_mesh(
             plane,
@@ -262,7 +264,7 @@ def render_time(
                 tubes = (
                     poly.extract_cells(cells)
                     .extract_surface(algorithm="dataset_surface")
-                    .tube(radius=radius, n_sides=8)
+                    .tube(radius=r_tube, n_sides=8)
                 )
                 plotter.add_mesh(tubes, color=colour, smooth_shading=True)
         else:
@@ -270,7 +272,7 @@ def render_time(
             if upper.size:
                 sub = poly.extract_cells(upper).extract_surface(algorithm="dataset_surface")
                 sub.cell_data["alignment"] = alignment(e2e[upper])
-                tubes = sub.tube(radius=radius, n_sides=8)
+                tubes = sub.tube(radius=r_tube, n_sides=8)
                 plotter.add_mesh(
                     tubes,
                     scalars="alignment",
@@ -283,9 +285,10 @@ def render_time(
         img = np.asarray(plotter.screenshot(return_img=True))
         plotter.close()
         where = "the contraction" if kind == "alignment" else "the duct"
+        thicker = 2 * r_tube / float(np.mean(poly.point_data["d"])) if poly.n_cells else 0.0
         title = (
             f"t = {t:g} s: {poly.n_cells} fibres in the duct; {where}, "
-            "fibres of the upper half (z > 0) drawn, 20x thicker"
+            f"fibres of the upper half (z > 0) drawn {thicker:.0f}x thicker"
         )
         path = out / f"{kind}_t{t:g}.png"
         _compose(img, path, title=title, bars=bars, handles=handles)

@@ -30,7 +30,7 @@ The tubes are drawn 20 (close view) and 35 (whole duct) times thicker than the
 fibres (20 um would be invisible).
 
 Usage: ``python pictures.py [CASE] [--times T ...]`` (default: this folder,
-every time with fibres).
+every written time with fibres in the duct).
 """
 
 from __future__ import annotations
@@ -427,7 +427,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     """Write every picture of the case; print their paths."""
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("case", nargs="?", default=str(Path(__file__).resolve().parent))
-    parser.add_argument("--times", nargs="*", type=float, help="times [s] (default: all)")
+    parser.add_argument(
+        "--times", nargs="*", type=float, help="times [s] (default: all with fibres)"
+    )
     parser.add_argument("--log", default=None, help="solver log (default: CASE/log.<application>)")
     args = parser.parse_args(argv)
     case = Path(args.case).resolve()
@@ -439,6 +441,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         series = [min(series, key=lambda s: abs(s[0] - t)) for t in args.times]
     speed_max = max(flow_slice(case, t)[2] for t, _ in series[-1:])
     for t, f in series:
+        if read_fibres(f).n_cells == 0 and not args.times:
+            continue  # before the injection starts: nothing to see
         for p in render_time(case, t, f, names, speed_max=speed_max, out=out):
             print(p)
     print(plot_alignment(*series[-1], names, out))

@@ -757,7 +757,7 @@ def test_injection_serial_equals_np2(
     run(["reconstructFiberCloud"], case, foam_env)
     times = written_times(serial)
     assert times == written_times(case) == ["0.1", "0.2", "0.3"]
-    for t in times:  # byte for byte (a -0 for a 0 tolerated, with a warning)
+    for t in times:  # byte for byte
         _same_as_serial(serial, case, t, "serial vs np 2")
     serial_log = (serial / "log.pimpleFoam").read_text()
     assert _per_set_lines(log) == _per_set_lines(serial_log)

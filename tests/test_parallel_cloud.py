@@ -45,7 +45,6 @@ import re
 import shutil
 import signal
 import subprocess
-import warnings
 from pathlib import Path
 
 import numpy as np
@@ -740,30 +739,21 @@ def shear_ascii(
 def _same_files(ref: Path, got: Path, time: str, label: str) -> None:
     """Every fibre file the serial run wrote at ``time`` is byte-identical in ``got``.
 
-    Tolerated, with a warning: a field whose values are the serial ones but for
-    the sign of some zeros (``-0`` against ``0``; equal doubles, other bits).
+    (The cloud writes no negative zero, which OpenFOAM's ascii reader would read
+    back as 0: before that, the utilities' files differed from the serial run's
+    in the sign of some zeros of jointForce.)
     """
     folder = ref / time / "lagrangian" / "fiberCloud"
     files = [p.relative_to(ref / time) for p in folder.iterdir()]
     files.append(Path("uniform") / "fiberCloudState")
     for f in files:
         a, b = (ref / time / f).read_bytes(), (got / time / f).read_bytes()
-        if a == b:
-            continue
         where = f"{label} t={time}: {f}"
-        assert f.parts[0] == "lagrangian", f"{where} differs from the serial run's"
-        x, y = read_field(ref / time / f), read_field(got / time / f)
-        assert x.shape == y.shape and np.array_equal(x, y), (
-            f"{where}: values differ from the serial run's, by up to "
-            f"{float(np.abs(y - x).max()) if x.shape == y.shape else np.inf:.3g}"
-        )
-        signs = np.signbit(x) != np.signbit(y)
-        assert np.all(x[signs] == 0), where
-        warnings.warn(
-            f"{where}: {int(signs.sum())} zeros with the other sign than in the serial "
-            "run's file (-0 against 0), the values equal",
-            stacklevel=2,
-        )
+        if a != b and f.parts[0] == "lagrangian":
+            x, y = read_field(ref / time / f), read_field(got / time / f)
+            diff = float(np.abs(y - x).max()) if x.shape == y.shape else np.inf
+            raise AssertionError(f"{where} differs from the serial run's (values by {diff:.3g})")
+        assert a == b, f"{where} differs from the serial run's"
 
 
 def test_reconstruct_fiber_cloud_writes_the_serial_files(

@@ -384,6 +384,26 @@ void checkWritten(Foam::OFstream& os, const Foam::fileName& file)
 }
 
 
+// x + 0 (a negative zero becomes +0; every other value is unchanged):
+// OpenFOAM's ascii reader reads "-0" as the integer 0, so a -0 would not
+// survive a restart or a reconstruction; written as 0, every written value
+// reads back as written
+inline Foam::scalar noNegativeZero(const Foam::scalar x)
+{
+    return x + 0.0;
+}
+
+inline Foam::vector noNegativeZero(const Foam::vector& v)
+{
+    return Foam::vector(v.x() + 0.0, v.y() + 0.0, v.z() + 0.0);
+}
+
+inline Foam::label noNegativeZero(const Foam::label i)
+{
+    return i;
+}
+
+
 // Writes one field file as regIOobject::writeObject does (header, data,
 // end divider) into dir, with the given format and compression
 template<class Type>
@@ -397,7 +417,11 @@ void writeFieldFile
 )
 {
     using namespace Foam;
-    const IOField<Type> fld(io, values);
+    IOField<Type> fld(io, values);
+    for (Type& x : fld)
+    {
+        x = noNegativeZero(x);
+    }
     const fileName file(dir/io.name());
     OFstream os(file, fmt, IOstream::currentVersion, cmp);
     if (!os.good() || !fld.writeHeader(os))

@@ -81,6 +81,13 @@ def read_fibres(path: Path) -> Any:
     """
     import pyvista as pv
 
+    if path.suffix == ".pvtp":  # a parallel run's pieces (pyvista.read knows no .pvtp)
+        from vtkmodules.vtkIOXML import vtkXMLPPolyDataReader
+
+        reader = vtkXMLPPolyDataReader()
+        reader.SetFileName(str(path))
+        reader.Update()
+        return pv.wrap(reader.GetOutput())
     return pv.read(str(path))
 
 

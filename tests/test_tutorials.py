@@ -96,3 +96,24 @@ def test_flexible_shear_smoke(tmp_path: Path, foam_env: dict[str, str]) -> None:
     assert regimes == {"rigid rotation", "springy rotation", "snake turn"}
     for name in ("endToEnd.png", "shapes.png"):
         _png_ok(case / "images" / name)
+
+
+def test_duct_contraction_smoke(tmp_path: Path, foam_env: dict[str, str]) -> None:
+    """The 3D tutorial (pimpleFoam + kEpsilon + the fiberCloud function object,
+    fibres injected at the inlet from 0.05 s at 4000/s per set) to 0.07 s: the
+    Allrun with its pictures runs, ``read_state`` reads the fibres, and each set
+    injected floor(4000 (0.07 - 0.05)) = 80 fibres (analytic count), every one of
+    them in the duct or escaped (nothing is removed at rebounding walls)."""
+    case = copy_tutorial("ductContraction", tmp_path, restore_zero=False)
+    set_control(case, endTime="0.07", writeInterval="0.01")
+    _allrun(case, foam_env)
+    assert written_times(case)[-1] == "0.07"
+    state = read_state(case, "0.07")
+    assert set(state) == {"stiff", "flexible"}
+    for s in state.values():
+        assert s.n_fibers + s.n_escaped + s.n_removed == 80, s.name
+        assert s.n_fibers > 0
+    pictures = sorted((case / "images").glob("*.png"))
+    assert pictures
+    for p in pictures:
+        _png_ok(p)

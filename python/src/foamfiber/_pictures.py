@@ -311,8 +311,14 @@ def _render_one(
     # the scene: exactly the domain's xy extent in the window
     dx, dy = x1 - x0, y1 - y0
     w, h = window_size
-    res_h = int(min(2000, max(400, 1.5 * h)))
-    res_w = int(min(2400, max(200, round(res_h * dx / dy))))
+    # the window has the domain's aspect ratio exactly (the camera shows dy in
+    # the height): a long domain gets a lower window, not a clipped one
+    aspect = dx / dy
+    res_hf = min(2000.0, max(400.0, 1.5 * h))
+    res_hf *= min(1.0, 2400.0 / (res_hf * aspect))
+    res_hf *= max(1.0, 200.0 / (res_hf * aspect))
+    res_h = max(1, round(res_hf))
+    res_w = max(1, round(res_hf * aspect))
     # Any: pyvista's decorated plotter methods do not type-check
     plotter: Any = pv.Plotter(off_screen=True, window_size=[res_w, res_h])
     plotter.set_background("white")

@@ -92,3 +92,21 @@ def test_reference_equals_solver(variant: str, tmp_path: Path, foam_env: dict[st
         if both.any():
             moved = max(moved, float(np.abs(s.centre[-1, both] - s.centre[0, both]).max()))
     assert moved > 1e-3, "the fibres did not move: not a comparison of trajectories"
+
+
+def test_reference_refuses_injection(tmp_path: Path) -> None:
+    """The numpy reference models the fibres placed at the start only: a set with
+    continuous injection is refused, naming the entry, before anything runs (a
+    reference without the injected fibres would be compared with a run that has
+    them)."""
+    from cloudcase import copy_tutorial
+
+    case = copy_tutorial("imposedShear", tmp_path)
+    props = case / "constant" / "fiberCloudProperties"
+    text = props.read_text()
+    i = text.index("placement")
+    props.write_text(
+        text[:i] + "injection { type patch; patch inlet; rate 10; }\n        " + text[i:]
+    )
+    with pytest.raises(ValueError, match=r"fiberSets\.\w+\.injection: the reference does not"):
+        ff.run_reference(case)

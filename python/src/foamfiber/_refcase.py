@@ -356,6 +356,13 @@ def reference_case(
             f"{root}: the reference needs an imposed linear flow (flow.type linear); "
             f"this case has flow.type {flow.get('type')}"
         )
+    for name in props.get("fiberSets") or {}:
+        injection = merged_set(props, name)[0].get("injection")
+        if isinstance(injection, Mapping) and injection.get("type", "none") != "none":
+            raise ValueError(
+                f"{root}: fiberSets.{name}.injection: the reference does not model continuous "
+                "injection (only the fibres placed at the start); compare a set without it"
+            )
     wc = str(control.get("writeControl", "timeStep"))
     wc = "adjustableRunTime" if wc == "adjustable" else wc
     if wc not in ("none", "timeStep", "runTime", "adjustableRunTime"):

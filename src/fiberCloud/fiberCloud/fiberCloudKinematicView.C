@@ -76,7 +76,7 @@ Foam::vector Foam::fiberCloudKinematicView::linearMomentumOfSystem() const
     for (const fiberSet& s : cloud_.sets())
     {
         const label N = s.nSegments();
-        forAll(s.v(), k)
+        for (std::size_t k = 0; k < s.v().size(); ++k)
         {
             const scalar m = s.constants()[k % N].m;
             p += m*vector(s.v()[k](0), s.v()[k](1), s.v()[k](2));
@@ -92,7 +92,7 @@ Foam::scalar Foam::fiberCloudKinematicView::linearKineticEnergyOfSystem() const
     for (const fiberSet& s : cloud_.sets())
     {
         const label N = s.nSegments();
-        forAll(s.v(), k)
+        for (std::size_t k = 0; k < s.v().size(); ++k)
         {
             e += 0.5*s.constants()[k % N].m*s.v()[k].squaredNorm();
         }

@@ -252,7 +252,7 @@ void Foam::fiberCloud::locateSetParallel(fiberSet& s)
     // Per fibre: the first segment that left the domain (N: none), whether
     // through a wall and the wall's unit normal
     labelList out(nF, N);
-    boolList outWall(nF, false);
+    std::vector<unsigned char> outWall(nF, 0);
     List<vector> outNormal(nF, Zero);
 
     DynamicList<point> qp;

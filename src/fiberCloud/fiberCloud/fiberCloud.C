@@ -15,6 +15,7 @@ License
 #include "fiberCloudKinematicView.H"
 
 #include <algorithm>
+#include <map>
 #include <cfenv>
 #include <chrono>
 #include <cmath>
@@ -165,12 +166,64 @@ void Foam::fiberCloud::read(const dictionary& dict)
     const Time& runTime = mesh_.time();
     const bool restart = stateExists(runTime.timeName());
     const dictionary& setsDict = dict.subDict("fiberSets");
-    settings_->createSets(runTime, nu_, restart, sets_);
+    // A cell near any point: the start of the locate walks at start-up
+    const startCells nearCell(mesh_);
     if (Pstream::parRun())
     {
         // docs/parallel.md: every fibre owned whole by one processor
         exchange_.reset(new fiberExchange(mesh_));
-        for (const fiberSet& s : sets_)
+    }
+
+    // A parallel start from the dictionary: every processor draws every
+    // fibre (the serial placement, so ids and shapes are the serial ones),
+    // a chunk at a time, and keeps those whose segment 0 lies in its part,
+    // the lowest processor on a tie (fiberExchange::claim, by a walk from a
+    // cell near the point); the cells of the kept segments 0 by set
+    std::map<label, DynamicList<label>> seg0Cells;
+    fiberSet::startFilter keep;
+    if (exchange_.valid() && !restart)
+    {
+        const label me = Pstream::myProcNo();
+        keep = [&, me]
+        (
+            const fiberSet& s, const label firstId, const UList<point>& p0,
+            boolList& mask
+        )
+        {
+            labelList cell0;
+            const labelList owner = exchange_->claim
+            (
+                p0, cell0,
+                [&](const point& p)
+                {
+                    label exitFace = -1;
+                    return locate(p, nearCell(p), exitFace);
+                }
+            );
+            mask.setSize(p0.size());
+            forAll(owner, j)
+            {
+                if (owner[j] < 0)
+                {
+                    FatalIOErrorInFunction(setsDict)
+                        << "Fibre set " << s.name() << ", fibre "
+                        << firstId + j << ": segment 0 starts outside"
+                        << " the mesh, at " << p0[j] << nl
+                        << "    Move the placement (min/max/points) inside"
+                        << " the domain" << nl << exit(FatalIOError);
+                }
+                mask[j] = owner[j] == me;
+                if (mask[j])
+                {
+                    seg0Cells[s.index()].append(cell0[j]);
+                }
+            }
+        };
+    }
+    settings_->createSets(runTime, nu_, restart, sets_, keep);
+    for (fiberSet& s : sets_)
+    {
+        if (exchange_.valid())
         {
             if (s.options().scheme == foamfiber::Scheme::extrapolated)
             {
@@ -184,58 +237,10 @@ void Foam::fiberCloud::read(const dictionary& dict)
                     << exit(FatalIOError);
             }
         }
-    }
-    // A cell near any point: the start of the locate walks at start-up
-    const startCells nearCell(mesh_);
-    if (exchange_.valid() && !restart)
-    {
-        // A start from the dictionary: every processor created every fibre
-        // (the serial placement, so ids and shapes are the serial ones)
-        // and keeps those whose segment 0 lies in its part, the lowest
-        // processor on a tie (fiberExchange::claim)
-        const label me = Pstream::myProcNo();
-        for (fiberSet& s : sets_)
+        const DynamicList<label>& c0 = seg0Cells[s.index()];
+        for (label j = 0; j < c0.size() && j < s.nFibers(); ++j)
         {
-            const label N = s.nSegments();
-            List<point> p0(s.nFibers());
-            forAll(p0, f)
-            {
-                const foamfiber::Vec3& r = s.r()[f*N];
-                p0[f] = point(r(0), r(1), r(2));
-            }
-            labelList cell0;
-            // A walk from a cell near p (not an octree search per point)
-            const labelList owner = exchange_->claim
-            (
-                p0, cell0,
-                [&](const point& p)
-                {
-                    label exitFace = -1;
-                    return locate(p, nearCell(p), exitFace);
-                }
-            );
-            DynamicList<label> own;
-            forAll(owner, f)
-            {
-                if (owner[f] < 0)
-                {
-                    FatalIOErrorInFunction(setsDict)
-                        << "Fibre set " << s.name() << ", fibre "
-                        << s.fiberIds()[f] << ": segment 0 starts outside"
-                        << " the mesh, at " << p0[f] << nl
-                        << "    Move the placement (min/max/points) inside"
-                        << " the domain" << nl << exit(FatalIOError);
-                }
-                if (owner[f] == me)
-                {
-                    own.append(f);
-                }
-            }
-            s.reorder(own);
-            forAll(own, j)
-            {
-                s.cells()[j*N] = cell0[own[j]];
-            }
+            s.cells()[j*s.nSegments()] = c0[j];
         }
     }
     label maxN = 0;

@@ -250,7 +250,8 @@ void Foam::fiberCloudSettings::createSets
     const Time& runTime,
     const scalar nu,
     const bool restart,
-    PtrList<fiberSet>& sets
+    PtrList<fiberSet>& sets,
+    const fiberSet::startFilter& keep
 ) const
 {
     const dictionary& setsDict = dict_.subDict("fiberSets");
@@ -270,7 +271,7 @@ void Foam::fiberCloudSettings::createSets
             new fiberSet
             (
                 e.keyword(), sets.size(), setDict, runTime, rhoFluid_, nu,
-                g_, restart
+                g_, restart, keep
             )
         );
 

@@ -179,13 +179,15 @@ public:
         bool writeLog() const { return writeLog_; }
 
         //- Construct the fibre sets of fiberSets into `sets` (their fibres
-        //  from shape and placement unless `restart`)
+        //  from shape and placement unless `restart`; a parallel start
+        //  keeps the fibres `keep` selects, fiberSet::startFilter)
         void createSets
         (
             const Time& runTime,
             const scalar nu,
             const bool restart,
-            PtrList<fiberSet>& sets
+            PtrList<fiberSet>& sets,
+            const fiberSet::startFilter& keep = fiberSet::startFilter()
         ) const;
 
         //- Fibre time step for a flow step of flowDt (before the rounding

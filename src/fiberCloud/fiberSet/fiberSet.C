@@ -599,7 +599,8 @@ void Foam::fiberSet::createFibers
 (
     const dictionary& dict,
     const Time& runTime,
-    const bool shapeOnly
+    const bool shapeOnly,
+    const startFilter& keep
 )
 {
     using foamfiber::Vec3;
@@ -770,6 +771,27 @@ void Foam::fiberSet::createFibers
             }
             appendFiber(r, z, y);
         }
+        if (keep)
+        {
+            // A parallel start: the fibres this processor owns (a shape
+            // file is read whole)
+            List<point> p0(nFibers());
+            forAll(p0, f)
+            {
+                p0[f] = point(r_[f*N_](0), r_[f*N_](1), r_[f*N_](2));
+            }
+            boolList mask;
+            keep(*this, 0, p0, mask);
+            DynamicList<label> own;
+            forAll(mask, f)
+            {
+                if (mask[f])
+                {
+                    own.append(f);
+                }
+            }
+            reorder(own);
+        }
         return;
     }
 
@@ -891,15 +913,48 @@ void Foam::fiberSet::createFibers
         centres = fiberInput::get<List<vector>>(pl, "points");
     }
 
-    reserveFibers(centres.size());
     std::vector<Vec3> r(N_);
-    for (const vector& c : centres)
+    if (!keep)
     {
-        for (label i = 0; i < N_; ++i)
+        reserveFibers(centres.size());
+        for (const vector& c : centres)
         {
-            r[i] = q[i] - qc + toVec3(c);
+            for (label i = 0; i < N_; ++i)
+            {
+                r[i] = q[i] - qc + toVec3(c);
+            }
+            appendFiber(r, axes, std::vector<Vec3>());
         }
-        appendFiber(r, axes, std::vector<Vec3>());
+        return;
+    }
+
+    // A parallel start: a chunk at a time, the fibres this processor owns
+    // (the others' ids are taken too: ids are the serial ones)
+    const label chunk = 65536;
+    for (label a = 0; a < centres.size(); a += chunk)
+    {
+        const label b = min(a + chunk, centres.size());
+        List<point> p0(b - a);
+        for (label j = a; j < b; ++j)
+        {
+            const Vec3 r0 = q[0] - qc + toVec3(centres[j]);
+            p0[j - a] = point(r0(0), r0(1), r0(2));
+        }
+        boolList mask;
+        keep(*this, nextId_, p0, mask);
+        for (label j = a; j < b; ++j)
+        {
+            if (!mask[j - a])
+            {
+                ++nextId_;
+                continue;
+            }
+            for (label i = 0; i < N_; ++i)
+            {
+                r[i] = q[i] - qc + toVec3(centres[j]);
+            }
+            appendFiber(r, axes, std::vector<Vec3>());
+        }
     }
 }
 
@@ -915,7 +970,8 @@ Foam::fiberSet::fiberSet
     const scalar rhoFluid,
     const scalar nu,
     const vector& g,
-    const bool restart
+    const bool restart,
+    const startFilter& keep
 )
 :
     name_(name),
@@ -1057,7 +1113,7 @@ Foam::fiberSet::fiberSet
     if (!restart || injection_.active)
     {
         // At a restart only the shape of the injected fibres
-        createFibers(dict, runTime, restart);
+        createFibers(dict, runTime, restart, keep);
     }
     cells_.setSize(r_.size(), -1);
     procs_.setSize(Pstream::parRun() ? r_.size() : 0, Pstream::myProcNo());

@@ -113,6 +113,10 @@ SourceFiles
 
 #include "dictionary.H"
 #include "Enum.H"
+#include "boolList.H"
+#include "pointField.H"
+
+#include <functional>
 #include "labelList.H"
 #include "DynamicList.H"
 #include "scalarList.H"
@@ -171,6 +175,20 @@ public:
         //  restart continues the count)
         label count(const scalar t) const;
     };
+
+    //- A parallel start: which fibres of a set this processor keeps, from
+    //  the centres p0 of their segments 0 (ids firstId, firstId + 1, ...):
+    //  keep[j] (collective: every processor is given the same fibres)
+    typedef std::function
+    <
+        void
+        (
+            const fiberSet& set,
+            const label firstId,
+            const UList<point>& p0,
+            boolList& keep
+        )
+    > startFilter;
 
     //- Status of a fibre
     enum fiberStatus : int
@@ -327,7 +345,8 @@ private:
         (
             const dictionary& dict,
             const Time& runTime,
-            const bool shapeOnly
+            const bool shapeOnly,
+            const startFilter& keep
         );
 
         //- Room for nF fibres in the per-segment and per-fibre arrays
@@ -350,7 +369,9 @@ public:
     // Constructors
 
         //- Construct from the set dictionary; creates the initial fibres
-        //  unless `restart` (the state is then read by the cloud)
+        //  unless `restart` (the state is then read by the cloud), those
+        //  `keep` selects if given (a parallel start: placed a chunk of
+        //  65536 fibres at a time, so that no processor holds them all)
         fiberSet
         (
             const word& name,
@@ -360,7 +381,8 @@ public:
             const scalar rhoFluid,
             const scalar nu,
             const vector& g,
-            const bool restart
+            const bool restart,
+            const startFilter& keep = startFilter()
         );
 
         //- No copy construct

@@ -19,16 +19,35 @@ D, L, RHO = 50e-6, 1e-3, 1380.0
 Z_MID = 0.005       # mid-plane of the one-cell-deep mesh [m]
 
 
-def spin_up(tmp: Path, t_spin: float) -> Path:
-    """A cavity case whose time 0 holds the flow icoFoam reached at t_spin."""
-    base = tmp / "cavity-spinup"
+def spin_up(
+    tmp: Path,
+    t_spin: float,
+    *,
+    cells: int | None = None,
+    delta_t: float | None = None,
+    name: str = "cavity-spinup",
+) -> Path:
+    """A cavity case whose time 0 holds the flow icoFoam reached at t_spin.
+
+    ``cells``: the mesh refined to ``cells`` x ``cells`` (default: the tutorial's
+    100 x 100); ``delta_t``: the flow time step (default: the tutorial's).
+    """
+    base = tmp / name
     if base.exists():
         shutil.rmtree(base)
     shutil.copytree(C.CAVITY / "system", base / "system")
     shutil.copytree(C.CAVITY / "0.orig", base / "0")
     (base / "constant").mkdir()
     shutil.copy(C.CAVITY / "constant" / "transportProperties", base / "constant")
+    if cells is not None:
+        bmd = base / "system" / "blockMeshDict"
+        txt = bmd.read_text()
+        if "(100 100 1)" not in txt:
+            raise RuntimeError(f"{bmd}: no '(100 100 1)' cells entry to refine")
+        bmd.write_text(txt.replace("(100 100 1)", f"({cells} {cells} 1)"))
     cd = base / "system" / "controlDict"
+    if delta_t is not None:
+        C.set_foam_entry(cd, "deltaT", f"{delta_t:g}")
     for k, v in (("application", "icoFoam"), ("endTime", f"{t_spin:g}"),
                  ("writeControl", "runTime"), ("writeInterval", f"{t_spin:g}"),
                  ("writeFormat", "binary"), ("writePrecision", "17")):

@@ -56,6 +56,7 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
+import _cavity as K  # noqa: E402
 import _common as C  # noqa: E402
 
 from foamfiber._results import read_field  # noqa: E402
@@ -100,32 +101,7 @@ def boxes() -> dict[str, tuple[tuple[float, float], tuple[float, float]]]:
 
 def make_case(tmp: Path, t_spin: float) -> Path:
     """The 200x200 cavity, spun up by icoFoam to ``t_spin`` (its time 0), decomposed."""
-    case = tmp / "cavity200"
-    shutil.copytree(C.CAVITY / "system", case / "system")
-    shutil.copytree(C.CAVITY / "0.orig", case / "0")
-    (case / "constant").mkdir()
-    shutil.copy(C.CAVITY / "constant" / "transportProperties", case / "constant")
-    bmd = case / "system" / "blockMeshDict"
-    txt = bmd.read_text()
-    if "(100 100 1)" not in txt:
-        raise RuntimeError(f"{bmd}: no '(100 100 1)' cells entry to refine")
-    bmd.write_text(txt.replace("(100 100 1)", f"({N_CELLS} {N_CELLS} 1)"))
-    cd = case / "system" / "controlDict"
-    for k, v in (("application", "icoFoam"), ("deltaT", f"{DT:g}"),
-                 ("endTime", f"{t_spin:g}"), ("writeControl", "runTime"),
-                 ("writeInterval", f"{t_spin:g}"), ("writeFormat", "binary"),
-                 ("writePrecision", "17")):
-        C.set_foam_entry(cd, k, v)
-    C.run(["blockMesh", "-case", str(case)])
-    C.run(["icoFoam", "-case", str(case)])
-    spun = case / f"{t_spin:g}"
-    shutil.rmtree(case / "0")
-    (case / "0").mkdir()
-    for f in ("U", "p"):
-        raw = (spun / f).read_bytes()
-        (case / "0" / f).write_bytes(raw.replace(f'location    "{t_spin:g}";'.encode(),
-                                                 b'location    "0";'))
-    shutil.rmtree(spun)
+    case = K.spin_up(tmp, t_spin, cells=N_CELLS, delta_t=DT, name="cavity200")
     (case / "system" / "decomposeParDict").write_text(
         C.foam_header("dictionary", "decomposeParDict")
         + "numberOfSubdomains 2;\nmethod simple;\n"

@@ -83,6 +83,21 @@ Foam::functionObjects::fiberCloudFunctionObject::fiberCloudFunctionObject
     fvMeshFunctionObject(name, runTime, dict),
     cloud_()
 {
+    // Every time step: the fibres advance by the step just solved, so an
+    // execution every n-th step would skip n - 1 steps of their motion
+    const word execControl =
+        dict.lookupOrDefault<word>("executeControl", "timeStep");
+    const label execInterval =
+        dict.lookupOrDefault<label>("executeInterval", 1);
+    if (execControl != "timeStep" || execInterval != 1)
+    {
+        FatalIOErrorInFunction(dict)
+            << "Function object " << name << " (fiberCloud): executeControl "
+            << execControl << ", executeInterval " << execInterval << ": the"
+            << " fibres must move every time step (they advance by the step"
+            << " just solved); remove these entries (timeStart/timeEnd may"
+            << " delay the fibres)" << nl << exit(FatalIOError);
+    }
     const word cloudName = dict.lookupOrDefault<word>("cloud", "fiberCloud");
     const word UName = dict.lookupOrDefault<word>("U", "U");
     if (!mesh_.foundObject<volVectorField>(UName))

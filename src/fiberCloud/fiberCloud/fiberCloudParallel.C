@@ -484,7 +484,7 @@ void Foam::fiberCloud::migrateSet(fiberSet& s)
     const label N = s.nSegments();
     const label nF = s.nFibers();
 
-    DynamicList<label> stay(nF), dest;
+    DynamicList<label> leaving, dest;
     DynamicList<labelList> L;
     DynamicList<scalarList> S;
     for (label f = 0; f < nF; ++f)
@@ -492,9 +492,9 @@ void Foam::fiberCloud::migrateSet(fiberSet& s)
         const label owner = s.procs()[f*N];
         if (owner == me)
         {
-            stay.append(f);
             continue;
         }
+        leaving.append(f);
         dest.append(owner);
         L.append(labelList());
         S.append(scalarList());
@@ -505,9 +505,9 @@ void Foam::fiberCloud::migrateSet(fiberSet& s)
     List<scalarList> Sin;
     exchange_->migrate(dest, L, S, Lin, Sin);
 
-    if (stay.size() != nF)
+    if (leaving.size())
     {
-        s.reorder(stay);
+        s.removeFibersUnordered(leaving);
     }
     const bool weights = flow_->usesWeights();
     forAll(Lin, j)

@@ -7,6 +7,8 @@ License
 \*---------------------------------------------------------------------------*/
 
 #include "fiberSet.H"
+#include <algorithm>
+#include <functional>
 #include "Pstream.H"
 #include "dictionaryChecks.H"
 #include "IStringStream.H"
@@ -1386,6 +1388,73 @@ void Foam::fiberSet::setState
     nRemoved_ = nRemoved;
     nEscaped_ = nEscaped;
     nextId_ = nextId;
+}
+
+
+void Foam::fiberSet::removeFibersUnordered(const labelUList& fibres)
+{
+    labelList order(fibres);
+    std::sort(order.begin(), order.end(), std::greater<label>());
+    const label N = N_;
+    label n = nFibers();
+    for (const label f : order)
+    {
+        const label last = n - 1;
+        if (f != last)
+        {
+            // The last fibre into the place of f (the fibres after f that
+            // are removed are gone already: descending order)
+            for (label i = 0; i < N; ++i)
+            {
+                const label a = f*N + i, b = last*N + i;
+                r_[a] = r_[b]; z_[a] = z_[b]; v_[a] = v_[b]; w_[a] = w_[b];
+                cells_[a] = cells_[b]; Re_[a] = Re_[b]; Xend_[a] = Xend_[b];
+                hints_[a] = hints_[b];
+                if (!procs_.empty())
+                {
+                    procs_[a] = procs_[b];
+                }
+                if (!y_.empty())
+                {
+                    y_[a] = y_[b]; Ymom_[a] = Ymom_[b];
+                }
+                if (!theta0_.empty())
+                {
+                    theta0_[a] = theta0_[b];
+                }
+            }
+            fiberIds_[f] = fiberIds_[last];
+            status_[f] = status_[last];
+            if (!anchor_.empty())
+            {
+                anchor_[f] = anchor_[last];
+            }
+        }
+        n = last;
+    }
+    const std::size_t ns = static_cast<std::size_t>(n*N);
+    r_.resize(ns); z_.resize(ns); v_.resize(ns); w_.resize(ns);
+    Re_.resize(ns); Xend_.resize(ns);
+    hints_.resize(ns);
+    cells_.setSize(ns);
+    if (!procs_.empty())
+    {
+        procs_.setSize(ns);
+    }
+    if (!y_.empty())
+    {
+        y_.resize(ns); Ymom_.resize(ns);
+    }
+    if (!theta0_.empty())
+    {
+        theta0_.resize(ns);
+    }
+    if (!anchor_.empty())
+    {
+        anchor_.resize(n);
+    }
+    fiberIds_.setSize(n);
+    status_.setSize(n);
 }
 
 

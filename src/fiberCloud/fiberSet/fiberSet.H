@@ -544,6 +544,13 @@ public:
             //  the fibres this processor owns)
             void reorder(const labelUList& order);
 
+            //- Remove the fibres `fibres` (each once, any order) moving the
+            //  last fibres into their places: O(N) per fibre removed, not a
+            //  copy of the set (fibres that migrate; the order of the
+            //  others changes, which changes no result: fiberCloud sorts
+            //  them by id before a write)
+            void removeFibersUnordered(const labelUList& fibres);
+
             //- The record of fibre f for migration to another processor
             //  (docs/parallel.md section 2.4): labels (id, status, then
             //  processor and cell of every segment), scalars (r, z, v, w,

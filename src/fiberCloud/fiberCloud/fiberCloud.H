@@ -291,10 +291,11 @@ private:
         //- Parallel runs only: the exchanges with the other processors
         autoPtr<fiberExchange> exchange_;
 
-        //- Parallel locate: cells, processors and locations of a set
-        //  before the step (restored for a fibre kept at a wall)
-        labelList cellsPrev_;
-        labelList procsPrev_;
+        //- Parallel locate: cells, processors and locations before the
+        //  step of the fibres not done by the local walks (restored for a
+        //  fibre kept at a wall)
+        DynamicList<label> cellsPrev_;
+        DynamicList<label> procsPrev_;
         std::vector<segmentLocation> hintsPrev_;
 
         //- Segments sampled, and sampled on another processor, in the

@@ -244,25 +244,51 @@ void Foam::fiberCloud::locateSetParallel(fiberSet& s)
         locator_->weights(p, c, pyramidFace, s.hints()[k]);
     };
 
-    // Where the segments were (restored for a fibre kept at a wall)
-    cellsPrev_ = s.cells();
-    procsPrev_ = s.procs();
-    hintsPrev_.assign(s.hints().begin(), s.hints().end());
-
-    // Per fibre: the first segment that left the domain (N: none), whether
-    // through a wall and the wall's unit normal
-    labelList out(nF, N);
-    std::vector<unsigned char> outWall(nF, 0);
-    List<vector> outNormal(nF, Zero);
+    // The fibres not done by the local walks (a segment queued for another
+    // processor, or out of the domain here), in ascending order: for each,
+    // the first segment that left the domain (N: none), whether through a
+    // wall and its unit normal, and where its segments were before this
+    // locate (restored for a fibre kept at a wall). The fibres done
+    // locally (most of them) cost nothing here
+    DynamicList<label> pend;
+    DynamicList<label> pendOut, pendWall;
+    DynamicList<vector> pendNormal;
+    DynamicList<label>& oldCells = cellsPrev_;
+    DynamicList<label>& oldProcs = procsPrev_;
+    std::vector<segmentLocation>& oldHints = hintsPrev_;
+    oldCells.clear();
+    oldProcs.clear();
+    oldHints.clear();
+    auto pending = [&](const label f) -> label
+    {
+        if (pend.size() && pend.last() == f)
+        {
+            return pend.size() - 1;
+        }
+        pend.append(f);
+        pendOut.append(N);
+        pendWall.append(0);
+        pendNormal.append(Zero);
+        return pend.size() - 1;
+    };
 
     DynamicList<point> qp;
-    DynamicList<label> qFace, qProc, qCell, qk;
+    DynamicList<label> qFace, qProc, qCell, qk, qSlot;
+    std::vector<segmentLocation> fibreHints(N);
+    labelList fibreCells(N), fibreProcs(N);
     for (label f = 0; f < nF; ++f)
     {
         if (s.status()[f] == fiberSet::STUCK)
         {
             continue;
         }
+        for (label i = 0; i < N; ++i)
+        {
+            fibreCells[i] = s.cells()[f*N + i];
+            fibreProcs[i] = s.procs()[f*N + i];
+            fibreHints[i] = s.hints()[f*N + i];
+        }
+        const label before = pend.size();
         for (label i = 0; i < N; ++i)
         {
             const label k = f*N + i;
@@ -276,6 +302,7 @@ void Foam::fiberCloud::locateSetParallel(fiberSet& s)
                 qProc.append(s.procs()[k]);
                 qCell.append(s.cells()[k]);
                 qk.append(k);
+                qSlot.append(pending(f));
                 continue;
             }
             label exitFace = -1, pyramidFace = -1;
@@ -300,70 +327,83 @@ void Foam::fiberCloud::locateSetParallel(fiberSet& s)
                 qProc.append(-1);
                 qCell.append(-1);
                 qk.append(k);
+                qSlot.append(pending(f));
                 continue;
             }
             // Left the domain here (as the serial walk)
-            if (i < out[f])
+            const label j = pending(f);
+            if (i < pendOut[j])
             {
-                out[f] = i;
-                outWall[f] =
+                pendOut[j] = i;
+                pendWall[j] =
                     patchi >= 0 && isA<wallPolyPatch>(patches[patchi]);
-                if (outWall[f])
+                if (pendWall[j])
                 {
-                    outNormal[f] = mesh_.faceAreas()[exitFace]
+                    pendNormal[j] = mesh_.faceAreas()[exitFace]
                         /mag(mesh_.faceAreas()[exitFace]);
                 }
+            }
+        }
+        if (pend.size() > before)
+        {
+            // Not done locally: where its segments were
+            for (label i = 0; i < N; ++i)
+            {
+                oldCells.append(fibreCells[i]);
+                oldProcs.append(fibreProcs[i]);
+                oldHints.push_back(fibreHints[i]);
             }
         }
     }
 
     const List<fiberExchange::location> loc =
         exchange_->locate(qp, qFace, qProc, qCell, walk);
-    forAll(qk, j)
+    forAll(qk, q)
     {
-        const label k = qk[j];
-        const label f = k/N;
+        const label k = qk[q];
+        const label j = qSlot[q];
         const label i = k % N;
-        if (loc[j].proc >= 0)
+        if (loc[q].proc >= 0)
         {
-            s.procs()[k] = loc[j].proc;
-            s.cells()[k] = loc[j].cell;
-            if (weights && loc[j].proc == me)
+            s.procs()[k] = loc[q].proc;
+            s.cells()[k] = loc[q].cell;
+            if (weights && loc[q].proc == me)
             {
-                setWeights(qp[j], k, -1);
+                setWeights(qp[q], k, -1);
             }
         }
-        else if (i < out[f])
+        else if (i < pendOut[j])
         {
-            out[f] = i;
-            outWall[f] = loc[j].wall;
-            outNormal[f] = loc[j].normal;
+            pendOut[j] = i;
+            pendWall[j] = loc[q].wall;
+            pendNormal[j] = loc[q].normal;
         }
     }
 
     // The fibres that left, in order (as the serial pass): removed, or
     // kept where they were with the wall interaction
-    label f = 0;
-    for (label g = 0; g < nF; ++g)
+    label removed = 0;
+    forAll(pend, j)
     {
-        if (out[g] == N)
+        if (pendOut[j] == N)
         {
-            ++f;
             continue;
         }
-        if (!outWall[g] || wallInteraction_ == wallInteraction::remove)
+        const label g = pend[j];        // its index before this pass
+        const label f = g - removed;    // now
+        if (!pendWall[j] || wallInteraction_ == wallInteraction::remove)
         {
-            s.removeFiber(f, !outWall[g]);
-            continue;   // fibre f is now the next one
+            s.removeFiber(f, !pendWall[j]);
+            ++removed;
+            continue;
         }
         for (label i = 0; i < N; ++i)
         {
-            s.cells()[f*N + i] = cellsPrev_[g*N + i];
-            s.procs()[f*N + i] = procsPrev_[g*N + i];
-            s.hints()[f*N + i] = hintsPrev_[g*N + i];
+            s.cells()[f*N + i] = oldCells[j*N + i];
+            s.procs()[f*N + i] = oldProcs[j*N + i];
+            s.hints()[f*N + i] = oldHints[j*N + i];
         }
-        keepAtWall(s, f, g*N, outNormal[g]);
-        ++f;
+        keepAtWall(s, f, g*N, pendNormal[j]);
     }
 }
 

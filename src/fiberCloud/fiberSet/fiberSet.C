@@ -1208,45 +1208,47 @@ Foam::scalar Foam::fiberSet::minResponseTime() const
 }
 
 
-void Foam::fiberSet::removeFiber(const label f, const bool escaped)
+void Foam::fiberSet::copyFiber(const label from, const label to)
 {
-    const label n = nFibers();
-    const label last = n - 1;
-    if (f != last)
+    for (label i = 0; i < N_; ++i)
     {
-        // Keep the order of the fibres: shift the tail down by one fibre
-        for (label g = f; g < last; ++g)
+        const label a = to*N_ + i, b = from*N_ + i;
+        r_[a] = r_[b]; z_[a] = z_[b]; v_[a] = v_[b]; w_[a] = w_[b];
+        cells_[a] = cells_[b]; Re_[a] = Re_[b]; Xend_[a] = Xend_[b];
+        hints_[a] = hints_[b];
+        if (!procs_.empty())
         {
-            for (label i = 0; i < N_; ++i)
-            {
-                const label a = g*N_ + i, b = (g + 1)*N_ + i;
-                r_[a] = r_[b]; z_[a] = z_[b]; v_[a] = v_[b]; w_[a] = w_[b];
-                cells_[a] = cells_[b]; Re_[a] = Re_[b]; Xend_[a] = Xend_[b];
-                hints_[a] = hints_[b];
-                if (!procs_.empty())
-                {
-                    procs_[a] = procs_[b];
-                }
-                if (!y_.empty())
-                {
-                    y_[a] = y_[b]; Ymom_[a] = Ymom_[b];
-                }
-                if (!theta0_.empty())
-                {
-                    theta0_[a] = theta0_[b];
-                }
-            }
-            fiberIds_[g] = fiberIds_[g + 1];
-            status_[g] = status_[g + 1];
-            if (!anchor_.empty())
-            {
-                anchor_[g] = anchor_[g + 1];
-            }
+            procs_[a] = procs_[b];
+        }
+        if (!y_.empty())
+        {
+            y_[a] = y_[b]; Ymom_[a] = Ymom_[b];
+        }
+        if (!theta0_.empty())
+        {
+            theta0_[a] = theta0_[b];
         }
     }
-    const std::size_t ns = static_cast<std::size_t>(last*N_);
+    fiberIds_[to] = fiberIds_[from];
+    status_[to] = status_[from];
+    if (!anchor_.empty())
+    {
+        anchor_[to] = anchor_[from];
+    }
+}
+
+
+void Foam::fiberSet::truncate(const label n)
+{
+    const std::size_t ns = static_cast<std::size_t>(n*N_);
     r_.resize(ns); z_.resize(ns); v_.resize(ns); w_.resize(ns);
     Re_.resize(ns); Xend_.resize(ns);
+    hints_.resize(ns);
+    cells_.setSize(ns);
+    if (!procs_.empty())
+    {
+        procs_.setSize(ns);
+    }
     if (!y_.empty())
     {
         y_.resize(ns); Ymom_.resize(ns);
@@ -1257,16 +1259,22 @@ void Foam::fiberSet::removeFiber(const label f, const bool escaped)
     }
     if (!anchor_.empty())
     {
-        anchor_.resize(last);
+        anchor_.resize(n);
     }
-    cells_.setSize(last*N_);
-    if (!procs_.empty())
+    fiberIds_.setSize(n);
+    status_.setSize(n);
+}
+
+
+void Foam::fiberSet::removeFiber(const label f, const bool escaped)
+{
+    // Keep the order of the fibres: shift the tail down by one fibre
+    const label last = nFibers() - 1;
+    for (label g = f; g < last; ++g)
     {
-        procs_.setSize(last*N_);
+        copyFiber(g + 1, g);
     }
-    hints_.resize(last*N_);
-    fiberIds_.setSize(last);
-    status_.setSize(last);
+    truncate(last);
     (escaped ? nEscaped_ : nRemoved_)++;
 }
 
@@ -1395,66 +1403,18 @@ void Foam::fiberSet::removeFibersUnordered(const labelUList& fibres)
 {
     labelList order(fibres);
     std::sort(order.begin(), order.end(), std::greater<label>());
-    const label N = N_;
     label n = nFibers();
     for (const label f : order)
     {
-        const label last = n - 1;
-        if (f != last)
+        // The last fibre into the place of f (the fibres after f that are
+        // removed are gone already: descending order)
+        if (f != n - 1)
         {
-            // The last fibre into the place of f (the fibres after f that
-            // are removed are gone already: descending order)
-            for (label i = 0; i < N; ++i)
-            {
-                const label a = f*N + i, b = last*N + i;
-                r_[a] = r_[b]; z_[a] = z_[b]; v_[a] = v_[b]; w_[a] = w_[b];
-                cells_[a] = cells_[b]; Re_[a] = Re_[b]; Xend_[a] = Xend_[b];
-                hints_[a] = hints_[b];
-                if (!procs_.empty())
-                {
-                    procs_[a] = procs_[b];
-                }
-                if (!y_.empty())
-                {
-                    y_[a] = y_[b]; Ymom_[a] = Ymom_[b];
-                }
-                if (!theta0_.empty())
-                {
-                    theta0_[a] = theta0_[b];
-                }
-            }
-            fiberIds_[f] = fiberIds_[last];
-            status_[f] = status_[last];
-            if (!anchor_.empty())
-            {
-                anchor_[f] = anchor_[last];
-            }
+            copyFiber(n - 1, f);
         }
-        n = last;
+        --n;
     }
-    const std::size_t ns = static_cast<std::size_t>(n*N);
-    r_.resize(ns); z_.resize(ns); v_.resize(ns); w_.resize(ns);
-    Re_.resize(ns); Xend_.resize(ns);
-    hints_.resize(ns);
-    cells_.setSize(ns);
-    if (!procs_.empty())
-    {
-        procs_.setSize(ns);
-    }
-    if (!y_.empty())
-    {
-        y_.resize(ns); Ymom_.resize(ns);
-    }
-    if (!theta0_.empty())
-    {
-        theta0_.resize(ns);
-    }
-    if (!anchor_.empty())
-    {
-        anchor_.resize(n);
-    }
-    fiberIds_.setSize(n);
-    status_.setSize(n);
+    truncate(n);
 }
 
 

@@ -319,6 +319,13 @@ private:
             const word& key
         ) const;
 
+        //- Fibre `from` copied into the place of fibre `to` (every
+        //  per-segment and per-fibre array)
+        void copyFiber(const label from, const label to);
+
+        //- Keep the first n fibres
+        void truncate(const label n);
+
         //- Build the options of the core from the dictionary
         void readOptions(const dictionary& dict, const vector& g);
 

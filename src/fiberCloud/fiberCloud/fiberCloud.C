@@ -263,6 +263,7 @@ void Foam::fiberCloud::read(const dictionary& dict)
     {
         if (sets_[si].injection().active)
         {
+            anyInjection_ = true;
             injectors_.set
             (
                 si,
@@ -301,42 +302,26 @@ void Foam::fiberCloud::read(const dictionary& dict)
     // is built only if a walk leaves the mesh
     for (fiberSet& s : sets_)
     {
+        const labelPair out = locateStart
+        (
+            s, 0, [&nearCell](const point& p) { return nearCell(p); }
+        );
+        if (out.first() >= 0)
+        {
+            const label k = out.first()*s.nSegments() + out.second();
+            FatalIOErrorInFunction(setsDict)
+                << "Fibre set " << s.name() << ", fibre "
+                << s.fiberIds()[out.first()] << ": segment " << out.second()
+                << " starts outside the mesh, at "
+                << point(s.r()[k](0), s.r()[k](1), s.r()[k](2)) << nl
+                << "    Move the placement (min/max/points) inside the"
+                << " domain" << nl << exit(FatalIOError);
+        }
         if (exchange_.valid())
         {
-            locateStartParallel
-            (
-                s, setsDict,
-                [&nearCell](const point& p) { return nearCell(p); }
-            );
             // At a restart a centre on a processor face may have been read
             // by the other processor: segment 0's processor owns the fibre
             migrateSet(s);
-            continue;
-        }
-        for (label f = 0; f < s.nFibers(); ++f)
-        {
-            const label N = s.nSegments();
-            for (label i = 0; i < N; ++i)
-            {
-                const foamfiber::Vec3& r = s.r()[f*N + i];
-                const point p(r(0), r(1), r(2));
-                label exitFace = -1;
-                const label c = locate
-                (
-                    p, i == 0 ? nearCell(p) : s.cells()[f*N + i - 1],
-                    exitFace
-                );
-                if (c < 0)
-                {
-                    FatalIOErrorInFunction(setsDict)
-                        << "Fibre set " << s.name() << ", fibre "
-                        << s.fiberIds()[f] << ": segment " << i
-                        << " starts outside the mesh, at " << p << nl
-                        << "    Move the placement (min/max/points) inside"
-                        << " the domain" << nl << exit(FatalIOError);
-                }
-                s.cells()[f*N + i] = c;
-            }
         }
     }
 
@@ -894,6 +879,7 @@ Foam::fiberCloud::fiberCloud
     nSampled_(0),
     nRemote_(0),
     injectors_(),
+    anyInjection_(false),
     nInjectedStep_(),
     kinematicView_()
 {
@@ -1010,7 +996,7 @@ void Foam::fiberCloud::evolve()
     }
 
     // The fibres entering over this flow step (sets with injection)
-    if (injectors_.size())
+    if (anyInjection_)
     {
         inject();
     }
@@ -1133,12 +1119,7 @@ void Foam::fiberCloud::evolve()
                 << " %, received " << kB << " kB";
         }
         Info<< endl;
-        bool anyInjection = false;
-        forAll(injectors_, si)
-        {
-            anyInjection = anyInjection || injectors_.set(si);
-        }
-        if (anyInjection)
+        if (anyInjection_)
         {
             // Per set: fibres in the domain, injected (this step, in all),
             // escaped through outlets, removed at walls (global)

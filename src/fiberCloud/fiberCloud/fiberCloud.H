@@ -306,6 +306,9 @@ private:
         //- Per set: its continuous injection (null without)
         PtrList<fiberInjector> injectors_;
 
+        //- Whether some set injects (inject() and the per-set log line)
+        bool anyInjection_;
+
         //- Fibres injected in the last evolve(), per set (global)
         labelList nInjectedStep_;
 
@@ -363,15 +366,18 @@ private:
         //  the fluid velocity (collective)
         void inject();
 
-        //- Parallel start: locate every segment of s, segment 0 from its
-        //  cell (claimed, or nearCell), segment i from segment i-1's cell,
-        //  walks continued across processors (collective)
-        void locateStartParallel
+        //- Locate every segment of the fibres firstFiber.. of s as at a
+        //  start: segment 0 walking from its claimed cell (parallel) or
+        //  from start0(p) (-1: an octree search), segment i from segment
+        //  i-1's cell, walks continued across processors (collective in
+        //  parallel). Returns the first fibre of this processor with a
+        //  segment outside the mesh and that segment, or (-1, -1): the
+        //  caller stops the run with its own words
+        labelPair locateStart
         (
             fiberSet& s,
-            const dictionary& setsDict,
-            const std::function<label(const point&)>& nearCell,
-            const label firstFiber = 0
+            const label firstFiber,
+            const std::function<label(const point&)>& start0
         );
 
         //- Parallel step: locate every segment of the free fibres of s

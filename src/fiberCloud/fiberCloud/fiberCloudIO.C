@@ -347,6 +347,30 @@ void redistribute(segmentFields& f)
 }
 
 
+// The serial order of segment values: by (setId, fiberId, segmentId),
+// stable (the order of a restart's reading and of the utilities' writing)
+Foam::labelList segmentKeyOrder
+(
+    const Foam::labelUList& setId,
+    const Foam::labelUList& fiberId,
+    const Foam::labelUList& segmentId
+)
+{
+    Foam::labelList order(Foam::identity(setId.size()));
+    std::stable_sort
+    (
+        order.begin(), order.end(),
+        [&](const label a, const label b)
+        {
+            return setId[a] != setId[b] ? setId[a] < setId[b]
+                : fiberId[a] != fiberId[b] ? fiberId[a] < fiberId[b]
+                : segmentId[a] < segmentId[b];
+        }
+    );
+    return order;
+}
+
+
 // a[k] = a[order[k]] (empty: nothing)
 template<class Type>
 void permuted(Foam::Field<Type>& a, const Foam::labelList& order)
@@ -672,18 +696,7 @@ struct stateTable
                 << " segments (" << cells.size() << " positions), the state "
                 << "has nValues " << n << exit(FatalError);
         }
-        labelList order(identity(n));
-        std::stable_sort
-        (
-            order.begin(), order.end(),
-            [&](const label a, const label b)
-            {
-                return setId[a] != setId[b] ? setId[a] < setId[b]
-                    : fiberId[a] != fiberId[b] ? fiberId[a] < fiberId[b]
-                    : segmentId[a] < segmentId[b];
-            }
-        );
-        return order;
+        return segmentKeyOrder(setId, fiberId, segmentId);
     }
 
     //- Write the segments sub (in that order) with the cells given into
@@ -1492,17 +1505,7 @@ void Foam::fiberCloud::readState(const word& timeName)
     vectorField theta0F(theta0Ptr ? vectorField(*theta0Ptr) : vectorField());
     if (!Pstream::parRun())
     {
-        labelList order(identity(setId.size()));
-        std::stable_sort
-        (
-            order.begin(), order.end(),
-            [&](const label a, const label b)
-            {
-                return setId[a] != setId[b] ? setId[a] < setId[b]
-                    : fiberId[a] != fiberId[b] ? fiberId[a] < fiberId[b]
-                    : segmentId[a] < segmentId[b];
-            }
-        );
+        const labelList order(segmentKeyOrder(setId, fiberId, segmentId));
         permuted(centreIn, order); permuted(axisIn, order);
         permuted(UIn, order); permuted(omegaIn, order);
         permuted(setId, order); permuted(fiberId, order);

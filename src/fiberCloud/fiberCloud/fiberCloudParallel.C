@@ -134,17 +134,49 @@ void Foam::fiberCloud::sampleSet(fiberSet& s, const label firstFiber)
 }
 
 
-void Foam::fiberCloud::locateStartParallel
+Foam::labelPair Foam::fiberCloud::locateStart
 (
     fiberSet& s,
-    const dictionary& setsDict,
-    const std::function<label(const point&)>& nearCell,
-    const label firstFiber
+    const label firstFiber,
+    const std::function<label(const point&)>& start0
 )
 {
     const label me = Pstream::myProcNo();
     const label N = s.nSegments();
     const label nF = s.nFibers();
+    labelPair outside(-1, -1);
+    auto setOutside = [&outside](const label f, const label i)
+    {
+        if (outside.first() < 0 || f < outside.first())
+        {
+            outside = labelPair(f, i);
+        }
+    };
+    if (!exchange_.valid())
+    {
+        // Serial: segment 0 from start0, segment i from segment i-1
+        for (label f = firstFiber; f < nF && outside.first() < 0; ++f)
+        {
+            for (label i = 0; i < N; ++i)
+            {
+                const label k = f*N + i;
+                const foamfiber::Vec3& r = s.r()[k];
+                const point p(r(0), r(1), r(2));
+                label exitFace = -1;
+                const label c = locate
+                (
+                    p, i == 0 ? start0(p) : s.cells()[k - 1], exitFace
+                );
+                if (c < 0)
+                {
+                    setOutside(f, i);
+                    break;
+                }
+                s.cells()[k] = c;
+            }
+        }
+        return outside;
+    }
     const fiberExchange::locateFunction walk =
         [this](const point& p, const label start, label& exitFace)
         {
@@ -166,9 +198,10 @@ void Foam::fiberCloud::locateStartParallel
             label sCell = -1;
             if (i == 0)
             {
-                // The claimed cell (a start) or a cell near p (a restart:
-                // this processor read segment 0, so p is in its part)
-                sCell = s.cells()[k] >= 0 ? s.cells()[k] : nearCell(p);
+                // The claimed cell (a start, an injection) or start0 (a
+                // restart: this processor read segment 0, so p is in its
+                // part)
+                sCell = s.cells()[k] >= 0 ? s.cells()[k] : start0(p);
             }
             else
             {
@@ -206,17 +239,14 @@ void Foam::fiberCloud::locateStartParallel
             const label k = qk[j];
             if (loc[j].proc < 0)
             {
-                FatalIOErrorInFunction(setsDict)
-                    << "Fibre set " << s.name() << ", fibre "
-                    << s.fiberIds()[k/N] << ": segment " << i
-                    << " starts outside the mesh, at " << qp[j] << nl
-                    << "    Move the placement (min/max/points) inside"
-                    << " the domain" << nl << exit(FatalIOError);
+                setOutside(k/N, i);
+                continue;
             }
             s.procs()[k] = loc[j].proc;
             s.cells()[k] = loc[j].cell;
         }
     }
+    return outside;
 }
 
 
@@ -415,7 +445,7 @@ void Foam::fiberCloud::inject()
     const scalar t0 = t1 - runTime.deltaTValue();
     const dictionary& setsDict = dictPtr_->subDict("fiberSets");
     const label me = Pstream::myProcNo();
-    nInjectedStep_ = labelList(sets_.size(), 0);
+    nInjectedStep_ = Zero;
     forAll(sets_, si)
     {
         if (!injectors_.set(si))
@@ -471,40 +501,21 @@ void Foam::fiberCloud::inject()
         nInjectedStep_[si] = n1 - n0;
 
         // Located as at a start (segment i from segment i-1's cell)
-        if (exchange_.valid())
+        const labelPair out = locateStart
+        (
+            s, f0, [](const point&) { return label(-1); }
+        );
+        if (out.first() >= 0)
         {
-            locateStartParallel
-            (
-                s, setsDict, [](const point&) { return label(-1); }, f0
-            );
-        }
-        else
-        {
-            for (label f = f0; f < s.nFibers(); ++f)
-            {
-                for (label i = 0; i < N; ++i)
-                {
-                    const label k = f*N + i;
-                    const foamfiber::Vec3& r = s.r()[k];
-                    const point p(r(0), r(1), r(2));
-                    label exitFace = -1;
-                    const label c =
-                        locate(p, i == 0 ? label(-1) : s.cells()[k - 1], exitFace);
-                    if (c < 0)
-                    {
-                        FatalIOErrorInFunction(setsDict)
-                            << "Fibre set " << s.name() << ": segment " << i
-                            << " of injected fibre " << s.fiberIds()[f]
-                            << " is outside the mesh, at " << p << nl
-                            << "    The domain next to patch "
-                            << s.injection().patch << " must hold a sphere"
-                            << " of the fibre's bounding radius "
-                            << s.shapeRadius() << " m" << nl
-                            << exit(FatalIOError);
-                    }
-                    s.cells()[k] = c;
-                }
-            }
+            const foamfiber::Vec3& r = s.r()[out.first()*N + out.second()];
+            FatalIOErrorInFunction(setsDict)
+                << "Fibre set " << s.name() << ": segment " << out.second()
+                << " of injected fibre " << s.fiberIds()[out.first()]
+                << " is outside the mesh, at " << point(r(0), r(1), r(2))
+                << nl << "    The domain next to patch "
+                << s.injection().patch << " must hold a sphere of the"
+                << " fibre's bounding radius " << s.shapeRadius() << " m"
+                << nl << exit(FatalIOError);
         }
 
         // At the fluid velocity

@@ -532,9 +532,7 @@ void Foam::fiberSet::appendInjected
 {
     const label f = nFibers();
     const std::size_t ns = std::size_t(f + 1)*N_;
-    appendFiber(r, z, std::vector<foamfiber::Vec3>());
-    --nextId_;  // appendFiber took the next id: the cloud gives it
-    fiberIds_[f] = id;
+    appendFiber(r, z, std::vector<foamfiber::Vec3>(), id);
     cells_.setSize(ns, -1);
     if (Pstream::parRun())
     {
@@ -558,7 +556,8 @@ void Foam::fiberSet::appendFiber
 (
     const std::vector<foamfiber::Vec3>& r,
     const std::vector<foamfiber::Vec3>& z,
-    const std::vector<foamfiber::Vec3>& y
+    const std::vector<foamfiber::Vec3>& y,
+    const label id
 )
 {
     for (label i = 0; i < N_; ++i)
@@ -592,7 +591,7 @@ void Foam::fiberSet::appendFiber
             relativeRotations(yf, z.data(), &theta0_[o]);
         }
     }
-    fiberIds_.append(nextId_++);
+    fiberIds_.append(id < 0 ? nextId_++ : id);
     status_.append(FREE);
 }
 

@@ -362,12 +362,14 @@ private:
 
         //- Append one fibre given its centres and axes, and its frame axes
         //  y (orthonormalised against z) or, if y is empty and the set
-        //  has frames, parallel-transported frames (section 9.1)
+        //  has frames, parallel-transported frames (section 9.1); id: the
+        //  next id (-1) or the one given (injected fibres)
         void appendFiber
         (
             const std::vector<foamfiber::Vec3>& r,
             const std::vector<foamfiber::Vec3>& z,
-            const std::vector<foamfiber::Vec3>& y
+            const std::vector<foamfiber::Vec3>& y,
+            const label id = -1
         );
 
 

@@ -111,7 +111,10 @@ def test_run_reference_output(case: Path) -> None:
     for s in res:
         assert s.centre.shape == (2, s.n_fibers, N, 3)
         assert s.fiber_id.tolist() == list(range(s.n_fibers))
-        assert np.all(s.reynolds > 0)
+        # Re = |v_rel| d / nu >= 0: exactly 0 is legitimate where the relative velocity is 0 to
+        # round-off (the middle segment of a fibre centred on the shear's zero line)
+        assert np.all(np.isfinite(s.reynolds)) and np.all(s.reynolds >= 0)
+        assert s.reynolds.max() > 0
     # the fibres moved with the shear u = (y, 0, 0): dx ~ y dt
     h = res["horizontal"]
     dx = h.centre[-1, :, :, 0] - h.centre[0, :, :, 0]

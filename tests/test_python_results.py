@@ -118,7 +118,8 @@ def test_energies_at_start_are_analytic(start: ff.Results, results: ff.Results) 
         np.testing.assert_allclose(s.kinetic_energy()[0], want_t + want_r, rtol=1e-13)
         np.testing.assert_array_equal(s.potential_energy(), 0.0)  # no gravity selected
         np.testing.assert_array_equal(s.reynolds[0], 0.0)
-        assert np.all(results[s.name].reynolds > 0)
+        re = results[s.name].reynolds  # >= 0; exactly 0 where v_rel is 0 to round-off
+        assert np.all(np.isfinite(re)) and np.all(re >= 0) and re.max() > 0
 
 
 def _state(ids: list[int], x: float) -> ff.FiberSetState:

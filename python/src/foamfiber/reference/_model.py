@@ -578,7 +578,10 @@ class LinearFlow:
     def angular_velocity(self) -> FloatArray:
         """``Omega = curl(u)/2 = (G32 - G23, G13 - G31, G21 - G12)/2`` [1/s], shape (3,)."""
         g = self.G
-        return 0.5 * np.array([g[2, 1] - g[1, 2], g[0, 2] - g[2, 0], g[1, 0] - g[0, 1]])
+        omega: FloatArray = 0.5 * np.array(
+            [g[2, 1] - g[1, 2], g[0, 2] - g[2, 0], g[1, 0] - g[0, 1]]
+        )
+        return omega
 
     def at(self, points: ArrayLike) -> FlowAtCentres:
         """Evaluate the flow at points.

@@ -23,6 +23,8 @@ import difflib
 import os
 import re
 import shutil
+import stat
+import tempfile
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
@@ -78,9 +80,20 @@ class CaseNotFoundError(FileNotFoundError):
     """The folder is not an OpenFOAM case (no ``system/controlDict``)."""
 
 
+def _expand_user(path: str | os.PathLike[str]) -> Path:
+    """Return ``path`` with a leading ``~`` or ``~user`` expanded, as a shell does.
+
+    Only a path that starts with ``~`` is expanded: ``./~nobody`` is the folder
+    ``~nobody`` here (``Path("./~nobody").expanduser()`` would give nobody's home,
+    as ``Path`` drops the ``./`` first).
+    """
+    text = os.fspath(path)
+    return Path(os.path.expanduser(text) if text.startswith("~") else text)
+
+
 def case_path(case: str | os.PathLike[str]) -> Path:
     """Return the resolved path of a case folder; :class:`CaseNotFoundError` if it is not one."""
-    path = Path(case).expanduser().resolve()
+    path = _expand_user(case).resolve()
     if not path.is_dir():
         raise CaseNotFoundError(f"{path}: no such case folder")
     if not (path / "system" / "controlDict").is_file():
@@ -102,6 +115,14 @@ def list_tutorials() -> list[str]:
     if not root.is_dir():
         return []
     return sorted(p.name for p in root.iterdir() if (p / "system" / "controlDict").is_file())
+
+
+#: Marker file written by :func:`new_case` into every case it makes: only such a
+#: folder may be replaced by ``overwrite``
+NEW_CASE_MARKER = ".foamfiber-case"
+
+#: Lock file of a running ``foamfiber run`` (foamfiber._run), never copied
+RUN_LOCK = ".foamfiber-run.lock"
 
 
 def _is_time_name(name: str) -> bool:
@@ -129,9 +150,13 @@ def new_case(
     tutorial
         A tutorial name (:func:`list_tutorials`) or a case folder.
     dest
-        The new case folder; must not exist unless ``overwrite``.
+        The new case folder; must not exist unless ``overwrite``. A leading
+        ``~`` or ``~user`` is expanded as a shell does, nowhere else.
     overwrite
-        Replace ``dest`` if it exists.
+        Replace ``dest`` if it exists and is a case made by this function: a
+        folder (not a symbolic link) with the marker file ``.foamfiber-case``
+        that :func:`new_case` writes, other than the source and not holding it.
+        Any other folder is refused (it may be a user's own case or data).
 
     Returns
     -------
@@ -143,10 +168,11 @@ def new_case(
     CaseNotFoundError
         If ``tutorial`` is neither a tutorial name nor a case folder.
     FileExistsError
-        If ``dest`` exists and ``overwrite`` is false.
+        If ``dest`` exists and ``overwrite`` is false, or ``dest`` is not a case
+        made by :func:`new_case`, or is (or holds) the source.
 
     """
-    src = Path(tutorial).expanduser()
+    src = _expand_user(tutorial)
     if not (src / "system" / "controlDict").is_file():
         named = tutorials_dir() / str(tutorial)
         if not (named / "system" / "controlDict").is_file():
@@ -156,10 +182,17 @@ def new_case(
             )
         src = named
     src = src.resolve()
-    dst = Path(dest).expanduser().resolve()
+    given = _expand_user(dest).absolute()
+    dst = given.resolve()
+    if given.is_symlink():
+        raise FileExistsError(
+            f"{given}: is a symbolic link (to {os.readlink(given)}): not replaced; "
+            "choose another folder"
+        )
     if dst.exists():
         if not overwrite:
             raise FileExistsError(f"{dst}: exists (choose another folder or overwrite)")
+        _check_replaceable(dst, src)
         shutil.rmtree(dst)
     has_orig = (src / "0.orig").is_dir()
 
@@ -170,7 +203,7 @@ def new_case(
             if here == src:
                 if _is_time_name(n) and not (n == "0" and not has_orig):
                     skip.add(n)
-                elif (
+                elif n in {NEW_CASE_MARKER, RUN_LOCK} or (
                     n.startswith(("log.", "processor", "PyFoam"))
                     or n in {"VTK", "images", "postProcessing", "case.foam", "runs"}
                     or n.endswith((".foam", ".logfile", ".analyzed"))
@@ -183,11 +216,34 @@ def new_case(
         return skip
 
     shutil.copytree(src, dst, ignore=ignore, symlinks=True)
+    with open(dst / NEW_CASE_MARKER, "x", encoding="utf-8") as fh:
+        fh.write(
+            f"Made by 'foamfiber new' from {src}: 'foamfiber new --overwrite' may "
+            "replace this folder (it replaces no folder without this file)\n"
+        )
     if has_orig:
         import foamlib
 
         foamlib.FoamCase(dst).restore_0_dir()
     return dst
+
+
+def _check_replaceable(dst: Path, src: Path) -> None:
+    """Raise FileExistsError unless ``dst`` is a case folder :func:`new_case` made."""
+    if dst == src or dst in src.parents:
+        raise FileExistsError(
+            f"{dst}: is the source {src}"
+            + ("" if dst == src else "'s parent")
+            + ": not replaced (choose another destination)"
+        )
+    marker = dst / NEW_CASE_MARKER
+    if not dst.is_dir() or marker.is_symlink() or not marker.is_file():
+        what = "a folder" if dst.is_dir() else "a file"
+        raise FileExistsError(
+            f"{dst}: exists and is {what} not made by 'foamfiber new' (no {NEW_CASE_MARKER} "
+            "marker in it): not replaced, as it may hold your own data; remove it yourself "
+            "or choose another destination"
+        )
 
 
 def read_dictionary(path: str | os.PathLike[str]) -> dict[str, Any]:
@@ -403,14 +459,14 @@ def set_parameters(
         path = root / rel
         if not path.is_file():
             raise FileNotFoundError(f"{path}: no such file")
-        scratch = path.with_name(f".{path.name}.foamfiber-edit")
         original = path.read_bytes()
         contents = original
-        try:
+        # foamlib edits a file: a copy in a private folder (mode 0700, a name
+        # nobody can predict), never a fixed name in the case
+        with tempfile.TemporaryDirectory(prefix="foamfiber-edit-") as private:
+            scratch = Path(private) / path.name
             for keywords, data in entries:
                 contents = _edit(contents, keywords, data, scratch)
-        finally:
-            scratch.unlink(missing_ok=True)
         if not _BLANK_WITH_SPACES.search(original):
             # foamlib indents the blank line it adds before a new entry
             contents = _BLANK_WITH_SPACES.sub(b"", contents)
@@ -427,9 +483,21 @@ def set_parameters(
 
 
 def _write_atomic(path: Path, contents: bytes) -> None:
-    tmp = path.with_name(f".{path.name}.foamfiber-edit")
-    tmp.write_bytes(contents)
-    os.replace(tmp, path)
+    """Replace ``path`` by ``contents`` atomically, keeping its permissions.
+
+    The new contents go to a file created exclusively (:func:`tempfile.mkstemp`,
+    an unpredictable name) in the same folder, then renamed over ``path``; no
+    existing file or symbolic link is ever opened for writing.
+    """
+    fd, name = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".foamfiber-edit")
+    try:
+        with os.fdopen(fd, "wb") as fh:
+            fh.write(contents)
+            os.fchmod(fh.fileno(), stat.S_IMODE(path.stat().st_mode))
+        os.replace(name, path)
+    except BaseException:
+        Path(name).unlink(missing_ok=True)
+        raise
 
 
 _COMMENT = re.compile(rb"//[^\n]*|/\*.*?\*/", re.DOTALL)

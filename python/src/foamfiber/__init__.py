@@ -39,7 +39,7 @@ from foamfiber._case import (
     set_parameters,
     tutorials_dir,
 )
-from foamfiber._export import export_fibers
+from foamfiber._export import export_fibers, read_fibres_vtk, read_vtk_series
 from foamfiber._fibercase import FiberCase
 from foamfiber._imposed import linear_flow_of, write_imposed_flow
 from foamfiber._info import CaseInfo, SetInfo, case_info
@@ -86,7 +86,9 @@ __all__ = [
     "SolverNotBuiltError",
     "__version__",
     "list_tutorials",
+    "read_fibres_vtk",
     "read_results",
+    "read_vtk_series",
 ]
 
 # module functions behind the FiberCase methods and the command line, for scripts

@@ -24,16 +24,21 @@ Fibres absent at a time (removed, escaped) are not in that time's file.
 from __future__ import annotations
 
 import json
+import math
 import os
+import re
 from pathlib import Path
-from typing import Any, Literal
+from typing import TYPE_CHECKING, Any, Literal
 
 import numpy as np
 from numpy.typing import NDArray
 
 from foamfiber._results import OPTIONAL_FIELDS, FiberSetSeries, Results, read_results
 
-__all__ = ["CELL_ARRAYS", "POINT_ARRAYS", "export_fibers"]
+if TYPE_CHECKING:
+    import pyvista as pv
+
+__all__ = ["CELL_ARRAYS", "POINT_ARRAYS", "export_fibers", "read_fibres_vtk", "read_vtk_series"]
 
 Format = Literal["vtu"]
 
@@ -190,3 +195,140 @@ def export_fibers(
     _pvd(pvd, entries)
     _series(folder / "fibers.vtu.series", entries)
     return pvd
+
+
+#: What :func:`read_fibres_vtk` reads
+VTK_SUFFIXES = (".vtp", ".pvtp", ".vtu")
+
+
+def read_fibres_vtk(path: str | os.PathLike[str]) -> pv.PolyData:
+    """Read one fibre VTK file of the solver (or of :func:`export_fibers`) as pyvista PolyData.
+
+    ``pyvista.read`` reads a serial run's ``.vtp`` but not the ``.pvtp`` a
+    parallel run writes (one piece per processor, ``<cloud>_<time>/*.vtp``);
+    this reads both, and ``export_fibers``' ``.vtu``.
+
+    Parameters
+    ----------
+    path
+        A ``.vtp``, ``.pvtp`` or ``.vtu`` file.
+
+    Returns
+    -------
+    pyvista.PolyData
+        The solver's files: one polyline cell per fibre through its ``2 N``
+        segment end points [m] (all processors' pieces appended, processor
+        order); point data ``centre`` [m], ``U`` [m/s], ``omega`` [1/s],
+        ``axis``, ``d`` [m], ``l`` [m], ``Re``, ``jointForce`` [N],
+        ``segmentId``, ...; cell data ``fiberId``, ``setId``, ``status``. A
+        ``.vtu`` of ``export_fibers`` as its surface (a line per segment).
+
+    Raises
+    ------
+    FileNotFoundError
+        If the file (or a piece the ``.pvtp`` names) does not exist.
+    ValueError
+        If the suffix is not one of :data:`VTK_SUFFIXES`, or the file is not
+        readable VTK XML.
+
+    """
+    import pyvista as pv
+
+    path = Path(path)
+    if path.suffix not in VTK_SUFFIXES:
+        raise ValueError(f"{path}: not a fibre VTK file (allowed: {', '.join(VTK_SUFFIXES)})")
+    if not path.is_file():
+        raise FileNotFoundError(f"{path}: no such file")
+    if path.suffix == ".pvtp":
+        from vtkmodules.vtkIOXML import vtkXMLPPolyDataReader
+
+        for piece in re.findall(r'<Piece\s+Source="([^"]+)"', path.read_text(errors="replace")):
+            if not (path.parent / piece).is_file():
+                raise FileNotFoundError(f"{path}: piece {piece} missing")
+        reader: Any = vtkXMLPPolyDataReader()
+    elif path.suffix == ".vtp":
+        from vtkmodules.vtkIOXML import vtkXMLPolyDataReader
+
+        reader = vtkXMLPolyDataReader()
+    else:
+        from vtkmodules.vtkIOXML import vtkXMLUnstructuredGridReader
+
+        reader = vtkXMLUnstructuredGridReader()
+    reader.SetFileName(str(path))
+    reader.Update()
+    if reader.GetErrorCode():
+        raise ValueError(f"{path}: not readable VTK XML (vtk error code {reader.GetErrorCode()})")
+    data: Any = pv.wrap(reader.GetOutput())
+    return data if isinstance(data, pv.PolyData) else data.extract_surface()
+
+
+def read_vtk_series(
+    path: str | os.PathLike[str],
+    *,
+    times: list[float] | None = None,
+    cloud: str = "fiberCloud",
+) -> list[tuple[float, pv.PolyData]]:
+    """Read the fibres of every time of a VTK series, one pyvista PolyData per time.
+
+    ``pyvista.read`` of a ``.vtp.series`` returns its first file only, and it
+    cannot read a parallel run's ``.pvtp``; this reads each file of the series
+    with :func:`read_fibres_vtk`.
+
+    Parameters
+    ----------
+    path
+        A ``.vtp.series`` / ``.vtu.series`` (ParaView's JSON series), a case
+        folder (its ``VTK/<cloud>/<cloud>.vtp.series``), or one ``.vtp`` /
+        ``.pvtp`` (a series of one, at the time the series next to it gives
+        it, else NaN).
+    times
+        Times [s] to read, each the nearest time of the series; every time
+        when None.
+    cloud
+        Cloud name (for a case folder).
+
+    Returns
+    -------
+    list of (float, pyvista.PolyData)
+        (time [s], fibres) by time; see :func:`read_fibres_vtk`.
+
+    Raises
+    ------
+    FileNotFoundError
+        If the series, or a file it names, does not exist.
+    ValueError
+        If the series is not ParaView's JSON series, or has no file.
+
+    """
+    path = Path(path)
+    if path.is_dir():
+        path = path / "VTK" / cloud / f"{cloud}.vtp.series"
+        if not path.is_file():
+            raise FileNotFoundError(f"{path}: no fibre VTK output; run the case first")
+    if path.suffix in VTK_SUFFIXES:
+        entries = [(math.nan, path)]
+        sibling = path.parent / f"{cloud}.vtp.series"
+        if sibling.is_file():
+            entries = [(t, f) for t, f in _series_entries(sibling) if f == path] or entries
+    else:
+        entries = _series_entries(path)
+    if times is not None:
+        every = entries
+        entries = [every[int(np.argmin([abs(e[0] - t) for e in every]))] for t in times]
+    return [(t, read_fibres_vtk(f)) for t, f in entries]
+
+
+def _series_entries(path: Path) -> list[tuple[float, Path]]:
+    """(time [s], file) of every entry of a ParaView JSON series, by time."""
+    if not path.is_file():
+        raise FileNotFoundError(f"{path}: no such file")
+    try:
+        doc = json.loads(path.read_text())
+        files = [(float(f["time"]), path.parent / str(f["name"])) for f in doc["files"]]
+    except (ValueError, KeyError, TypeError) as e:
+        raise ValueError(
+            f"{path}: not a ParaView file series (JSON with 'files': [{{'name', 'time'}}]): {e}"
+        ) from None
+    if not files:
+        raise ValueError(f"{path}: a series without files")
+    return sorted(files, key=lambda e: e[0])

@@ -32,11 +32,18 @@ class SetInfo:
     name : str
         Set name.
     n_segments, n_fibers_initial : int or None
-        Segments per fibre; fibres the dictionary creates (``count``, the
-        ``points``, the fibres of the shape file).
+        Segments per fibre; fibres the dictionary creates at the start
+        (``count``, the ``points``, the fibres of the shape file; 0 for a set
+        that is only injected).
     n_fibers_last, n_removed, n_escaped : int or None
         At the last written time: fibres, and the counters ``nRemoved``
         (walls) and ``nEscaped`` (open boundaries) of ``uniform/<cloud>State``.
+    injection : str
+        ``""`` without injection, else e.g. ``"patch inlet, rate 4000 /s from
+        t = 0.05 s"`` (``injection`` of the set).
+    n_injected : int or None
+        With injection, fibres injected up to the last written time: those
+        present, removed and escaped there less ``n_fibers_initial``.
     shape, placement : str
         ``straight``, ``zigzag`` or ``file``; ``box``, ``points`` or ``-``.
     forces : tuple of str
@@ -59,6 +66,8 @@ class SetInfo:
     start_end: str = "free"
     n_removed: int | None = None
     n_escaped: int | None = None
+    injection: str = ""
+    n_injected: int | None = None
 
 
 @dataclass(frozen=True)
@@ -117,6 +126,7 @@ class CaseInfo:
                 extra = ", frozen"
             lines.append(f"flow         {self.flow_type}{extra}")
             lines.append(f"fibre sets   {len(self.sets)}")
+            last_time = self.written_times[-1] if self.written_times else None
             for s in self.sets:
                 last = (
                     ""
@@ -124,9 +134,19 @@ class CaseInfo:
                     else f", {s.n_fibers_last} at the last write "
                     f"({_n(s.n_removed)} removed, {_n(s.n_escaped)} escaped)"
                 )
+                count = f"{_n(s.n_fibers_initial)} fibres x {_n(s.n_segments)} segments"
+                if s.injection:
+                    done = (
+                        f"; {s.n_injected} by t = {last_time} s"
+                        if s.n_injected is not None and last_time is not None
+                        else ""
+                    )
+                    start = f"{count} at the start + " if s.n_fibers_initial else ""
+                    count = (
+                        f"{start}{_n(s.n_segments)}-segment fibres injected ({s.injection}{done})"
+                    )
                 lines.append(
-                    f"  {s.name:<12} {_n(s.n_fibers_initial)} fibres x {_n(s.n_segments)} "
-                    f"segments, {s.shape}, placement {s.placement}{last}; "
+                    f"  {s.name:<12} {count}, {s.shape}, placement {s.placement}{last}; "
                     f"forces {' '.join(s.forces) or '-'}"
                     + (f"; elastic joints {s.elastic}" if s.elastic else "")
                     + (f"; startEnd {s.start_end}" if s.start_end != "free" else "")
@@ -168,7 +188,26 @@ def _elastic_text(entries: Mapping[str, Any]) -> str:
     return ", ".join(parts)
 
 
+def _injection_text(entries: Mapping[str, Any]) -> str:
+    """``injection`` of a set as text (``""`` without one)."""
+    inj = entries.get("injection")
+    if not isinstance(inj, Mapping) or str(inj.get("type", "none")) == "none":
+        return ""
+
+    def num(key: str, default: Any) -> str:
+        x = inj.get(key, default)
+        return f"{x:g}" if isinstance(x, (int, float)) and not isinstance(x, bool) else str(x)
+
+    end = f" to {num('end', '')} s" if "end" in inj else ""
+    return (
+        f"{inj.get('type')} {inj.get('patch', '?')}, rate {num('rate', '?')} /s "
+        f"from t = {num('start', 0)} s{end}"
+    )
+
+
 def _initial_count(entries: Mapping[str, Any], case: Path) -> int | None:
+    if "placement" not in entries and _injection_text(entries):
+        return 0  # injected only: no fibre at the start
     try:
         if entries.get("shape") == "file":
             n = int(entries["segments"])
@@ -231,11 +270,18 @@ def case_info(case: str | os.PathLike[str], *, cloud: str = "fiberCloud") -> Cas
             forces = [forces] if isinstance(forces, str) else list(forces)
             pl = entries.get("placement")
             w = last.get(name)
+            injection = _injection_text(entries)
+            initial = _initial_count(entries, root)
+            injected = None
+            if injection and w is not None and initial is not None:
+                injected = w.n_fibers + w.n_removed + w.n_escaped - initial
             sets.append(
                 SetInfo(
                     name=name,
                     n_segments=int(seg) if isinstance(seg, int) else None,
-                    n_fibers_initial=_initial_count(entries, root),
+                    n_fibers_initial=initial,
+                    injection=injection,
+                    n_injected=injected,
                     n_fibers_last=None if w is None else w.n_fibers,
                     n_removed=None if w is None else w.n_removed,
                     n_escaped=None if w is None else w.n_escaped,

@@ -15,7 +15,7 @@ from __future__ import annotations
 import gzip
 import os
 import re
-from collections.abc import Callable, Iterator, Mapping, Sequence
+from collections.abc import Callable, ItemsView, Iterator, KeysView, Mapping, Sequence, ValuesView
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -235,7 +235,7 @@ def _joint_gaps(start: NDArray[np.float64], end: NDArray[np.float64]) -> NDArray
     return np.asarray(np.linalg.norm(start[..., 1:, :] - end[..., :-1, :], axis=-1))
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, repr=False)
 class FiberSetState:
     """State of one fibre set at one time (``F`` fibres of ``N`` segments).
 
@@ -290,6 +290,15 @@ class FiberSetState:
     anchor_force: NDArray[np.float64] | None = None
     n_removed: int = 0
     n_escaped: int = 0
+
+    def __repr__(self) -> str:
+        """Name and shapes (no array values)."""
+        extra = [a for a in OPTIONAL_FIELDS.values() if getattr(self, a) is not None]
+        return (
+            f"FiberSetState('{self.name}', {self.n_fibers} fibres x {self.n_segments} "
+            f"segments; (F, N, 3): {', '.join([*_SEGMENT_VECTORS, *extra])}; "
+            f"(F, N): reynolds)"
+        )
 
     @property
     def n_fibers(self) -> int:
@@ -586,7 +595,7 @@ def _optional_blocks(
     return out
 
 
-@dataclass(frozen=True, eq=False)
+@dataclass(frozen=True, eq=False, repr=False)
 class FiberSetSeries:
     """State of one fibre set at every written time, with derived quantities.
 
@@ -652,6 +661,17 @@ class FiberSetSeries:
     anchor_force: NDArray[np.float64] | None = None
     n_removed: NDArray[np.int64] | None = None
     n_escaped: NDArray[np.int64] | None = None
+
+    def __repr__(self) -> str:
+        """Name, times and shapes (no array values)."""
+        t = self.times
+        span = f"{t[0]:g} .. {t[-1]:g} s" if t.size else "none"
+        extra = [a for a in OPTIONAL_FIELDS.values() if getattr(self, a) is not None]
+        return (
+            f"FiberSetSeries('{self.name}', {t.size} times {span}, {self.n_fibers} fibres "
+            f"x {self.n_segments} segments; (T, F, N, 3): "
+            f"{', '.join([*_SEGMENT_VECTORS, *extra])}; (T, F, N): reynolds)"
+        )
 
     @property
     def n_times(self) -> int:
@@ -746,6 +766,26 @@ class FiberSetSeries:
         e = self.end_to_end_vector()
         return np.arctan2(e[..., 1], e[..., 0])
 
+    def orientation_tensor(self) -> NDArray[np.float64]:
+        """Second-order orientation tensor of the set, ``A = <p p>`` [-], shape ``(T, 3, 3)``.
+
+        ``p`` is the unit end-to-end vector of a fibre, ``<>`` the mean over the
+        fibres present at each time (NaN where none is). ``A`` is symmetric with
+        trace 1; ``A_xx`` is the mean ``cos^2`` of the angle to x (1: every fibre
+        along x, 1/3 each for an isotropic 3D set, 1/2 each of ``A_xx``, ``A_yy``
+        for an isotropic set in the xy plane). The tensor of Advani and Tucker
+        (J. Rheol. 31, 1987), here of the end-to-end direction of a chain.
+        """
+        e = self.end_to_end_vector()
+        n = np.linalg.norm(e, axis=-1, keepdims=True)
+        ok = self.present & (n[..., 0] > 0)
+        p = np.where(ok[..., None], e / np.where(n > 0, n, 1.0), 0.0)
+        count = ok.sum(axis=1)
+        pp = np.einsum("tfi,tfj->tij", p, p)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            out = pp / count[:, None, None]
+        return np.where(count[:, None, None] > 0, out, np.nan)
+
     def mean_axis(self) -> NDArray[np.float64]:
         """Length-weighted mean segment axis, normalised [-], shape ``(T, F, 3)``.
 
@@ -802,7 +842,7 @@ class FiberSetSeries:
         return np.asarray(-(weight * (self.centre @ self.gravity)).sum(axis=-1))
 
 
-@dataclass(frozen=True, eq=False)
+@dataclass(frozen=True, eq=False, repr=False)
 class Results:
     """Fibre results of a case at every written time.
 
@@ -830,8 +870,39 @@ class Results:
             raise KeyError(f"no fibre set '{name}' (sets: {', '.join(self.sets)})") from None
 
     def __iter__(self) -> Iterator[FiberSetSeries]:
-        """Iterate over the fibre sets."""
+        """Iterate over the fibre sets' series (:meth:`keys` gives their names)."""
         return iter(self.sets.values())
+
+    def __len__(self) -> int:
+        """Return the number of fibre sets."""
+        return len(self.sets)
+
+    def __contains__(self, name: object) -> bool:
+        """Whether a fibre set of that name is in the results."""
+        return name in self.sets
+
+    def keys(self) -> KeysView[str]:
+        """Names of the fibre sets, in the order of ``fiberSets``."""
+        return self.sets.keys()
+
+    def values(self) -> ValuesView[FiberSetSeries]:
+        """Series of the fibre sets, in the order of ``fiberSets``."""
+        return self.sets.values()
+
+    def items(self) -> ItemsView[str, FiberSetSeries]:
+        """(name, series) of the fibre sets, in the order of ``fiberSets``."""
+        return self.sets.items()
+
+    def __repr__(self) -> str:
+        """Case, times, and per set its shape and fields (no array values)."""
+        t = self.times
+        span = f"{t[0]:g} .. {t[-1]:g} s" if t.size else "none"
+        sets = ", ".join(f"{s.name} (F={s.n_fibers}, N={s.n_segments})" for s in self)
+        return (
+            f"Results(case='{self.case}', {t.size} times {span}, sets: {sets or 'none'}; "
+            f"per set (T, F, N, 3): {', '.join(_SEGMENT_VECTORS)}; "
+            f"(T, F, N): reynolds; (T, F): present, status)"
+        )
 
 
 def _set_metadata(case: Path, names: Sequence[str]) -> dict[str, dict[str, Any]]:
@@ -941,11 +1012,15 @@ def read_results(
     cloud: str = "fiberCloud",
     times: Sequence[str] | None = None,
     initial: bool = False,
+    env: Mapping[str, str] | None = None,
 ) -> Results:
     """Read the fibre state at every written time of a case.
 
     The solver writes nothing at the start time; ``initial=True`` puts the
-    state of ``checkFiberCloud -writeInitialState`` in front.
+    state at the start time in front: the one ``checkFiberCloud
+    -writeInitialState`` wrote to ``postProcessing/<cloud>/initialState``, or,
+    when none is there, it runs that first (:func:`foamfiber.initial_state`:
+    the fibres as the solver places them from the case's dictionary).
 
     Parameters
     ----------
@@ -957,8 +1032,12 @@ def read_results(
         Time folder names to read; every time with a complete fibre state
         when None.
     initial
-        Whether to begin with the initial state (when it is written, and
-        earlier than the first time read).
+        Whether to begin with the state at the start time (when it is
+        earlier than the first time read); written by ``checkFiberCloud`` if
+        absent.
+    env
+        Environment of ``checkFiberCloud`` (``initial=True`` only); the
+        process's when None.
 
     Returns
     -------
@@ -969,10 +1048,26 @@ def read_results(
     Raises
     ------
     FileNotFoundError
-        If the case has no written fibre state.
+        If the case has no written fibre state (and no initial state).
+    InvalidParameterError
+        If ``initial=True`` and the checker refuses the case.
+
+    Notes
+    -----
+    An initial state written earlier is used as it is: after editing the
+    fibre dictionary, delete ``postProcessing/<cloud>/initialState`` (or call
+    :func:`foamfiber.initial_state`) to have it written again.
 
     """
-    return _read_results(case, cloud=cloud, times=times, initial=initial, reader=read_field)
+    return _read_results(
+        case,
+        cloud=cloud,
+        times=times,
+        initial=initial,
+        reader=read_field,
+        write_initial=initial,
+        env=env,
+    )
 
 
 def _read_results(
@@ -982,7 +1077,10 @@ def _read_results(
     times: Sequence[str] | None,
     initial: bool,
     reader: FieldReader,
+    write_initial: bool = False,
+    env: Mapping[str, str] | None = None,
 ) -> Results:
+    """:func:`read_results`; ``write_initial``: run the checker when no initial state is written."""
     root = Path(case).resolve()
     if not root.is_dir():
         raise FileNotFoundError(f"{root}: no such case folder")
@@ -991,6 +1089,10 @@ def _read_results(
     if initial:
         init = initial_state_root(root, cloud)
         first = written_times(init, cloud) if init.is_dir() else []
+        if not first and write_initial:
+            from foamfiber._refcase import initial_state
+
+            first = [initial_state(root, env=env, cloud=cloud)[0]]
         if first and (not names or float(first[0]) < float(names[0])):
             names.insert(0, first[0])
             folders.insert(0, init)

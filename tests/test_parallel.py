@@ -240,7 +240,11 @@ def test_run_np_with_fibres_is_the_serial_run(tmp_path: Path, foam_env: dict[str
     for t in written_times(par):
         if float(t) > 0.2:
             shutil.rmtree(par / t)
-    run_case(par, env=foam_env, progress=False, np=3)
+    # processor0-1 still hold 0.3 and 0.4, which the case no longer has: not
+    # removed for another np without --force (issue 25 item 1)
+    with pytest.raises(ValueError, match="hold the times 0.3 0.4 that are not reconstructed"):
+        run_case(par, env=foam_env, progress=False, np=3)
+    run_case(par, env=foam_env, progress=False, np=3, force=True)
     c = read_results(par)
     for name in [s.name for s in a]:
         x, y = a[name].centre, c[name].centre

@@ -10,9 +10,18 @@ on one case: the second is refused naming the first, which finishes alone.
 
 from __future__ import annotations
 
+import json
 import os
+import shutil
+import signal
+import socket
+import subprocess
+import sys
+import time
+from collections.abc import Callable
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 import foamfiber as ff
@@ -121,3 +130,248 @@ def test_new_cli_refuses_to_overwrite_a_foreign_folder(
     err = capsys.readouterr().err
     assert err.startswith("foamfiber new: ") and "not made by 'foamfiber new'" in err
     assert (other / "keep").read_text() == "keep\n"
+
+
+# ---------------------------------------------------------------- item 4: one run per case
+
+
+def _foamfiber(*args: str) -> list[str]:
+    return [sys.executable, "-m", "foamfiber._cli", *args]
+
+
+def _wait_for(cond: Callable[[], bool], proc: subprocess.Popen[str], what: str) -> None:
+    deadline = time.monotonic() + 120
+    while not cond():
+        if proc.poll() is not None:
+            pytest.fail(f"{what}: the run ended first (exit {proc.returncode})")
+        assert time.monotonic() < deadline, what
+        time.sleep(0.05)
+
+
+def _stop(proc: subprocess.Popen[str], sig: int = signal.SIGINT) -> tuple[int, str]:
+    proc.send_signal(sig)
+    try:
+        _, err = proc.communicate(timeout=60)
+    except subprocess.TimeoutExpired:
+        os.killpg(proc.pid, signal.SIGKILL)
+        proc.communicate()
+        pytest.fail("the run did not stop")
+    return proc.returncode, err
+
+
+@pytest.mark.solver
+def test_two_runs_on_one_case(case: Path, foam_env: dict[str, str]) -> None:
+    """The second ``foamfiber run`` is refused naming the first, which runs on alone."""
+    ff.set_parameters(case, {"controlDict.endTime": 100}, validate=False)  # 1e5 steps
+    ff.run_application(case, "blockMesh", env=foam_env, progress=False)
+    lock = case / ".foamfiber-run.lock"
+    log = case / "log.fiberIcoFoam"
+    first = subprocess.Popen(
+        _foamfiber("run", str(case), "--no-progress"),
+        env=foam_env,
+        stderr=subprocess.PIPE,
+        text=True,
+        start_new_session=True,
+    )
+    try:
+        _wait_for(lambda: log.is_file() and log.read_text().count("\nTime = ") >= 3, first, "start")
+        second = subprocess.run(
+            _foamfiber("run", str(case), "--no-progress"),
+            env=foam_env,
+            capture_output=True,
+            text=True,
+            timeout=60,
+        )
+        assert second.returncode == 1, second.stderr
+        host = socket.gethostname()
+        assert f"another run is running on this case: pid {first.pid} on host {host}" in (
+            second.stderr
+        ), second.stderr
+        assert "running fiberIcoFoam (pid " in second.stderr
+        assert second.stderr.count("\n") == 1  # one line
+        assert first.poll() is None, "the first run was disturbed"
+        text = log.read_text()
+        execs = [ln for ln in text.splitlines() if ln.startswith("Exec ") and "fiberIcoFoam" in ln]
+        assert len(execs) == 1, "two solvers wrote the log"
+    finally:
+        code, err = _stop(first)
+    assert code == 130 and err.strip() == "foamfiber run: interrupted", err
+    assert not lock.exists(), "the lock outlived the interrupted run"
+    # the case is free again; an error also removes the lock
+    with pytest.raises(ff.RunFailedError):
+        ff.run_application(case, "blockMesh", args=["-noSuchOption"], env=foam_env, progress=False)
+    assert not lock.exists()
+
+
+def _dead_pid() -> int:
+    proc = subprocess.Popen(["true"])
+    proc.wait()
+    return proc.pid
+
+
+@pytest.mark.solver
+def test_stale_and_foreign_locks(
+    case: Path, foam_env: dict[str, str], capsys: pytest.CaptureFixture[str]
+) -> None:
+    lock = case / ".foamfiber-run.lock"
+    host = socket.gethostname()
+    # the owner is dead: taken over, with a message; removed at the end
+    dead = _dead_pid()
+    lock.write_text(json.dumps({"pid": dead, "host": host, "command": "foamfiber run"}))
+    ff.run_application(case, "blockMesh", env=foam_env, progress=False)
+    err = capsys.readouterr().err
+    assert f"taking over the stale lock {lock} of pid {dead} on host {host}" in err, err
+    assert not lock.exists()
+    # the owner's Python is dead but its application still runs: refused
+    sleeper = subprocess.Popen(["sleep", "60"])
+    try:
+        lock.write_text(
+            json.dumps(
+                {"pid": _dead_pid(), "host": host, "app": "fiberIcoFoam", "app_pid": sleeper.pid}
+            )
+        )
+        with pytest.raises(RuntimeError, match=f"pid {sleeper.pid} still runs"):
+            ff.run_application(case, "blockMesh", env=foam_env, progress=False)
+    finally:
+        sleeper.kill()
+        sleeper.wait()
+    assert lock.exists(), "a lock of a live run was removed"
+    # another host: cannot be checked, refused naming it
+    lock.write_text(json.dumps({"pid": 1, "host": "elsewhere.example"}))
+    with pytest.raises(RuntimeError, match="host elsewhere.example"):
+        ff.run_case(case, env=foam_env, progress=False)
+    assert not (case / "log.fiberIcoFoam").exists()
+
+
+# ------------------------------------------------- item 1: a rerun after a stopped parallel run
+
+
+def _latest(folder: Path) -> list[str]:
+    """Return the time folders of a case or processor folder, in time order."""
+    names = []
+    for p in folder.iterdir():
+        try:
+            float(p.name)
+        except ValueError:
+            continue
+        names.append(p.name)
+    return sorted(names, key=float)
+
+
+@pytest.mark.solver
+def test_rerun_after_a_stopped_parallel_run_continues(
+    tmp_path: Path, foam_env: dict[str, str]
+) -> None:
+    """``foamfiber run --np 2`` stopped by SIGTERM, a cut write, then ``foamfiber run --np 2``.
+
+    The cavity tutorial (20 x 20 cells, fibres) with ``startFrom latestTime``.
+    Reference for the computed times: a copy of the stopped case reconstructed by
+    hand (reconstructPar, reconstructFiberCloud); the rerun must keep them (the
+    same fibre states, bit for bit) and continue after the last complete one. The
+    last written time has its fibre state removed on processor 1, as a run killed
+    during its write leaves it: it is reported and not continued from.
+    """
+    from foamfiber._results import read_results
+
+    from cloudcase import coarsen_cavity, copy_tutorial, run, set_control
+
+    case = copy_tutorial("cavity", tmp_path)
+    coarsen_cavity(case, 20)
+    set_control(case, endTime="1", writeInterval="0.1", startFrom="latestTime")
+    first = subprocess.Popen(
+        _foamfiber("run", str(case), "--np", "2", "--no-progress"),
+        env=foam_env,
+        stderr=subprocess.PIPE,
+        text=True,
+        start_new_session=True,
+    )
+    state = case / "processor1" / "0.3" / "uniform" / "fiberCloudState"
+    _wait_for(state.is_file, first, "the parallel run did not write 0.3")
+    code, err = _stop(first, signal.SIGTERM)
+    assert code == 130, err
+    assert "wrote " in err and "decomposeParDict (the case had none)" in err, err  # item 5
+    assert _latest(case) == ["0"], "the stopped run was reconstructed"
+    computed = _latest(case / "processor0")
+    assert computed == _latest(case / "processor1") and len(computed) >= 4, computed
+    # a write cut short on processor 1 (SIGKILL during the write of the last time)
+    cut, kept = computed[-1], computed[1:-1]
+    (case / "processor1" / cut / "uniform" / "fiberCloudState").unlink()
+
+    # reference: what the stopped run computed, reconstructed by hand
+    ref = tmp_path / "reference"
+    shutil.copytree(case, ref)
+    times = ",".join(kept)
+    run(["reconstructPar", "-time", times], ref, foam_env)
+    run(["reconstructFiberCloud", "-time", times], ref, foam_env)
+    expected = read_results(ref, times=kept)
+
+    # np = 3 does not match the stopped run's 2 processors: refused, nothing changed
+    decompose = case / "system" / "decomposeParDict"
+    written = decompose.read_text()
+    three = written.replace("numberOfSubdomains 2;", "numberOfSubdomains 3;")
+    decompose.write_text(three.replace("n (2 1 1)", "n (3 1 1)"))
+    before = sorted(str(p.relative_to(case)) for p in case.rglob("*"))
+    with pytest.raises(ValueError, match=r"processor0-1 hold the times .* --np 2 .*--force"):
+        ff.run_case(case, env=foam_env, progress=False, np=3)
+    assert sorted(str(p.relative_to(case)) for p in case.rglob("*")) == before
+    decompose.write_text(written)
+
+    rerun = subprocess.run(
+        _foamfiber("run", str(case), "--np", "2", "--no-progress"),
+        env=foam_env,
+        capture_output=True,
+        text=True,
+        timeout=600,
+    )
+    assert rerun.returncode == 0, rerun.stderr
+    assert f"time {cut} is incomplete (no fibre state" in rerun.stderr, rerun.stderr
+    assert "not reconstructed in the case" in rerun.stderr and "reconstructing them" in (
+        rerun.stderr
+    )
+    assert "removing the old decomposition processor0-1" in rerun.stderr
+    log = (case / "log.fiberIcoFoam").read_text()
+    first_step = next(ln for ln in log.splitlines() if ln.startswith("Time = "))
+    assert float(first_step.split()[2]) == pytest.approx(float(kept[-1]) + 0.004), first_step
+    assert _latest(case)[-1] == "1"
+    got = read_results(case, times=kept)
+    for s in expected:
+        for field in ("fiber_id", "centre", "axis", "velocity", "omega"):
+            np.testing.assert_array_equal(
+                getattr(got[s.name], field), getattr(s, field), err_msg=f"{s.name} {field}"
+            )
+    for t in kept:
+        assert (case / t / "U").read_bytes() == (ref / t / "U").read_bytes(), t
+
+
+# ------------------------------------------------------ item 5: decomposeParDict, stub methods
+
+
+@pytest.mark.solver
+def test_a_users_decomposition_is_kept_and_stub_methods_explained(
+    stock_cavity: Path, foam_env: dict[str, str], capsys: pytest.CaptureFixture[str]
+) -> None:
+    """The case's own decomposeParDict is used as it is; scotch gets the reason and the fix.
+
+    Reference: Debian's OpenFOAM v1912 itself (decomposePar with ``method scotch``
+    stops with "Attempted to use <scotch> without the scotchDecomp library loaded").
+    """
+    path = stock_cavity / "system" / "decomposeParDict"
+    header = "FoamFile { version 2.0; format ascii; class dictionary; object decomposeParDict; }\n"
+    path.write_text(header + "numberOfSubdomains 2;\nmethod scotch;\n")
+    with pytest.raises(ff.RunFailedError) as err:
+        ff.run_case(stock_cavity, env=foam_env, progress=False, np=2)
+    message = str(err.value)
+    assert err.value.app == "decomposePar" and "without the scotchDecomp library" in message
+    assert "stubs only" in message and "use method hierarchical" in message, message
+    mine = header + (
+        "numberOfSubdomains 2;\nmethod hierarchical;\n"
+        "hierarchicalCoeffs { n (1 2 1); order xyz; }  // my own: slabs along y\n"
+    )
+    path.write_text(mine)
+    capsys.readouterr()
+    ff.run_case(stock_cavity, env=foam_env, progress=False, np=2)
+    assert path.read_text() == mine
+    err_text = capsys.readouterr().err
+    assert f"decomposing with the case's {path} (numberOfSubdomains 2, method hierarchical)" in (
+        err_text
+    ), err_text

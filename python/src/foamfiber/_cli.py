@@ -107,8 +107,11 @@ def _run(args: argparse.Namespace) -> int:
     if args.app is None:
         if args.args:
             raise _UsageError("--args needs --app")
-        run_case(args.case, progress=not args.no_progress, log_to=log_to, np=args.np)
+        bar = not args.no_progress
+        run_case(args.case, progress=bar, log_to=log_to, np=args.np, force=args.force)
     else:
+        if args.force:
+            raise _UsageError("--force is for a run of the case (without --app)")
         more, bar = shlex.split(args.args or ""), not args.no_progress
         run_application(args.case, args.app, args=more, progress=bar, log_to=log_to, np=args.np)
     return 0
@@ -256,7 +259,14 @@ def _parser() -> argparse.ArgumentParser:
         default=1,
         metavar="N",
         help="processors: decomposePar, mpirun -np N ... -parallel, reconstructPar "
-        "(with --app: that application under mpirun on the decomposed case)",
+        "(with --app: that application under mpirun on the decomposed case); times "
+        "left in processor* by a stopped parallel run are reconstructed first",
+    )
+    arg(
+        "--force",
+        action="store_true",
+        help="with --np: remove processor* folders even when they hold times that "
+        "cannot be reconstructed for N (a decomposition for another N): they are lost",
     )
     add(
         "info",

@@ -97,11 +97,13 @@ class FiberCase(os.PathLike[str]):
         env: Mapping[str, str] | None = None,
         progress: bool = True,
         log_to: TextIO | None = None,
+        np: int = 1,
+        force: bool = False,
     ) -> list[RunResult]:
-        """Validate, blockMesh if needed, run the solver (:func:`foamfiber.run_case`)."""
+        """Validate, blockMesh if needed, run on ``np`` processors (:func:`foamfiber.run_case`)."""
         from foamfiber._run import run_case
 
-        return run_case(self.path, env=env, progress=progress, log_to=log_to)
+        return run_case(self.path, env=env, progress=progress, log_to=log_to, np=np, force=force)
 
     def reference(self, **options: Any) -> Results:
         """Run the numpy reference on the case (:func:`foamfiber.run_reference`)."""

@@ -230,7 +230,7 @@ def test_stale_and_foreign_locks(
                 {"pid": _dead_pid(), "host": host, "app": "fiberIcoFoam", "app_pid": sleeper.pid}
             )
         )
-        with pytest.raises(RuntimeError, match=f"pid {sleeper.pid} still runs"):
+        with pytest.raises(ff.CaseLockedError, match=f"pid {sleeper.pid} still runs"):
             ff.run_application(case, "blockMesh", env=foam_env, progress=False)
     finally:
         sleeper.kill()
@@ -238,7 +238,7 @@ def test_stale_and_foreign_locks(
     assert lock.exists(), "a lock of a live run was removed"
     # another host: cannot be checked, refused naming it
     lock.write_text(json.dumps({"pid": 1, "host": "elsewhere.example"}))
-    with pytest.raises(RuntimeError, match="host elsewhere.example"):
+    with pytest.raises(ff.CaseLockedError, match="host elsewhere.example"):
         ff.run_case(case, env=foam_env, progress=False)
     assert not (case / "log.fiberIcoFoam").exists()
 

@@ -62,6 +62,7 @@ from foamfiber._results import (
     written_times,
 )
 from foamfiber._run import (
+    CaseLockedError,
     OpenFOAMNotFoundError,
     RunFailedError,
     RunResult,
@@ -74,6 +75,7 @@ from foamfiber._validate import InvalidParameterError, validate_case
 
 __all__ = [
     "CaseInfo",
+    "CaseLockedError",
     "CaseNotFoundError",
     "FiberCase",
     "FiberSetSeries",

@@ -215,7 +215,11 @@ def _parser() -> argparse.ArgumentParser:
     )
     arg("tutorial", metavar="TUTORIAL", help="tutorial name (imposedShear, ...) or a case folder")
     arg("dest", metavar="DEST", help="the new case folder (must not exist)")
-    arg("--overwrite", action="store_true", help="replace DEST if it exists")
+    arg(
+        "--overwrite",
+        action="store_true",
+        help="replace DEST if it is a case made by foamfiber new (its .foamfiber-case marker)",
+    )
     arg = add(
         "set",
         _set,

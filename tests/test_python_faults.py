@@ -111,6 +111,13 @@ def test_overwrite_replaces_only_a_case_made_by_new(case: Path, tmp_path: Path) 
     # the source itself, or a folder holding it
     with pytest.raises(FileExistsError, match="source"):
         ff.new_case(case, case, overwrite=True)
+    # a case a run is running on (its lock held)
+    from foamfiber._run import _case_lock
+
+    with _case_lock(case):
+        with pytest.raises(FileExistsError, match="a run is running on this case"):
+            ff.new_case("imposedShear", case, overwrite=True)
+    assert (case / "system" / "controlDict").is_file()
     inner = ff.new_case("imposedShear", tmp_path / "outer")
     nested = ff.new_case("imposedShear", inner / "nested")
     with pytest.raises(FileExistsError, match="source"):

@@ -228,6 +228,23 @@ def new_case(
     return dst
 
 
+def _run_holds(lock: Path) -> bool:
+    """Return whether a running ``foamfiber run`` holds the lock file ``lock`` (its flock)."""
+    import fcntl
+
+    try:
+        fd = os.open(lock, os.O_RDONLY | os.O_NOFOLLOW | os.O_CLOEXEC)
+    except OSError:
+        return False
+    try:
+        fcntl.flock(fd, fcntl.LOCK_SH | fcntl.LOCK_NB)
+    except BlockingIOError:
+        return True
+    finally:
+        os.close(fd)
+    return False
+
+
 def _check_replaceable(dst: Path, src: Path) -> None:
     """Raise FileExistsError unless ``dst`` is a case folder :func:`new_case` made."""
     if dst == src or dst in src.parents:
@@ -235,6 +252,11 @@ def _check_replaceable(dst: Path, src: Path) -> None:
             f"{dst}: is the source {src}"
             + ("" if dst == src else "'s parent")
             + ": not replaced (choose another destination)"
+        )
+    if _run_holds(dst / RUN_LOCK):
+        raise FileExistsError(
+            f"{dst}: a run is running on this case (its lock {dst / RUN_LOCK} is held): "
+            "not replaced; wait for the run to end or stop it"
         )
     marker = dst / NEW_CASE_MARKER
     if not dst.is_dir() or marker.is_symlink() or not marker.is_file():

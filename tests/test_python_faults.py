@@ -248,6 +248,14 @@ def test_stale_and_foreign_locks(
     with pytest.raises(ff.CaseLockedError, match="host elsewhere.example"):
         ff.run_case(case, env=foam_env, progress=False)
     assert not (case / "log.fiberIcoFoam").exists()
+    # a symbolic link at the lock's name is not followed
+    victim = case.parent / "victim"
+    victim.write_text("precious\n")
+    lock.unlink()
+    lock.symlink_to(victim)
+    with pytest.raises(ff.CaseLockedError, match="not a file"):
+        ff.run_application(case, "blockMesh", env=foam_env, progress=False)
+    assert victim.read_text() == "precious\n" and lock.is_symlink()
 
 
 # ------------------------------------------------- item 1: a rerun after a stopped parallel run
@@ -296,6 +304,7 @@ def test_rerun_after_a_stopped_parallel_run_continues(
     _wait_for(state.is_file, first, "the parallel run did not write 0.3")
     code, err = _stop(first, signal.SIGTERM)
     assert code == 130, err
+    assert not (case / ".foamfiber-run.lock").exists(), "the lock outlived SIGTERM"
     assert "wrote " in err and "decomposeParDict (the case had none)" in err, err  # item 5
     assert _latest(case) == ["0"], "the stopped run was reconstructed"
     computed = _latest(case / "processor0")

@@ -391,3 +391,39 @@ def test_a_users_decomposition_is_kept_and_stub_methods_explained(
     assert f"decomposing with the case's {path} (numberOfSubdomains 2, method hierarchical)" in (
         err_text
     ), err_text
+
+
+def test_old_decomposition_plan(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    """The plan for processor folders left in a case, on folders made by hand (no solver)."""
+    from foamfiber._run import _old_decomposition
+
+    root = tmp_path / "c"
+    (root / "0").mkdir(parents=True)
+
+    def write(proc: str, t: str, *files: str) -> None:
+        for f in ("U", *files):
+            (root / proc / t / f).parent.mkdir(parents=True, exist_ok=True)
+            (root / proc / t / f).write_text("x")
+
+    for proc in ("processor0", "processor2"):
+        write(proc, "0")
+        write(proc, "0.1", "uniform/time", "uniform/fiberCloudState")
+    # numbered 0 and 2: not a decomposition for np 2, times not in the case: refused
+    with pytest.raises(ValueError, match=r"processor0 processor2 hold the times 0\.1 .*--np is 2"):
+        _old_decomposition(root, 2, True, False)
+    assert (root / "processor2" / "0.1" / "U").is_file()
+    folders, rebuild = _old_decomposition(root, 2, True, True)
+    assert rebuild == [] and [f.name for f in folders] == ["processor0", "processor2"]
+    assert "--force: removing processor0 processor2 with the times 0.1" in capsys.readouterr().err
+    # processor0-1 for np 2: 0.1 is reconstructed first, 0.2 (no state on 1) is dropped
+    (root / "processor2").rename(root / "processor1")
+    write("processor0", "0.2", "uniform/time", "uniform/fiberCloudState")
+    write("processor1", "0.2", "uniform/time")
+    folders, rebuild = _old_decomposition(root, 2, True, False)
+    assert rebuild == ["0.1"] and [f.name for f in folders] == ["processor0", "processor1"]
+    err = capsys.readouterr().err
+    assert "time 0.2 is incomplete (no fibre state uniform/fiberCloudState in processor1" in err
+    # everything in the case already: nothing to reconstruct
+    (root / "0.1").mkdir()
+    (root / "0.2").mkdir()
+    assert _old_decomposition(root, 2, True, False)[1] == []

@@ -624,7 +624,11 @@ def _decomposed_times(folders: Sequence[Path], fibres: bool) -> dict[str, str]:
 
 
 def _span(folders: Sequence[Path]) -> str:
-    return folders[0].name if len(folders) == 1 else f"{folders[0].name}-{len(folders) - 1}"
+    """Return ``processor0-N`` for the folders processor0 to processorN, else their names."""
+    numbers = [int(f.name[len("processor") :]) for f in folders]
+    if len(folders) > 1 and numbers == list(range(len(folders))):
+        return f"processor0-{len(folders) - 1}"
+    return " ".join(f.name for f in folders)
 
 
 def _old_decomposition(

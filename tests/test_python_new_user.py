@@ -206,3 +206,105 @@ def test_read_vtk_of_a_parallel_run(tmp_path: Path, foam_env: dict[str, str]) ->
     assert one.n_cells == series[-1][1].n_cells
     with pytest.raises(ValueError, match=r"not a fibre VTK file \(allowed: .vtp, .pvtp, .vtu\)"):
         ff.read_fibres_vtk(case / "system" / "controlDict")
+
+
+# --------------------------------------------------------------------------- #
+# pictures of a 3D case (issue 24, also-fix 2)
+# --------------------------------------------------------------------------- #
+def _pixels(path: Path) -> np.ndarray:
+    from matplotlib import image
+
+    return np.asarray(image.imread(path)[..., :3], dtype=float)
+
+
+def _red_tubes(pixels: np.ndarray, upper: float = 1.0) -> int:
+    """Pixels of the red set's (shaded) tubes in the top ``upper`` of the picture.
+
+    Red: r > 0.4, g and b < 0.25 (no viridis colour is); ``upper`` leaves out
+    the legend (and colour bar) below a wide picture.
+    """
+    p = pixels[: int(upper * pixels.shape[0])]
+    return int(((p[..., 0] > 0.4) & (p[..., 1] < 0.25) & (p[..., 2] < 0.25)).sum())
+
+
+def test_default_tube_radius_and_its_note() -> None:
+    """d = 20 um, 5 segments of 0.4 mm: the radius is d/2, one pixel, or 1/8 of 2 mm."""
+    from foamfiber._pictures import _default_radius, _thickness_note, _Tubes
+
+    s = ff.FiberSetState(
+        **{
+            **_line_state([0], [(1.0, 0.0, 0.0)]).__dict__,
+            "d": np.full(5, 20e-6),
+            "length": np.full(5, 0.4e-3),
+            "centre": np.zeros((1, 5, 3)),
+            "axis": np.tile([1.0, 0.0, 0.0], (1, 5, 1)),
+        }
+    )
+    state = {"s": s}
+    assert _default_radius(state, 1e-6) == 10e-6  # a fine picture: the fibres to scale
+    assert _default_radius(state, 1e-4) == 1e-4  # one pixel
+    assert _default_radius(state, 1e-3) == 2e-3 / 8  # a coarse one: a line, not a blob
+    assert _thickness_note(state, 10e-6) == "fibres to scale"
+    assert _thickness_note(state, 2.5e-4) == "tubes drawn 25x thicker than the fibres (d = 20 um)"
+    assert _Tubes(scale=3.0).of(state, 1.0) == pytest.approx(30e-6)
+    assert _Tubes(radius=1e-3).of(state, 1e-9) == 1e-3
+
+
+@pytest.mark.solver
+def test_pictures_of_a_3d_case(
+    injected: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    (default,) = ff.render_flow(injected, times=[0.06], out_dir=tmp_path)
+    assert default.name == "U_t0.06.png"
+    px = _pixels(default)
+    h, w = px.shape[:2]
+    # the duct is 0.3 x 0.04 m: the picture is cut to it (the old one was 1024 x 1024)
+    assert w == 1024 and h < 0.5 * w, (w, h)
+    white = np.all(px > 0.99, axis=(1, 2))  # rows without anything drawn
+    runs = "".join("w" if v else "." for v in white).split(".")
+    band = max(len(r) for r in runs)  # the widest white band
+    assert band < 0.08 * h and white.sum() < 0.3 * h, (band, int(white.sum()), h)
+    n_default = _red_tubes(px, 0.55)  # the duct, above the colour bar and legend
+    assert n_default > 150, n_default  # 40 fibres of about 6 x 1 pixels
+    # every fibre drawn whichever side of the plane: a plane at the bottom of the duct
+    # and one at its top show the same fibres
+    below, above = ff.render_flow(
+        injected, times=[0.06], out_dir=tmp_path, planes=["z=-0.0195", "z=0.0195"]
+    )
+    assert (below.name, above.name) == ("U_z-0.0195_t0.06.png", "U_z0.0195_t0.06.png")
+    n_below, n_above = _red_tubes(_pixels(below), 0.55), _red_tubes(_pixels(above), 0.55)
+    assert n_below > 80 and abs(n_below - n_above) < 0.1 * n_below, (n_below, n_above)
+    # other planes, the 3D view, true-to-scale tubes (thinner: fewer red pixels)
+    paths = ff.render_flow(injected, times=[0.06], out_dir=tmp_path, planes=["y", "x=0.01"])
+    assert [p.name for p in paths] == ["U_y_t0.06.png", "U_x0.01_t0.06.png"]
+    xw = _pixels(paths[1]).shape
+    assert 0.7 < xw[1] / xw[0] < 1.4  # the 40 x 40 mm inlet section: about square
+    (view,) = ff.render_flow(injected, times=[0.06], out_dir=tmp_path, camera="3d")
+    assert view.name == "U_3d_t0.06.png" and _red_tubes(_pixels(view), 0.6) > 40
+    (thin,) = ff.render_flow(injected, times=[0.06], out_dir=tmp_path / "s", tube_scale=1.0)
+    assert _red_tubes(_pixels(thin), 0.55) < 0.5 * n_default
+    # bad options: the entry and what is allowed
+    bad = [
+        ({"planes": ["w"]}, r"planes: 'w' is not a plane; allowed: x, y, z"),
+        ({"planes": ["z="]}, r"planes: 'z=' is not a plane"),
+        ({"planes": "z"}, r"planes = 'z': a list of one or more of x, y, z"),
+        ({"camera": "top"}, r"camera = 'top'; allowed: normal, 3d"),
+        ({"fiber_radius": -1.0}, r"fiber_radius = -1.0: must be > 0"),
+        ({"tube_scale": 0.0}, r"tube_scale = 0.0: must be > 0"),
+        ({"tube_scale": 2.0, "fiber_radius": 1e-4}, "give one of them"),
+    ]
+    for kw, message in bad:
+        with pytest.raises(ValueError, match=message):
+            ff.render_flow(injected, times=[0.06], out_dir=tmp_path / "bad", **kw)
+    assert not (tmp_path / "bad").exists() or not list((tmp_path / "bad").iterdir())
+    # the command line
+    capsys.readouterr()
+    args = ["pictures", str(injected), "--times", "0.06", "--out", str(tmp_path / "cli")]
+    assert main([*args, "--planes", "z", "y=0", "--tube-scale", "10"]) == 0
+    out = capsys.readouterr().out.split()
+    assert [Path(p).name for p in out] == ["U_z_t0.06.png", "U_y0_t0.06.png"]
+    assert main([*args, "--planes", "q"]) == 1
+    assert "planes: 'q' is not a plane" in capsys.readouterr().err
+    with pytest.raises(SystemExit) as exit_info:
+        main([*args, "--camera", "top"])
+    assert exit_info.value.code == 2

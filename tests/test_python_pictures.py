@@ -21,10 +21,16 @@ from foamfiber._cli import main
 from foamfiber._pictures import SET_COLOURS
 
 
-def _check_png(path: Path, width: int, height: int) -> np.ndarray:
+def _check_png(path: Path, width: int, height: int, *, fitted: bool = False) -> np.ndarray:
+    """The picture's pixels; its size (width, height), or within it with one side equal
+    (``fitted``: render_flow cuts the picture to the domain's aspect ratio)."""
     assert path.suffix == ".png" and path.is_file(), path
     pixels = image.imread(path)[..., :3]
-    assert pixels.shape[:2] == (height, width), f"{path}: {pixels.shape}"
+    h, w = pixels.shape[:2]
+    if fitted:
+        assert h <= height and w <= width and (h == height or w == width), f"{path}: {w} x {h}"
+    else:
+        assert (h, w) == (height, width), f"{path}: {pixels.shape}"
     assert float(np.var(pixels)) > 1e-4, f"{path} is blank"
     return np.asarray(pixels, dtype=float)
 
@@ -119,7 +125,7 @@ def test_imposed_flow_is_coloured_by_the_imposed_speed(shear: Path, tmp_path: Pa
     assert "[m/s]" in label
     # the pictures: the flow's colours spread over viridis, left of the colour bar
     paths = ff.render_flow(shear, times=[0.02], out_dir=tmp_path, window_size=(600, 500))
-    pixels = _check_png(paths[0], 600, 500)
+    pixels = _check_png(paths[0], 600, 500, fitted=True)
     levels = _viridis_levels(pixels[:, : int(0.7 * 600)])
     assert levels.size > 5_000
     assert np.percentile(levels, 95) - np.percentile(levels, 5) > 150, "a constant colour map"
@@ -134,7 +140,7 @@ def test_start_time_picture_has_the_initial_fibres(shear: Path, tmp_path: Path) 
     assert "0" not in ff.written_times(shear)
     paths = ff.render_flow(shear, out_dir=tmp_path, window_size=(480, 400))
     assert [p.name for p in paths] == ["U_t0.png", "U_t0.01.png", "U_t0.02.png"]
-    pixels = _check_png(paths[0], 480, 400)
+    pixels = _check_png(paths[0], 480, 400, fitted=True)
     assert _has_colour(pixels, SET_COLOURS[0]) > 20
 
 
@@ -155,8 +161,8 @@ def test_flow_and_fibres_of_the_cavity(
     paths = ff.render_flow(case, times=[0.1, 0.2], window_size=(480, 360))
     assert [p.name for p in paths] == ["U_t0.1.png", "U_t0.2.png"]
     for p in paths:
-        pixels = _check_png(p, 480, 360)
-        levels = _viridis_levels(pixels[:, : int(0.7 * 480)])
+        pixels = _check_png(p, 480, 360, fitted=True)
+        levels = _viridis_levels(pixels[:, : int(0.8 * pixels.shape[1])])  # left of the bar
         assert np.ptp(levels) > 100  # the lid-driven flow, not one colour
     assert (
         main(
@@ -175,4 +181,4 @@ def test_flow_and_fibres_of_the_cavity(
         == 0
     )
     out = Path(capsys.readouterr().out.strip())
-    _check_png(out, 320, 240)
+    _check_png(out, 320, 240, fitted=True)

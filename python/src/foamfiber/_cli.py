@@ -18,7 +18,7 @@ from pathlib import Path
 from typing import Any
 
 from foamfiber import __version__
-from foamfiber._pictures import PLOT_QUANTITIES
+from foamfiber._pictures import CAMERAS, PLOT_QUANTITIES
 
 __all__ = ["main"]
 
@@ -143,7 +143,8 @@ def _plot(args: argparse.Namespace) -> int:
 def _pictures(args: argparse.Namespace) -> int:
     from foamfiber._pictures import render_flow
 
-    kw = {"times": args.times, "field": args.field, "out_dir": args.out}
+    kw = {"times": args.times, "field": args.field, "out_dir": args.out, "camera": args.camera}
+    kw |= {"planes": args.planes, "fiber_radius": args.tube_radius, "tube_scale": args.tube_scale}
     for p in render_flow(args.case, window_size=tuple(args.size), **kw):
         print(p)
     return 0
@@ -297,13 +298,34 @@ def _parser() -> argparse.ArgumentParser:
         "pictures",
         _pictures,
         "render the flow and the fibres at written times (PNG)",
-        "Render |field| on the plane of the fibres with the fibres as tubes, off screen.",
+        "Render |field| on slice planes with every fibre as a tube, off screen: per plane "
+        "a view along its normal (axes in metres; the fibres on both sides drawn over the "
+        "plane), or one 3D view (--camera 3d). The picture says how much thicker than the "
+        "fibres the tubes are drawn.",
     )
     arg("--times", type=float, nargs="+", metavar="T", help="times [s] (default: all)")
     arg("--field", default="U", help="cell field to colour by (default: U)")
+    arg(
+        "--planes",
+        nargs="+",
+        default=["z"],
+        metavar="PLANE",
+        help="x, y, z (through the fibres' median) or AXIS=POSITION [m], e.g. z y=0.01 "
+        "(default: z)",
+    )
+    arg("--camera", choices=CAMERAS, default="normal", help="view (default: normal)")
+    arg(
+        "--tube-radius",
+        type=float,
+        default=None,
+        metavar="R",
+        help="tube radius [m] (default: the fibres' d/2, at least one pixel, at most "
+        "1/8 of their length)",
+    )
+    arg("--tube-scale", type=float, default=None, metavar="S", help="tube radius = S d/2 [-]")
     out("CASE/images")
     size = {"type": int, "nargs": 2, "default": (1024, 1024), "metavar": ("W", "H")}
-    arg("--size", **size, help="picture size in pixels (default: 1024 1024)")
+    arg("--size", **size, help="largest picture size in pixels (default: 1024 1024)")
     arg = add(
         "imposed-flow",
         _imposed,

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import os
 from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -25,7 +26,7 @@ if TYPE_CHECKING:
 # Must be set before vtk is imported: skip the X display probe, render via EGL.
 os.environ.setdefault("VTK_DEFAULT_OPENGL_WINDOW", "vtkEGLRenderWindow")
 
-__all__ = ["FIBER_FIELDS", "PLOT_QUANTITIES", "plot_time_series", "render_flow"]
+__all__ = ["CAMERAS", "FIBER_FIELDS", "PLOT_QUANTITIES", "plot_time_series", "render_flow"]
 
 #: Colours of the fibre sets in the order of ``fiberSets``, away from viridis' flow colours
 #: and apart (red, white, magenta, black, orange, light blue, brown, grey)
@@ -118,6 +119,75 @@ def _flow_kind(case: Path) -> str | None:
     return str(flow.get("type")) if isinstance(flow, Mapping) else None
 
 
+#: Cameras of :func:`render_flow`
+CAMERAS: tuple[str, ...] = ("normal", "3d")
+
+_AXES = "xyz"
+
+
+@dataclass(frozen=True)
+class _Plane:
+    """A slice plane: its normal axis (0 x, 1 y, 2 z) and position [m] (None: the fibres')."""
+
+    axis: int
+    at: float | None
+
+    @property
+    def tag(self) -> str:
+        """Name of the plane in file names: ``z``, ``z0.01``."""
+        return _AXES[self.axis] + ("" if self.at is None else f"{self.at:g}")
+
+
+def _parse_planes(planes: Sequence[str]) -> list[_Plane]:
+    """Return the planes ``x``, ``y``, ``z`` or ``x=<position [m]>``; ValueError on a bad one."""
+    out: list[_Plane] = []
+    if isinstance(planes, str) or not planes:
+        raise ValueError(
+            f"planes = {planes!r}: a list of one or more of x, y, z or AXIS=POSITION [m], "
+            "e.g. ['z'] or ['y=0.01', 'z']"
+        )
+    for spec in planes:
+        name, _, at = str(spec).replace(" ", "").partition("=")
+        try:
+            if name not in _AXES or len(name) != 1 or (at == "" and "=" in str(spec)):
+                raise ValueError
+            pos = float(at) if at else None
+            if pos is not None and not np.isfinite(pos):
+                raise ValueError
+        except ValueError:
+            raise ValueError(
+                f"planes: {spec!r} is not a plane; allowed: x, y, z (through the fibres' median) "
+                "or AXIS=POSITION [m], e.g. z=0.005"
+            ) from None
+        out.append(_Plane(_AXES.index(name), pos))
+    return out
+
+
+def _in_plane_axes(axis: int) -> tuple[int, int]:
+    """Return the picture's (horizontal, vertical) axes looking along ``axis``: x y, x z, y z."""
+    return {2: (0, 1), 1: (0, 2), 0: (1, 2)}[axis]
+
+
+def _default_radius(state: Mapping[str, FiberSetState] | None, pixel: float) -> float:
+    """Tube radius [m]: the fibres' own d/2, or one pixel ``pixel`` [m] when that is larger.
+
+    A thinner tube vanishes between the pixels. The radius stays below an
+    eighth of the fibres' length, so that a fibre is drawn as a line (at
+    least 4 times as long as the tube is wide), not a blob, in a domain much
+    larger than the fibres.
+    """
+    r = _fibre_radius(state) or 0.0
+    lengths = [float(np.sum(s.length)) for s in (state or {}).values() if s.n_fibers]
+    cap = min(lengths) / 8.0 if lengths else pixel
+    return max(r, min(pixel, cap))
+
+
+def _fibre_radius(state: Mapping[str, FiberSetState] | None) -> float | None:
+    """Largest segment radius d/2 of the fibres [m], None without fibres."""
+    ds = [float(np.max(s.d)) for s in (state or {}).values() if s.n_fibers and s.d.size]
+    return 0.5 * max(ds) if ds else None
+
+
 def render_flow(
     case: Path | str,
     *,
@@ -128,13 +198,23 @@ def render_flow(
     cloud: str = "fiberCloud",
     fiber_field: str = "setId",
     fiber_radius: float | None = None,
+    tube_scale: float | None = None,
+    planes: Sequence[str] = ("z",),
+    camera: str = "normal",
 ) -> list[Path]:
-    """Render the flow and the fibres at written times, one PNG each.
+    """Render the flow and the fibres at written times, one PNG each per plane (or view).
 
-    The magnitude of ``field`` on the z-plane through the fibres, one colour
-    range over the pictures (for an imposed linear flow and ``U``: the imposed
-    ``|U0 + G x|``), the fibres as tubes coloured by set (a legend) or by a
-    segment field (a second colour bar), axes in metres, the time as title.
+    The magnitude of ``field`` on slice planes of the mesh, one colour range
+    over the pictures (for an imposed linear flow and ``U``: the imposed
+    ``|U0 + G x|``), every fibre as a tube coloured by set (a legend) or by a
+    segment field (a second colour bar), the time as title. The picture says
+    how much thicker than the fibres the tubes are drawn.
+
+    ``camera="normal"``: per plane an orthographic view along its normal, axes
+    in metres; every fibre is drawn, on top of the flow on the plane (the
+    fibres on either side, projected along the view). ``camera="3d"``: one
+    perspective view of the domain (its outline) with every plane, the
+    planes half transparent (fibres behind them dimmed), axes in metres.
 
     Parameters
     ----------
@@ -148,24 +228,39 @@ def render_flow(
     out_dir
         Folder for the pictures; ``case/images`` when None.
     window_size
-        Picture size in pixels (width, height).
+        Largest picture size in pixels (width, height); the picture is cut
+        to the domain's aspect ratio (no white space around a long domain).
     cloud
         Name of the fibre cloud.
     fiber_field
         ``setId`` (a colour per set, with a legend) or one of
         :data:`FIBER_FIELDS`.
     fiber_radius
-        Tube radius [m]; 0.4 % of the domain size when None.
+        Tube radius [m]. None (and no ``tube_scale``): the fibres' radius d/2,
+        or 1.5 pixels of the picture when that is larger (a 20 um fibre over
+        a 0.3 m domain would be invisible).
+    tube_scale
+        Tube radius as a multiple of the fibres' radius d/2 [-] (1: true to
+        scale); not with ``fiber_radius``.
+    planes
+        Slice planes: ``x``, ``y``, ``z`` (normal to that axis, through the
+        median of the fibres' centres, the domain's centre without fibres) or
+        ``AXIS=POSITION`` [m], e.g. ``("z", "y=0.01")``.
+    camera
+        ``normal`` or ``3d`` (:data:`CAMERAS`).
 
     Returns
     -------
     list of Path
-        The PNG files written, named ``<field>_t<time>.png``.
+        The PNG files written: ``<field>_t<time>.png`` for the one default
+        plane ``z``, ``<field>_<plane>_t<time>.png`` for others
+        (``U_y0.01_t0.3.png``), ``<field>_3d_t<time>.png`` for ``camera="3d"``.
 
     Raises
     ------
     FileNotFoundError, KeyError, ValueError
-        No mesh or time to render; ``field`` not written; unknown ``fiber_field``.
+        No mesh or time to render; ``field`` not written; an unknown
+        ``fiber_field``, ``camera`` or plane, or a radius or scale not > 0.
 
     """
     import pyvista as pv
@@ -175,6 +270,14 @@ def render_flow(
     if fiber_field != "setId" and fiber_field not in FIBER_FIELDS:
         allowed = ", ".join(FIBER_FIELDS)
         raise ValueError(f"fiber_field = {fiber_field!r}; allowed: setId, {allowed}")
+    if camera not in CAMERAS:
+        raise ValueError(f"camera = {camera!r}; allowed: {', '.join(CAMERAS)}")
+    for name, value in (("fiber_radius", fiber_radius), ("tube_scale", tube_scale)):
+        if value is not None and not (np.isfinite(value) and value > 0):
+            raise ValueError(f"{name} = {value!r}: must be > 0 (or None: the default)")
+    if fiber_radius is not None and tube_scale is not None:
+        raise ValueError("fiber_radius and tube_scale: give one of them (or neither)")
+    specs = _parse_planes(planes)
     pv.OFF_SCREEN = True
     case = Path(case).resolve()
     if not (case / "constant" / "polyMesh" / "boundary").is_file():
@@ -205,7 +308,7 @@ def render_flow(
     out = Path(out_dir) if out_dir is not None else case / "images"
     out.mkdir(parents=True, exist_ok=True)
 
-    # the flow on the plane at every time first: one colour range for all pictures
+    # the flow on the planes at every time first: one colour range for all pictures
     scenes = []
     for t in wanted:
         # the mesh (and field) of the nearest time folder; the start's for the initial state
@@ -214,10 +317,18 @@ def render_flow(
         if not isinstance(mesh, pv.UnstructuredGrid):
             raise FileNotFoundError(f"{case}: no internal mesh read at t = {t:g} s")
         state = fiber_state_at(case, t, cloud)
-        plane, label = _flow_plane(mesh, state, t=t, field=field, imposed=imposed, where=case)
-        scenes.append((t, mesh.bounds, plane, label, state))
-    lo = min(float(np.min(sc[2]["flow"])) for sc in scenes)
-    hi = max(float(np.max(sc[2]["flow"])) for sc in scenes)
+        cut = []
+        for spec in specs:
+            plane, label = _flow_plane(
+                mesh, state, t=t, field=field, imposed=imposed, where=case, spec=spec
+            )
+            cut.append((spec, plane))
+        scenes.append((t, mesh, cut, label, state))
+    flows = [np.asarray(p["flow"]) for sc in scenes for _, p in sc[2] if p.n_points]
+    if not flows:
+        raise ValueError(f"{case}: the planes {', '.join(planes)} do not cut the mesh")
+    lo = min(float(np.min(f)) for f in flows)
+    hi = max(float(np.max(f)) for f in flows)
     if not hi > lo:  # a uniform field: a range above it, not a degenerate bar
         hi = lo + (0.1 * abs(lo) if lo != 0 else 1.0)
     # one colour range of the fibres too, when coloured by a field
@@ -229,24 +340,54 @@ def render_flow(
             flo = min(float(v.min()) for v in vals)
             fhi = max(float(v.max()) for v in vals)
             fiber_clim = (flo, fhi if fhi > flo else flo + (0.1 * abs(flo) if flo else 1.0))
+    tubes = _Tubes(radius=fiber_radius, scale=tube_scale)
     written: list[Path] = []
-    for t, bounds, plane, label, state in scenes:
-        path = out / f"{field}_t{t:g}.png"
-        _render_one(
-            bounds,
-            plane,
-            state,
+    for t, mesh, cut, label, state in scenes:
+        common: dict[str, Any] = dict(
             t=t,
             label=label,
             clim=(lo, hi),
-            path=path,
             window_size=window_size,
             fiber_field=fiber_field,
-            fiber_radius=fiber_radius,
+            tubes=tubes,
             fiber_clim=fiber_clim,
         )
-        written.append(path)
+        if camera == "3d":
+            path = out / f"{field}_3d_t{t:g}.png"
+            _render_3d(mesh, cut, state, path=path, **common)
+            written.append(path)
+            continue
+        for spec, plane in cut:
+            default = len(specs) == 1 and spec == _Plane(2, None)
+            path = out / (f"{field}_t{t:g}.png" if default else f"{field}_{spec.tag}_t{t:g}.png")
+            _render_one(mesh.bounds, plane, state, spec=spec, path=path, **common)
+            written.append(path)
     return written
+
+
+@dataclass(frozen=True)
+class _Tubes:
+    """The tube radius asked for: in metres, as a multiple of d/2, or neither (the default)."""
+
+    radius: float | None = None
+    scale: float | None = None
+
+    def of(self, state: Mapping[str, FiberSetState] | None, pixel: float) -> float:
+        """Tube radius [m] for the fibres of ``state`` in a picture of ``pixel`` [m] pixels."""
+        if self.radius is not None:
+            return self.radius
+        r = _fibre_radius(state)
+        if self.scale is not None:
+            return self.scale * (r if r is not None else pixel)
+        return _default_radius(state, pixel)
+
+
+def _thickness_note(state: Mapping[str, FiberSetState] | None, radius: float) -> str:
+    """``tubes drawn 7.5x thicker than the fibres (d = 20 um)`` when they are; else ``""``."""
+    r = _fibre_radius(state)
+    if r is None or radius <= 1.01 * r:
+        return "fibres to scale" if r is not None else ""
+    return f"tubes drawn {radius / r:.3g}x thicker than the fibres (d = {2e6 * r:.3g} um)"
 
 
 def _flow_plane(
@@ -257,15 +398,32 @@ def _flow_plane(
     field: str,
     imposed: tuple[NDArray[np.float64], NDArray[np.float64]] | None,
     where: Path,
+    spec: _Plane = _Plane(2, None),
 ) -> tuple[pv.PolyData, str]:
-    """Return the z-plane through the fibres with the array ``flow``, and its colour-bar label."""
-    x0, x1, y0, y1, z0, z1 = mesh.bounds
-    if state:
-        zs = np.concatenate([s.centre[..., 2].ravel() for s in state.values()])
-        zc = float(np.clip(np.median(zs), z0, z1)) if zs.size else 0.5 * (z0 + z1)
-    else:
-        zc = 0.5 * (z0 + z1)
-    plane = mesh.slice(normal="z", origin=(0.5 * (x0 + x1), 0.5 * (y0 + y1), zc))
+    """Return the slice ``spec`` with the array ``flow``, and its colour-bar label.
+
+    Without a position the plane passes through the median of the fibres'
+    centres along its normal (the domain's centre without fibres).
+    """
+    b = mesh.bounds
+    k = spec.axis
+    lo, hi = b[2 * k], b[2 * k + 1]
+    pos = spec.at
+    if pos is None:
+        cs = [s.centre[..., k].ravel() for s in (state or {}).values()]
+        vals = np.concatenate(cs) if cs else np.zeros(0)
+        pos = float(np.clip(np.median(vals), lo, hi)) if vals.size else 0.5 * (lo + hi)
+        # rounded to a 20th of the domain's depth at most: a readable position
+        q = 10.0 ** np.floor(np.log10(max(hi - lo, 1e-300) / 20.0))
+        pos = float(np.clip(np.round(pos / q) * q, lo, hi)) + 0.0
+    origin = [0.5 * (b[0] + b[1]), 0.5 * (b[2] + b[3]), 0.5 * (b[4] + b[5])]
+    origin[k] = pos
+    normal: Any = _AXES[k]  # "x", "y" or "z"
+    plane = mesh.slice(normal=normal, origin=tuple(origin))
+    plane.field_data["position"] = np.array([pos])
+    if not plane.n_points:
+        plane.point_data["flow"] = np.zeros(0)
+        return plane, ""
     if imposed is not None:
         # the imposed flow is known everywhere: its value at the points, interpolated
         u0, g = imposed
@@ -280,99 +438,131 @@ def _flow_plane(
     return plane, f"{name} [m/s]" if field == "U" else name
 
 
-def _render_one(
-    bounds: Sequence[float],
-    plane: pv.PolyData,
+def _add_fibres(
+    plotter: Any,
     state: Mapping[str, FiberSetState] | None,
     *,
-    t: float,
-    label: str,
-    clim: tuple[float, float],
-    path: Path,
-    window_size: tuple[int, int],
+    radius: float,
     fiber_field: str,
-    fiber_radius: float | None,
-    fiber_clim: tuple[float, float] | None = None,
+    fiber_clim: tuple[float, float] | None,
+    opacity: float = 1.0,
+) -> tuple[list[Any], tuple[float, float] | None]:
+    """Add the fibres as tubes; return the legend handles and the fibre colour range (or None)."""
+    from matplotlib.lines import Line2D
+
+    handles: list[Any] = []
+    if not state:
+        return handles, None
+    tubes = _fiber_tubes(state, radius, lift=0.0)
+    if fiber_field == "setId":
+        for name, tube in tubes:
+            colour = SET_COLOURS[list(state).index(name) % len(SET_COLOURS)]
+            plotter.add_mesh(tube, color=colour, smooth_shading=True, opacity=opacity)
+        for name, s in state.items():
+            colour = SET_COLOURS[list(state).index(name) % len(SET_COLOURS)]
+            label = f"{name} ({s.n_fibers} fibres)"
+            handles.append(Line2D([], [], color=colour, lw=4, label=label))
+        return handles, None
+    if not tubes or fiber_clim is None:
+        return handles, None
+    for _, tube in tubes:
+        plotter.add_mesh(
+            tube,
+            scalars=fiber_field,
+            cmap="autumn",
+            clim=fiber_clim,
+            smooth_shading=True,
+            show_scalar_bar=False,
+            opacity=opacity,
+        )
+    return handles, fiber_clim
+
+
+#: Room of the figure around the picture [px]: left (y label), right, title + note,
+#: below (x label); a colour bar; the legend
+_MARGIN = dict(left=95, right=25, top=35, bottom=45, bar=85, legend=70)
+
+
+def _figure_size(
+    aspect: float, window_size: tuple[int, int], *, bars: int, legend: bool, axes: bool
+) -> tuple[int, int, bool]:
+    """Figure (width, height) [px] within ``window_size`` for a picture of ``aspect`` = w/h.
+
+    Colour bars go below a wide picture (aspect > 1.4), right of the others;
+    the figure is cut to what the picture needs, not padded with white.
+    Returns the size and whether the bars are horizontal.
+    """
+    w, h = window_size
+    m = _MARGIN
+    horizontal = aspect > 1.4
+    side = m["left"] + m["right"] if axes else 2 * m["right"]
+    extra_w = side + (0 if horizontal else bars * m["bar"])
+    extra_h = m["top"] + (m["bottom"] if axes else 10)
+    extra_h += (bars * m["bar"] if horizontal else 0) + (m["legend"] if legend else 0)
+    pic_w = max(50.0, w - extra_w)
+    pic_h = pic_w / aspect
+    if pic_h > h - extra_h:
+        pic_h = max(50.0, h - extra_h)
+        pic_w = pic_h * aspect
+    # not narrower than 640 pixels (or the window): room for the title and the labels
+    width = max(min(w, 640), round(pic_w + extra_w))
+    return int(min(w, width)), int(min(h, round(pic_h + extra_h))), horizontal
+
+
+def _compose(
+    img: NDArray[np.uint8],
+    path: Path,
+    *,
+    extent: tuple[float, float, float, float] | None,
+    labels: tuple[str, str],
+    title: str,
+    note: str,
+    bars: Sequence[tuple[str, str, tuple[float, float]]],
+    handles: Sequence[Any],
+    window_size: tuple[int, int],
 ) -> None:
-    """Render the scene with pyvista (the domain exactly) and compose the figure in matplotlib."""
+    """Save a rendered image with axes in metres (or none), colour bars, a legend and a note."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    import pyvista as pv
     from matplotlib.cm import ScalarMappable
     from matplotlib.colors import Normalize
-    from matplotlib.lines import Line2D
 
-    x0, x1, y0, y1, z0, z1 = bounds
-    size = max(x1 - x0, y1 - y0, z1 - z0)
-    zc = float(np.mean(np.asarray(plane.points)[:, 2])) if plane.n_points else 0.5 * (z0 + z1)
-    lo, hi = clim
-    # the scene: exactly the domain's xy extent in the window
-    dx, dy = x1 - x0, y1 - y0
-    w, h = window_size
-    # the window has the domain's aspect ratio exactly (the camera shows dy in
-    # the height): a long domain gets a lower window, not a clipped one
-    aspect = dx / dy
-    res_hf = min(2000.0, max(400.0, 1.5 * h))
-    res_hf *= min(1.0, 2400.0 / (res_hf * aspect))
-    res_hf *= max(1.0, 200.0 / (res_hf * aspect))
-    res_h = max(1, round(res_hf))
-    res_w = max(1, round(res_hf * aspect))
-    # Any: pyvista's decorated plotter methods do not type-check
-    plotter: Any = pv.Plotter(off_screen=True, window_size=[res_w, res_h])
-    plotter.set_background("white")
-    plotter.add_mesh(
-        plane, scalars="flow", cmap="viridis", clim=(lo, hi), lighting=False, show_scalar_bar=False
+    ih, iw = img.shape[:2]
+    if extent is not None:
+        aspect = (extent[1] - extent[0]) / (extent[3] - extent[2])
+    else:
+        aspect = iw / ih
+    fw, fh, horizontal = _figure_size(
+        aspect, window_size, bars=len(bars), legend=bool(handles), axes=extent is not None
     )
-    radius = fiber_radius if fiber_radius is not None else 4e-3 * size
-    handles: list[Line2D] = []
-    fiber_range: tuple[float, float] | None = None
-    if state:
-        tubes = _fiber_tubes(state, radius, lift=1e-3 * size)
-        if fiber_field == "setId":
-            for name, tube in tubes:
-                colour = SET_COLOURS[list(state).index(name) % len(SET_COLOURS)]
-                plotter.add_mesh(tube, color=colour, smooth_shading=True)
-                n = state[name].n_fibers
-                handles.append(Line2D([], [], color=colour, lw=4, label=f"{name} ({n} fibres)"))
-        elif tubes and fiber_clim is not None:
-            fiber_range = fiber_clim
-            for _, tube in tubes:
-                plotter.add_mesh(
-                    tube,
-                    scalars=fiber_field,
-                    cmap="autumn",
-                    clim=fiber_range,
-                    smooth_shading=True,
-                    show_scalar_bar=False,
-                )
-    plotter.view_xy()
-    plotter.enable_parallel_projection()
-    cam = plotter.camera
-    cam.focal_point = (0.5 * (x0 + x1), 0.5 * (y0 + y1), zc)
-    cam.position = (0.5 * (x0 + x1), 0.5 * (y0 + y1), zc + 10 * size)
-    cam.up = (0.0, 1.0, 0.0)
-    cam.parallel_scale = 0.5 * dy
-    cam.clipping_range = (size, 20 * size)
-    img = np.asarray(plotter.screenshot(return_img=True))
-    plotter.close()
-
-    # the figure: axes in metres, colour bar(s) with units, legend of the sets
     dpi = 100
-    fig, ax = plt.subplots(figsize=(w / dpi, h / dpi), dpi=dpi, layout="constrained")
-    ax.imshow(img, extent=(x0, x1, y0, y1), origin="upper", interpolation="antialiased")
-    ax.set_xlim(x0, x1)
-    ax.set_ylim(y0, y1)
-    ax.set_aspect("equal")
-    ax.set_xlabel("x [m]")
-    ax.set_ylabel("y [m]")
-    ax.set_title(f"t = {t:g} s")
-    bar = fig.colorbar(ScalarMappable(Normalize(lo, hi), cmap="viridis"), ax=ax, shrink=0.85)
-    bar.set_label(label)
-    if fiber_range is not None:
-        fbar = fig.colorbar(ScalarMappable(Normalize(*fiber_range), "autumn"), ax=ax, shrink=0.85)
-        fbar.set_label(FIBER_FIELDS[fiber_field])
+    fig, ax = plt.subplots(figsize=(fw / dpi, fh / dpi), dpi=dpi, layout="constrained")
+    if extent is not None:
+        ax.imshow(img, extent=extent, origin="upper", interpolation="antialiased")
+        ax.set_xlim(extent[0], extent[1])
+        ax.set_ylim(extent[2], extent[3])
+        ax.set_aspect("equal")
+        ax.set_xlabel(labels[0])
+        ax.set_ylabel(labels[1])
+    else:
+        ax.imshow(img, interpolation="antialiased")
+        ax.set_axis_off()
+    if note:  # wrapped to the figure's width: nothing clipped
+        import textwrap
+
+        title += "\n" + "\n".join(textwrap.wrap(note, width=max(30, int(fw / 8.5))))
+    ax.set_title(title, fontsize="medium")
+    for label, cmap, (lo, hi) in bars:
+        bar = fig.colorbar(
+            ScalarMappable(Normalize(lo, hi), cmap=cmap),
+            ax=ax,
+            shrink=0.85 if not horizontal else 0.6,
+            orientation="horizontal" if horizontal else "vertical",
+            aspect=30 if horizontal else 20,
+        )
+        bar.set_label(label)
     if handles:
         # as many columns as fit the width: nothing clipped
         for ncol in range(min(4, len(handles)), 0, -1):
@@ -387,11 +577,213 @@ def _render_one(
                 framealpha=1.0,
             )
             fig.canvas.draw()
-            if ncol == 1 or leg.get_window_extent().width <= 0.98 * w:
+            if ncol == 1 or leg.get_window_extent().width <= 0.98 * fw:
                 break
             leg.remove()
     fig.savefig(path, dpi=dpi)
     plt.close(fig)
+
+
+def _render_one(
+    bounds: Sequence[float],
+    plane: pv.PolyData,
+    state: Mapping[str, FiberSetState] | None,
+    *,
+    spec: _Plane,
+    t: float,
+    label: str,
+    clim: tuple[float, float],
+    path: Path,
+    window_size: tuple[int, int],
+    fiber_field: str,
+    tubes: _Tubes,
+    fiber_clim: tuple[float, float] | None = None,
+) -> None:
+    """Render one plane seen along its normal (the domain exactly) and compose the figure."""
+    import pyvista as pv
+
+    k = spec.axis
+    iu, iv = _in_plane_axes(k)
+    lo3, hi3 = np.asarray(bounds[0::2], dtype=float), np.asarray(bounds[1::2], dtype=float)
+    size = float(np.max(hi3 - lo3))
+    du, dv = hi3[iu] - lo3[iu], hi3[iv] - lo3[iv]
+    centre = 0.5 * (lo3 + hi3)
+    aspect = du / dv
+    # the render window has the domain's aspect ratio exactly (the camera
+    # shows dv in the height): a long domain gets a lower window, not a clipped one
+    h = window_size[1]
+    res_hf = min(2000.0, max(400.0, 1.5 * h))
+    res_hf *= min(1.0, 2400.0 / (res_hf * aspect))
+    res_hf *= max(1.0, 200.0 / (res_hf * aspect))
+    res_h = max(1, round(res_hf))
+    res_w = max(1, round(res_hf * aspect))
+    # the picture's pixel [m] in the final figure (about as wide as the window)
+    fw, fh, _ = _figure_size(aspect, window_size, bars=1, legend=True, axes=True)
+    pixel = max(du / max(fw - 200, 50), dv / max(fh - 250, 50))
+    radius = tubes.of(state, pixel)
+    # looking along +z from above, along +y from its low side, along -x from its high
+    # side: x right and z (y) up; the plane moved behind every fibre along the view
+    sign = {2: 1.0, 1: -1.0, 0: 1.0}[k]
+    behind = lo3[k] - 0.01 * size if sign > 0 else hi3[k] + 0.01 * size
+    moved = plane.copy()
+    shift = np.zeros(3)
+    shift[k] = behind - float(plane.field_data["position"][0])
+    moved.points = np.asarray(moved.points) + shift
+    # Any: pyvista's decorated plotter methods do not type-check
+    plotter: Any = pv.Plotter(off_screen=True, window_size=[res_w, res_h])
+    plotter.set_background("white")
+    if moved.n_points:
+        plotter.add_mesh(
+            moved,
+            scalars="flow",
+            cmap="viridis",
+            clim=clim,
+            lighting=False,
+            show_scalar_bar=False,
+        )
+    handles, fiber_range = _add_fibres(
+        plotter, state, radius=radius, fiber_field=fiber_field, fiber_clim=fiber_clim
+    )
+    plotter.enable_parallel_projection()
+    cam = plotter.camera
+    eye = centre.copy()
+    eye[k] += sign * 10 * size
+    up = np.zeros(3)
+    up[iv] = 1.0
+    cam.focal_point = tuple(centre)
+    cam.position = tuple(eye)
+    cam.up = tuple(up)
+    cam.parallel_scale = 0.5 * dv
+    cam.clipping_range = (size, 20 * size)
+    img = np.asarray(plotter.screenshot(return_img=True))
+    plotter.close()
+    pos = float(plane.field_data["position"][0])
+    n_fib = sum(s.n_fibers for s in (state or {}).values())
+    note = _thickness_note(state, radius)
+    if n_fib:
+        note = f"{n_fib} fibres (all, seen through the plane)" + (f"; {note}" if note else "")
+    bars = [(label, "viridis", clim)]
+    if fiber_range is not None:
+        bars.append((FIBER_FIELDS[fiber_field], "autumn", fiber_range))
+    _compose(
+        img,
+        path,
+        extent=(lo3[iu], hi3[iu], lo3[iv], hi3[iv]),
+        labels=(f"{_AXES[iu]} [m]", f"{_AXES[iv]} [m]"),
+        title=f"t = {t:g} s, the flow on the plane {_AXES[k]} = {pos:.4g} m",
+        note=note,
+        bars=bars,
+        handles=handles,
+        window_size=window_size,
+    )
+
+
+def _render_3d(
+    mesh: pv.UnstructuredGrid,
+    cut: Sequence[tuple[_Plane, pv.PolyData]],
+    state: Mapping[str, FiberSetState] | None,
+    *,
+    t: float,
+    label: str,
+    clim: tuple[float, float],
+    path: Path,
+    window_size: tuple[int, int],
+    fiber_field: str,
+    tubes: _Tubes,
+    fiber_clim: tuple[float, float] | None = None,
+) -> None:
+    """Render the domain in perspective with its planes and fibres, axes in metres."""
+    import pyvista as pv
+
+    b = np.asarray(mesh.bounds, dtype=float)
+    lo3, hi3 = b[0::2], b[1::2]
+    ext = hi3 - lo3
+    size = float(np.max(ext))
+    w, h = window_size
+    res = (int(1.5 * w), int(1.5 * h * 0.8))
+    # a pixel [m] at the domain's size filling about 2/3 of the width
+    pixel = size / (0.6 * w)
+    radius = tubes.of(state, pixel)
+    plotter: Any = pv.Plotter(off_screen=True, window_size=list(res))
+    plotter.set_background("white")
+    plotter.add_mesh(mesh.outline(), color="#595959", line_width=1)
+    for _, plane in cut:
+        if plane.n_points:
+            plotter.add_mesh(
+                plane,
+                scalars="flow",
+                cmap="viridis",
+                clim=clim,
+                lighting=False,
+                show_scalar_bar=False,
+                opacity=0.55,
+            )
+    handles, fiber_range = _add_fibres(
+        plotter, state, radius=radius, fiber_field=fiber_field, fiber_clim=fiber_clim
+    )
+    plotter.show_bounds(
+        mesh=mesh.outline(),
+        xtitle="x [m]",
+        ytitle="y [m]",
+        ztitle="z [m]",
+        color="black",
+        font_size=14,
+        location="outer",
+        ticks="outside",
+        fmt="%.3g",
+    )
+    # from the side of the domain's thinnest extent (z on a tie), tilted by
+    # 55 degrees towards the middle one: the longest runs across the picture
+    thin, mid, _ = sorted(range(3), key=lambda a: (float(ext[a]), -a))
+    view = np.zeros(3)
+    view[thin], view[mid] = np.cos(np.radians(55)), -np.sin(np.radians(55))
+    up = np.zeros(3)
+    up[mid] = 1.0
+    longest = 3 - thin - mid
+    if np.cross(-view, up)[longest] < 0:  # the longest axis to the right: the other side
+        view[mid], up[mid] = -view[mid], -1.0
+    centre = 0.5 * (lo3 + hi3)
+    cam = plotter.camera
+    cam.focal_point = tuple(centre)
+    cam.position = tuple(centre + 3.0 * size * view)
+    cam.up = tuple(up)
+    plotter.reset_camera()
+    cam.zoom(1.1)
+    img = np.asarray(plotter.screenshot(return_img=True))
+    plotter.close()
+    img = _crop_white(img)
+    n_fib = sum(s.n_fibers for s in (state or {}).values())
+    note = _thickness_note(state, radius)
+    where = ", ".join(
+        f"{_AXES[s.axis]} = {float(p.field_data['position'][0]):.4g} m" for s, p in cut
+    )
+    if n_fib:
+        note = f"{n_fib} fibres (behind a plane: dimmed)" + (f"; {note}" if note else "")
+    bars = [(label, "viridis", clim)]
+    if fiber_range is not None:
+        bars.append((FIBER_FIELDS[fiber_field], "autumn", fiber_range))
+    _compose(
+        img,
+        path,
+        extent=None,
+        labels=("", ""),
+        title=f"t = {t:g} s, the flow on the plane{'s' if len(cut) > 1 else ''} {where}",
+        note=note,
+        bars=bars,
+        handles=handles,
+        window_size=window_size,
+    )
+
+
+def _crop_white(img: NDArray[np.uint8], pad: int = 8) -> NDArray[np.uint8]:
+    """``img`` without its white border (``pad`` pixels kept)."""
+    body = np.any(img[..., :3] < 250, axis=-1)
+    rows, cols = np.flatnonzero(body.any(axis=1)), np.flatnonzero(body.any(axis=0))
+    if not rows.size:
+        return img
+    r0, r1 = max(0, rows[0] - pad), min(img.shape[0], rows[-1] + pad + 1)
+    c0, c1 = max(0, cols[0] - pad), min(img.shape[1], cols[-1] + pad + 1)
+    return img[r0:r1, c0:c1]
 
 
 #: Quantities :func:`plot_time_series` can plot

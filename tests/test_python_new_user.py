@@ -228,7 +228,7 @@ def _red_tubes(pixels: np.ndarray, upper: float = 1.0) -> int:
 
 
 def test_default_tube_radius_and_its_note() -> None:
-    """d = 20 um, 5 segments of 0.4 mm: the radius is d/2, one pixel, or 1/8 of 2 mm."""
+    """d = 20 um, 5 segments of 0.4 mm: the radius is d/2, two pixels, or 1/8 of 2 mm."""
     from foamfiber._pictures import _default_radius, _thickness_note, _Tubes
 
     s = ff.FiberSetState(
@@ -242,7 +242,7 @@ def test_default_tube_radius_and_its_note() -> None:
     )
     state = {"s": s}
     assert _default_radius(state, 1e-6) == 10e-6  # a fine picture: the fibres to scale
-    assert _default_radius(state, 1e-4) == 1e-4  # one pixel
+    assert _default_radius(state, 5e-5) == 1e-4  # two pixels
     assert _default_radius(state, 1e-3) == 2e-3 / 8  # a coarse one: a line, not a blob
     assert _thickness_note(state, 10e-6) == "fibres to scale"
     assert _thickness_note(state, 2.5e-4) == "tubes drawn 25x thicker than the fibres (d = 20 um)"

@@ -319,7 +319,7 @@ def _parser() -> argparse.ArgumentParser:
         type=float,
         default=None,
         metavar="R",
-        help="tube radius [m] (default: the fibres' d/2, at least one pixel, at most "
+        help="tube radius [m] (default: the fibres' d/2, at least 2 pixels, at most "
         "1/8 of their length)",
     )
     arg("--tube-scale", type=float, default=None, metavar="S", help="tube radius = S d/2 [-]")

@@ -169,9 +169,9 @@ def _in_plane_axes(axis: int) -> tuple[int, int]:
 
 
 def _default_radius(state: Mapping[str, FiberSetState] | None, pixel: float) -> float:
-    """Tube radius [m]: the fibres' own d/2, or one pixel ``pixel`` [m] when that is larger.
+    """Tube radius [m]: the fibres' own d/2, or two pixels ``pixel`` [m] when that is larger.
 
-    A thinner tube vanishes between the pixels. The radius stays below an
+    A thinner tube is hard to see. The radius stays below an
     eighth of the fibres' length, so that a fibre is drawn as a line (at
     least 4 times as long as the tube is wide), not a blob, in a domain much
     larger than the fibres.
@@ -179,7 +179,7 @@ def _default_radius(state: Mapping[str, FiberSetState] | None, pixel: float) -> 
     r = _fibre_radius(state) or 0.0
     lengths = [float(np.sum(s.length)) for s in (state or {}).values() if s.n_fibers]
     cap = min(lengths) / 8.0 if lengths else pixel
-    return max(r, min(pixel, cap))
+    return max(r, min(2.0 * pixel, cap))
 
 
 def _fibre_radius(state: Mapping[str, FiberSetState] | None) -> float | None:
@@ -237,8 +237,9 @@ def render_flow(
         :data:`FIBER_FIELDS`.
     fiber_radius
         Tube radius [m]. None (and no ``tube_scale``): the fibres' radius d/2,
-        or 1.5 pixels of the picture when that is larger (a 20 um fibre over
-        a 0.3 m domain would be invisible).
+        or 2 pixels of the picture when that is larger (a 20 um fibre over a
+        0.3 m domain would be invisible), but at most 1/8 of the fibres'
+        length (a line, not a blob).
     tube_scale
         Tube radius as a multiple of the fibres' radius d/2 [-] (1: true to
         scale); not with ``fiber_radius``.

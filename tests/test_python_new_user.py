@@ -27,6 +27,7 @@ import math
 import shutil
 import warnings
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
@@ -308,3 +309,40 @@ def test_pictures_of_a_3d_case(
     with pytest.raises(SystemExit) as exit_info:
         main([*args, "--camera", "top"])
     assert exit_info.value.code == 2
+
+
+def _duct_pictures() -> object:
+    """tutorials/ductContraction/pictures.py as a module."""
+    import importlib.util
+
+    path = Path(__file__).resolve().parents[1] / "tutorials" / "ductContraction" / "pictures.py"
+    spec = importlib.util.spec_from_file_location("duct_pictures", path)
+    assert spec is not None and spec.loader is not None
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+@pytest.mark.solver
+def test_duct_table_counts_every_fibre(injected: Path) -> None:
+    """The regions of the README's table: h(x) of system/blockMeshDict (20 mm, 15 + 5 cos,
+    10 mm), and each fibre of a section counted once (the sections cover the duct)."""
+    pic: Any = _duct_pictures()
+    np.testing.assert_allclose(
+        pic.half_width(np.array([0.05, 0.1, 0.15, 0.2, 0.25])),
+        [0.02, 0.02, 0.015, 0.01, 0.01],
+        rtol=1e-12,
+    )
+    centres = np.array(
+        [[0.05, 0.0, 0.009], [0.05, 0.0, 0.011], [0.15, 0.0136, 0.0], [0.25, 0.0, -0.0081]]
+    )
+    assert list(pic.region(centres)) == ["core", "between", "wall", "wall"]
+    vtk = injected / "VTK" / "fiberCloud" / "fiberCloud_0.06.vtp"
+    table = pic.fibre_table(0.06, vtk, ["stiff", "flexible"]).splitlines()
+    n_section = {name: 0 for name in ("stiff", "flexible")}
+    for row in table[2:]:
+        parts = row.split()
+        if parts[0] in n_section and parts[1] in ("inlet", "contraction", "outlet"):
+            n_section[parts[0]] += int(parts[2])
+    state = ff.read_state(injected, "0.06")
+    assert n_section == {name: s.n_fibers for name, s in state.items()}

@@ -1,24 +1,29 @@
 #!/usr/bin/env python3
 """Pictures of the ductContraction tutorial: the 3D duct, its flow and its fibres.
 
-``foamfiber pictures`` draws a z-plane seen from above, which for this case
-would hide every fibre below the plane; this script draws, off screen (pyvista
-through EGL, as ``foamfiber pictures``), for each written time:
+``foamfiber pictures`` draws any case: slice planes with every fibre over them
+(``--planes``), or a 3D view (``--camera 3d``). This script draws what is
+particular to the duct, off screen (pyvista through EGL, as ``foamfiber
+pictures``), for each written time:
 
 ``images/fibres_t<time>.png``
     The duct in perspective from above: the mean-flow speed |U| on the
     mid-plane z = 0 (viridis), the outline of the walls, and the fibres of the
-    upper half (centre of mass z > 0) as tubes coloured by fibre set.
+    upper half (centre of mass z > 0) as tubes coloured by fibre set; rulers
+    in metres along the duct and across the inlet.
 ``images/alignment_t<time>.png``
-    A closer view of the contraction, the fibres coloured by their alignment
-    with the duct axis, |e_x . (end - start)| / (end-to-end length) (1: along the flow).
+    A closer view of the contraction (the mid-plane in grey: one colour bar),
+    the fibres coloured by their alignment with the duct axis,
+    |e_x . (end - start)| / (end-to-end length) (1: along the flow); a ruler
+    along the contraction.
 
 and once:
 
 ``images/alignment.png``
     The mean alignment of the fibres and their end-to-end length over their
-    contour length against x, per set, at the last time, with the
-    contraction marked (matplotlib).
+    contour length against x, per set, at the last time, of all fibres and of
+    those in the core of the duct (:func:`region`), with the contraction
+    marked (matplotlib). ``--table`` prints the same means per section.
 ``images/fibres.png``
     The number of fibres injected, in the duct and escaped per set against
     time, from the ``fiberCloud: per set:`` lines of the solver log.
@@ -29,8 +34,8 @@ per time, or a ``.pvtp`` of a parallel run); the flow from the time folders
 The tubes are drawn 20 (close view) and 35 (whole duct) times thicker than the
 fibres (20 um would be invisible).
 
-Usage: ``python pictures.py [CASE] [--times T ...]`` (default: this folder,
-every written time with fibres in the duct).
+Usage: ``python pictures.py [CASE] [--times T ...] [--table]`` (default: this
+folder, every written time with fibres in the duct).
 """
 
 from __future__ import annotations
@@ -78,17 +83,11 @@ def read_fibres(path: Path) -> Any:
 
     One polyline cell per fibre through the 2 N segment end points; cell data
     ``setId``, point data ``centre`` [m], ``U`` [m/s], ``Re`` [-], ...
+    (:func:`foamfiber.read_fibres_vtk`: ``pyvista.read`` knows no ``.pvtp``).
     """
-    import pyvista as pv
+    import foamfiber
 
-    if path.suffix == ".pvtp":  # a parallel run's pieces (pyvista.read knows no .pvtp)
-        from vtkmodules.vtkIOXML import vtkXMLPPolyDataReader
-
-        reader = vtkXMLPPolyDataReader()
-        reader.SetFileName(str(path))
-        reader.Update()
-        return pv.wrap(reader.GetOutput())
-    return pv.read(str(path))
+    return foamfiber.read_fibres_vtk(path)
 
 
 def fibre_geometry(
@@ -116,6 +115,24 @@ def fibre_geometry(
         centre[c] = pts[ids].mean(axis=0)
         e2e[c] = pts[ids[-1]] - pts[ids[0]]
     return set_id, centre, e2e
+
+
+def half_width(x: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Half width of the square duct at ``x`` [m] (system/blockMeshDict), [m]."""
+    x = np.asarray(x, dtype=float)
+    inside = 0.015 + 0.005 * np.cos(np.pi * (np.clip(x, *CONTRACTION) - CONTRACTION[0]) / 0.1)
+    return np.asarray(inside)
+
+
+def region(centre: NDArray[np.float64]) -> NDArray[np.str_]:
+    """``core``, ``wall`` or ``between`` for each fibre centre ``(F, 3)`` [m].
+
+    With ``r = max(|y|, |z|) / h(x)`` (0 on the axis, 1 at the wall): core
+    ``r < 1/2`` (a quarter of the cross-section), wall ``r > 4/5`` (the outer
+    fifth of the half-width, 36 % of the cross-section), between otherwise.
+    """
+    r = np.max(np.abs(centre[:, 1:]), axis=1) / half_width(centre[:, 0])
+    return np.where(r < 0.5, "core", np.where(r > 0.8, "wall", "between"))
 
 
 def alignment(e2e: NDArray[np.float64]) -> NDArray[np.float64]:
@@ -166,6 +183,45 @@ def _camera(plotter: Any, zoom: bool) -> None:
         cam.position = (0.10, -0.20, 0.32)
         plotter.reset_camera()  # the whole duct, seen from this direction
         cam.zoom(1.9)
+
+
+def _rulers(plotter: Any, zoom: bool) -> None:
+    """Scales in metres below the duct: along it (x) and across its inlet (its width).
+
+    A ruler's labels are distances from its start: x in the view of the whole
+    duct (it starts at the inlet), x - 0.1 m in the view of the contraction.
+    """
+    z = -0.02
+    ticks = {"font_size_factor": 0.5, "label_size_factor": 0.7, "tick_color": "black"}
+    if zoom:
+        plotter.add_ruler(
+            (0.1, -0.021, z),
+            (0.2, -0.021, z),
+            title="x - 0.1 m [m]",
+            number_labels=5,
+            label_format="%.3f",
+            label_color="black",
+            **ticks,
+        )
+    else:
+        plotter.add_ruler(
+            (0.0, -0.024, z),
+            (0.3, -0.024, z),
+            title="x [m]",
+            number_labels=7,
+            label_format="%.2f",
+            label_color="black",
+            **ticks,
+        )
+        plotter.add_ruler(
+            (-0.004, 0.02, z),
+            (-0.004, -0.02, z),
+            title="inlet width [m]",
+            number_labels=3,
+            label_format="%.2f",
+            label_color="black",
+            **ticks,
+        )
 
 
 def _compose(
@@ -250,17 +306,21 @@ def render_time(
     for kind in ("fibres", "alignment"):
         r_tube = radius if kind == "alignment" else 1.75 * radius
         plotter = _plotter(window_size)
-        plotter.add_mesh(
-            plane,
-            scalars="speed",
-            cmap="viridis",
-            clim=(0.0, speed_max),
-            lighting=False,
-            show_scalar_bar=False,
-        )
+        if kind == "fibres":
+            plotter.add_mesh(
+                plane,
+                scalars="speed",
+                cmap="viridis",
+                clim=(0.0, speed_max),
+                lighting=False,
+                show_scalar_bar=False,
+            )
+        else:  # one colour bar, the alignment's: the mid-plane in grey
+            plotter.add_mesh(plane, color="#c8c8c8", lighting=False)
         plotter.add_mesh(walls, color="#595959", line_width=1)
+        _rulers(plotter, zoom=kind == "alignment")
         handles: list[tuple[str, str]] = []
-        bars = [speed_bar]
+        bars = [speed_bar] if kind == "fibres" else []
         if kind == "fibres":
             for k, name in enumerate(names):
                 colour = SET_COLOURS[k % len(SET_COLOURS)]
@@ -303,6 +363,80 @@ def render_time(
     return written
 
 
+#: Sections of the duct along x [m], for the table
+SECTIONS = (
+    ("inlet", 0.0, 0.1),
+    ("contraction", 0.1, 0.2),
+    ("x 0.15-0.2", 0.15, 0.2),
+    ("outlet", 0.2, 0.3),
+)
+
+
+def fibre_measures(
+    vtk_file: Path,
+) -> tuple[NDArray[np.int64], NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+    """Per fibre of one time: set index, centre ``(F, 3)`` [m], alignment and extension [-].
+
+    Alignment ``|cos(end-to-end, x)|``; extension the end-to-end length over
+    the contour length (1: straight).
+    """
+    poly = read_fibres(vtk_file)
+    set_id, centre, e2e = fibre_geometry(poly)
+    contour = _contour_lengths(poly)
+    extension = np.linalg.norm(e2e, axis=1) / np.where(contour > 0, contour, 1.0)
+    return set_id, centre, alignment(e2e), extension
+
+
+def fibre_table(t: float, vtk_file: Path, names: Sequence[str]) -> str:
+    """Return the table of ``--table``: per set and section of the duct, the fibres' means.
+
+    Columns: the number of fibres, the mean alignment and the mean extension
+    (end-to-end / contour length) of all of them, of those in the core and of
+    those near the wall (:func:`region`).
+    """
+    set_id, centre, align, ext = fibre_measures(vtk_file)
+    where = region(centre)
+    lines = [
+        f"t = {t:g} s: per set and section (x of the fibre's centre), mean over the fibres "
+        "(all / core / wall, see region())",
+        f"{'set':<10} {'section':<12} {'n all':>5} {'core':>5} {'wall':>5}  "
+        f"{'alignment all / core / wall':>28}  {'end-to-end/contour all / core / wall':>36}",
+    ]
+
+    def mean(v: NDArray[np.float64]) -> str:
+        return f"{float(np.mean(v)):.2f}" if v.size else "  - "
+
+    for k, name in enumerate(names):
+        for label, x0, x1 in SECTIONS:
+            sel = (set_id == k) & (centre[:, 0] >= x0) & (centre[:, 0] < x1)
+            parts = {r: sel & (where == r) for r in ("core", "wall")}
+            al = " / ".join(mean(align[m]) for m in (sel, parts["core"], parts["wall"]))
+            ex = " / ".join(mean(ext[m]) for m in (sel, parts["core"], parts["wall"]))
+            lines.append(
+                f"{name:<10} {label:<12} {int(sel.sum()):>5} {int(parts['core'].sum()):>5} "
+                f"{int(parts['wall'].sum()):>5}  {al:>28}  {ex:>36}"
+            )
+    # the fibres creeping along the contraction wall after an impact
+    poly = read_fibres(vtk_file)
+    u = np.asarray(poly.point_data["U"], dtype=float) if poly.n_cells else np.zeros((0, 3))
+    speed = np.array(
+        [
+            np.linalg.norm(u[np.asarray(poly.get_cell(c).point_ids)].mean(axis=0))
+            for c in range(poly.n_cells)
+        ]
+    )
+    gap = half_width(centre[:, 0]) - np.max(np.abs(centre[:, 1:]), axis=1)
+    slow = speed < 0.5
+    at_wall = (
+        slow & (centre[:, 0] >= CONTRACTION[0]) & (centre[:, 0] < CONTRACTION[1]) & (gap < 1e-3)
+    )
+    lines.append(
+        f"slower than 0.5 m/s (mean over the fibre's points): {int(slow.sum())} of "
+        f"{poly.n_cells} fibres, {int(at_wall.sum())} of them within 1 mm of the contraction wall"
+    )
+    return "\n".join(lines)
+
+
 def plot_alignment(
     t: float, vtk_file: Path, names: Sequence[str], out: Path, bins: int = 15
 ) -> Path:
@@ -310,38 +444,49 @@ def plot_alignment(
 
     Top: the mean |cos(end-to-end, x)| [-]; bottom: the mean end-to-end length
     over the contour length (the sum of the segment lengths) [-], 1 for a
-    straight fibre. Returns the path of ``alignment.png``.
+    straight fibre. Solid: every fibre; dashed: the fibres of the core
+    (:func:`region`). Returns the path of ``alignment.png``.
     """
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    poly = read_fibres(vtk_file)
-    set_id, centre, e2e = fibre_geometry(poly)
-    align = alignment(e2e)
-    contour = _contour_lengths(poly)
-    extension = np.linalg.norm(e2e, axis=1) / np.where(contour > 0, contour, 1.0)
+    set_id, centre, align, extension = fibre_measures(vtk_file)
+    core = region(centre) == "core"
     edges = np.linspace(0.0, 0.3, bins + 1)
     mid = 0.5 * (edges[:-1] + edges[1:])
-    fig, (ax, bx) = plt.subplots(2, 1, figsize=(8, 7), dpi=100, sharex=True, layout="constrained")
+    fig, (ax, bx) = plt.subplots(2, 1, figsize=(8, 7.5), dpi=100, sharex=True, layout="constrained")
     colours = plt.rcParams["axes.prop_cycle"].by_key()["color"]
     for axis in (ax, bx):
         axis.axvspan(*CONTRACTION, color="0.9", label="contraction")
     for k, name in enumerate(names):
-        s = set_id == k
-        which = np.digitize(centre[s, 0], edges) - 1
-        for axis, values in ((ax, align[s]), (bx, extension[s])):
-            mean = [
-                float(np.mean(values[which == b])) if np.any(which == b) else np.nan
-                for b in range(bins)
-            ]
-            axis.plot(mid, mean, "o-", color=colours[k % len(colours)], label=f"{name} ({s.sum()})")
+        for subset, style, what in (
+            (set_id == k, "o-", "all"),
+            ((set_id == k) & core, "s--", "core"),
+        ):
+            which = np.digitize(centre[subset, 0], edges) - 1
+            for axis, values in ((ax, align[subset]), (bx, extension[subset])):
+                mean = [
+                    float(np.mean(values[which == b])) if np.any(which == b) else np.nan
+                    for b in range(bins)
+                ]
+                axis.plot(
+                    mid,
+                    mean,
+                    style,
+                    color=colours[k % len(colours)],
+                    ms=5 if what == "all" else 4,
+                    label=f"{name}, {what} ({int(subset.sum())})",
+                )
     ax.axhline(0.5, color="0.5", ls=":", lw=1, label="random in 3D (mean 0.5)")
     ax.set_ylim(0.0, 1.0)
     ax.set_ylabel("mean |cos(end-to-end, x)| [-]")
-    ax.set_title(f"fibres against x (centre of the fibre), t = {t:g} s")
-    ax.legend(fontsize="small")
+    ax.set_title(
+        f"fibres against x (centre of the fibre), t = {t:g} s\n"
+        "solid: all fibres; dashed: the core, max(|y|, |z|) < h(x)/2"
+    )
+    ax.legend(fontsize="small", ncol=2, loc="lower right")
     bx.set_ylim(0.0, 1.05)
     bx.set_xlim(0.0, 0.3)
     bx.set_xlabel("x [m]")
@@ -438,6 +583,12 @@ def main(argv: Sequence[str] | None = None) -> int:
         "--times", nargs="*", type=float, help="times [s] (default: all with fibres)"
     )
     parser.add_argument("--log", default=None, help="solver log (default: CASE/log.<application>)")
+    parser.add_argument(
+        "--table",
+        action="store_true",
+        help="print the fibres' mean alignment and extension per set and section at the "
+        "last time (the README's numbers) and stop",
+    )
     args = parser.parse_args(argv)
     case = Path(args.case).resolve()
     out = case / "images"
@@ -446,6 +597,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     series = fibre_series(case)
     if args.times:
         series = [min(series, key=lambda s: abs(s[0] - t)) for t in args.times]
+    if args.table:
+        print(fibre_table(*series[-1], names))
+        return 0
     speed_max = max(flow_slice(case, t)[2] for t, _ in series[-1:])
     for t, f in series:
         if read_fibres(f).n_cells == 0 and not args.times:

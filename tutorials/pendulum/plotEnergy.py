@@ -71,15 +71,22 @@ def main(case: Path) -> int:
     out = case / "images"
     out.mkdir(exist_ok=True)
     fig, ax = plt.subplots(figsize=(8, 4.8), layout="constrained")
-    for rod, style in ((0, "-"), (1, "--")):
-        ax.plot(t, e_p[:, rod], "C0" + style, label=f"$E_p$ rod {rod + 1}")
-        ax.plot(t, e_kt[:, rod] + e_kr[:, rod], "C1" + style, label=f"$E_k$ rod {rod + 1}")
-        ax.plot(t, e_tot[:, rod], "C2" + style, label=f"$E_{{tot}}$ rod {rod + 1}")
+    # the rods stay on one line through the pivot with the same energies: rod 2's
+    # curves lie on rod 1's, so rod 1 is drawn wide and pale, rod 2 thin and dashed on top
+    e_k = e_kt + e_kr
+    rod_diff = max(float(np.abs(e[:, 1] - e[:, 0]).max()) for e in (e_p, e_k, e_tot))
+    for rod, style in ((0, {"ls": "-", "lw": 5, "alpha": 0.35}), (1, {"ls": "--", "lw": 1.2})):
+        for c, e, name in (("C0", e_p, "E_p"), ("C1", e_k, "E_k"), ("C2", e_tot, "E_{tot}")):
+            ax.plot(t, e[:, rod], color=c, zorder=2 + rod, label=f"${name}$ rod {rod + 1}", **style)
     ax.set_xlabel("t [s]")
     ax.set_ylabel("energy [J]")
     ax.set_xlim(t[0], t[-1])
     ax.grid(alpha=0.3)
-    ax.set_title("Two-rod pendulum: energy of each rod (thesis Fig. 4.3)")
+    ax.set_title(
+        "Two-rod pendulum: energy of each rod (thesis Fig. 4.3)\n"
+        f"rod 2 (dashed) on rod 1 (wide): they differ by at most {rod_diff:.2g} J",
+        fontsize=11,
+    )
     fig.legend(loc="outside lower center", ncol=6, fontsize=8, frameon=False)
     fig.savefig(out / "energy.png", dpi=120)
     plt.close(fig)

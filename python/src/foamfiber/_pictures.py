@@ -498,7 +498,7 @@ def _figure_size(
     horizontal = aspect > 1.4
     side = m["left"] + m["right"] if axes else 2 * m["right"]
     extra_w = side + (0 if horizontal else bars * m["bar"])
-    extra_h = m["top"] + (m["bottom"] if axes else 10)
+    extra_h = m["top"] + (m["bottom"] if axes else 25)
     extra_h += (bars * m["bar"] if horizontal else 0) + (m["legend"] if legend else 0)
     pic_w = max(50.0, w - extra_w)
     pic_h = pic_w / aspect
@@ -722,8 +722,13 @@ def _render_3d(
     handles, fiber_range = _add_fibres(
         plotter, state, radius=radius, fiber_field=fiber_field, fiber_clim=fiber_clim
     )
+    # fewer labels on a short axis, so that they do not overlap
+    labels = [2 if e < 0.25 * size else 4 for e in ext]
     plotter.show_bounds(
         mesh=mesh.outline(),
+        n_xlabels=labels[0],
+        n_ylabels=labels[1],
+        n_zlabels=labels[2],
         xtitle="x [m]",
         ytitle="y [m]",
         ztitle="z [m]",
@@ -734,7 +739,7 @@ def _render_3d(
         fmt="%.3g",
     )
     # from the side of the domain's thinnest extent (z on a tie), tilted by
-    # 55 degrees towards the middle one: the longest runs across the picture
+    # 55 degrees towards the middle one: the longest runs across the picture, left to right
     thin, mid, _ = sorted(range(3), key=lambda a: (float(ext[a]), -a))
     view = np.zeros(3)
     view[thin], view[mid] = np.cos(np.radians(55)), -np.sin(np.radians(55))
@@ -743,6 +748,9 @@ def _render_3d(
     longest = 3 - thin - mid
     if np.cross(-view, up)[longest] < 0:  # the longest axis to the right: the other side
         view[mid], up[mid] = -view[mid], -1.0
+    # and a little from the low end of the longest axis: planes normal to it not edge-on
+    view[longest] = -0.12
+    view /= np.linalg.norm(view)
     centre = 0.5 * (lo3 + hi3)
     cam = plotter.camera
     cam.focal_point = tuple(centre)

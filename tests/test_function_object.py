@@ -882,7 +882,7 @@ def duct_template(tmp_path_factory: pytest.TempPathFactory, foam_env: dict[str, 
 #: name: (solver, file, text replaced, by, texts expected in the output)
 REFUSALS: dict[str, tuple[str, str, str, str, list[str]]] = {
     "steady solver": ("simpleFoam", "system/fvSchemes", "default Euler;", "default steadyState;",
-                      ["the solver is steady (ddtSchemes default steadyState)"]),
+                      ["the solver is steady (a SIMPLE loop (simpleControl)"]),
     "unknown patch": ("pimpleFoam", PROPS, "patch inlet; rate 150", "patch inflow; rate 150",
                       ["injection.patch' = inflow is not a patch of the mesh; patches: "
                        "3(inlet outlet walls)"]),

@@ -10,6 +10,7 @@ License
 #include "addToRunTimeSelectionTable.H"
 #include "IOdictionary.H"
 #include "volFields.H"
+#include "simpleControl.H"
 
 // * * * * * * * * * * * * * * Static Data Members * * * * * * * * * * * * * //
 
@@ -71,6 +72,47 @@ Foam::functionObjects::fiberCloudFunctionObject::readNu() const
 }
 
 
+Foam::string
+Foam::functionObjects::fiberCloudFunctionObject::steadyCause
+(
+    const word& UName
+) const
+{
+    if (mesh_.foundObject<simpleControl>(solutionControl::typeName))
+    {
+        return "a SIMPLE loop (simpleControl), ddtSchemes aside";
+    }
+    // The ddt scheme of U as fvm::ddt(U) selects it (ddt(U), else default),
+    // through a bounded wrapper
+    const word ddtName("ddt(" + UName + ")");
+    const dictionary& ddtDict = mesh_.schemesDict().subDict("ddtSchemes");
+    const word key = ddtDict.found(ddtName) ? ddtName : word("default");
+    wordList names;
+    if (ddtDict.found(key))
+    {
+        ITstream& is = ddtDict.lookup(key);
+        forAll(is, i)
+        {
+            if (is[i].isWord())
+            {
+                names.append(is[i].wordToken());
+            }
+        }
+    }
+    const label k = names.size() > 1 && names[0] == "bounded" ? 1 : 0;
+    // steadyState: no time derivative; the local time-step schemes: a
+    // pseudo time that differs from cell to cell
+    const wordList pseudo({"steadyState", "localEuler", "CoEuler", "SLTS"});
+    if (names.size() > k && pseudo.found(names[k]))
+    {
+        return
+            string(ddtName + " " + names[k])
+          + (names[k] == "steadyState" ? "" : ": a local pseudo time step");
+    }
+    return string();
+}
+
+
 // * * * * * * * * * * * * * * * * Constructors  * * * * * * * * * * * * * * //
 
 Foam::functionObjects::fiberCloudFunctionObject::fiberCloudFunctionObject
@@ -107,23 +149,20 @@ Foam::functionObjects::fiberCloudFunctionObject::fiberCloudFunctionObject
             << " no velocity field " << UName << " (entry U)" << nl
             << exit(FatalIOError);
     }
-    const dictionary& ddtDict = mesh_.schemesDict().subDict("ddtSchemes");
-    word ddt;
-    if (ddtDict.found("default"))
-    {
-        ITstream& is = ddtDict.lookup("default");
-        if (is.size() && is[0].isWord())
-        {
-            ddt = is[0].wordToken();
-        }
-    }
-    if (ddt == "steadyState")
+    // A steady solver, by what it is: its SIMPLE loop (simpleFoam and the
+    // other SIMPLE solvers register a simpleControl before the function
+    // objects start, whatever their ddtSchemes), or a pseudo-time ddt
+    // scheme of U (the scheme the solver's fvm::ddt(U) uses: ddt(U) or the
+    // default). The fibres would be stepped by the pseudo time step (1 s)
+    // through a flow that is not yet converged
+    const string why = steadyCause(UName);
+    if (!why.empty())
     {
         FatalIOErrorInFunction(dict)
             << "Function object " << name << " (fiberCloud): the solver is"
-            << " steady (ddtSchemes default steadyState): the fibres would"
-            << " move by the pseudo time step through a flow that is not yet"
-            << " converged" << nl
+            << " steady (" << why.c_str() << "): the fibres would move by the"
+            << " pseudo time step (deltaT " << time_.deltaTValue() << " s)"
+            << " through a flow that is not yet converged" << nl
             << "    Converge the flow, then run the fibres through it with"
             << " fiberIcoFoam and flow { type interpolated; frozen true; }"
             << " (docs/function-object.md)" << nl << exit(FatalIOError);

@@ -38,11 +38,14 @@ Description
     in fiberIcoFoam, which carries its own cloud), a non-Newtonian
     transportModel.
 
-    Steady solvers (simpleFoam; ddtSchemes default steadyState): the
-    fibres would advance by the pseudo time step through a flow that is not
-    yet converged, so this is refused at start; run the fibres through the
-    converged flow with fiberIcoFoam and flow { frozen true; } instead
-    (docs/function-object.md).
+    Steady solvers are refused at start, detected by what they are: a
+    SIMPLE loop (simpleFoam and the other SIMPLE solvers register a
+    simpleControl, whatever their ddtSchemes), or a pseudo-time ddt scheme
+    of U as fvm::ddt(U) selects it (ddt(U), else default; steadyState or a
+    local time step: localEuler, CoEuler, SLTS). The fibres would advance by
+    the pseudo time step through a flow that is not yet converged; run the
+    fibres through the converged flow with fiberIcoFoam and flow { frozen
+    true; } instead (docs/function-object.md).
 
 Usage
     system/controlDict:
@@ -95,6 +98,12 @@ class fiberCloudFunctionObject
 
         //- nu [m2/s] of the solver's transportProperties (Newtonian)
         dimensionedScalar readNu() const;
+
+        //- Why the solver is steady (empty: it is not): a registered
+        //  simpleControl (a SIMPLE loop, whatever ddtSchemes says), or a
+        //  pseudo-time ddt scheme of U (steadyState, or a local time step:
+        //  localEuler, CoEuler, SLTS), as fvm::ddt(U) selects it
+        string steadyCause(const word& UName) const;
 
 
 public:

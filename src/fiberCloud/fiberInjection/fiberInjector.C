@@ -11,6 +11,7 @@ License
 #include "FlatOutput.H"
 #include "ListListOps.H"
 #include "boundBox.H"
+#include "emptyPolyPatch.H"
 
 #include <Eigen/Geometry>
 
@@ -92,6 +93,59 @@ Mat3 rotationOnto(const foamfiber::Vec3& a, const foamfiber::Vec3& b)
     return Mat3::Identity() + K + K*K/(1 + c);
 }
 
+
+//- The number of draws of a point of the patch before the patch is found
+//  too narrow for the fibres
+const Foam::label maxDraws = 10000;
+
+
+// A point p uniform over the part of the patch at least Rf from its
+// perimeter (distance: edgeDistance), its triangle t: rejection, the draws
+// going on in the fibre's stream. In a 2D case (empty direction e >= 0)
+// the point is moved to the mid-plane midE before its distance is taken,
+// so that only the perimeter in the plane counts. False after maxDraws
+template<class Distance>
+bool drawPatchPoint
+(
+    streamRng& rng,
+    const Foam::scalarField& cumArea,
+    const Foam::List<Foam::point>& a,
+    const Foam::List<Foam::point>& b,
+    const Foam::List<Foam::point>& c,
+    const int e,
+    const Foam::scalar midE,
+    const Foam::scalar Rf,
+    const Distance& distance,
+    Foam::point& p,
+    Foam::label& t
+)
+{
+    using namespace Foam;
+    for (label attempt = 0; attempt < maxDraws; ++attempt)
+    {
+        const scalar u = rng.uniform();
+        const label ti = min
+        (
+            label(std::upper_bound(cumArea.begin(), cumArea.end(), u)
+          - cumArea.begin()),
+            cumArea.size() - 1
+        );
+        const scalar s = std::sqrt(rng.uniform());
+        const scalar w = rng.uniform();
+        p = (1 - s)*a[ti] + s*(1 - w)*b[ti] + s*w*c[ti];
+        if (e >= 0)
+        {
+            p[e] = midE;
+        }
+        if (distance(p) >= Rf)
+        {
+            t = ti;
+            return true;
+        }
+    }
+    return false;
+}
+
 } // End anonymous namespace
 
 
@@ -123,6 +177,39 @@ Foam::fiberInjector::fiberInjector
             << "Entry 'fiberSets." << set.name() << ".injection.patch' = "
             << spec.patch << " is not a patch of the mesh; patches: "
             << flatOutput(names) << nl << exit(FatalIOError);
+    }
+
+    // A 2D case (one cell deep, an empty direction): the fibres are
+    // injected in its mid-plane, in the plane, and only the patch's
+    // perimeter in the plane counts (its edges along the empty direction)
+    const Vector<label>& geomD = mesh.geometricD();
+    const boundBox meshBb(mesh.points(), true);
+    for (int d = 0; d < 3; ++d)
+    {
+        if (geomD[d] < 0 && emptyDir_ < 0)
+        {
+            emptyDir_ = d;
+            midE_ = 0.5*(meshBb.min()[d] + meshBb.max()[d]);
+        }
+    }
+    if (mesh.nGeometricD() < 2 || isA<emptyPolyPatch>(patches[patchi]))
+    {
+        FatalIOErrorInFunction(setDict)
+            << "Entry 'fiberSets." << set.name() << ".injection.patch' = "
+            << spec.patch << ": "
+            << (
+                   mesh.nGeometricD() < 2
+                 ? "the mesh is one-dimensional: fibres are injected in 2D"
+                   " and 3D cases only"
+                 : "an empty patch (the front and back of a 2D case), which"
+                   " no fibre crosses; inject through a patch in the plane's"
+                   " boundary (an inlet)"
+               )
+            << nl << exit(FatalIOError);
+    }
+    if (emptyDir_ >= 0)
+    {
+        check2D(setDict);
     }
 
     // This processor's triangles (face centre, two consecutive points):
@@ -237,12 +324,91 @@ Foam::fiberInjector::fiberInjector
          == 1
         )
         {
+            // 2D: the edges in the front and back planes (across the
+            // empty direction) are no walls; those along it are
+            const vector d = edges[i].second - edges[i].first;
+            if (emptyDir_ >= 0 && !(mag(d[emptyDir_]) > 0.5*mag(d)))
+            {
+                continue;
+            }
             e0.append(edges[i].first);
             e1.append(edges[i].second);
         }
     }
     edge0_.transfer(e0);
     edge1_.transfer(e1);
+
+    // Room for the fibres, at start (so checkFiberCloud sees it too): the
+    // first fibre's point, drawn as the injection draws it
+    {
+        streamRng rng(spec.seed, 0);
+        point p;
+        label t = -1;
+        if
+        (
+            !drawPatchPoint
+            (
+                rng, cumArea_, a_, b_, c_, emptyDir_, midE_,
+                set.shapeRadius(),
+                [this](const point& x) { return edgeDistance(x); }, p, t
+            )
+        )
+        {
+            FatalIOErrorInFunction(setDict)
+                << "Entry 'fiberSets." << set.name() << ".injection.patch' = "
+                << spec.patch << ": no point of the patch found at the"
+                << " fibre's bounding radius " << set.shapeRadius() << " m"
+                << " (half the fibre's extent) from its edges in " << maxDraws
+                << " draws: the patch is too narrow for these fibres, whose"
+                << " whole sphere must enter next to the patch without"
+                << " crossing the walls along its edges" << nl
+                << "    Inject shorter fibres (segments, l) or through a wider"
+                << " patch" << nl << exit(FatalIOError);
+        }
+    }
+}
+
+
+void Foam::fiberInjector::check2D(const dictionary& setDict) const
+{
+    // The shape about its centre of mass: in the plane of the case (every
+    // centre and axis across the empty direction), or straight (then any
+    // direction: the injection turns it into the plane) unless the
+    // orientation is fixed
+    const std::vector<foamfiber::Vec3>& q = set_.shapeCentres();
+    const std::vector<foamfiber::Vec3>& z0 = set_.shapeAxes();
+    const label N = q.size();
+    const int e = emptyDir_;
+    const scalar L = 2*set_.shapeRadius();
+    bool inPlane = true, straight = true;
+    for (label i = 0; i < N; ++i)
+    {
+        inPlane = inPlane && mag(q[i](e)) <= 1e-9*L && mag(z0[i](e)) <= 1e-9;
+        straight = straight && z0[i].cross(z0[0]).norm() <= 1e-9;
+    }
+    const fiberSet::injectionSpec& spec = set_.injection();
+    if
+    (
+        !inPlane
+     && !(straight && spec.orientation != fiberSet::injectionOrientation::fixed)
+    )
+    {
+        const char xyz[] = "xyz";
+        FatalIOErrorInFunction(setDict)
+            << "Fibre set " << set_.name() << ": injection into a 2D case"
+            << " (one cell deep, empty direction " << xyz[e] << "): the"
+            << " fibres are injected in the plane of the case, but the shape"
+            << " does not lie in it"
+            << (
+                   straight
+                 ? " (orientation fixed: the direction as given)"
+                 : ""
+               )
+            << nl << "    Give the shape in the plane: a direction normal to "
+            << xyz[e] << " (entry direction), a zigzag whose normal is the "
+            << xyz[e] << " axis (entry normal); or a straight shape with"
+            << " orientation random or normal" << nl << exit(FatalIOError);
+    }
 }
 
 
@@ -282,31 +448,21 @@ void Foam::fiberInjector::fiber
     const scalar Rf = set_.shapeRadius();
     point p;
     label t = -1;
-    for (label attempt = 0; t < 0; ++attempt)
-    {
-        if (attempt == 10000)
-        {
-            FatalErrorInFunction
-                << "Fibre set " << set_.name() << ", injection through patch "
-                << spec.patch << ": no point of the patch found at the"
-                << " fibre's bounding radius " << Rf << " m from its edges in"
-                << " 10000 draws: the patch is too narrow for these fibres"
-                << exit(FatalError);
-        }
-        const scalar u = rng.uniform();
-        const label ti = min
+    if
+    (
+        !drawPatchPoint
         (
-            label(std::upper_bound(cumArea_.begin(), cumArea_.end(), u)
-          - cumArea_.begin()),
-            cumArea_.size() - 1
-        );
-        const scalar s = std::sqrt(rng.uniform());
-        const scalar w = rng.uniform();
-        p = (1 - s)*a_[ti] + s*(1 - w)*b_[ti] + s*w*c_[ti];
-        if (edgeDistance(p) >= Rf)
-        {
-            t = ti;
-        }
+            rng, cumArea_, a_, b_, c_, emptyDir_, midE_, Rf,
+            [this](const point& x) { return edgeDistance(x); }, p, t
+        )
+    )
+    {
+        FatalErrorInFunction
+            << "Fibre set " << set_.name() << ", injection through patch "
+            << spec.patch << ": no point of the patch found at the"
+            << " fibre's bounding radius " << Rf << " m from its edges in "
+            << maxDraws << " draws: the patch is too narrow for these fibres"
+            << exit(FatalError);
     }
     const Vec3 n(normal_[t].x(), normal_[t].y(), normal_[t].z());
 
@@ -329,6 +485,21 @@ void Foam::fiberInjector::fiber
         }
         case fiberSet::injectionOrientation::random:
         {
+            if (emptyDir_ >= 0)
+            {
+                // 2D: the end-to-end direction uniform over the directions
+                // of the plane (a shape in the plane turns about the empty
+                // direction)
+                Vec3 d = N > 1 ? Vec3(q[N-1] - q[0]) : z0[0];
+                d.normalize();
+                const int e1 = (emptyDir_ + 1) % 3, e2 = (emptyDir_ + 2) % 3;
+                const scalar phi = 2*M_PI*rng.uniform();
+                Vec3 u(Vec3::Zero());
+                u(e1) = std::cos(phi);
+                u(e2) = std::sin(phi);
+                R = rotationOnto(d, u);
+                break;
+            }
             // Uniform over rotations: a unit quaternion of 4 normals
             Eigen::Quaterniond h
             (
@@ -347,6 +518,13 @@ void Foam::fiberInjector::fiber
     {
         r[i] = centre + R*q[i];
         z[i] = (R*z0[i]).normalized();
+        if (emptyDir_ >= 0)
+        {
+            // 2D: exactly in the mid-plane (check2D: in it to round-off)
+            r[i](emptyDir_) = midE_;
+            z[i](emptyDir_) = 0;
+            z[i].normalize();
+        }
     }
 }
 

@@ -27,6 +27,16 @@ Description
         segment centre outside the mesh stops the run, naming it);
       - segment centres r_i = c + R q_i and axes z_i = R z0_i from the
         set's shape about its centre of mass (q_i, z0_i).
+    In a 2D case (one cell deep: an empty direction, mesh.geometricD()) the
+    fibres are injected in the case's plane whatever its depth: p is moved
+    to the mid-plane, only the perimeter edges along the empty direction
+    count (those in the front and back planes are no walls), a random
+    orientation turns the end-to-end direction onto a direction uniform in
+    the plane, and the segments are put exactly in the mid-plane, axes in
+    the plane; the set's shape must lie in the plane (or be straight, with
+    orientation random or normal), else a FatalIOError at start. At start,
+    the first fibre's point is drawn: a patch too narrow for the fibres is a
+    FatalIOError naming the entry (checkFiberCloud sees it).
     The patch's triangles are gathered on every processor and ordered by
     their geometry, so that fibre k is the same fibre in serial and in any
     decomposition, and after a restart.
@@ -68,14 +78,24 @@ class fiberInjector
         scalarField cumArea_;
 
         //- The patch's perimeter edges (edges of one face of the patch
-        //  only), every processor's
+        //  only), every processor's; in a 2D case those along the empty
+        //  direction only
         List<point> edge0_, edge1_;
+
+        //- A 2D case (mesh.geometricD()): its empty direction (-1: 3D)
+        //  and the mid-plane coordinate in it
+        int emptyDir_ = -1;
+        scalar midE_ = 0;
 
 
     // Private Member Functions
 
         //- Distance of p from the patch's perimeter
         scalar edgeDistance(const point& p) const;
+
+        //- 2D: FatalIOError unless the set's shape lies in the plane of
+        //  the case, or is straight with orientation random or normal
+        void check2D(const dictionary& setDict) const;
 
 
 public:

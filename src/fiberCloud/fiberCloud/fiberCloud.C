@@ -13,6 +13,8 @@ License
 #include "boundBox.H"
 #include "dictionaryChecks.H"
 #include "fiberCloudKinematicView.H"
+#include "OSspecific.H"
+#include "wordRes.H"
 
 #include <algorithm>
 #include <map>
@@ -306,6 +308,23 @@ void Foam::fiberCloud::read(const dictionary& dict)
         (
             s, 0, [&nearCell](const point& p) { return nearCell(p); }
         );
+        if (out.first() >= 0 && restart)
+        {
+            // The fibre comes from the written state, not the placement
+            const label k = out.first()*s.nSegments() + out.second();
+            FatalIOErrorInFunction(setsDict)
+                << "Restart from " << runTime.timeName() << ": fibre set "
+                << s.name() << ", fibre " << s.fiberIds()[out.first()]
+                << ": segment " << out.second() << " of the written state, at "
+                << point(s.r()[k](0), s.r()[k](1), s.r()[k](2)) << ", is"
+                << " outside the mesh: the mesh no longer contains it (changed"
+                << " since the state " << runTime.timeName() << "/uniform/"
+                << name_ << "State was written)" << nl
+                << "    Restart with the mesh the state was computed in, or"
+                << " start from the initial conditions (startFrom startTime"
+                << " with a start time without fibre state)" << nl
+                << exit(FatalIOError);
+        }
         if (out.first() >= 0)
         {
             const label k = out.first()*s.nSegments() + out.second();
@@ -833,6 +852,64 @@ Foam::dictionary Foam::fiberCloud::setDictionary
 }
 
 
+void Foam::fiberCloud::warnVtkCloud() const
+{
+    // vtkCloud writes the clouds of particles (a 'cloud' object of the mesh
+    // with positions): the fibre cloud is none, and vtkCloud writes nothing
+    // for it, without a word
+    const dictionary* fns = mesh_.time().controlDict().findDict("functions");
+    if (!fns)
+    {
+        return;
+    }
+    for (const entry& e : *fns)
+    {
+        if (!e.isDict())
+        {
+            continue;
+        }
+        const dictionary& fd = e.dict();
+        if (fd.lookupOrDefault<word>("type", word::null) != "vtkCloud")
+        {
+            continue;
+        }
+        // vtkCloud's selection: clouds, else cloud (default defaultCloud)
+        wordRes select;
+        fd.readIfPresent("clouds", select);
+        if (select.empty())
+        {
+            select.resize(1);
+            select[0] = wordRe
+            (
+                fd.lookupOrDefault<word>("cloud", "defaultCloud")
+            );
+        }
+        if (!select.match(name_))
+        {
+            continue;
+        }
+        const string vtk("VTK/" + name_ + "/" + name_ + ".vtp.series");
+        fiberInput::warning
+        (
+            fd,
+            "function object " + e.keyword() + " (type vtkCloud) selects the"
+            " fibre cloud " + name_ + ", which it cannot write: vtkCloud"
+            " writes OpenFOAM's particle clouds, and writes nothing for a"
+            " fibre cloud. The fibre cloud writes its own VTK, one polyline"
+            " per fibre at every write time: " + vtk
+          + (
+                writeVTK_
+              ? string(" (output { vtk true; }, on)")
+              : string(" (output { vtk true; }, off in " + dictPtr_->name()
+              + ": turn it on)")
+            )
+          + "; remove the function object " + e.keyword()
+          + " or " + name_ + " from its clouds"
+        );
+    }
+}
+
+
 // * * * * * * * * * * * * * * * * Constructors  * * * * * * * * * * * * * * //
 
 Foam::fiberCloud::fiberCloud
@@ -915,15 +992,27 @@ Foam::fiberCloud::fiberCloud
     // would move the same fibres twice
     if (mesh_.foundObject<fiberCloudKinematicView>(name_))
     {
+        // The solver by its executable's name (argList sets it): icoFoam with
+        // two function objects of one cloud is not fiberIcoFoam
+        const string app(getEnv("FOAM_EXECUTABLE"));
+        const bool own = app == "fiberIcoFoam";
         FatalErrorInFunction
-            << "A fibre cloud " << name_ << " already runs in this solver:"
-            << " fiberIcoFoam carries its own cloud, so a 'type fiberCloud'"
-            << " function object for the same cloud would move the fibres"
-            << " twice" << nl
-            << "    Remove the function object (or run icoFoam, pimpleFoam,"
-            << " ... with it), or give it another cloud (entry cloud)" << nl
+            << "A second fibre cloud " << name_ << ": this solver ("
+            << (app.empty() ? string("?") : app).c_str() << ") already"
+            << " carries a fibre cloud named " << name_ << " ("
+            << (
+                   own
+                 ? "fiberIcoFoam's own cloud"
+                 : "another 'type fiberCloud' function object of that cloud"
+               )
+            << "), which already runs in this solver: a second one would"
+            << " move the fibres twice" << nl
+            << "    Remove the second function object"
+            << (own ? " (or run icoFoam, pimpleFoam, ... with it)" : "")
+            << ", or give it another cloud (entry cloud)" << nl
             << exit(FatalError);
     }
+    warnVtkCloud();
     kinematicView_.reset
     (
         new fiberCloudKinematicView

@@ -411,6 +411,25 @@ private:
         void checkInput(const dictionary& stateInput, const word& timeName)
             const;
 
+        //- The restart's checks of the state read (docs/model.md section
+        //  10): the decomposition it was written by against the one read
+        //  (a warning for fibre fields that OpenFOAM's reconstructPar or
+        //  decomposePar rewrote at writePrecision; FatalError for a
+        //  reconstructed time whose processor pieces are incomplete)
+        //  asWritten: whether the values read have the state's digest (1),
+        //  not (0), or the state has none (-1)
+        void checkDecomposition
+        (
+            const dictionary& state,
+            const word& timeName,
+            const label asWritten
+        ) const;
+
+        //- OpenFOAM's vtkCloud function objects that select this cloud
+        //  (which they cannot write): one warning each, naming the
+        //  cloud's own VTK output
+        void warnVtkCloud() const;
+
         //- Write VTK/<name>/<name>_<timeName>.vtp and the .series file
         void writeVTK(const word& timeName) const;
 

@@ -20,6 +20,8 @@ Description
     stateVersion    2;
     sets            (horizontal vertical);  // set names, in setId order
     nValues         119;                    // values in every field file
+    nProcessors     1;                      // the decomposition written for
+    digest          x0123456789abcdef;      // of the values (stateDigest)
     fields          (centre axis ... positions);   // the field files
     horizontal                              // per set
     {
@@ -49,6 +51,17 @@ Description
     a state without its frames gets parallel-transported frames (section
     9.1), as in foamfiber's reference; one with equilibrium initial
     restarted from a state without its theta0 is an error.
+
+    The state read, at a restart (readState, checkDecomposition): the
+    counters of each set >= 0, its fibre ids unique and below nextId, every
+    status FREE or STUCK, unit axes and closed joints within
+    stateTolerance (1e-2: | |z| - 1 |, and each joint gap relative to the
+    mean length of its segments), each a FatalIOError naming the file and
+    the entry; values whose digest differs from the state's (fields that
+    reconstructPar or decomposePar rewrote at writePrecision, or edited) a
+    warning naming reconstructFiberCloud or decomposeFiberCloud; a serial
+    restart from a time that reconstructPar merged from processors whose
+    pieces are incomplete (processorN/<time> still there) a FatalIOError.
 
     Dictionary against state, at a restart (checkInput): a change of the
     set names, or in a set (after merging fiberDefaults) of segments, l,
@@ -80,10 +93,13 @@ Description
 #include "IFstream.H"
 #include "labelIOList.H"
 #include "polyMesh.H"
+#include "ListListOps.H"
 
 #include <algorithm>
 #include <cstdint>
+#include <cstdio>
 #include <cstring>
+#include <initializer_list>
 #include <string>
 #include <utility>
 
@@ -145,6 +161,14 @@ const Foam::wordList optionalFieldNames
 ({
     "y", "jointMoment", "theta0", "anchorForce"
 });
+
+//- The restart's tolerance on a state's geometry: | |z| - 1 | and each
+//  joint gap relative to the mean length of its two segments. The cloud
+//  writes both to round-off (docs/model.md section 7); 1 % leaves room for
+//  a state written at 6 digits (reconstructPar) and for scheme thesis's
+//  drift of |z| (below 0.2 % before it blows up), and refuses any state
+//  whose segments do not form chains of unit axes
+const Foam::scalar stateTolerance = 1e-2;
 
 //- Set entries a restart cannot change: they define the state
 const Foam::wordList stateDefiningEntries
@@ -426,6 +450,80 @@ inline Foam::label noNegativeZero(const Foam::label i)
 {
     return i;
 }
+
+
+// The digest of a state's values: per segment a hash of (setId, fiberId,
+// segmentId) and the bits of centre, axis, U and omega as written (no
+// negative zero), combined by XOR, so independent of the order of the
+// segments and of how they are split over processors. A state whose fields
+// read back with another digest holds other values than those it was
+// written with (e.g. reconstructPar's at writePrecision)
+class stateDigest
+{
+    std::uint64_t h_ = 0;
+
+    static std::uint64_t mix(std::uint64_t z)
+    {
+        // splitmix64's finaliser
+        z = (z ^ (z >> 30))*0xBF58476D1CE4E5B9ull;
+        z = (z ^ (z >> 27))*0x94D049BB133111EBull;
+        return z ^ (z >> 31);
+    }
+
+    static std::uint64_t bits(const double x)
+    {
+        const double y = x + 0.0;
+        std::uint64_t b;
+        std::memcpy(&b, &y, sizeof(b));
+        return b;
+    }
+
+public:
+
+    void add
+    (
+        const label setId,
+        const label fiberId,
+        const label segmentId,
+        std::initializer_list<const Foam::vector*> values
+    )
+    {
+        std::uint64_t z = mix
+        (
+            0x9E3779B97F4A7C15ull
+          ^ std::uint64_t(std::uint32_t(setId))
+          ^ (std::uint64_t(std::uint32_t(fiberId)) << 32)
+        );
+        z = mix(z ^ std::uint64_t(std::uint32_t(segmentId)));
+        for (const Foam::vector* v : values)
+        {
+            for (int c = 0; c < 3; ++c)
+            {
+                z = mix(z ^ bits((*v)[c]));
+            }
+        }
+        h_ ^= z;
+    }
+
+    //- The digest of every processor's values, as a word (collective)
+    word reduced() const
+    {
+        using namespace Foam;
+        // Two 32-bit halves (a label is written as 32 bits)
+        const auto xorOp = [](const label a, const label b) { return a ^ b; };
+        label lo = label(std::int32_t(std::uint32_t(h_)));
+        label hi = label(std::int32_t(std::uint32_t(h_ >> 32)));
+        reduce(lo, xorOp);
+        reduce(hi, xorOp);
+        char buf[24];
+        std::snprintf
+        (
+            buf, sizeof(buf), "x%08x%08x",
+            unsigned(std::uint32_t(hi)), unsigned(std::uint32_t(lo))
+        );
+        return word(buf);
+    }
+};
 
 
 // Writes one field file as regIOobject::writeObject does (header, data,
@@ -1169,6 +1267,134 @@ void Foam::fiberCloud::checkInput
 }
 
 
+void Foam::fiberCloud::checkDecomposition
+(
+    const dictionary& state,
+    const word& timeName,
+    const label asWritten
+) const
+{
+    // A state written before nProcessors and digest: nothing to compare
+    label written = 0;
+    if (!state.readIfPresent("nProcessors", written))
+    {
+        return;
+    }
+    const label reading = Pstream::nProcs();
+    const fileName root = mesh_.time().rootPath()/mesh_.time().globalCaseName();
+    const word stateName = name_ + "State";
+
+    // An undecomposed time made by reconstructPar from a parallel write:
+    // reconstructPar copies processor0's state dictionary whatever the
+    // other processors wrote, so every processor's piece must be complete
+    // (its state dictionary written last, and its field files)
+    if (!Pstream::parRun() && written > 1 && isDir(root/"processor0"/timeName))
+    {
+        const wordList fields(state.get<wordList>("fields"));
+        for (label proci = 0; proci < written; ++proci)
+        {
+            const fileName dir =
+                root/("processor" + Foam::name(proci))/timeName;
+            string missing;
+            if (!isDir(dir))
+            {
+                missing = "no folder " + dir;
+            }
+            else if (!isFile(dir/"uniform"/stateName, false))
+            {
+                missing = "no " + dir/"uniform"/stateName;
+            }
+            else
+            {
+                const fileName lag = dir/"lagrangian"/name_;
+                bool any = false;
+                for (const word& f : fields)
+                {
+                    any = any || (f != "positions" && isFile(lag/f));
+                }
+                for (const word& f : fields)
+                {
+                    if (any && f != "positions" && !isFile(lag/f))
+                    {
+                        missing = "no field file " + lag/f;
+                        break;
+                    }
+                }
+            }
+            if (!missing.empty())
+            {
+                FatalIOErrorInFunction(state)
+                    << "Restart from " << timeName << ": the fibre state "
+                    << state.name() << " was written by " << written
+                    << " processors and merged by reconstructPar, but the"
+                    << " piece of processor" << proci << " is incomplete ("
+                    << missing.c_str() << "): a run stopped during its write"
+                    << " (reconstructPar copies processor0's state dictionary"
+                    << " whatever the others wrote)" << nl
+                    << "    Remove the time (rm -r " << root/timeName << " "
+                    << root/"processor*"/timeName << "), or restart from an"
+                    << " earlier written time" << nl << exit(FatalIOError);
+            }
+        }
+    }
+
+    // Values other than those written: fields that reconstructPar or
+    // decomposePar rewrote at writePrecision (or that were edited). The
+    // state is complete and consistent, so a warning: the run continues
+    // from the values read, not on the written trajectory bit for bit
+    if (asWritten != 0)
+    {
+        return;
+    }
+    OStringStream msg;
+    msg << "Restart from " << timeName << ": the fibre fields of "
+        << (mesh_.time().path()/timeName/"lagrangian"/name_).c_str()
+        << " are not the values the state " << timeName << "/uniform/"
+        << stateName << " was written with (its digest differs); the state"
+        << " was written by " << written << " processor"
+        << (written == 1 ? "" : "s") << " and is read by " << reading
+        << (reading == 1 ? " (serial)" : "") << ": ";
+    if (reading == 1 && written > 1)
+    {
+        msg << "the fields were merged by reconstructPar, which writes them"
+            << " at the case's writePrecision";
+    }
+    else if (reading > 1 && written != reading)
+    {
+        msg << "the fields were split by decomposePar, which writes them at"
+            << " the case's writePrecision";
+    }
+    else
+    {
+        msg << "the fields were rewritten since (by reconstructPar and"
+            << " decomposePar at the case's writePrecision, or edited)";
+    }
+    msg << " (" << IOstream::defaultPrecision() << " significant digits here,"
+        << " the cloud writes 17), so the run does not continue the"
+        << " trajectory bit for bit (docs/parallel.md). ";
+    if (reading == 1 && written > 1)
+    {
+        msg << "To continue it, run reconstructFiberCloud -time " << timeName
+            << " (it rewrites them exactly from the processors' state), then"
+            << " restart";
+    }
+    else if (reading > 1 && written != reading)
+    {
+        msg << "To continue it, run decomposeFiberCloud -time " << timeName
+            << " (it rewrites them exactly from the case's state), then"
+            << " restart";
+    }
+    else
+    {
+        msg << "To continue it, rewrite them exactly from a complete state:"
+            << " reconstructFiberCloud -time " << timeName << " from the"
+            << " processors' state, decomposeFiberCloud -time " << timeName
+            << " from the case's";
+    }
+    fiberInput::warning(state, msg.str());
+}
+
+
 void Foam::fiberCloud::writeStateTo(const fileName& timeDir) const
 {
     // 17 significant digits: a restart continues the same trajectory
@@ -1257,6 +1483,27 @@ void Foam::fiberCloud::writeStateTo(const fileName& timeDir) const
     }
     state.add("sets", setNames);
     state.add("nValues", returnReduce(n, sumOp<label>()));
+    // The decomposition the fields are written for (1: serial) and the
+    // digest of their values: a restart from fields that another tool
+    // rewrote (reconstructPar, decomposePar) is told apart
+    // (checkDecomposition)
+    state.add("nProcessors", Pstream::nProcs());
+    {
+        stateDigest digest;
+        for (label k = 0; k < n; ++k)
+        {
+            digest.add
+            (
+                fields.labels[0].second[k], fields.labels[1].second[k],
+                fields.labels[2].second[k],
+                {
+                    &fields.vectors[0].second[k], &fields.vectors[1].second[k],
+                    &fields.vectors[2].second[k], &fields.vectors[3].second[k]
+                }
+            );
+        }
+        state.add("digest", digest.reduced());
+    }
     wordList fileNames(names);
     fileNames.append("positions");
     state.add("fields", fileNames);
@@ -1503,6 +1750,7 @@ void Foam::fiberCloud::readState(const word& timeName)
     labelField status(*labels["status"]);
     vectorField yF(yPtr ? vectorField(*yPtr) : vectorField());
     vectorField theta0F(theta0Ptr ? vectorField(*theta0Ptr) : vectorField());
+
     if (!Pstream::parRun())
     {
         const labelList order(segmentKeyOrder(setId, fiberId, segmentId));
@@ -1588,6 +1836,71 @@ void Foam::fiberCloud::readState(const word& timeName)
                 << exit(FatalIOError);
         }
 
+        // The counters of the set: counts of fibres and an id, >= 0
+        for (const word key : {"fibers", "nRemoved", "nEscaped", "nextId"})
+        {
+            const label c = sd.get<label>(key);
+            if (c < 0)
+            {
+                FatalIOErrorInFunction(state)
+                    << "Restart from " << timeName << ": "
+                    << state.objectPath() << ": entry " << s.name() << "."
+                    << key << " = " << c << ": must be >= 0 (a count of"
+                    << " fibres" << (key == "nextId" ? ", the next id" : "")
+                    << "): the state is damaged" << nl << exit(FatalIOError);
+            }
+        }
+
+        // The fibre ids of the set: unique, and below nextId (the next
+        // injected fibre's id). Whole fibres are held by one processor here
+        {
+            DynamicList<label> local;
+            for (label k = 0; k < nLocal; ++k)
+            {
+                if (setId[k] == si && segmentId[k] == 0)
+                {
+                    local.append(fiberId[k]);
+                }
+            }
+            List<labelList> all(Pstream::nProcs());
+            all[Pstream::myProcNo()] = local;
+            Pstream::gatherList(all);
+            Pstream::scatterList(all);
+            labelList ids
+            (
+                ListListOps::combine<labelList>(all, accessOp<labelList>())
+            );
+            Foam::sort(ids);
+            forAll(ids, j)
+            {
+                label n = 1;
+                while (j + n < ids.size() && ids[j + n] == ids[j])
+                {
+                    ++n;
+                }
+                if (n > 1 || ids[j] < 0)
+                {
+                    FatalIOErrorInFunction(state)
+                        << "Restart from " << timeName << ": "
+                        << dir/"fiberId" << ": set " << s.name()
+                        << ": fibre id " << ids[j] << " is held by " << n
+                        << " fibres (ids are unique and >= 0 in a set): the"
+                        << " state is damaged" << nl << exit(FatalIOError);
+                }
+            }
+            const label maxId = ids.empty() ? -1 : ids.last();
+            if (sd.get<label>("nextId") <= maxId)
+            {
+                FatalIOErrorInFunction(state)
+                    << "Restart from " << timeName << ": "
+                    << state.objectPath() << ": entry " << s.name()
+                    << ".nextId = " << sd.get<label>("nextId") << ": must be > "
+                    << maxId << ", the largest fibre id of the set (the next"
+                    << " injected fibre takes nextId): the state is damaged"
+                    << nl << exit(FatalIOError);
+            }
+        }
+
         // y and theta0 of this set: written for it and used by the set
         const vectorField* yIn =
             s.hasFrames() && sd.get<bool>("frames") && yPtr ? &yF : nullptr;
@@ -1632,6 +1945,20 @@ void Foam::fiberCloud::readState(const word& timeName)
             }
             if (i == 0)
             {
+                if
+                (
+                    status[k] != fiberSet::FREE
+                 && status[k] != fiberSet::STUCK
+                )
+                {
+                    FatalIOErrorInFunction(state)
+                        << "Restart from " << timeName << ": "
+                        << dir/"status" << ": set " << s.name() << ", fibre "
+                        << fiberId[k] << ": status " << status[k]
+                        << "; allowed: " << label(fiberSet::FREE) << " (free)"
+                        << " or " << label(fiberSet::STUCK) << " (stuck):"
+                        << " the state is damaged" << nl << exit(FatalIOError);
+                }
                 ids.append(fiberId[k]);
                 st.append(status[k]);
             }
@@ -1678,6 +2005,52 @@ void Foam::fiberCloud::readState(const word& timeName)
                 << N << " segments: the state is damaged" << nl
                 << exit(FatalIOError);
         }
+        // The geometry: unit axes and closed joints, as the cloud writes
+        // them (to round-off; docs/model.md section 7), within
+        // stateTolerance (room for a state written at 6 digits, and for
+        // scheme thesis, whose |z| drifts)
+        for (std::size_t f = 0; f*N < r.size(); ++f)
+        {
+            const label id = ids[f];
+            for (label i = 0; i < N; ++i)
+            {
+                const scalar len = z[f*N + i].norm();
+                if (!(mag(len - 1) <= stateTolerance))
+                {
+                    FatalIOErrorInFunction(state)
+                        << "Restart from " << timeName << ": " << dir/"axis"
+                        << ": set " << s.name() << ", fibre " << id
+                        << ", segment " << i << ": the axis has length "
+                        << len << ", not a unit vector (tolerance "
+                        << stateTolerance << "): the state is damaged" << nl
+                        << exit(FatalIOError);
+                }
+            }
+            for (label i = 0; i + 1 < N; ++i)
+            {
+                const scalar la = s.params()[i].l, lb = s.params()[i+1].l;
+                const foamfiber::Vec3 E =
+                    r[f*N + i] + 0.5*la*z[f*N + i].normalized();
+                const foamfiber::Vec3 P =
+                    r[f*N + i + 1] - 0.5*lb*z[f*N + i + 1].normalized();
+                const scalar gap = (P - E).norm();
+                const scalar lMean = 0.5*(la + lb);
+                if (!(gap <= stateTolerance*lMean))
+                {
+                    FatalIOErrorInFunction(state)
+                        << "Restart from " << timeName << ": "
+                        << dir/"centre" << ": set " << s.name() << ", fibre "
+                        << id << ": joint " << i << " (between segments " << i
+                        << " and " << i + 1 << ") is open by " << gap
+                        << " m = " << gap/lMean << " segment lengths"
+                        << " (tolerance " << stateTolerance << " of the mean"
+                        << " segment length): the centres and axes do not"
+                        << " form a chain; the state is damaged" << nl
+                        << exit(FatalIOError);
+                }
+            }
+        }
+
         // The counters are global: held by the master in a parallel run
         const bool master = Pstream::master();
         s.setState
@@ -1689,6 +2062,25 @@ void Foam::fiberCloud::readState(const word& timeName)
             sd.get<label>("nextId")
         );
     }
+
+    // The values read against the digest of those written (a state
+    // written before the digest: not known); the segments of every
+    // processor, each once, in any order
+    label asWritten = -1;
+    if (state.found("digest"))
+    {
+        stateDigest digest;
+        forAll(setId, k)
+        {
+            digest.add
+            (
+                setId[k], fiberId[k], segmentId[k],
+                {&centreIn[k], &axisIn[k], &UIn[k], &omegaIn[k]}
+            );
+        }
+        asWritten = digest.reduced() == state.get<word>("digest") ? 1 : 0;
+    }
+    checkDecomposition(state, timeName, asWritten);
 
     Info<< "    Restart: read " << returnReduce(nFibers(), sumOp<label>())
         << " fibres from "
@@ -1940,7 +2332,10 @@ void Foam::fiberCloud::reconstructState
 )
 {
     precisionGuard guard(17);
-    const dictionary state(readStateDict(procTimes[0], cloudName, timeName));
+    dictionary state(readStateDict(procTimes[0], cloudName, timeName));
+    // The fields are written for the undecomposed case now, as a serial run
+    // writes them
+    state.set("nProcessors", label(1));
     for (label proci = 1; proci < procTimes.size(); ++proci)
     {
         readStateDict(procTimes[proci], cloudName, timeName);
@@ -1981,7 +2376,9 @@ void Foam::fiberCloud::decomposeState
 )
 {
     precisionGuard guard(17);
-    const dictionary state(readStateDict(runTime, cloudName, timeName));
+    dictionary state(readStateDict(runTime, cloudName, timeName));
+    // The fields are written for the decomposition now
+    state.set("nProcessors", label(procTimes.size()));
     const wordList fields(state.get<wordList>("fields"));
 
     stateTable t;

@@ -36,6 +36,7 @@ from __future__ import annotations
 import math
 import re
 import shutil
+import subprocess
 from pathlib import Path
 
 import numpy as np
@@ -645,3 +646,12 @@ def test_injection_refused_at_check_time(
     )
     _refused(["checkFiberCloud"], case, foam_env, *messages)
     _refused(["fiberIcoFoam"], case, foam_env, *messages)
+    # foamfiber validate asks checkFiberCloud: the same refusal
+    foamfiber = shutil.which("foamfiber", path=foam_env["PATH"])
+    assert foamfiber
+    proc = subprocess.run(
+        [foamfiber, "validate", str(case)], env=foam_env, capture_output=True, text=True
+    )
+    out = " ".join((proc.stdout + proc.stderr).split())
+    assert proc.returncode == 1, out[-2000:]
+    assert messages[-1] in out, out[-2000:]

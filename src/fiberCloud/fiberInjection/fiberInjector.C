@@ -358,7 +358,8 @@ Foam::fiberInjector::fiberInjector
                 << "Entry 'fiberSets." << set.name() << ".injection.patch' = "
                 << spec.patch << ": no point of the patch found at the"
                 << " fibre's bounding radius " << set.shapeRadius() << " m"
-                << " (half the fibre's extent) from its edges in " << maxDraws
+                << " (of the sphere about its centre of mass that holds it)"
+                << " from its edges in " << maxDraws
                 << " draws: the patch is too narrow for these fibres, whose"
                 << " whole sphere must enter next to the patch without"
                 << " crossing the walls along its edges" << nl

@@ -43,6 +43,7 @@ import numpy as np
 import pytest
 from test_function_object import DUCT_SETS, _duct, _functions
 from test_parallel import DECOMPOSE, MPIRUN
+from test_parallel_cloud import FV_SOLUTION, RTOL, _compare_sets
 
 from foamfiber._results import read_state, written_times
 
@@ -655,3 +656,54 @@ def test_injection_refused_at_check_time(
     out = " ".join((proc.stdout + proc.stderr).split())
     assert proc.returncode == 1, out[-2000:]
     assert messages[-1] in out, out[-2000:]
+
+
+def test_injection_in_a_2d_channel_in_parallel(tmp_path: Path, foam_env: dict[str, str]) -> None:
+    """The channel's injection at np 2 (cut at y = 0.01, across the inlet, so that each
+    processor holds half of the patch's faces): fibre k is the same fibre in
+    any decomposition (the mid-plane from the global bounds, the patch gathered on every
+    processor), so the reconstructed states equal the serial run's (binary output,
+    linear solvers to 1e-13: the flows agree to round-off; RTOL of
+    test_parallel_cloud)."""
+    serial = _channel(tmp_path / "serial", foam_env)
+    (serial / "system" / "fvSolution").write_text(FV_SOLUTION)
+    set_control(serial, writeFormat="binary", writePrecision="17")
+    write_cloud_properties(serial, flow="type interpolated;", sets=_injected(3, "inlet", 500))
+    par = shutil.copytree(serial, tmp_path / "par")
+    run(["fiberIcoFoam"], serial, foam_env)
+    (par / "system" / "decomposeParDict").write_text(
+        DECOMPOSE.format(n=2, method="simple", nx=1, ny=2)
+    )
+    run(["decomposePar"], par, foam_env)
+    run([*MPIRUN, "-np", "2", "fiberIcoFoam", "-parallel"], par, foam_env)
+    run(["reconstructPar"], par, foam_env)
+    assert written_times(par) == written_times(serial) == ["0.02", "0.04"]
+    for t in ("0.02", "0.04"):
+        worst = _compare_sets(read_state(serial, t), read_state(par, t), f"np 2 t={t}")
+        assert worst <= RTOL
+    assert read_state(par, "0.04")["injected"].n_fibers == 20
+    # both processors hold fibres (segments in both parts)
+    for proc in ("processor0", "processor1"):
+        assert (par / proc / "0.04" / FIELDS / "centre").is_file(), proc
+
+
+def test_parallel_restart_from_decompose_par_warns(shear: Path, foam_env: dict[str, str]) -> None:
+    """The serial state of 0.01 (ascii, 10 digits) split by decomposePar alone: the
+    parallel restart warns, naming decomposeFiberCloud (written by 1 processor, read by
+    2); after decomposeFiberCloud it does not. Before: no word."""
+    (shear / "system" / "decomposeParDict").write_text(
+        DECOMPOSE.format(n=2, method="simple", nx=2, ny=1)
+    )
+    run(["decomposePar", "-latestTime"], shear, foam_env)
+    cmd = [*MPIRUN, "-np", "2", "fiberIcoFoam", "-parallel"]
+    probe = shutil.copytree(shear, shear.parent / "probe")
+    out = " ".join(run(cmd, probe, foam_env).stdout.split())
+    assert "Restart: read 50 fibres" in out
+    assert "written by 1 processor and is read by 2" in out, out[-3000:]
+    assert "split by decomposePar" in out, out[-3000:]
+    assert "decomposeFiberCloud -time 0.01" in out, out[-3000:]
+
+    run(["decomposeFiberCloud", "-latestTime"], shear, foam_env)
+    out = run(cmd, shear, foam_env).stdout
+    assert "Restart: read 50 fibres" in out
+    assert "decomposeFiberCloud" not in out

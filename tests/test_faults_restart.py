@@ -90,6 +90,7 @@ STEADY = {
     "simpleFoam default Euler": ("simpleFoam", "default Euler;"),
     "simpleFoam ddt(U) steadyState": ("simpleFoam", "default none; ddt(U) steadyState;"),
     "pimpleFoam ddt(U) steadyState": ("pimpleFoam", "default Euler; ddt(U) steadyState;"),
+    "pimpleFoam bounded steadyState": ("pimpleFoam", "default bounded steadyState;"),
 }
 
 
@@ -111,7 +112,7 @@ def test_steady_solver_is_refused(
     text = schemes.read_text()
     assert "ddtSchemes { default Euler; }" in text
     schemes.write_text(text.replace("ddtSchemes { default Euler; }", f"ddtSchemes {{ {ddt} }}"))
-    cause = "a SIMPLE loop (simpleControl)" if app == "simpleFoam" else "ddt(U) steadyState"
+    cause = "a SIMPLE loop (simpleControl)" if app == "simpleFoam" else "(ddt(U) steadyState)"
     out = _refused(
         [app],
         case,

@@ -363,6 +363,11 @@ def reference_case(
                 f"{root}: fiberSets.{name}.injection: the reference does not model continuous "
                 "injection (only the fibres placed at the start); compare a set without it"
             )
+    if "patchInteraction" in props:
+        raise ValueError(
+            f"{root}: patchInteraction: the reference models the walls of wallInteraction "
+            "only (every boundary of the mesh's bounding box a wall); compare without it"
+        )
     wc = str(control.get("writeControl", "timeStep"))
     wc = "adjustableRunTime" if wc == "adjustable" else wc
     if wc not in ("none", "timeStep", "runTime", "adjustableRunTime"):

@@ -9,7 +9,6 @@ License
 #include "fiberCloud.H"
 #include "fvMesh.H"
 #include "Time.H"
-#include "wallPolyPatch.H"
 #include "boundBox.H"
 #include "dictionaryChecks.H"
 #include "fiberCloudKinematicView.H"
@@ -156,7 +155,6 @@ void Foam::fiberCloud::read(const dictionary& dict)
 
     flow_ = carrierFlow::New(dict.subDict("flow"), U_);
 
-    wallInteraction_ = settings_->wall();
     writeVTK_ = settings_->writeVTK();
     writeLog_ = settings_->writeLog();
 
@@ -274,6 +272,19 @@ void Foam::fiberCloud::read(const dictionary& dict)
                 )
             );
         }
+    }
+
+    // The model of every patch (docs/model.md section 11)
+    patchInteraction_.reset
+    (
+        new fiberPatchInteraction
+        (
+            mesh_.boundaryMesh(), dict, settings_->wall(), sets_.size()
+        )
+    );
+    if (writeLog_)
+    {
+        patchInteraction_->report(Info);
     }
 
     if (restart)
@@ -627,15 +638,11 @@ bool Foam::fiberCloud::stepSet
             continue;
         }
 
-        // A segment centre left the domain
+        // A segment centre left the domain: the model of its patch
         const label patchi =
             exitFace >= 0 ? patches.whichPatch(exitFace) : -1;
-        const bool wall =
-            patchi >= 0 && isA<wallPolyPatch>(patches[patchi]);
-
-        if (!wall || wallInteraction_ == wallInteraction::remove)
+        if (leaveThroughPatch(s, f, patchi))
         {
-            s.removeFiber(f, !wall);
             ++removedBefore;
             continue;   // fibre f is now the next one
         }
@@ -648,7 +655,7 @@ bool Foam::fiberCloud::stepSet
         }
         keepAtWall
         (
-            s, f, oOld,
+            s, f, oOld, patchi,
             mesh_.faceAreas()[exitFace]/mag(mesh_.faceAreas()[exitFace])
         );
         ++f;
@@ -662,19 +669,36 @@ bool Foam::fiberCloud::stepSet
 }
 
 
+bool Foam::fiberCloud::leaveThroughPatch
+(
+    fiberSet& s,
+    const label f,
+    const label patchi
+)
+{
+    const fiberPatchModel& model = patchInteraction_->model(patchi);
+    if (model.keepsFibre())
+    {
+        return false;
+    }
+    const fiberPatchModel::outcome o = model.interact(s, f, Zero);
+    patchInteraction_->count(s.index(), patchi, o);
+    s.removeFiber(f, o == fiberPatchModel::outcome::escaped);
+    return true;
+}
+
+
 void Foam::fiberCloud::keepAtWall
 (
     fiberSet& s,
     const label f,
     const label oOld,
+    const label patchi,
     const vector& nf
 )
 {
-    using foamfiber::Vec3;
     const label N = s.nSegments();
     const label o = f*N;
-    Vec3* v = &s.v()[o];
-    Vec3* w = &s.w()[o];
     for (label i = 0; i < N; ++i)
     {
         s.r()[o + i] = rOld_[oOld + i];
@@ -687,47 +711,11 @@ void Foam::fiberCloud::keepAtWall
             s.y()[o + i] = yOld_[oOld + i];
         }
     }
-    if (wallInteraction_ == wallInteraction::stick)
-    {
-        for (label i = 0; i < N; ++i)
-        {
-            v[i] = Vec3::Zero();
-            w[i] = Vec3::Zero();
-        }
-        s.status()[f] = fiberSet::STUCK;
-    }
-    else if (s.options().startEnd != foamfiber::StartEnd::free)
-    {
-        // Rebound of a fibre with a fixed start end (pinned, clamped):
-        // a uniform velocity change would move the fixed point, so the
-        // fibre is stopped where it was (an inelastic stop, not stuck)
-        for (label i = 0; i < N; ++i)
-        {
-            v[i] = Vec3::Zero();
-            w[i] = Vec3::Zero();
-        }
-    }
-    else
-    {
-        // Rebound: reflect the centre-of-mass velocity normal to the
-        // wall (a uniform change keeps the joint constraint)
-        const Vec3 n(nf.x(), nf.y(), nf.z());
-        Vec3 vc = Vec3::Zero();
-        scalar mTot = 0;
-        for (label i = 0; i < N; ++i)
-        {
-            vc += s.constants()[i].m*v[i];
-            mTot += s.constants()[i].m;
-        }
-        const scalar vn = vc.dot(n)/mTot;
-        if (vn > 0)
-        {
-            for (label i = 0; i < N; ++i)
-            {
-                v[i] -= 2*vn*n;
-            }
-        }
-    }
+    // The velocities (and status) by the patch's model (rebound, stick)
+    patchInteraction_->count
+    (
+        s.index(), patchi, patchInteraction_->model(patchi).interact(s, f, nf)
+    );
 }
 
 
@@ -850,7 +838,7 @@ Foam::fiberCloud::fiberCloud
     active_(false),
     flow_(),
     settings_(),
-    wallInteraction_(wallInteraction::rebound),
+    patchInteraction_(),
     writeVTK_(true),
     writeLog_(true),
     sets_(),
@@ -1138,6 +1126,35 @@ void Foam::fiberCloud::evolve()
             }
             Info<< endl;
         }
+        // Per set, the patches where fibres escaped, were removed, stuck or
+        // rebounded (cumulative, global; docs/model.md section 11)
+        for (const fiberSet& s : sets_)
+        {
+            const string line = patchInteraction_->summary(s.index());
+            if (!line.empty())
+            {
+                Info<< name_ << ": patches of set " << s.name() << ": "
+                    << line.c_str() << endl;
+            }
+        }
+    }
+
+    if (patchInteraction_->selected())
+    {
+        // The counts per set and patch as a time series (collective)
+        const Time& runTime = mesh_.time();
+        wordList names(sets_.size());
+        forAll(sets_, si)
+        {
+            names[si] = sets_[si].name();
+        }
+        patchInteraction_->writeSeries
+        (
+            runTime.globalPath()/"postProcessing"/name_/"patchInteraction"
+           /Time::timeName(runTime.startTime().value()),
+            runTime.timeName(),
+            names
+        );
     }
 }
 

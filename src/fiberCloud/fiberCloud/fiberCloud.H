@@ -146,6 +146,7 @@ SourceFiles
 #include "fiberCloudSettings.H"
 #include "fiberExchange.H"
 #include "fiberInjector.H"
+#include "fiberPatchInteraction.H"
 
 // * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * //
 
@@ -236,8 +237,9 @@ private:
         //  rules among it)
         autoPtr<fiberCloudSettings> settings_;
 
-        //- Wall interaction
-        wallInteraction wallInteraction_;
+        //- The model of each boundary patch and the counts per set and
+        //  patch (docs/model.md section 11)
+        autoPtr<fiberPatchInteraction> patchInteraction_;
 
         //- Output switches
         bool writeVTK_;
@@ -343,15 +345,26 @@ private:
             label& badFiber
         );
 
-        //- The fibre f of s, a segment of which left the domain through a
-        //  wall (unit normal n): the wall interaction; the centres, axes
-        //  and frames are those before the step (rOld_, zOld_, yOld_ from
-        //  oOld), the caller restores the cells
+        //- The fibre f of s, a segment of which left the domain through
+        //  patch patchi (-1: unknown): removed and counted (true) when the
+        //  patch's model does not keep it (escape, remove), else false
+        bool leaveThroughPatch
+        (
+            fiberSet& s,
+            const label f,
+            const label patchi
+        );
+
+        //- The fibre f of s, kept by the model of patch patchi (rebound,
+        //  stick) through a face of unit normal n: put back where it was
+        //  before the step (rOld_, zOld_, yOld_ from oOld; the caller
+        //  restores the cells), its velocities set by the model, counted
         void keepAtWall
         (
             fiberSet& s,
             const label f,
             const label oOld,
+            const label patchi,
             const vector& n
         );
 

@@ -1271,6 +1271,8 @@ void Foam::fiberCloud::writeStateTo(const fileName& timeDir) const
         // Which per-segment state the restart reads back (section 9)
         sd.add("frames", s.hasFrames());
         sd.add("theta0", s.initialEquilibrium());
+        // Counts per patch, with patchInteraction (docs/model.md 11)
+        patchInteraction_->writeState(s.index(), sd);
         state.add(s.name(), sd);
     }
     state.add
@@ -1688,6 +1690,7 @@ void Foam::fiberCloud::readState(const word& timeName)
             master ? sd.get<label>("nEscaped") : 0,
             sd.get<label>("nextId")
         );
+        patchInteraction_->readState(s.index(), sd, s.name());
     }
 
     Info<< "    Restart: read " << returnReduce(nFibers(), sumOp<label>())

@@ -15,7 +15,6 @@ Description
 
 #include "fiberCloud.H"
 #include "fvMesh.H"
-#include "wallPolyPatch.H"
 #include "processorPolyPatch.H"
 
 // * * * * * * * * * * * * * Private Member Functions  * * * * * * * * * * * //
@@ -276,12 +275,13 @@ void Foam::fiberCloud::locateSetParallel(fiberSet& s)
 
     // The fibres not done by the local walks (a segment queued for another
     // processor, or out of the domain here), in ascending order: for each,
-    // the first segment that left the domain (N: none), whether through a
-    // wall and its unit normal, and where its segments were before this
-    // locate (restored for a fibre kept at a wall). The fibres done
+    // the first segment that left the domain (N: none), the patch it left
+    // by (-1: unknown) and the face's unit normal, and where its segments
+    // were before this locate (restored for a fibre the patch keeps). The
+    // fibres done
     // locally (most of them) cost nothing here
     DynamicList<label> pend;
-    DynamicList<label> pendOut, pendWall;
+    DynamicList<label> pendOut, pendPatch;
     DynamicList<vector> pendNormal;
     DynamicList<label>& oldCells = cellsPrev_;
     DynamicList<label>& oldProcs = procsPrev_;
@@ -297,7 +297,7 @@ void Foam::fiberCloud::locateSetParallel(fiberSet& s)
         }
         pend.append(f);
         pendOut.append(N);
-        pendWall.append(0);
+        pendPatch.append(-1);
         pendNormal.append(Zero);
         return pend.size() - 1;
     };
@@ -365,9 +365,8 @@ void Foam::fiberCloud::locateSetParallel(fiberSet& s)
             if (i < pendOut[j])
             {
                 pendOut[j] = i;
-                pendWall[j] =
-                    patchi >= 0 && isA<wallPolyPatch>(patches[patchi]);
-                if (pendWall[j])
+                pendPatch[j] = patchi;
+                if (patchi >= 0)
                 {
                     pendNormal[j] = mesh_.faceAreas()[exitFace]
                         /mag(mesh_.faceAreas()[exitFace]);
@@ -405,13 +404,13 @@ void Foam::fiberCloud::locateSetParallel(fiberSet& s)
         else if (i < pendOut[j])
         {
             pendOut[j] = i;
-            pendWall[j] = loc[q].wall;
+            pendPatch[j] = loc[q].patch;
             pendNormal[j] = loc[q].normal;
         }
     }
 
     // The fibres that left, in order (as the serial pass): removed, or
-    // kept where they were with the wall interaction
+    // kept where they were, by the patch interaction
     label removed = 0;
     forAll(pend, j)
     {
@@ -421,9 +420,8 @@ void Foam::fiberCloud::locateSetParallel(fiberSet& s)
         }
         const label g = pend[j];        // its index before this pass
         const label f = g - removed;    // now
-        if (!pendWall[j] || wallInteraction_ == wallInteraction::remove)
+        if (leaveThroughPatch(s, f, pendPatch[j]))
         {
-            s.removeFiber(f, !pendWall[j]);
             ++removed;
             continue;
         }
@@ -433,7 +431,7 @@ void Foam::fiberCloud::locateSetParallel(fiberSet& s)
             s.procs()[f*N + i] = oldProcs[j*N + i];
             s.hints()[f*N + i] = oldHints[j*N + i];
         }
-        keepAtWall(s, f, g*N, pendNormal[j]);
+        keepAtWall(s, f, g*N, pendPatch[j], pendNormal[j]);
     }
 }
 

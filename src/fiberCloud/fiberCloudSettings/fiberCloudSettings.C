@@ -7,6 +7,7 @@ License
 \*---------------------------------------------------------------------------*/
 
 #include "fiberCloudSettings.H"
+#include "fiberPatchInteraction.H"
 #include "carrierFlow.H"
 #include "dictionaryChecks.H"
 #include "Time.H"
@@ -83,7 +84,7 @@ Foam::fiberCloudSettings::fiberCloudSettings(const dictionary& dict)
         wordList
         ({
             "active", "rhoFluid", "g", "flow", "timeStep", "wallInteraction",
-            "output", "fiberDefaults", "fiberSets"
+            "patchInteraction", "output", "fiberDefaults", "fiberSets"
         })
     );
 
@@ -133,6 +134,10 @@ Foam::fiberCloudSettings::fiberCloudSettings(const dictionary& dict)
         dict, "wallInteraction", wallInteractionNames,
         wallInteraction::rebound
     );
+
+    // The models per patch: every rule that needs no mesh (the patches
+    // they name are checked by the cloud, with the mesh)
+    fiberPatchInteraction::check(dict);
 
     if (dict.found("output"))
     {

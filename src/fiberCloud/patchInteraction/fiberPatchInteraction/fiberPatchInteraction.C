@@ -1,0 +1,406 @@
+/*---------------------------------------------------------------------------*\
+  foamfiber: flexible fibres in OpenFOAM flows
+-------------------------------------------------------------------------------
+License
+    GPL-3.0-or-later, as OpenFOAM.
+
+\*---------------------------------------------------------------------------*/
+
+#include "fiberPatchInteraction.H"
+#include "processorPolyPatch.H"
+#include "wallPolyPatch.H"
+#include "dictionaryChecks.H"
+#include "Pstream.H"
+#include "OSspecific.H"
+
+// * * * * * * * * * * * * * * * Local Functions * * * * * * * * * * * * * * //
+
+namespace
+{
+
+//- The patchInteraction dictionary of a cloud dictionary, or null
+const Foam::dictionary* patchDict(const Foam::dictionary& cloudDict)
+{
+    const Foam::entry* e =
+        cloudDict.findEntry("patchInteraction", Foam::keyType::LITERAL);
+    if (e && !e->isDict())
+    {
+        FatalIOErrorInFunction(cloudDict)
+            << "Entry 'patchInteraction' must be a dictionary of patch"
+            << " names or regular expressions, each with a type: "
+            << "patchInteraction { outlet { type escape; } } (valid types: "
+            << Foam::fiberPatchModel::
+                dictionaryConstructorTablePtr_->sortedToc()
+            << ")" << Foam::nl << Foam::exit(Foam::FatalIOError);
+    }
+    return e ? &e->dict() : nullptr;
+}
+
+} // End anonymous namespace
+
+
+// * * * * * * * * * * * * * * * Static Functions  * * * * * * * * * * * * * //
+
+void Foam::fiberPatchInteraction::check(const dictionary& cloudDict)
+{
+    const dictionary* pd = patchDict(cloudDict);
+    if (!pd)
+    {
+        return;
+    }
+    for (const entry& e : *pd)
+    {
+        if (!e.isDict())
+        {
+            FatalIOErrorInFunction(*pd)
+                << "Entry 'patchInteraction." << e.keyword()
+                << "' must be a dictionary with a type, e.g. "
+                << e.keyword() << " { type rebound; e 0.5; mu 0.3; }"
+                << " (valid types: "
+                << fiberPatchModel::dictionaryConstructorTablePtr_->sortedToc()
+                << ")" << nl << exit(FatalIOError);
+        }
+        fiberPatchModel::check(e.dict());
+    }
+}
+
+
+// * * * * * * * * * * * * * * * * Constructors  * * * * * * * * * * * * * * //
+
+Foam::fiberPatchInteraction::fiberPatchInteraction
+(
+    const polyBoundaryMesh& patches,
+    const dictionary& cloudDict,
+    const fiberCloudSettings::wallInteraction wallDefault,
+    const label nSets
+)
+:
+    patches_(patches),
+    selected_(false),
+    models_(patches.size() + 1),
+    counts_(nSets, List<counts>(patches.size() + 1, counts(Zero)))
+{
+    check(cloudDict);
+    const dictionary* pd = patchDict(cloudDict);
+    selected_ = pd != nullptr;
+
+    // Every entry names at least one patch (of the case, not a processor's)
+    if (pd)
+    {
+        for (const entry& e : *pd)
+        {
+            bool found = false;
+            forAll(patches, patchi)
+            {
+                if
+                (
+                    !isA<processorPolyPatch>(patches[patchi])
+                 && e.keyword().match(patches[patchi].name())
+                )
+                {
+                    found = true;
+                    break;
+                }
+            }
+            if (!found)
+            {
+                wordList names;
+                forAll(patches, patchi)
+                {
+                    if (!isA<processorPolyPatch>(patches[patchi]))
+                    {
+                        names.append(patches[patchi].name());
+                    }
+                }
+                FatalIOErrorInFunction(*pd)
+                    << "Entry 'patchInteraction." << e.keyword()
+                    << "' matches no patch of the mesh (patches: "
+                    << names << ")" << nl << exit(FatalIOError);
+            }
+        }
+    }
+
+    const word wallType
+    (
+        fiberCloudSettings::wallInteractionNames[wallDefault]
+    );
+    forAll(patches, patchi)
+    {
+        const polyPatch& pp = patches[patchi];
+        if (isA<processorPolyPatch>(pp))
+        {
+            continue;   // inside the domain: never an exit
+        }
+        const dictionary* d =
+            pd ? pd->findDict(pp.name(), keyType::REGEX) : nullptr;
+        if (d)
+        {
+            models_.set(patchi, fiberPatchModel::New(*d));
+        }
+        else
+        {
+            models_.set
+            (
+                patchi,
+                fiberPatchModel::New(isA<wallPolyPatch>(pp) ? wallType : "escape")
+            );
+        }
+    }
+    models_.set(patches.size(), fiberPatchModel::New(word("escape")));
+}
+
+
+// * * * * * * * * * * * * * * * Member Functions  * * * * * * * * * * * * * //
+
+Foam::List<Foam::fiberPatchInteraction::counts>
+Foam::fiberPatchInteraction::globalCounts(const label seti) const
+{
+    List<counts> c(counts_[seti]);
+    if (Pstream::parRun())
+    {
+        const label K = fiberPatchModel::nOutcomes;
+        labelList flat(K*c.size());
+        forAll(c, patchi)
+        {
+            for (label k = 0; k < K; ++k)
+            {
+                flat[K*patchi + k] = c[patchi][k];
+            }
+        }
+        Pstream::listCombineGather(flat, plusEqOp<label>());
+        Pstream::listCombineScatter(flat);
+        forAll(c, patchi)
+        {
+            for (label k = 0; k < K; ++k)
+            {
+                c[patchi][k] = flat[K*patchi + k];
+            }
+        }
+    }
+    return c;
+}
+
+
+Foam::word Foam::fiberPatchInteraction::slotName(const label patchi) const
+{
+    return patchi < patches_.size() ? patches_[patchi].name() : word("none");
+}
+
+
+Foam::string Foam::fiberPatchInteraction::summary(const label seti) const
+{
+    const List<counts> c(globalCounts(seti));
+    OStringStream os;
+    bool first = true;
+    forAll(c, patchi)
+    {
+        bool any = false;
+        for (label k = 0; k < fiberPatchModel::nOutcomes; ++k)
+        {
+            if (c[patchi][k] == 0)
+            {
+                continue;
+            }
+            os  << (any ? ", " : (first ? "" : "; "));
+            if (!any)
+            {
+                os  << slotName(patchi) << ' ';
+            }
+            os  << fiberPatchModel::outcomeNames
+                   [static_cast<fiberPatchModel::outcome>(k)]
+                << ' ' << c[patchi][k];
+            any = true;
+            first = false;
+        }
+    }
+    return os.str();
+}
+
+
+void Foam::fiberPatchInteraction::writeState
+(
+    const label seti,
+    dictionary& sd
+) const
+{
+    if (!selected_)
+    {
+        return;
+    }
+    const List<counts> c(globalCounts(seti));
+    dictionary pd;
+    forAll(c, patchi)
+    {
+        const bool none = patchi == patches_.size();
+        if
+        (
+            (none && c[patchi] == counts(Zero))
+         || (!none && !models_.set(patchi))
+        )
+        {
+            continue;
+        }
+        dictionary one;
+        for (label k = 0; k < fiberPatchModel::nOutcomes; ++k)
+        {
+            one.add
+            (
+                fiberPatchModel::outcomeNames
+                [
+                    static_cast<fiberPatchModel::outcome>(k)
+                ],
+                c[patchi][k]
+            );
+        }
+        pd.add(slotName(patchi), one);
+    }
+    sd.add("patches", pd);
+}
+
+
+void Foam::fiberPatchInteraction::readState
+(
+    const label seti,
+    const dictionary& sd,
+    const word& setName
+)
+{
+    counts_[seti] = counts(Zero);
+    const dictionary* pd = sd.findDict("patches", keyType::LITERAL);
+    if (!pd)
+    {
+        const label n =
+            sd.getOrDefault<label>("nRemoved", 0)
+          + sd.getOrDefault<label>("nEscaped", 0);
+        if (selected_ && n > 0)
+        {
+            fiberInput::warning
+            (
+                sd,
+                "Set " + setName + ": the state has no counts per patch (it"
+                " was written without patchInteraction): the counts per"
+                " patch start at zero at this restart, so they do not sum to"
+                " the set's nRemoved and nEscaped"
+            );
+        }
+        return;
+    }
+    if (!Pstream::master())
+    {
+        return;     // the master carries the counts read
+    }
+    const label none = patches_.size();
+    for (const entry& e : *pd)
+    {
+        if (!e.isDict())
+        {
+            FatalIOErrorInFunction(*pd)
+                << "Entry 'patches." << e.keyword() << "' of set " << setName
+                << " must be a dictionary of counts ("
+                << fiberPatchModel::outcomeNames.names() << ")" << nl
+                << exit(FatalIOError);
+        }
+        label patchi = patches_.findPatchID(e.keyword());
+        if (patchi < 0 || !models_.set(patchi))
+        {
+            patchi = none;  // not a patch of this mesh: kept in the sums
+        }
+        for (label k = 0; k < fiberPatchModel::nOutcomes; ++k)
+        {
+            const word key
+            (
+                fiberPatchModel::outcomeNames
+                [
+                    static_cast<fiberPatchModel::outcome>(k)
+                ]
+            );
+            const label n = e.dict().getOrDefault<label>(key, 0);
+            if (n < 0)
+            {
+                FatalIOErrorInEntry(e.dict(), key)
+                    << "Entry 'patches." << e.keyword() << '.' << key
+                    << "' of set " << setName << " = " << n
+                    << ": a count must be >= 0" << nl << exit(FatalIOError);
+            }
+            counts_[seti][patchi][k] += n;
+        }
+    }
+}
+
+
+void Foam::fiberPatchInteraction::writeSeries
+(
+    const fileName& dir,
+    const word& timeName,
+    const wordList& setNames
+)
+{
+    List<List<counts>> all(setNames.size());
+    forAll(setNames, seti)
+    {
+        all[seti] = globalCounts(seti);
+    }
+    if (!Pstream::master())
+    {
+        return;
+    }
+    if (!file_.valid())
+    {
+        mkDir(dir);
+        file_.reset(new OFstream(dir/"patchInteraction.dat"));
+        OFstream& os = file_();
+        os  << "# Fibre-patch interactions per set and patch, cumulative"
+            << " (docs/model.md section 11)" << nl
+            << "# Time\tset\tpatch";
+        for (label k = 0; k < fiberPatchModel::nOutcomes; ++k)
+        {
+            os  << '\t' << fiberPatchModel::outcomeNames
+                [
+                    static_cast<fiberPatchModel::outcome>(k)
+                ];
+        }
+        os  << nl;
+    }
+    OFstream& os = file_();
+    forAll(setNames, seti)
+    {
+        forAll(all[seti], patchi)
+        {
+            const bool none = patchi == patches_.size();
+            if
+            (
+                (none && all[seti][patchi] == counts(Zero))
+             || (!none && !models_.set(patchi))
+            )
+            {
+                continue;
+            }
+            os  << timeName << '\t' << setNames[seti] << '\t' << slotName(patchi);
+            for (label k = 0; k < fiberPatchModel::nOutcomes; ++k)
+            {
+                os  << '\t' << all[seti][patchi][k];
+            }
+            os  << nl;
+        }
+    }
+    os.flush();
+}
+
+
+void Foam::fiberPatchInteraction::report(Ostream& os) const
+{
+    os  << "    Patch interaction"
+        << (selected_ ? " (patchInteraction)" : " (wallInteraction)") << ":";
+    forAll(patches_, patchi)
+    {
+        if (models_.set(patchi))
+        {
+            os  << ' ' << patches_[patchi].name() << ' '
+                << models_[patchi].description().c_str() << ';';
+        }
+    }
+    os  << nl;
+}
+
+
+// ************************************************************************* //

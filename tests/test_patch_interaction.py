@@ -25,9 +25,10 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from cloudcase import copy_tutorial, fiber_set, run, set_control, write_cloud_properties
 
 from foamfiber._results import read_state, written_times
+
+from cloudcase import copy_tutorial, fiber_set, run, set_control, write_cloud_properties
 
 pytestmark = pytest.mark.solver
 
@@ -256,3 +257,26 @@ def test_rebound_restitution_and_friction(
     state = _state_dict(case, times[-1])["one"]
     assert isinstance(state, dict)
     assert state["patches"]["walls"]["rebound"] == 1
+
+
+def test_info_and_state_reader_give_the_counts_per_patch(two_outlets: tuple[Path, str]) -> None:
+    import foamfiber as ff
+
+    case, _ = two_outlets
+    end = written_times(case)[-1]
+    state = read_state(case, end)
+    assert state["toA"].patch_counts is not None
+    assert state["toA"].patch_counts["outletA"] == {
+        "escaped": 4, "removed": 0, "stuck": 0, "rebound": 0}
+    text = ff.case_info(case).format()
+    assert "at the patches: outletA escaped 4" in text
+    assert "at the patches: outletB removed 5" in text
+    assert "at the patches: top stuck 3" in text
+
+
+def test_reference_refuses_patch_interaction(two_outlets: tuple[Path, str]) -> None:
+    import foamfiber as ff
+
+    case, _ = two_outlets
+    with pytest.raises(ValueError, match="patchInteraction: the reference models the walls"):
+        ff.run_reference(case)

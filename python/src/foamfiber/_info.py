@@ -52,6 +52,9 @@ class SetInfo:
         ``E``, ``G`` and equilibrium of ``elasticJoints`` as text (or ``""``).
     start_end : str
         ``startEnd``: ``free``, ``pinned`` or ``clamped``.
+    patch_counts : dict of str to dict of str to int, or None
+        With ``patchInteraction``, at the last written time: per patch, the
+        fibres that escaped, were removed, stuck or rebounded there.
 
     """
 
@@ -66,6 +69,7 @@ class SetInfo:
     start_end: str = "free"
     n_removed: int | None = None
     n_escaped: int | None = None
+    patch_counts: dict[str, dict[str, int]] | None = None
     injection: str = ""
     n_injected: int | None = None
 
@@ -151,10 +155,22 @@ class CaseInfo:
                     + (f"; elastic joints {s.elastic}" if s.elastic else "")
                     + (f"; startEnd {s.start_end}" if s.start_end != "free" else "")
                 )
+                if s.patch_counts:
+                    lines.append(f"  {'':<12} at the patches: {_patch_text(s.patch_counts)}")
         times = self.written_times
         shown = " ".join(times) if len(times) <= 12 else " ".join([*times[:5], "...", *times[-5:]])
         lines.append(f"written      {len(times)} times with fibres: {shown or '-'}")
         return "\n".join(lines)
+
+
+def _patch_text(counts: Mapping[str, Mapping[str, int]]) -> str:
+    """``outlet escaped 12; walls stuck 2, rebound 40`` (non-zero counts only)."""
+    parts = []
+    for patch, c in counts.items():
+        nonzero = [f"{k} {v}" for k, v in c.items() if v]
+        if nonzero:
+            parts.append(f"{patch} " + ", ".join(nonzero))
+    return "; ".join(parts) or "none yet"
 
 
 def _n(x: int | None) -> str:
@@ -285,6 +301,7 @@ def case_info(case: str | os.PathLike[str], *, cloud: str = "fiberCloud") -> Cas
                     n_fibers_last=None if w is None else w.n_fibers,
                     n_removed=None if w is None else w.n_removed,
                     n_escaped=None if w is None else w.n_escaped,
+                    patch_counts=None if w is None else w.patch_counts,
                     shape=str(entries.get("shape", "?")),
                     placement=str(pl.get("type", "?")) if isinstance(pl, Mapping) else "-",
                     forces=tuple(str(f) for f in forces),

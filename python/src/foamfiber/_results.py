@@ -268,6 +268,10 @@ class FiberSetState:
     n_removed, n_escaped : int
         Fibres removed at walls and escaped through open boundaries up to
         this time (``nRemoved``, ``nEscaped`` of the state dictionary).
+    patch_counts : dict of str to dict of str to int, or None
+        With ``patchInteraction`` (docs/model.md section 11): per patch, the
+        fibres that ``escaped``, were ``removed``, ``stuck`` or made a
+        ``rebound`` there up to this time (``patches`` of the set's state).
 
     The optional fields are None when not written (sets without elastic joints).
 
@@ -290,6 +294,7 @@ class FiberSetState:
     anchor_force: NDArray[np.float64] | None = None
     n_removed: int = 0
     n_escaped: int = 0
+    patch_counts: dict[str, dict[str, int]] | None = None
 
     def __repr__(self) -> str:
         """Name and shapes (no array values)."""
@@ -441,9 +446,21 @@ def _read_state(base: Path, time: str, cloud: str, reader: FieldReader) -> dict[
             length=f["l"][sel][:n_seg],
             n_removed=int(sd.get("nRemoved", 0)),
             n_escaped=int(sd.get("nEscaped", 0)),
+            patch_counts=_patch_counts(sd.get("patches")),
             **_optional_blocks(optional, shaped, sel.size, _flags(sd)),
         )
     return out
+
+
+def _patch_counts(entry: object) -> dict[str, dict[str, int]] | None:
+    """Read the ``patches`` entry of a set's state: patch -> outcome -> count (None if absent)."""
+    if not isinstance(entry, Mapping):
+        return None
+    return {
+        str(patch): {str(k): int(v) for k, v in counts.items()}
+        for patch, counts in entry.items()
+        if isinstance(counts, Mapping)
+    }
 
 
 def _set_order(

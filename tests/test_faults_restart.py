@@ -34,6 +34,7 @@ the code under test):
 from __future__ import annotations
 
 import math
+import os
 import re
 import shutil
 import subprocess
@@ -579,7 +580,10 @@ def test_injection_in_the_stock_pitzdaily(tmp_path: Path, foam_env: dict[str, st
     Before: stopped at the first injection."""
     src = EXAMPLES / "incompressible" / "pimpleFoam" / "RAS" / "pitzDaily"
     if not src.is_dir():
-        pytest.skip(f"{src}: Debian's openfoam-examples is not installed")
+        reason = f"{src}: Debian's openfoam-examples is not installed (./Allsetup installs it)"
+        if os.environ.get("FOAMFIBER_REQUIRE_BUILD") == "1":
+            pytest.fail(reason)
+        pytest.skip(reason)
     case = shutil.copytree(src, tmp_path / "pitzDaily")
     set_control(
         case, endTime="0.002", writeInterval="0.002", adjustTimeStep="no", startFrom="startTime"

@@ -44,7 +44,7 @@ from foamfiber._fibercase import FiberCase
 from foamfiber._imposed import linear_flow_of, write_imposed_flow
 from foamfiber._info import CaseInfo, SetInfo, case_info
 from foamfiber._pictures import PLOT_QUANTITIES, plot_time_series, render_flow
-from foamfiber._refcase import initial_state, reference_case, run_reference
+from foamfiber._refcase import reference_case, run_reference
 from foamfiber._regimes_post import (
     SetRegime,
     case_regimes,
@@ -56,6 +56,7 @@ from foamfiber._results import (
     FiberSetSeries,
     FiberSetState,
     Results,
+    initial_state,
     read_field,
     read_results,
     read_state,

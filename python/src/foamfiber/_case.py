@@ -31,6 +31,9 @@ from typing import Any
 
 import numpy as np
 
+from foamfiber._paths import CaseNotFoundError, case_path, expand_user
+from foamfiber._validate import validate_case
+
 __all__ = [
     "CaseNotFoundError",
     "case_path",
@@ -74,31 +77,6 @@ def cloud_keywords(case: str | os.PathLike[str] | None = None) -> list[str]:
     if case is not None and own.is_file():
         names += [k for k in read_dictionary(own) if k not in names]
     return names
-
-
-class CaseNotFoundError(FileNotFoundError):
-    """The folder is not an OpenFOAM case (no ``system/controlDict``)."""
-
-
-def _expand_user(path: str | os.PathLike[str]) -> Path:
-    """Return ``path`` with a leading ``~`` or ``~user`` expanded, as a shell does.
-
-    Only a path that starts with ``~`` is expanded: ``./~nobody`` is the folder
-    ``~nobody`` here (``Path("./~nobody").expanduser()`` would give nobody's home,
-    as ``Path`` drops the ``./`` first).
-    """
-    text = os.fspath(path)
-    return Path(os.path.expanduser(text) if text.startswith("~") else text)
-
-
-def case_path(case: str | os.PathLike[str]) -> Path:
-    """Return the resolved path of a case folder; :class:`CaseNotFoundError` if it is not one."""
-    path = _expand_user(case).resolve()
-    if not path.is_dir():
-        raise CaseNotFoundError(f"{path}: no such case folder")
-    if not (path / "system" / "controlDict").is_file():
-        raise CaseNotFoundError(f"{path}: not an OpenFOAM case (no system/controlDict)")
-    return path
 
 
 def tutorials_dir() -> Path:
@@ -172,7 +150,7 @@ def new_case(
         made by :func:`new_case`, or is (or holds) the source.
 
     """
-    src = _expand_user(tutorial)
+    src = expand_user(tutorial)
     if not (src / "system" / "controlDict").is_file():
         named = tutorials_dir() / str(tutorial)
         if not (named / "system" / "controlDict").is_file():
@@ -182,7 +160,7 @@ def new_case(
             )
         src = named
     src = src.resolve()
-    given = _expand_user(dest).absolute()
+    given = expand_user(dest).absolute()
     dst = given.resolve()
     if given.is_symlink():
         raise FileExistsError(
@@ -465,8 +443,6 @@ def set_parameters(
         If the edited case is invalid (the files are restored then).
 
     """
-    from foamfiber._validate import validate_case
-
     root = case_path(case)
     edits: dict[str, list[tuple[tuple[str, ...], Any]]] = {}
     for key, value in values.items():

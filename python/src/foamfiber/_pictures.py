@@ -26,7 +26,14 @@ if TYPE_CHECKING:
 # Must be set before vtk is imported: skip the X display probe, render via EGL.
 os.environ.setdefault("VTK_DEFAULT_OPENGL_WINDOW", "vtkEGLRenderWindow")
 
-__all__ = ["CAMERAS", "FIBER_FIELDS", "PLOT_QUANTITIES", "plot_time_series", "render_flow"]
+__all__ = [
+    "CAMERAS",
+    "FIBER_FIELDS",
+    "PLOT_QUANTITIES",
+    "fiber_state_at",
+    "plot_time_series",
+    "render_flow",
+]
 
 #: Colours of the fibre sets in the order of ``fiberSets``, away from viridis' flow colours
 #: and apart (red, white, magenta, black, orange, light blue, brown, grey)

@@ -13,7 +13,6 @@ from __future__ import annotations
 
 import math
 import os
-import shutil
 from collections.abc import Mapping
 from dataclasses import dataclass, replace
 from pathlib import Path
@@ -28,13 +27,9 @@ from foamfiber._results import (
     FiberSetState,
     Results,
     assemble_series,
-    initial_state_root,
+    initial_state,
     read_field,
-    read_state,
-    written_times,
 )
-from foamfiber._run import has_mesh, run_application
-from foamfiber._validate import InvalidParameterError, check
 
 __all__ = [
     "ReferenceCase",
@@ -294,47 +289,6 @@ def _equilibrium(
             raise ValueError("equilibrium initial: the solver's state has no theta0")
         return np.zeros((0, n - 1, 3))
     return np.array(theta0_state[:, 1:], dtype=np.float64)
-
-
-def initial_state(
-    case: str | os.PathLike[str],
-    *,
-    env: Mapping[str, str] | None = None,
-    cloud: str = "fiberCloud",
-) -> tuple[str, dict[str, FiberSetState]]:
-    """Return the solver's fibre state at the start time (``checkFiberCloud -writeInitialState``).
-
-    ``blockMesh`` runs first when the case has no mesh. The state is written to
-    ``postProcessing/<cloud>/initialState/<start>`` (replaced) and read back;
-    ``env`` as in :func:`foamfiber.run_application`.
-
-    Returns
-    -------
-    start_name : str
-        Name of the start time.
-    state : dict of str to FiberSetState
-        The fibre sets as the cloud's constructor builds them (or reads them,
-        on a restart from a written time).
-
-    Raises
-    ------
-    InvalidParameterError
-        If the checker refuses the case.
-
-    """
-    root = case_path(case)
-    if not has_mesh(root):
-        run_application(root, "blockMesh", env=env, progress=False, validate=False)
-    folder = initial_state_root(root, cloud)
-    shutil.rmtree(folder, ignore_errors=True)
-    errors, _, _ = check(root, env=env, args=["-writeInitialState"])
-    if errors:
-        raise InvalidParameterError(errors)
-    names = written_times(folder, cloud) if folder.is_dir() else []
-    if len(names) != 1:
-        wrote = names or "no state"
-        raise RuntimeError(f"{folder}: checkFiberCloud -writeInitialState wrote {wrote}")
-    return names[0], read_state(root, names[0], cloud, root=folder)
 
 
 def reference_case(

@@ -15,6 +15,7 @@ from __future__ import annotations
 import gzip
 import os
 import re
+import shutil
 from collections.abc import Callable, ItemsView, Iterator, KeysView, Mapping, Sequence, ValuesView
 from dataclasses import dataclass
 from pathlib import Path
@@ -23,10 +24,16 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from foamfiber._paths import case_path
+from foamfiber._run import has_mesh, run_application
+from foamfiber._validate import InvalidParameterError, check
+
 __all__ = [
     "FiberSetSeries",
     "FiberSetState",
     "Results",
+    "assemble_series",
+    "initial_state",
     "initial_state_root",
     "read_field",
     "read_results",
@@ -1087,6 +1094,47 @@ def read_results(
     )
 
 
+def initial_state(
+    case: str | os.PathLike[str],
+    *,
+    env: Mapping[str, str] | None = None,
+    cloud: str = "fiberCloud",
+) -> tuple[str, dict[str, FiberSetState]]:
+    """Return the solver's fibre state at the start time (``checkFiberCloud -writeInitialState``).
+
+    ``blockMesh`` runs first when the case has no mesh. The state is written to
+    ``postProcessing/<cloud>/initialState/<start>`` (replaced) and read back;
+    ``env`` as in :func:`foamfiber.run_application`.
+
+    Returns
+    -------
+    start_name : str
+        Name of the start time.
+    state : dict of str to FiberSetState
+        The fibre sets as the cloud's constructor builds them (or reads them,
+        on a restart from a written time).
+
+    Raises
+    ------
+    InvalidParameterError
+        If the checker refuses the case.
+
+    """
+    root = case_path(case)
+    if not has_mesh(root):
+        run_application(root, "blockMesh", env=env, progress=False, validate=False)
+    folder = initial_state_root(root, cloud)
+    shutil.rmtree(folder, ignore_errors=True)
+    errors, _, _ = check(root, env=env, args=["-writeInitialState"])
+    if errors:
+        raise InvalidParameterError(errors)
+    names = written_times(folder, cloud) if folder.is_dir() else []
+    if len(names) != 1:
+        wrote = names or "no state"
+        raise RuntimeError(f"{folder}: checkFiberCloud -writeInitialState wrote {wrote}")
+    return names[0], read_state(root, names[0], cloud, root=folder)
+
+
 def _read_results(
     case: str | os.PathLike[str],
     *,
@@ -1107,8 +1155,6 @@ def _read_results(
         init = initial_state_root(root, cloud)
         first = written_times(init, cloud) if init.is_dir() else []
         if not first and write_initial:
-            from foamfiber._refcase import initial_state
-
             first = [initial_state(root, env=env, cloud=cloud)[0]]
         if first and (not names or float(first[0]) < float(names[0])):
             names.insert(0, first[0])

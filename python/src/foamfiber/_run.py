@@ -36,7 +36,15 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, TextIO
 
+from foamfiber._apps import (
+    OpenFOAMNotFoundError,
+    SolverNotBuiltError,
+)
+from foamfiber._apps import environment as _environment
+from foamfiber._apps import fatal_reason as _fatal_reason
+from foamfiber._apps import find_application as _find
 from foamfiber._case import RUN_LOCK, case_path, read_dictionary
+from foamfiber._validate import validate_case
 
 __all__ = [
     "CaseLockedError",
@@ -49,19 +57,7 @@ __all__ = [
     "run_case",
 ]
 
-#: Applications built by this project (``./Allwmake``)
-PROJECT_APPLICATIONS = ("fiberIcoFoam", "checkFiberCloud")
-
 _TIME_LINE = re.compile(r"^Time = (\S+)\s*$")
-_DEBIAN_OPENFOAM = Path("/usr/share/openfoam")
-
-
-class OpenFOAMNotFoundError(RuntimeError):
-    """OpenFOAM is not installed or its environment is not set (``etc/bashrc``)."""
-
-
-class SolverNotBuiltError(OpenFOAMNotFoundError):
-    """The application (for example ``fiberIcoFoam``) is not on ``PATH``."""
 
 
 class RunFailedError(RuntimeError):
@@ -103,52 +99,6 @@ def has_mesh(case: str | os.PathLike[str]) -> bool:
     """Return whether a case has a mesh (``constant/polyMesh/faces``)."""
     mesh = Path(case) / "constant" / "polyMesh"
     return (mesh / "faces").is_file() or (mesh / "faces.gz").is_file()
-
-
-def _environment(env: Mapping[str, str] | None) -> dict[str, str]:
-    out = dict(os.environ if env is None else env)
-    # Debian's binaries need only WM_PROJECT_DIR (for etc/controlDict)
-    if "WM_PROJECT_DIR" not in out and _DEBIAN_OPENFOAM.is_dir():
-        out["WM_PROJECT_DIR"] = str(_DEBIAN_OPENFOAM)
-    return out
-
-
-def _find(app: str, env: Mapping[str, str]) -> str:
-    """Path of an application, or the documented error."""
-    path = env.get("PATH", "")
-    if os.sep in app:
-        if os.access(app, os.X_OK):
-            return app
-        raise SolverNotBuiltError(f"{app}: not an executable file")
-    found = shutil.which(app, path=path)
-    if found:
-        return found
-    if shutil.which("blockMesh", path=path) is None:
-        raise OpenFOAMNotFoundError(
-            f"OpenFOAM not found ('blockMesh' is not on PATH, needed for {app}): install "
-            "Debian's openfoam and source foamfiber's etc/bashrc"
-        )
-    if app in PROJECT_APPLICATIONS:
-        raise SolverNotBuiltError(
-            f"{app} not found on PATH: the project is not built (run ./Allwmake) or "
-            "foamfiber's etc/bashrc is not sourced"
-        )
-    raise SolverNotBuiltError(f"{app}: no such OpenFOAM application on PATH")
-
-
-def _fatal_reason(lines: Sequence[str]) -> str | None:
-    """Return the first line of the message of the last FOAM FATAL (IO) ERROR."""
-    for i in range(len(lines) - 1, -1, -1):
-        if "FOAM FATAL" not in lines[i]:
-            continue
-        after = lines[i].split("FOAM FATAL", 1)[1].partition(":")[2].strip()
-        if after:
-            return after
-        for line in lines[i + 1 :]:
-            if line.strip():
-                return line.strip()
-        return None
-    return None
 
 
 def _say(text: str) -> None:
@@ -407,8 +357,6 @@ def _run_application(
     np: int,
 ) -> RunResult:
     """:func:`run_application` on a resolved case whose lock is held (``lock``)."""
-    from foamfiber._validate import validate_case
-
     control = read_dictionary(root / "system" / "controlDict")
     control_app = str(control.get("application", ""))
     name = app or control_app
@@ -747,8 +695,6 @@ def run_case(
     returns one :class:`RunResult` per application, in order.
 
     """
-    from foamfiber._validate import validate_case
-
     root = case_path(case)
     environ = _environment(env)
     control_app = str(read_dictionary(root / "system" / "controlDict").get("application", ""))

@@ -12,7 +12,8 @@ import os
 import subprocess
 from collections.abc import Mapping, Sequence
 
-from foamfiber._case import case_path
+from foamfiber._apps import environment, fatal_reason, find_application
+from foamfiber._paths import case_path
 
 __all__ = ["CHECKER", "InvalidParameterError", "check", "validate_case"]
 
@@ -62,8 +63,6 @@ def check(
         If OpenFOAM or the checker is missing.
 
     """
-    from foamfiber._run import _environment, _fatal_reason, _find
-
     root = case_path(case)
     bad = sorted({c for c in str(root) if c in _BAD_PATH_CHARACTERS})
     if bad:
@@ -74,8 +73,8 @@ def check(
                 "rename the case"
             ]
         )
-    environ = _environment(env)
-    exe = _find(CHECKER, environ)
+    environ = environment(env)
+    exe = find_application(CHECKER, environ)
     proc = subprocess.run(
         [exe, "-case", str(root), *args],
         env=environ,
@@ -100,7 +99,7 @@ def check(
             summary = message.strip()
     if proc.returncode != 0 and not errors:
         lines = (proc.stdout + proc.stderr).splitlines()
-        reason = _fatal_reason(lines) or (lines[-1].strip() if lines else "no output")
+        reason = fatal_reason(lines) or (lines[-1].strip() if lines else "no output")
         errors.append(f"{CHECKER} failed (exit code {proc.returncode}): {reason}")
     return errors, warnings, summary
 

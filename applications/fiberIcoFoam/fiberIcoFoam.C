@@ -44,13 +44,18 @@ Description
     At a write time the flow fields are written first, then the fibre
     cloud (its state dictionary last, which marks the time complete).
 
-    SIGINT and SIGTERM stop the run cleanly: the handler only sets a flag;
-    the time loop finishes the step and any write in progress, prints
-    "fiberIcoFoam: stopped by SIGINT at time <t>; last complete time <T>"
-    and exits with 128 + the signal number (130, 143). A second signal
-    while stopping ends the process at once (the default action).
-    <T> is the last time written completely in this run, or the start
-    time: the run restarts from it (docs/model.md, "Case life cycle").
+    SIGINT and SIGTERM stop the run cleanly (fiberStop.H): the handler only
+    sets a flag; the time loop finishes the step and any write in progress,
+    prints "fiberIcoFoam: stopped by SIGINT at time <t>; last complete time
+    <T>" and exits with 128 + the signal number (130, 143). In a parallel
+    run the processors agree on the stop at each step boundary (a reduce of
+    the flag), so all stop after the same step. Inside the long loops of the
+    cloud (placement, injection, stepping, locating) the flag is polled too:
+    a stop there abandons the step ("... at time <t> in the fibre injection
+    of set <s> (fibre k of n) ..."), writing nothing of it. A second signal
+    while stopping ends the process at once (the default action). <T> is
+    the last time written completely in this run, or the start time: the
+    run restarts from it (docs/model.md, "Case life cycle").
 
     \heading Solver details
     The solver uses the PISO algorithm to solve the continuity equation:
@@ -85,50 +90,7 @@ Description
 #include "fvCFD.H"
 #include "pisoControl.H"
 #include "fiberCloud.H"
-
-#include <csignal>
-
-// * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * //
-
-namespace
-{
-
-//- The stop signal received (0: none); set by the handler only
-volatile std::sig_atomic_t stopSignal = 0;
-
-extern "C" void requestStop(int sig)
-{
-    if (stopSignal)
-    {
-        // A second signal: the default action, at once
-        std::signal(sig, SIG_DFL);
-        std::raise(sig);
-        return;
-    }
-    stopSignal = sig;
-}
-
-//- Replace OpenFOAM's SIGINT handler (which re-raises the signal, killing
-//  the run mid-write) and the default SIGTERM action by requestStop
-void installStopHandlers()
-{
-    struct sigaction sa;
-    sa.sa_handler = requestStop;
-    sigemptyset(&sa.sa_mask);
-    sa.sa_flags = SA_RESTART;
-    for (const int sig : {SIGINT, SIGTERM})
-    {
-        if (sigaction(sig, &sa, nullptr) != 0)
-        {
-            FatalErrorInFunction
-                << "Cannot install the handler of signal " << sig
-                << Foam::exit(Foam::FatalError);
-        }
-    }
-}
-
-} // End anonymous namespace
-
+#include "fiberStop.H"
 
 // * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * //
 
@@ -145,8 +107,8 @@ int main(int argc, char *argv[])
     #include "addCheckCaseOptions.H"
     #include "setRootCaseLists.H"
 
-    // After argList, which installs OpenFOAM's handlers
-    installStopHandlers();
+    // After argList, which installs OpenFOAM's handlers (fiberStop.H)
+    fiberStop::installHandlers("fiberIcoFoam");
 
     #include "createTime.H"
     #include "createMesh.H"
@@ -154,6 +116,11 @@ int main(int argc, char *argv[])
     pisoControl piso(mesh);
 
     #include "createFields.H"
+
+    // The last time written completely (the start: the restart point),
+    // named by a stop during the construction of the cloud too
+    fiberStop::setLastComplete(runTime.timeName());
+
     #include "createFiberCloud.H"
     #include "initContinuityErrs.H"
 
@@ -161,10 +128,11 @@ int main(int argc, char *argv[])
 
     Info<< "\nStarting time loop\n" << endl;
 
-    // The last time written completely (the start: the restart point)
-    word lastComplete = runTime.timeName();
+    // The stop signal, agreed by every processor at each step boundary (a
+    // reduce of the flag: all stop at the same step)
+    int stopSignal = 0;
 
-    while (!stopSignal && runTime.loop())
+    while (!(stopSignal = fiberStop::agreed()) && runTime.loop())
     {
         Info<< "Time = " << runTime.timeName() << nl << endl;
 
@@ -182,7 +150,7 @@ int main(int argc, char *argv[])
         fibers.write();
         if (runTime.writeTime())
         {
-            lastComplete = runTime.timeName();
+            fiberStop::setLastComplete(runTime.timeName());
         }
 
         runTime.printExecutionTime(Info);
@@ -190,13 +158,8 @@ int main(int argc, char *argv[])
 
     if (stopSignal)
     {
-        Info<< nl << "fiberIcoFoam: stopped by "
-            << (stopSignal == SIGINT ? "SIGINT" : "SIGTERM") << " at time "
-            << runTime.timeName() << "; last complete time " << lastComplete
-            << endl;
-        // Not a return from main: Debian's ~argList ends with
-        // UPstream::exit(0), which would hide the stop from the caller
-        UPstream::exit(128 + stopSignal);
+        // The line naming the last complete time, exit 128 + signal
+        fiberStop::stop(stopSignal, runTime, std::string());
     }
 
     Info<< "End\n" << endl;

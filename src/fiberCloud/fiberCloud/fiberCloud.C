@@ -13,6 +13,7 @@ License
 #include "boundBox.H"
 #include "dictionaryChecks.H"
 #include "fiberCloudKinematicView.H"
+#include "fiberStop.H"
 
 #include <algorithm>
 #include <map>
@@ -499,7 +500,7 @@ bool Foam::fiberCloud::stepSet
                     && s.w()[o + i].allFinite();
                 maxRe = max(maxRe, s.Re()[o + i]);
             }
-            if (!finite)
+            if (!finite || !physical(s, f, dt, diagBuf_[f]))
             {
                 badFiber = f;
                 return false;
@@ -525,8 +526,18 @@ bool Foam::fiberCloud::stepSet
         sampler_.reset(new segmentSampler(*locator_, flow_(), maxN));
     }
     in.sampler = sampled ? sampler_.get() : nullptr;
+    const Time& runTime = mesh_.time();
     for (label f = 0; f < nF && !block; ++f)
     {
+        if (f % fiberSet::stopPollInterval == 0)
+        {
+            // A stop inside a long step (serial runs; fiberStop.H)
+            fiberStop::pollLocal(runTime, [&]()
+            {
+                return "in the fibre step of set " + s.name() + " (fibre "
+                    + std::to_string(f) + " of " + std::to_string(nF) + ")";
+            });
+        }
         if (s.status()[f] == fiberSet::STUCK)
         {
             continue;
@@ -556,7 +567,7 @@ bool Foam::fiberCloud::stepSet
                 && v[i].allFinite() && w[i].allFinite()
                 && (!y || y[i].allFinite());
         }
-        if (!finite)
+        if (!finite || !physical(s, f, dt, d))
         {
             // The caller stops the run without writing: the last complete
             // written time is the restart point
@@ -607,6 +618,16 @@ bool Foam::fiberCloud::stepSet
     label removedBefore = 0;    // fibres removed earlier in this pass
     for (label f = 0; f < s.nFibers() && !exchange_.valid(); /* below */)
     {
+        if (f % fiberSet::stopPollInterval == 0)
+        {
+            fiberStop::pollLocal(runTime, [&]()
+            {
+                return "while locating the fibres of set " + s.name()
+                    + " (fibre "
+                    + std::to_string(f) + " of "
+                    + std::to_string(s.nFibers()) + ")";
+            });
+        }
         const label o = f*N;
         const label oOld = o + removedBefore*N;   // index in rOld_, zOld_
         if (s.status()[f] == fiberSet::STUCK)
@@ -659,6 +680,147 @@ bool Foam::fiberCloud::stepSet
     timeStep_ += std::chrono::duration<double>(t2 - t1).count();
     timeLocate_ += std::chrono::duration<double>(t3 - t2).count();
     return true;
+}
+
+
+Foam::scalar Foam::fiberCloud::speedLimit
+(
+    const fiberSet& s,
+    const scalar dt,
+    scalar& vSettle
+) const
+{
+    // A fibre is carried by the flow and driven by its body and external
+    // forces against its drag: it does not move much faster than the flow's
+    // largest speed plus the speed its forces give it against the drag
+    // (settling, v = F/A with viscous drag, sqrt(F/k_A) with dynamic drag
+    // only), whatever its inertia; plus a fibre length per step for its
+    // own motion (elastic recoil, rotation). Without any drag nothing
+    // bounds the speed (a ballistic fibre): no limit
+    const foamfiber::ForceTerms& t = s.options().terms;
+    const foamfiber::Vec3* Fext = s.externalForce();
+    vSettle = 0;
+    scalar L = 0;
+    for (label i = 0; i < s.nSegments(); ++i)
+    {
+        const foamfiber::SegmentConstants& c = s.constants()[i];
+        L += c.l;
+        const scalar F =
+            (t.gravity ? c.bodyForce.norm() : 0)
+          + (Fext ? Fext[i].norm() : 0);
+        const scalar a = min(c.aY, c.aY + c.aXmY);
+        if (t.viscousDrag && a > 0)
+        {
+            vSettle = max(vSettle, F/a);
+        }
+        else if (t.dynamicDrag && c.kA > 0)
+        {
+            vSettle = max(vSettle, Foam::sqrt(F/c.kA));
+        }
+        else
+        {
+            return -1;
+        }
+    }
+    return speedFactor*(maxFlowSpeed_ + vSettle) + L/dt;
+}
+
+
+bool Foam::fiberCloud::physical
+(
+    const fiberSet& s,
+    const label f,
+    const scalar dt,
+    const foamfiber::StepDiagnostics& d
+)
+{
+    // Cheap: one squared norm per segment, and the fibre's diagnostics
+    const label N = s.nSegments();
+    const label o = f*N;
+    if (d.maxJointGap > maxJointGap)
+    {
+        OStringStream os;
+        os.precision(4);
+        os  << "a joint gap of " << d.maxJointGap << " segment lengths (more"
+            << " than " << maxJointGap << " l: the joints came apart)";
+        stepFault_ = os.str();
+        return false;
+    }
+    // Two bounds: the dynamics (speedLimit; none without drag) and the
+    // mesh: a segment that moves farther than the mesh's extent in one step
+    // is not resolved by it (a frozen flow of 1e6 m/s carries the fibres
+    // 1000 m per millisecond step through a box of 0.1 m)
+    scalar vSettle = 0;
+    const scalar vDyn = speedLimit(s, dt, vSettle);
+    const scalar vMesh = meshExtent_/dt;
+    const scalar vMax = vDyn < 0 ? vMesh : min(vDyn, vMesh);
+    const scalar vMax2 = vMax*vMax;
+    for (label i = 0; i < N; ++i)
+    {
+        const scalar v2 = s.v()[o + i].squaredNorm();
+        if (v2 > vMax2)
+        {
+            OStringStream os;
+            os.precision(4);
+            os  << "segment " << i << " moves at " << Foam::sqrt(v2)
+                << " m/s, more than ";
+            if (vMax == vMesh)
+            {
+                os  << "the mesh's extent " << meshExtent_ << " m per step"
+                    << " (" << vMesh << " m/s: the step does not resolve the"
+                    << " motion)";
+            }
+            else
+            {
+                os  << speedFactor << " x (the flow's largest speed "
+                    << maxFlowSpeed_ << " m/s + the settling speed of its"
+                    << " forces " << vSettle << " m/s) + a fibre length per"
+                    << " step = " << vDyn << " m/s";
+            }
+            stepFault_ = os.str();
+            return false;
+        }
+    }
+    return true;
+}
+
+
+Foam::string Foam::fiberCloud::flowFaultText
+(
+    const fiberSet& s,
+    const label f
+) const
+{
+    // The flow sampled at the fibre's segments in this step (flowBuf_,
+    // fibre-major as the set)
+    const label N = s.nSegments();
+    for (label i = 0; i < N; ++i)
+    {
+        const label k = f*N + i;
+        if (k >= label(flowBuf_.size()))
+        {
+            break;
+        }
+        const foamfiber::SegmentFlow& fl = flowBuf_[k];
+        if (!fl.u.allFinite() || !fl.Omega.allFinite() || !fl.E.allFinite())
+        {
+            OStringStream os;
+            os  << "the flow sampled at segment " << i << " of the fibre is"
+                << " not finite (u = (" << fl.u(0) << ' ' << fl.u(1) << ' '
+                << fl.u(2) << ")" << (fl.u.allFinite() ? ", its gradient" : "")
+                << ") in cell " << s.cells()[k];
+            if (Pstream::parRun())
+            {
+                os  << " of processor "
+                    << (s.procs().empty() ? Pstream::myProcNo() : s.procs()[k]);
+            }
+            os  << ": the flow field U holds NaN or Inf there (the flow solver"
+                << " diverged, or a field was written with a non-finite"
+                << " value), not a problem of the fibre time step";
+            return os.str();
+        }
+    }
+    return string();
 }
 
 
@@ -868,6 +1030,9 @@ Foam::fiberCloud::fiberCloud
     skipBuf_(),
     diagBuf_(),
     stepsSinceSort_(sortInterval),
+    maxFlowSpeed_(-1),
+    meshExtent_(mag(boundBox(U.mesh().points(), true).span())),
+    stepFault_(),
     sampler_(),
     timeSample_(0),
     timeStep_(0),
@@ -981,6 +1146,12 @@ void Foam::fiberCloud::evolve()
     const auto start = std::chrono::steady_clock::now();
 
     flow_->update(needGradient_);
+    if (maxFlowSpeed_ < 0 || flow_->solveFlow())
+    {
+        // The bound of a physical fibre speed (stepSet; once for a frozen
+        // or analytic flow)
+        maxFlowSpeed_ = flow_->maxSpeed();
+    }
 
     // Memory order follows the mesh (every sortInterval flow steps, and
     // after a write): the fibres in the order of their middle segment's
@@ -1023,24 +1194,55 @@ void Foam::fiberCloud::evolve()
     nSampled_ = nRemote_ = 0;
     const double bytesBefore =
         exchange_.valid() ? exchange_->bytesReceived() : 0;
+    const Time& runTime = mesh_.time();
     for (label sub = 0; sub < nSub; ++sub)
     {
+        // Every processor takes every sub-step: a stop agreed here
+        // (fiberStop.H)
+        fiberStop::pollCollective(runTime, [&]()
+        {
+            return "in the fibre sub-step " + std::to_string(sub + 1)
+                + " of " + std::to_string(nSub);
+        });
         for (fiberSet& s : sets_)
         {
             label bad = -1;
+            stepFault_.clear();
             if (!stepSet(s, dt, diag, maxRe, bad))
             {
                 restoreFpEnv();
                 // Nothing is written: the last complete written time (or
-                // the start) is the restart point
-                const Time& runTime = mesh_.time();
+                // the start) is the restart point. A non-finite flow at the
+                // fibre is the flow's fault, not the fibre step's
+                string flowFault = flowFaultText(s, bad);
+                if
+                (
+                    flowFault.empty() && !stepFault_.empty()
+                 && maxFlowSpeed_*dt > 0.1*meshExtent_
+                )
+                {
+                    // The flow itself is not resolved by the step
+                    OStringStream os;
+                    os.precision(4);
+                    os  << "the flow's largest speed " << maxFlowSpeed_
+                        << " m/s carries a fibre " << maxFlowSpeed_*dt
+                        << " m per fibre step, against a mesh of "
+                        << meshExtent_ << " m: check the flow field U (its"
+                        << " units, a diverged or edited field) or reduce"
+                        << " the time step";
+                    flowFault = os.str();
+                }
                 FatalErrorInFunction
                     << "Fibre set " << s.name() << ", fibre "
-                    << s.fiberIds()[bad] << ": the fibre step gave a"
-                    << " non-finite state (NaN or Inf) in the flow step to"
-                    << " time " << runTime.timeName() << ", sub-step "
-                    << sub + 1 << " of " << nSub << " (dt = " << dt << " s)"
-                    << nl << "    Likely cause: " << faultCause(s, dt).c_str()
+                    << s.fiberIds()[bad] << ": the fibre step gave a "
+                    << (stepFault_.empty()
+                        ? "non-finite state (NaN or Inf)"
+                        : "non-physical state: " + stepFault_).c_str()
+                    << " in the flow step to time " << runTime.timeName()
+                    << ", sub-step " << sub + 1 << " of " << nSub
+                    << " (dt = " << dt << " s)" << nl
+                    << "    Likely cause: "
+                    << (flowFault.empty() ? faultCause(s, dt) : flowFault).c_str()
                     << nl << "    Nothing was written for this time; the"
                     << " run restarts from the last written time"
                     << " (startFrom latestTime) or from the start" << nl

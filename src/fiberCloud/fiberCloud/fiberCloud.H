@@ -280,6 +280,16 @@ private:
         //- Flow steps since the fibres were last put in mesh order
         label stepsSinceSort_;
 
+        //- The flow's largest speed (carrierFlow::maxSpeed; -1: not yet)
+        scalar maxFlowSpeed_;
+
+        //- The diagonal of the mesh's bounding box (global) [m]: no segment
+        //  moves farther in one step (fiberCloud::physical)
+        const scalar meshExtent_;
+
+        //- What made the last fibre step non-physical (empty: non-finite)
+        std::string stepFault_;
+
         //- The sampler of scheme extrapolated (sets that select it)
         autoPtr<segmentSampler> sampler_;
 
@@ -417,6 +427,33 @@ private:
         //- The small likely-cause text of a non-finite step of set s
         string faultCause(const fiberSet& s, const scalar dt) const;
 
+        //- The largest physical speed of a fibre of s in a step dt
+        //  [m/s]: speedFactor x (the flow's largest speed + the settling
+        //  speed of its forces vSettle) + a fibre length per step; -1
+        //  without drag (nothing bounds the speed)
+        scalar speedLimit
+        (
+            const fiberSet& s,
+            const scalar dt,
+            scalar& vSettle
+        ) const;
+
+        //- Whether fibre f of s after its step is physical: its joint gaps
+        //  below maxJointGap, its segment speeds below speedLimit and below
+        //  the mesh's extent per step; else false with the cause in
+        //  stepFault_ (every step: one squared norm per segment)
+        bool physical
+        (
+            const fiberSet& s,
+            const label f,
+            const scalar dt,
+            const foamfiber::StepDiagnostics& d
+        );
+
+        //- When the flow sampled at a segment of fibre f of s is not
+        //  finite: the text naming the segment and cell; else empty
+        string flowFaultText(const fiberSet& s, const label f) const;
+
 
 public:
 
@@ -425,6 +462,15 @@ public:
         //- Flow steps between two sorts of the fibres into mesh order
         //  (benchmarks/moving_fibres.py: the per-step cost stays flat)
         static const label sortInterval = 20;
+
+        //- A fibre faster than speedFactor x (the flow's largest speed +
+        //  its settling speed) + a fibre length per step stops the run as
+        //  non-physical (fiberCloud::physical)
+        static constexpr double speedFactor = 10;
+
+        //- A joint gap above this many segment lengths stops the run as
+        //  non-physical (the projected schemes keep it near 1e-10)
+        static constexpr double maxJointGap = 0.1;
 
 
     // Constructors

@@ -17,6 +17,7 @@ Description
 #include "fvMesh.H"
 #include "wallPolyPatch.H"
 #include "processorPolyPatch.H"
+#include "fiberStop.H"
 
 // * * * * * * * * * * * * * Private Member Functions  * * * * * * * * * * * //
 
@@ -438,6 +439,24 @@ void Foam::fiberCloud::locateSetParallel(fiberSet& s)
 }
 
 
+namespace
+{
+
+// Where a stop in the injection happened
+std::string injectingText
+(
+    const Foam::fiberSet& s,
+    const Foam::label j,
+    const Foam::label n
+)
+{
+    return "in the fibre injection of set " + s.name() + " (fibre "
+        + std::to_string(j) + " of " + std::to_string(n) + " of this step)";
+}
+
+} // End anonymous namespace
+
+
 void Foam::fiberCloud::inject()
 {
     const Time& runTime = mesh_.time();
@@ -470,6 +489,15 @@ void Foam::fiberCloud::inject()
         List<point> p0(n1 - n0);
         for (label k = n0; k < n1; ++k)
         {
+            if ((k - n0) % fiberSet::stopPollInterval == 0)
+            {
+                // Every processor draws every fibre: collective
+                // (fiberStop.H)
+                fiberStop::pollCollective(runTime, [&]()
+                {
+                    return injectingText(s, k - n0, n1 - n0);
+                });
+            }
             inj.fiber(k, R[k - n0], Z[k - n0]);
             const foamfiber::Vec3& r = R[k - n0][0];
             p0[k - n0] = point(r(0), r(1), r(2));
@@ -481,6 +509,13 @@ void Foam::fiberCloud::inject()
         }
         forAll(p0, j)
         {
+            if (j % fiberSet::stopPollInterval == 0)
+            {
+                fiberStop::pollLocal(runTime, [&]()
+                {
+                    return injectingText(s, j, n1 - n0);
+                });
+            }
             if (owner[j] < 0)
             {
                 FatalIOErrorInFunction(setsDict)

@@ -50,6 +50,37 @@ std::string num(const double x)
     return os.str();
 }
 
+// The fluid's kinematic viscosity nu (constant/transportProperties, read by
+// the solver, the function object or checkFiberCloud) must be > 0 and
+// finite: every drag, the Reynolds number and the response time divide by
+// or scale with it (nu = 0 was a SIGFPE in fiberSet::minResponseTime).
+// FatalIOError at the entry's line (the file read again for it)
+void checkViscosity(const Foam::Time& runTime, const Foam::scalar nu)
+{
+    using namespace Foam;
+    if (nu > 0 && std::isfinite(nu))
+    {
+        return;
+    }
+    IOobject io
+    (
+        "transportProperties", runTime.constant(), runTime,
+        IOobject::MUST_READ, IOobject::NO_WRITE, false
+    );
+    autoPtr<IOdictionary> tp;
+    if (io.typeHeaderOk<IOdictionary>(true))
+    {
+        tp.reset(new IOdictionary(io));
+    }
+    const dictionary& where = tp.valid() ? tp() : dictionary::null;
+    FatalIOErrorInEntry(where, "nu")
+        << "Entry 'nu' in constant/transportProperties = " << nu
+        << " m2/s: the fluid's kinematic viscosity must be > 0 and finite"
+        << " (e.g. 1.5e-05 for air, 1e-06 for water); the fibre drag, the"
+        << " segment Reynolds number and the response time divide by it"
+        << nl << exit(FatalIOError);
+}
+
 } // End anonymous namespace
 
 
@@ -254,8 +285,13 @@ void Foam::fiberCloudSettings::createSets
     const fiberSet::startFilter& keep
 ) const
 {
+    // Before any fibre is made (the solver, the function object and
+    // checkFiberCloud all come here)
+    checkViscosity(runTime, nu);
+
     const dictionary& setsDict = dict_.subDict("fiberSets");
     sets.clear();
+    scalar plannedBytes = 0;
     for (const entry& e : setsDict)
     {
         if (!e.isDict())
@@ -271,9 +307,12 @@ void Foam::fiberCloudSettings::createSets
             new fiberSet
             (
                 e.keyword(), sets.size(), setDict, runTime, rhoFluid_, nu,
-                g_, restart, keep
+                g_, restart, keep, plannedBytes
             )
         );
+        // The memory of the sets so far (each set checks its own fibres
+        // with these, before it allocates them: fiberSet::checkMemory)
+        plannedBytes += sets.last().plannedBytes();
 
         if
         (

@@ -19,9 +19,16 @@ License
 #include "DynamicList.H"
 #include "mathematicalConstants.H"
 #include "unitConversion.H"
+#include "fiberStop.H"
 
 #include <cfenv>
 #include <cmath>
+#include <cstdint>
+#include <cstdlib>
+#include <fstream>
+#include <limits>
+#include <sstream>
+#include <unistd.h>
 #include <stdexcept>
 #include <string>
 
@@ -223,6 +230,25 @@ void Foam::fiberSet::readOptions(const dictionary& dict, const vector& g)
     t.g = toVec3(g);
     t.externalForce = forces.found("externalForce");
     t.cD = fiberInput::readPositiveOrDefault(dict, "cD", 1.0, true);
+
+    // The fluid forces need a fluid: rhoFluid 0 (no fluid, e.g. the
+    // pendulum) only without them (viscousDrag with rhoFluid 0 was a SIGFPE
+    // in minResponseTime: the drag of eta = rho_f nu = 0)
+    if
+    (
+        (t.viscousDrag || t.dynamicDrag || t.strainTorque)
+     && !(options_.fluid.rho > 0)
+    )
+    {
+        FatalIOErrorInEntry(dict, "forces")
+            << "Entry 'rhoFluid' = " << options_.fluid.rho << " kg/m3 (no"
+            << " fluid) but 'forces' of fibre set " << name_ << " selects "
+            << (t.viscousDrag ? "viscousDrag" : t.dynamicDrag
+                ? "dynamicDrag" : "strainTorque")
+            << ", a force of the fluid: rhoFluid must be > 0 with"
+            << " viscousDrag, dynamicDrag or strainTorque (0 only for fibres"
+            << " without fluid forces)" << nl << exit(FatalIOError);
+    }
 
     t.rotationalInertia = fiberInput::readEnum
     (
@@ -518,8 +544,23 @@ Foam::label Foam::fiberSet::injectionSpec::count(const scalar t) const
         return 0;
     }
     // A small tolerance: the same count for a time read back at a restart
-    // (a round-off away from the time of the uninterrupted run)
-    return label(std::floor(rate*(min(t, end) - start)*(1 + 1e-12) + 1e-9));
+    // (a round-off away from the time of the uninterrupted run). The rate
+    // was checked at start against the run's endTime (fiberSet::fiberSet);
+    // a count beyond a label (endTime raised since) is an error, not a
+    // conversion of a too large double (undefined, a SIGFPE)
+    const double n =
+        std::floor(double(rate)*(min(t, end) - start)*(1 + 1e-12) + 1e-9);
+    if (!(n < double(labelMax)))
+    {
+        FatalErrorInFunction
+            << "Injection through patch " << patch << ": rate " << rate
+            << " fibres/s x " << min(t, end) - start << " s = " << n
+            << " fibres by time " << t << " s, more than the largest label "
+            << labelMax << nl << "    Lower the rate or end the injection"
+            << " earlier (entries injection.rate, injection.end)" << nl
+            << exit(FatalError);
+    }
+    return label(n);
 }
 
 
@@ -593,6 +634,201 @@ void Foam::fiberSet::appendFiber
     }
     fiberIds_.append(id < 0 ? nextId_++ : id);
     status_.append(FREE);
+}
+
+
+std::string Foam::fiberSet::placingText(const label f, const label n) const
+{
+    return "at start-up, placing the fibres of set " + name_ + " (fibre "
+        + std::to_string(f) + " of " + std::to_string(n) + ")";
+}
+
+
+void Foam::fiberSet::checkInjectionCount
+(
+    const dictionary& dict,
+    const Time& runTime
+) const
+{
+    if (!injection_.active)
+    {
+        return;
+    }
+    // The count over the run [start, min(end, endTime)] must fit a label
+    // (injectionSpec::count: a rate of 1e300 was a SIGFPE there, after the
+    // checker had said ok); the product formed with the traps held (it may
+    // overflow to Inf)
+    const scalar tEnd = min(injection_.end, runTime.endTime().value());
+    const scalar duration = max(tEnd - injection_.start, scalar(0));
+    holdFpExceptions fpHold;
+    const double n = double(injection_.rate)*duration;
+    const double maxRate = duration > 0 ? double(labelMax)/duration : 0;
+    fpHold.release();
+    if (!(n < double(labelMax)))
+    {
+        const dictionary& id = dict.subDict("injection");
+        FatalIOErrorInEntry(id, "rate")
+            << "Entry 'fiberSets." << name_ << ".injection.rate' = "
+            << injection_.rate << " fibres/s: " << n << " fibres over the"
+            << " injection [start, min(end, endTime)] = [" << injection_.start
+            << ", " << tEnd << "] s, more than a fibre count can hold (the"
+            << " largest label, " << labelMax << ")" << nl
+            << "    Give a rate below " << maxRate << " fibres/s, or end the"
+            << " injection earlier (entry injection.end)" << nl
+            << exit(FatalIOError);
+    }
+}
+
+
+Foam::scalar Foam::fiberSet::availableMemory()
+{
+    // A test may give the machine's memory (FOAMFIBER_MEM_AVAILABLE, in
+    // bytes) so that the refusal and the warning can be tested without
+    // allocating gigabytes
+    const char* given = std::getenv("FOAMFIBER_MEM_AVAILABLE");
+    if (given && *given)
+    {
+        return std::strtod(given, nullptr);
+    }
+    // MemAvailable of /proc/meminfo [kB] (what can be allocated without
+    // swapping); else the free physical pages
+    std::ifstream is("/proc/meminfo");
+    std::string key;
+    double kB = 0;
+    while (is >> key >> kB)
+    {
+        if (key == "MemAvailable:")
+        {
+            return 1024*kB;
+        }
+        is.ignore(std::numeric_limits<std::streamsize>::max(), '\n');
+    }
+    const long pages = sysconf(_SC_AVPHYS_PAGES);
+    const long pageSize = sysconf(_SC_PAGESIZE);
+    return pages > 0 && pageSize > 0 ? double(pages)*double(pageSize) : -1;
+}
+
+
+Foam::scalar Foam::fiberSet::bytesPerSegment() const
+{
+    typedef foamfiber::Vec3 V;
+    const bool frames = hasFrames();
+    const std::size_t par = Pstream::parRun() ? sizeof(label) : 0;
+    // The set's arrays: r, z, v, w, jointForce, y and jointMoment (frames),
+    // theta0 (equilibrium initial), cells, processors (parallel), locations,
+    // Re
+    const std::size_t state =
+        (5 + (frames ? 2 : 0) + (initialEquilibrium() ? 1 : 0))*sizeof(V)
+      + sizeof(label) + par + sizeof(segmentLocation) + sizeof(double);
+    // The cloud's work arrays (fiberCloud.H): the flow at the centres, the
+    // centres, axes (and frames) before the step
+    const std::size_t work =
+        sizeof(foamfiber::SegmentFlow) + (2 + (frames ? 1 : 0))*sizeof(V);
+    // A write, at its peak the VTK file (fiberCloudIO.C): every field of
+    // every segment at once (collect: nv vectors centre, axis, U, omega,
+    // jointForce, and y, jointMoment, theta0, anchorForce as selected; 3
+    // scalars d, l, Re; 4 labels and the cells, processors), then the VTK
+    // points (2 per segment) and connectivity (2 Int64), and the appended
+    // data holding a copy of each: the point data on both end points of
+    // the segment (the nv vectors, 3 scalars, segmentId), the points and
+    // the connectivity
+    const std::size_t nv =
+        5 + (frames ? 2 : 0) + (initialEquilibrium() ? 1 : 0)
+      + (pinned() ? 1 : 0);
+    const std::size_t collect =
+        nv*sizeof(vector) + 3*sizeof(scalar) + 6*sizeof(label);
+    const std::size_t vtkPoints = 6*sizeof(double) + 2*sizeof(int64_t);
+    const std::size_t appended =
+        2*(nv*3*sizeof(double) + 3*sizeof(double) + sizeof(int32_t))
+      + vtkPoints;
+    const std::size_t write = collect + vtkPoints + appended;
+    return scalar(state + work + write);
+}
+
+
+Foam::scalar Foam::fiberSet::bytesPerFiber() const
+{
+    // Ids and status, the anchor force (pinned), the cloud's skip flag and
+    // step diagnostics, a placement centre; in the VTK write the offset
+    // (Int64) and the cell data fiberId, setId, status (Int32), each with
+    // its appended copy
+    return scalar
+    (
+        2*sizeof(label) + (pinned() ? sizeof(foamfiber::Vec3) : 0)
+      + 1 + sizeof(foamfiber::StepDiagnostics) + sizeof(vector)
+      + 2*(sizeof(int64_t) + 3*sizeof(int32_t))
+    );
+}
+
+
+void Foam::fiberSet::checkMemory
+(
+    const dictionary& dict,
+    const Time& runTime,
+    const label nPlaced
+)
+{
+    // The fibres injected over the rest of the run, from now (a restart)
+    // or the injection's start to min(end, endTime), as if none left
+    double nInjected = 0;
+    if (injection_.active)
+    {
+        const scalar t0 = max(injection_.start, runTime.value());
+        const scalar t1 = min(injection_.end, runTime.endTime().value());
+        nInjected = max(double(injection_.rate)*(t1 - t0), 0.0);
+    }
+    const double nF = double(nPlaced) + nInjected;
+    const double bytesSeg = bytesPerSegment(), bytesFib = bytesPerFiber();
+    plannedBytes_ = nF*(N_*bytesSeg + bytesFib);
+    const double need = bytesBefore_ + plannedBytes_;
+    const double avail = availableMemory();
+    if (avail <= 0 || need <= warnMemoryFraction*avail)
+    {
+        return;
+    }
+    const double GiB = 1024.0*1024.0*1024.0;
+    auto gib = [GiB](const double b)
+    {
+        std::ostringstream os;
+        os.precision(3);
+        os << b/GiB;
+        return os.str();
+    };
+    std::ostringstream what;
+    what.precision(6);
+    what<< "Fibre set " << name_ << ": " << nF << " fibres ("
+        << nPlaced << " placed";
+    if (injection_.active)
+    {
+        what<< ", " << nInjected << " injected over the run to "
+            << min(injection_.end, runTime.endTime().value()) << " s";
+    }
+    what<< ") of " << N_ << " segments = " << nF*N_ << " segments need about "
+        << gib(plannedBytes_) << " GiB (" << bytesSeg << " bytes per segment,"
+        << " " << bytesFib << " per fibre: the state, the step's work arrays"
+        << " and a write)";
+    if (bytesBefore_ > 0)
+    {
+        what<< ", " << gib(need) << " GiB with the sets before it";
+    }
+    what<< "; the machine has " << gib(avail) << " GiB available"
+        << " (MemAvailable of /proc/meminfo)";
+    const word key =
+        dict.isDict("placement") && nPlaced > 0 ? "placement" : "injection";
+    if (need > avail)
+    {
+        FatalIOErrorInEntry(dict, key)
+            << what.str().c_str() << nl
+            << "    Place fewer fibres (placement.count), inject fewer"
+            << " (injection.rate, end) or run on a machine with more memory"
+            << nl << exit(FatalIOError);
+    }
+    fiberInput::warning
+    (
+        dict,
+        what.str() + ": more than " + std::to_string(int(100*warnMemoryFraction))
+      + " % of it (the run may swap or be stopped by the system)"
+    );
 }
 
 
@@ -721,10 +957,18 @@ void Foam::fiberSet::createFibers
                 << " not used (no elasticJoints)" << endl;
         }
         const label nF = values.size()/perFiber;
+        checkMemory(dict, runTime, nF);
         reserveFibers(nF);
         std::vector<Vec3> r(N_), z(N_), y(cols == 9 && hasFrames() ? N_ : 0);
         for (label f = 0; f < nF; ++f)
         {
+            if (f % stopPollInterval == 0)
+            {
+                fiberStop::pollLocal(runTime, [&]()
+                {
+                    return placingText(f, nF);
+                });
+            }
             for (label i = 0; i < N_; ++i)
             {
                 const label o = f*perFiber + cols*i;
@@ -872,6 +1116,7 @@ void Foam::fiberSet::createFibers
         }
         if (shapeOnly || !dict.found("placement"))
         {
+            checkMemory(dict, runTime, 0);
             return;     // a restart, or no fibre at the start
         }
     }
@@ -899,9 +1144,21 @@ void Foam::fiberSet::createFibers
         const vector lo = fiberInput::get<vector>(pl, "min");
         const vector hi = fiberInput::get<vector>(pl, "max");
         Random rng(fiberInput::getOrDefault<label>(pl, "seed", 1));
+        // Before the fibres are allocated: their memory against the
+        // machine's
+        checkMemory(dict, runTime, count);
         centres.setSize(count);
-        for (vector& c : centres)
+        forAll(centres, j)
         {
+            if (j % stopPollInterval == 0)
+            {
+                // Every processor draws every centre: collective
+                fiberStop::pollCollective(runTime, [&]()
+                {
+                    return placingText(j, count);
+                });
+            }
+            vector& c = centres[j];
             for (direction k = 0; k < vector::nComponents; ++k)
             {
                 c[k] = lo[k] + rng.sample01<scalar>()*(hi[k] - lo[k]);
@@ -912,14 +1169,23 @@ void Foam::fiberSet::createFibers
     {
         fiberInput::checkKeywords(pl, wordList({"type", "points"}));
         centres = fiberInput::get<List<vector>>(pl, "points");
+        checkMemory(dict, runTime, centres.size());
     }
 
     std::vector<Vec3> r(N_);
     if (!keep)
     {
         reserveFibers(centres.size());
-        for (const vector& c : centres)
+        forAll(centres, j)
         {
+            if (j % stopPollInterval == 0)
+            {
+                fiberStop::pollLocal(runTime, [&]()
+                {
+                    return placingText(j, centres.size());
+                });
+            }
+            const vector& c = centres[j];
             for (label i = 0; i < N_; ++i)
             {
                 r[i] = q[i] - qc + toVec3(c);
@@ -934,6 +1200,11 @@ void Foam::fiberSet::createFibers
     const label chunk = 65536;
     for (label a = 0; a < centres.size(); a += chunk)
     {
+        // Every processor takes every chunk: collective
+        fiberStop::pollCollective(runTime, [&]()
+        {
+            return placingText(a, centres.size());
+        });
         const label b = min(a + chunk, centres.size());
         List<point> p0(b - a);
         for (label j = a; j < b; ++j)
@@ -972,7 +1243,8 @@ Foam::fiberSet::fiberSet
     const scalar nu,
     const vector& g,
     const bool restart,
-    const startFilter& keep
+    const startFilter& keep,
+    const scalar bytesBefore
 )
 :
     name_(name),
@@ -994,7 +1266,9 @@ Foam::fiberSet::fiberSet
     theta0Set_(),
     nRemoved_(0),
     nEscaped_(0),
-    nextId_(0)
+    nextId_(0),
+    bytesBefore_(bytesBefore),
+    plannedBytes_(0)
 {
     fiberInput::checkKeywords
     (
@@ -1009,6 +1283,7 @@ Foam::fiberSet::fiberSet
         })
     );
     readInjection(dict);
+    checkInjectionCount(dict, runTime);
 
     if (N_ < 1)
     {

@@ -306,6 +306,11 @@ private:
         //- Next fibre identifier
         label nextId_;
 
+        //- Memory planned for the sets constructed before this one, and
+        //  for this set's fibres (placed and injected over the run) [bytes]
+        scalar bytesBefore_;
+        scalar plannedBytes_;
+
 
     // Private Member Functions
 
@@ -331,6 +336,29 @@ private:
 
         //- Read the sub-dictionary injection (every mesh-free rule)
         void readInjection(const dictionary& dict);
+
+        //- FatalIOError (entry injection.rate) when the fibres injected
+        //  over [start, min(end, endTime)] do not fit a label
+        void checkInjectionCount
+        (
+            const dictionary& dict,
+            const Time& runTime
+        ) const;
+
+        //- Before nPlaced fibres are allocated: the memory of them and of
+        //  the fibres injected over the rest of the run (as if none left),
+        //  with the sets before this one, against the machine's available
+        //  memory: FatalIOError naming the entry above it, a warning above
+        //  warnMemoryFraction of it, with the numbers
+        void checkMemory
+        (
+            const dictionary& dict,
+            const Time& runTime,
+            const label nPlaced
+        );
+
+        //- "at start-up, placing the fibres of set <name> (fibre f of n)"
+        std::string placingText(const label f, const label n) const;
 
         //- Read the sub-dictionary elasticJoints (and check it is given
         //  exactly when the term is selected); curvature rotations after
@@ -375,12 +403,25 @@ private:
 
 public:
 
+    // Static Data
+
+        //- Above this fraction of the machine's available memory the
+        //  planned fibres are warned about (above all of it refused)
+        static constexpr double warnMemoryFraction = 0.5;
+
+        //- Items (fibres) between two looks at the stop flag in the long
+        //  loops of placement, injection and stepping (fiberStop.H)
+        static const label stopPollInterval = 4096;
+
+
     // Constructors
 
         //- Construct from the set dictionary; creates the initial fibres
         //  unless `restart` (the state is then read by the cloud), those
         //  `keep` selects if given (a parallel start: placed a chunk of
-        //  65536 fibres at a time, so that no processor holds them all)
+        //  65536 fibres at a time, so that no processor holds them all).
+        //  bytesBefore: the memory planned for the sets before it
+        //  (checkMemory)
         fiberSet
         (
             const word& name,
@@ -391,7 +432,8 @@ public:
             const scalar nu,
             const vector& g,
             const bool restart,
-            const startFilter& keep = startFilter()
+            const startFilter& keep = startFilter(),
+            const scalar bytesBefore = 0
         );
 
         //- No copy construct
@@ -442,6 +484,21 @@ public:
             //  docs/model.md 9.9; a lower bound for non-uniform segments);
             //  -1 unless elasticJoints { moments explicit; }
             scalar explicitStableDeltaT() const;
+
+            //- Memory of one segment and of one fibre of this set in the
+            //  cloud [bytes]: the set's state arrays, the cloud's work
+            //  arrays of a step and the fields of a write (fiberSet.C)
+            scalar bytesPerSegment() const;
+            scalar bytesPerFiber() const;
+
+            //- Memory planned for this set's fibres (placed and injected
+            //  over the run) [bytes]
+            scalar plannedBytes() const { return plannedBytes_; }
+
+            //- The machine's available memory [bytes] (MemAvailable of
+            //  /proc/meminfo; FOAMFIBER_MEM_AVAILABLE overrides it, for
+            //  tests); -1 when unknown
+            static scalar availableMemory();
 
             //- Smallest translational response time m/(3 pi eta l max(X^A,Y^A))
             //  over the segments [s]; -1 without viscous drag

@@ -8,6 +8,9 @@ License
 
 #include "carrierFlow.H"
 
+#include <cfenv>
+#include <cmath>
+
 // * * * * * * * * * * * * * * Static Data Members * * * * * * * * * * * * * //
 
 namespace Foam
@@ -80,6 +83,41 @@ Foam::autoPtr<Foam::carrierFlow> Foam::carrierFlow::New
     }
 
     return autoPtr<carrierFlow>(cstrIter()(dict, U));
+}
+
+
+// * * * * * * * * * * * * * * * Member Functions  * * * * * * * * * * * * * //
+
+Foam::scalar Foam::carrierFlow::maxSpeed() const
+{
+    // The finite speeds only, with the floating-point traps held: a field
+    // holding NaN (a diverged flow, a spoilt file) is reported where a
+    // fibre samples it (fiberCloud::flowFaultText), not as a SIGFPE here
+    std::fenv_t env;
+    std::feholdexcept(&env);
+    scalar u = 0;
+    auto take = [&u](const vectorField& U)
+    {
+        for (const vector& x : U)
+        {
+            const scalar m = Foam::sqrt(magSqr(x));
+            if (std::isfinite(m) && m > u)
+            {
+                u = m;
+            }
+        }
+    };
+    take(U_.primitiveField());
+    for (const fvPatchVectorField& pf : U_.boundaryField())
+    {
+        if (!pf.coupled())
+        {
+            take(pf);
+        }
+    }
+    std::feclearexcept(FE_ALL_EXCEPT);
+    std::fesetenv(&env);
+    return returnReduce(u, maxOp<scalar>());
 }
 
 

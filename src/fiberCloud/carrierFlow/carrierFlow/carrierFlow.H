@@ -139,6 +139,13 @@ public:
         //  step): needGradient says whether Omega and E are needed
         virtual void update(const bool needGradient) = 0;
 
+        //- The flow's largest speed over the domain [m/s] at the last
+        //  update() (global): here the largest |U| of the solver's field
+        //  (cells and boundary faces), which the interpolated flow samples;
+        //  the fibre cloud's bound on a physical fibre speed
+        //  (fiberCloud::stepSet)
+        virtual scalar maxSpeed() const;
+
         //- Whether sample() reads the tetrahedra and barycentric weights
         //  of the locations (cellPoint): then the cloud computes them
         //  where it locates the centres (meshLocator::weights)

@@ -8,6 +8,7 @@ License
 
 #include "linearFlow.H"
 #include "tensor.H"
+#include "boundBox.H"
 #include <cmath>
 #include "dictionaryChecks.H"
 #include "addToRunTimeSelectionTable.H"
@@ -63,7 +64,8 @@ Foam::carrierFlows::linear::linear
 )
 :
     carrierFlow(dict, U),
-    flow_()
+    flow_(),
+    maxSpeed_(0)
 {
     check(dict);
 
@@ -77,6 +79,18 @@ Foam::carrierFlows::linear::linear
         G.yx(), G.yy(), G.yz(),
         G.zx(), G.zy(), G.zz();
     flow_ = foamfiber::LinearFlow(u0, g);
+
+    // |u| is convex: its maximum over the mesh's bounding box is at a corner
+    const boundBox bb(U.mesh().points(), true);
+    const pointField corners(bb.points());
+    for (const point& c : corners)
+    {
+        maxSpeed_ = max
+        (
+            maxSpeed_,
+            scalar(flow_.velocity(foamfiber::Vec3(c.x(), c.y(), c.z())).norm())
+        );
+    }
 
     Info<< "    linear flow u = U0 + G x, U0 " << U0 << ", G " << G << endl;
 }

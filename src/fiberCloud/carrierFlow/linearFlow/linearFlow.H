@@ -57,6 +57,10 @@ class linear
         //- The flow
         foamfiber::LinearFlow flow_;
 
+        //- The largest |U0 + G x| over the mesh (at a corner of its
+        //  bounding box: |u| is convex in x)
+        scalar maxSpeed_;
+
 
 public:
 
@@ -88,6 +92,11 @@ public:
 
         virtual void update(const bool)
         {}
+
+        virtual scalar maxSpeed() const
+        {
+            return maxSpeed_;
+        }
 
         //- u = U0 + G x, Omega and E constant (always all three)
         virtual void sample

@@ -1,0 +1,116 @@
+/*---------------------------------------------------------------------------*\
+  foamfiber: flexible fibres in OpenFOAM flows
+-------------------------------------------------------------------------------
+License
+    GPL-3.0-or-later, as OpenFOAM.
+
+\*---------------------------------------------------------------------------*/
+
+#include "fiberStop.H"
+#include "Time.H"
+#include "Pstream.H"
+#include "error.H"
+
+#include <csignal>
+
+// * * * * * * * * * * * * * * * * Global Data * * * * * * * * * * * * * * * //
+
+volatile std::sig_atomic_t Foam::fiberStop::signalReceived = 0;
+
+
+// * * * * * * * * * * * * * * * Local Functions * * * * * * * * * * * * * * //
+
+namespace
+{
+
+//- The application named by the stop line
+Foam::word application_("foamfiber");
+
+//- The last complete time
+Foam::word lastComplete_;
+
+extern "C" void requestStop(int sig)
+{
+    if (Foam::fiberStop::signalReceived)
+    {
+        // A second signal: the default action, at once
+        std::signal(sig, SIG_DFL);
+        std::raise(sig);
+        return;
+    }
+    Foam::fiberStop::signalReceived = sig;
+}
+
+} // End anonymous namespace
+
+
+// * * * * * * * * * * * * * * * Global Functions  * * * * * * * * * * * * * //
+
+void Foam::fiberStop::installHandlers(const word& application)
+{
+    application_ = application;
+    struct sigaction sa;
+    sa.sa_handler = requestStop;
+    sigemptyset(&sa.sa_mask);
+    sa.sa_flags = SA_RESTART;
+    for (const int sig : {SIGINT, SIGTERM})
+    {
+        if (sigaction(sig, &sa, nullptr) != 0)
+        {
+            FatalErrorInFunction
+                << "Cannot install the handler of signal " << sig
+                << exit(FatalError);
+        }
+    }
+}
+
+
+bool Foam::fiberStop::parallel()
+{
+    return Pstream::parRun();
+}
+
+
+int Foam::fiberStop::agreed()
+{
+    int sig = signalReceived;
+    if (Pstream::parRun())
+    {
+        reduce(sig, maxOp<int>());
+    }
+    return sig;
+}
+
+
+void Foam::fiberStop::setLastComplete(const word& timeName)
+{
+    lastComplete_ = timeName;
+}
+
+
+void Foam::fiberStop::stop
+(
+    const int sig,
+    const Time& runTime,
+    const std::string& where
+)
+{
+    Info<< nl << application_.c_str() << ": stopped by "
+        << (sig == SIGINT ? "SIGINT" : "SIGTERM") << " at time "
+        << runTime.timeName();
+    if (!where.empty())
+    {
+        Info<< ' ' << where.c_str() << " (the step is abandoned: nothing of"
+            << " it is written)";
+    }
+    Info<< "; last complete time "
+        << (lastComplete_.empty() ? runTime.timeName() : lastComplete_)
+        << endl;
+    // Not a return from main: Debian's ~argList ends with UPstream::exit(0),
+    // which would hide the stop from the caller
+    UPstream::exit(128 + sig);
+    std::exit(128 + sig);   // not reached
+}
+
+
+// ************************************************************************* //

@@ -250,7 +250,12 @@ def test_non_finite_state_with_explicit_moments_names_their_limit(
     tmp_path: Path, foam_env: dict[str, str]
 ) -> None:
     """The cause names 2/omega_max of explicit elastic moments (docs/model.md 9.9,
-    6.14e-7 s for 50 um x 1 mm cellulose segments at E = 10 GPa), here 163x below dt."""
+    6.14e-7 s for 50 um x 1 mm cellulose segments at E = 10 GPa), here 163x below dt.
+
+    The run blows up at its first sub-step (a segment at 545 m/s in a shear flow of
+    at most 0.1 m/s): since issue 25 that non-physical state stops the run itself
+    with the same cause (before, the run went on and only a spoilt velocity in its
+    state gave the non-finite stop tested here)."""
     case = copy_tutorial("imposedShear", tmp_path)
     set_control(case, endTime="1e-3", deltaT="1e-3", writeInterval="1e-3")
     write_cloud_properties(
@@ -265,12 +270,9 @@ def test_non_finite_state_with_explicit_moments_names_their_limit(
         ),
     )
     run(["blockMesh"], case, foam_env)
-    run(["fiberIcoFoam"], case, foam_env)
-    _spoil_first_velocity(case / "0.001" / FIELDS / "U")
-    set_control(case, startFrom="latestTime", endTime="3e-3")
     _fails(
         case, foam_env,
-        "Fibre set flexible, fibre 0: the fibre step gave a non-finite state",
+        "Fibre set flexible, fibre 0: the fibre step gave a non-physical state: segment",
         "sub-step 1 of 10 (dt = 0.0001 s)",
         "dt is 162.8 x the stability limit of explicit elastic moments 2/omega_max = 6.144e-07 s",
         "use elasticJoints { moments implicit; }",

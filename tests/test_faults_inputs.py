@@ -572,7 +572,9 @@ def test_nan_in_the_flow_field_is_named_as_the_flows_fault(
     run(["blockMesh"], case, foam_env)
     run(["fiberIcoFoam"], case, foam_env)
     cells = (case / "0.01" / "lagrangian" / "fiberCloud" / "positions").read_text()
-    cell = int(re.search(r"\(\s*\([^()]*\)\s+(\d+)", cells).group(1))
+    first = re.search(r"\(\s*\([^()]*\)\s+(\d+)", cells)
+    assert first, cells[:400]
+    cell = int(first.group(1))
     _nan_into_binary_field(case / "0.01" / "U", cell)
     path = case / "constant" / "fiberCloudProperties"
     text, n = re.subn(

@@ -529,7 +529,7 @@ bool Foam::fiberCloud::stepSet
     const Time& runTime = mesh_.time();
     for (label f = 0; f < nF && !block; ++f)
     {
-        if (f % fiberSet::stopPollInterval == 0)
+        if (f > 0 && f % fiberSet::stopPollInterval == 0)
         {
             // A stop inside a long step (serial runs; fiberStop.H)
             fiberStop::pollLocal(runTime, [&]()
@@ -618,7 +618,7 @@ bool Foam::fiberCloud::stepSet
     label removedBefore = 0;    // fibres removed earlier in this pass
     for (label f = 0; f < s.nFibers() && !exchange_.valid(); /* below */)
     {
-        if (f % fiberSet::stopPollInterval == 0)
+        if (f > 0 && f % fiberSet::stopPollInterval == 0)
         {
             fiberStop::pollLocal(runTime, [&]()
             {
@@ -750,8 +750,16 @@ bool Foam::fiberCloud::physical
     // mesh: a segment that moves farther than the mesh's extent in one step
     // is not resolved by it (a frozen flow of 1e6 m/s carries the fibres
     // 1000 m per millisecond step through a box of 0.1 m)
-    scalar vSettle = 0;
-    const scalar vDyn = speedLimit(s, dt, vSettle);
+    if (boundSet_ != s.index() || boundDt_ != dt)
+    {
+        // Once per set and sub-step (the flow's speed changes per evolve,
+        // which resets boundSet_)
+        boundSet_ = s.index();
+        boundDt_ = dt;
+        boundDyn_ = speedLimit(s, dt, boundSettle_);
+    }
+    const scalar vSettle = boundSettle_;
+    const scalar vDyn = boundDyn_;
     const scalar vMesh = meshExtent_/dt;
     const scalar vMax = vDyn < 0 ? vMesh : min(vDyn, vMesh);
     const scalar vMax2 = vMax*vMax;
@@ -1032,6 +1040,10 @@ Foam::fiberCloud::fiberCloud
     stepsSinceSort_(sortInterval),
     maxFlowSpeed_(-1),
     meshExtent_(mag(boundBox(U.mesh().points(), true).span())),
+    boundSet_(-1),
+    boundDt_(0),
+    boundDyn_(-1),
+    boundSettle_(0),
     stepFault_(),
     sampler_(),
     timeSample_(0),
@@ -1152,6 +1164,7 @@ void Foam::fiberCloud::evolve()
         // or analytic flow)
         maxFlowSpeed_ = flow_->maxSpeed();
     }
+    boundSet_ = -1;
 
     // Memory order follows the mesh (every sortInterval flow steps, and
     // after a write): the fibres in the order of their middle segment's
@@ -1198,12 +1211,16 @@ void Foam::fiberCloud::evolve()
     for (label sub = 0; sub < nSub; ++sub)
     {
         // Every processor takes every sub-step: a stop agreed here
-        // (fiberStop.H)
-        fiberStop::pollCollective(runTime, [&]()
+        // (fiberStop.H); not before the first, so that a flow step of one
+        // sub-step stops at its end (the step finished, as written)
+        if (sub > 0)
         {
-            return "in the fibre sub-step " + std::to_string(sub + 1)
-                + " of " + std::to_string(nSub);
-        });
+            fiberStop::pollCollective(runTime, [&]()
+            {
+                return "in the fibre sub-step " + std::to_string(sub + 1)
+                    + " of " + std::to_string(nSub);
+            });
+        }
         for (fiberSet& s : sets_)
         {
             label bad = -1;

@@ -287,6 +287,13 @@ private:
         //  moves farther in one step (fiberCloud::physical)
         const scalar meshExtent_;
 
+        //- speedLimit of set boundSet_ at dt boundDt_ (and its settling
+        //  speed), computed once per set and sub-step (-1: none yet)
+        label boundSet_;
+        scalar boundDt_;
+        scalar boundDyn_;
+        scalar boundSettle_;
+
         //- What made the last fibre step non-physical (empty: non-finite)
         std::string stepFault_;
 

@@ -489,7 +489,8 @@ void Foam::fiberCloud::inject()
         List<point> p0(n1 - n0);
         for (label k = n0; k < n1; ++k)
         {
-            if ((k - n0) % fiberSet::stopPollInterval == 0)
+            const label j = k - n0;
+            if (j > 0 && j % fiberSet::stopPollInterval == 0)
             {
                 // Every processor draws every fibre: collective
                 // (fiberStop.H)
@@ -509,7 +510,7 @@ void Foam::fiberCloud::inject()
         }
         forAll(p0, j)
         {
-            if (j % fiberSet::stopPollInterval == 0)
+            if (j > 0 && j % fiberSet::stopPollInterval == 0)
             {
                 fiberStop::pollLocal(runTime, [&]()
                 {

@@ -962,7 +962,7 @@ void Foam::fiberSet::createFibers
         std::vector<Vec3> r(N_), z(N_), y(cols == 9 && hasFrames() ? N_ : 0);
         for (label f = 0; f < nF; ++f)
         {
-            if (f % stopPollInterval == 0)
+            if (f > 0 && f % stopPollInterval == 0)
             {
                 fiberStop::pollLocal(runTime, [&]()
                 {
@@ -1150,7 +1150,7 @@ void Foam::fiberSet::createFibers
         centres.setSize(count);
         forAll(centres, j)
         {
-            if (j % stopPollInterval == 0)
+            if (j > 0 && j % stopPollInterval == 0)
             {
                 // Every processor draws every centre: collective
                 fiberStop::pollCollective(runTime, [&]()
@@ -1178,7 +1178,7 @@ void Foam::fiberSet::createFibers
         reserveFibers(centres.size());
         forAll(centres, j)
         {
-            if (j % stopPollInterval == 0)
+            if (j > 0 && j % stopPollInterval == 0)
             {
                 fiberStop::pollLocal(runTime, [&]()
                 {
@@ -1201,10 +1201,13 @@ void Foam::fiberSet::createFibers
     for (label a = 0; a < centres.size(); a += chunk)
     {
         // Every processor takes every chunk: collective
-        fiberStop::pollCollective(runTime, [&]()
+        if (a > 0)
         {
-            return placingText(a, centres.size());
-        });
+            fiberStop::pollCollective(runTime, [&]()
+            {
+                return placingText(a, centres.size());
+            });
+        }
         const label b = min(a + chunk, centres.size());
         List<point> p0(b - a);
         for (label j = a; j < b; ++j)

@@ -12,6 +12,8 @@ License
 #include "error.H"
 
 #include <csignal>
+#include <cstdlib>
+#include <iostream>
 
 // * * * * * * * * * * * * * * * * Global Data * * * * * * * * * * * * * * * //
 
@@ -28,6 +30,15 @@ Foam::word application_("foamfiber");
 
 //- The last complete time
 Foam::word lastComplete_;
+
+//- The exit status of a stop (128 + signal)
+int exitCode_ = 0;
+
+//- After MPI_Finalize (UPstream::exit(0)): leave with the stop's status
+void exitWithStopCode()
+{
+    std::_Exit(exitCode_);
+}
 
 extern "C" void requestStop(int sig)
 {
@@ -106,10 +117,23 @@ void Foam::fiberStop::stop
     Info<< "; last complete time "
         << (lastComplete_.empty() ? runTime.timeName() : lastComplete_)
         << endl;
+    std::cout.flush();
+    std::cerr.flush();
+    exitCode_ = 128 + sig;
+    if (Pstream::parRun())
+    {
+        // Every processor is here (the stop is agreed): end MPI as a normal
+        // run does, so that mpirun forwards the whole output (an MPI_Abort
+        // of one rank could kill the master before its stop line was
+        // read), then leave with 128 + sig (the first handler std::exit
+        // runs: registered last)
+        std::atexit(exitWithStopCode);
+        UPstream::exit(0);
+    }
     // Not a return from main: Debian's ~argList ends with UPstream::exit(0),
     // which would hide the stop from the caller
-    UPstream::exit(128 + sig);
-    std::exit(128 + sig);   // not reached
+    UPstream::exit(exitCode_);
+    std::exit(exitCode_);   // not reached
 }
 
 

@@ -185,8 +185,10 @@ ROWS: dict[str, tuple[str, Edit, str | None]] = {
                 **ELASTIC,
                 "fiberSets.horizontal.forces": "(viscousDrag strainTorque elasticJoints "
                 "externalTorque)",
+                # moments implicit: explicit moments at dt = 1670 x their stability
+                # limit blow up (a non-physical state the solver stops, issue 25)
                 "fiberSets.horizontal.elasticJoints": "{ E 1e10; G 3.85e9; dampingTime 0; "
-                "equilibrium curvature; curvature (10 0 1); moments explicit; }",
+                "equilibrium curvature; curvature (10 0 1); moments implicit; }",
                 "fiberSets.horizontal.externalTorque": "(0 0 1e-12)",
                 "fiberSets.horizontal.startEnd": "clamped",
             }

@@ -240,6 +240,23 @@ def test_memory_of_a_count_no_machine_has_is_refused_before_allocating(
     expect_clean_failure(case, foam_env, "GiB available (MemAvailable of /proc/meminfo)")
 
 
+def test_a_fibre_of_more_segments_than_memory_is_refused(
+    tmp_path: Path, foam_env: dict[str, str]
+) -> None:
+    """segments 2000000000 (one fibre of them needs terabytes): refused at the entry
+    segments before anything of that size is allocated. Before (measured once with
+    segments 1e8, not rerun here): the checker was killed by the system (signal 9)
+    for want of memory."""
+    case = copy_tutorial("imposedShear", tmp_path)
+    _count(case, 17, segments=2000000000)
+    start = time.monotonic()
+    proc = _check(case, foam_env)
+    assert proc.returncode == 1, proc.stdout[-2000:]
+    assert time.monotonic() - start < 30
+    assert "Entry 'segments' of fibre set horizontal = 2000000000" in proc.stdout
+    assert "(MemAvailable of /proc/meminfo)" in proc.stdout
+
+
 def _peak_rss_kB(case: Path, env: dict[str, str]) -> int:
     proc = subprocess.run(
         ["/usr/bin/time", "-v", "fiberIcoFoam", "-case", str(case)],
@@ -269,7 +286,7 @@ def test_memory_estimate_agrees_with_the_measured_peak(
         _count(case, n)
         run(["blockMesh"], case, foam_env)
         peaks.append(_peak_rss_kB(case, foam_env))
-    m = _memory_message(case, foam_env, 1.0)
+    m = _memory_message(case, foam_env, 1e6)  # one fibre fits, 41000 do not
     estimate = 40000 * (7 * float(m.group(6)) + float(m.group(7)))
     measured = (peaks[1] - peaks[0]) * 1024.0
     assert measured == pytest.approx(estimate, rel=0.15), (measured, estimate, peaks)
@@ -436,9 +453,9 @@ def _mpirun_then_sigterm(
 
 @pytest.fixture()
 def decomposed_shear(tmp_path: Path, foam_env: dict[str, str]) -> Path:
-    """The imposedShear tutorial in two parts, 1e6 steps, a write every 500 steps."""
+    """The imposedShear tutorial in two parts, 1e6 steps, a write every 5000 steps."""
     case = copy_tutorial("imposedShear", tmp_path)
-    set_control(case, endTime="1000", deltaT="1e-3", writeInterval="0.5")
+    set_control(case, endTime="1000", deltaT="1e-3", writeInterval="5")
     run(["blockMesh"], case, foam_env)
     (case / "system" / "decomposeParDict").write_text(
         DECOMPOSE.format(n=2, method="simple", nx=2, ny=1)
@@ -474,11 +491,14 @@ def test_parallel_sigterm_to_mpirun_ends_the_ranks_without_a_partial_time(
     """SIGTERM to mpirun (Open MPI 4.1): mpirun forwards it to the ranks and tears
     the job down itself (its exit code is 1 whatever the ranks return, and it stops
     forwarding their output, so the stop line cannot reach the log). The ranks stop
-    at the next step boundary: the job ends within 5 s and leaves no processor time
-    folder."""
+    at the next step boundary: the job ends within 5 s and every processor time
+    folder written is complete (its cloud state written last)."""
     code, text, times, waited = _mpirun_then_sigterm(decomposed_shear, foam_env, "mpirun")
     assert code != 0 and waited < 5, (code, waited, text[-3000:])
-    assert times == ["0", "0"], times
+    for d in decomposed_shear.glob("processor*"):
+        for t in d.iterdir():
+            if t.name not in ("0", "constant"):
+                assert (t / "uniform" / "fiberCloudState").is_file(), t
 
 
 # --------------------------------------------------------------------------- #

@@ -1295,6 +1295,25 @@ Foam::fiberSet::fiberSet
             << ": a fibre has at least 1 segment" << nl
             << exit(FatalIOError);
     }
+    {
+        // One fibre of N segments must fit, before the per-segment entries
+        // and the core's work arrays are allocated (segments 1e8 was killed
+        // by the system for want of memory); bytesPerSegment before the
+        // options are read: without frames, a lower bound
+        const double avail = availableMemory();
+        const double need = double(N_)*bytesPerSegment();
+        if (avail > 0 && need > avail)
+        {
+            const double GiB = 1024.0*1024.0*1024.0;
+            FatalIOErrorInEntry(dict, "segments")
+                << "Entry 'segments' of fibre set " << name_ << " = " << N_
+                << ": one fibre of that many segments needs at least "
+                << need/GiB << " GiB (" << bytesPerSegment() << " bytes per"
+                << " segment), more than the " << avail/GiB << " GiB the"
+                << " machine has available (MemAvailable of /proc/meminfo)"
+                << nl << exit(FatalIOError);
+        }
+    }
 
     const scalarList d(readPerSegment(dict, "d"));
     const scalarList l(readPerSegment(dict, "l"));

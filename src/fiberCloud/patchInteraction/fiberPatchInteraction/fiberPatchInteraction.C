@@ -7,7 +7,6 @@ License
 \*---------------------------------------------------------------------------*/
 
 #include "fiberPatchInteraction.H"
-#include "processorPolyPatch.H"
 #include "wallPolyPatch.H"
 #include "dictionaryChecks.H"
 #include "Pstream.H"
@@ -76,9 +75,10 @@ Foam::fiberPatchInteraction::fiberPatchInteraction
 )
 :
     patches_(patches),
+    nPatch_(patches.nNonProcessor()),
     selected_(false),
-    models_(patches.size() + 1),
-    counts_(nSets, List<counts>(patches.size() + 1, counts(Zero)))
+    models_(nPatch_ + 1),
+    counts_(nSets, List<counts>(nPatch_ + 1, counts(Zero)))
 {
     check(cloudDict);
     const dictionary* pd = patchDict(cloudDict);
@@ -90,13 +90,9 @@ Foam::fiberPatchInteraction::fiberPatchInteraction
         for (const entry& e : *pd)
         {
             bool found = false;
-            forAll(patches, patchi)
+            for (label patchi = 0; patchi < nPatch_; ++patchi)
             {
-                if
-                (
-                    !isA<processorPolyPatch>(patches[patchi])
-                 && e.keyword().match(patches[patchi].name())
-                )
+                if (e.keyword().match(patches[patchi].name()))
                 {
                     found = true;
                     break;
@@ -104,13 +100,10 @@ Foam::fiberPatchInteraction::fiberPatchInteraction
             }
             if (!found)
             {
-                wordList names;
-                forAll(patches, patchi)
+                wordList names(nPatch_);
+                for (label patchi = 0; patchi < nPatch_; ++patchi)
                 {
-                    if (!isA<processorPolyPatch>(patches[patchi]))
-                    {
-                        names.append(patches[patchi].name());
-                    }
+                    names[patchi] = patches[patchi].name();
                 }
                 FatalIOErrorInFunction(*pd)
                     << "Entry 'patchInteraction." << e.keyword()
@@ -124,13 +117,11 @@ Foam::fiberPatchInteraction::fiberPatchInteraction
     (
         fiberCloudSettings::wallInteractionNames[wallDefault]
     );
-    forAll(patches, patchi)
+    // Processor patches (from nPatch_ on) are inside the domain: never an
+    // exit; the last slot is a centre lost without a face
+    for (label patchi = 0; patchi < nPatch_; ++patchi)
     {
         const polyPatch& pp = patches[patchi];
-        if (isA<processorPolyPatch>(pp))
-        {
-            continue;   // inside the domain: never an exit
-        }
         const dictionary* d =
             pd ? pd->findDict(pp.name(), keyType::REGEX) : nullptr;
         if (d)
@@ -146,7 +137,7 @@ Foam::fiberPatchInteraction::fiberPatchInteraction
             );
         }
     }
-    models_.set(patches.size(), fiberPatchModel::New(word("escape")));
+    models_.set(nPatch_, fiberPatchModel::New(word("escape")));
 }
 
 
@@ -183,7 +174,7 @@ Foam::fiberPatchInteraction::globalCounts(const label seti) const
 
 Foam::word Foam::fiberPatchInteraction::slotName(const label patchi) const
 {
-    return patchi < patches_.size() ? patches_[patchi].name() : word("none");
+    return patchi < nPatch_ ? patches_[patchi].name() : word("none");
 }
 
 
@@ -231,12 +222,7 @@ void Foam::fiberPatchInteraction::writeState
     dictionary pd;
     forAll(c, patchi)
     {
-        const bool none = patchi == patches_.size();
-        if
-        (
-            (none && c[patchi] == counts(Zero))
-         || (!none && !models_.set(patchi))
-        )
+        if (patchi == nPatch_ && c[patchi] == counts(Zero))
         {
             continue;
         }
@@ -289,7 +275,7 @@ void Foam::fiberPatchInteraction::readState
     {
         return;     // the master carries the counts read
     }
-    const label none = patches_.size();
+    const label none = nPatch_;
     for (const entry& e : *pd)
     {
         if (!e.isDict())
@@ -301,7 +287,7 @@ void Foam::fiberPatchInteraction::readState
                 << exit(FatalIOError);
         }
         label patchi = patches_.findPatchID(e.keyword());
-        if (patchi < 0 || !models_.set(patchi))
+        if (patchi < 0 || patchi >= nPatch_)
         {
             patchi = none;  // not a patch of this mesh: kept in the sums
         }
@@ -366,12 +352,7 @@ void Foam::fiberPatchInteraction::writeSeries
     {
         forAll(all[seti], patchi)
         {
-            const bool none = patchi == patches_.size();
-            if
-            (
-                (none && all[seti][patchi] == counts(Zero))
-             || (!none && !models_.set(patchi))
-            )
+            if (patchi == nPatch_ && all[seti][patchi] == counts(Zero))
             {
                 continue;
             }
@@ -391,13 +372,10 @@ void Foam::fiberPatchInteraction::report(Ostream& os) const
 {
     os  << "    Patch interaction"
         << (selected_ ? " (patchInteraction)" : " (wallInteraction)") << ":";
-    forAll(patches_, patchi)
+    for (label patchi = 0; patchi < nPatch_; ++patchi)
     {
-        if (models_.set(patchi))
-        {
-            os  << ' ' << patches_[patchi].name() << ' '
-                << models_[patchi].description().c_str() << ';';
-        }
+        os  << ' ' << patches_[patchi].name() << ' '
+            << models_[patchi].description().c_str() << ';';
     }
     os  << nl;
 }

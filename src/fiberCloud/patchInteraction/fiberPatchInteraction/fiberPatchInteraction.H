@@ -65,14 +65,18 @@ private:
 
         const polyBoundaryMesh& patches_;
 
+        //- Number of patches that are not processor patches (the same on
+        //  every processor: the slots of models_ and counts_)
+        const label nPatch_;
+
         //- Whether the dictionary has patchInteraction
         bool selected_;
 
-        //- Model per patch (processor patches: unset); the escape model
-        //  for a centre lost without a face (index nPatches)
+        //- Model per patch that is not a processor patch; the escape model
+        //  for a centre lost without a face (index nPatch_)
         PtrList<fiberPatchModel> models_;
 
-        //- Local counts [set][patch] (patch nPatches: no face known)
+        //- Local counts [set][patch] (patch nPatch_: no face known)
         List<List<counts>> counts_;
 
         //- The time series (master, opened at the first write)
@@ -107,10 +111,17 @@ public:
         //- Whether patchInteraction is selected
         bool selected() const { return selected_; }
 
+        //- The slot of patch patchi: itself, or nPatch_ for -1 (a centre
+        //  lost without a face; a processor patch is never an exit)
+        label slot(const label patchi) const
+        {
+            return patchi < 0 || patchi >= nPatch_ ? nPatch_ : patchi;
+        }
+
         //- The model of patch patchi (-1: a centre lost without a face)
         const fiberPatchModel& model(const label patchi) const
         {
-            return models_[patchi < 0 ? models_.size() - 1 : patchi];
+            return models_[slot(patchi)];
         }
 
         //- Count an outcome of set seti at patch patchi
@@ -121,8 +132,7 @@ public:
             const fiberPatchModel::outcome o
         )
         {
-            counts_[seti][patchi < 0 ? models_.size() - 1 : patchi]
-                [static_cast<label>(o)]++;
+            counts_[seti][slot(patchi)][static_cast<label>(o)]++;
         }
 
         //- The counts of set seti summed over the processors [patch]

@@ -29,9 +29,11 @@ Description
 
     A model either keeps the fibre (rebound, stick: the cloud first puts
     every segment back where it was before the step, then the model sets
-    its velocities) or removes it (escape, remove). Each type is one class
-    registered in its own .C file; its static check(dict) holds every rule
-    of its dictionary (run without a mesh by checkFiberCloud).
+    its velocities) or removes it (escape, remove). Each model is a class
+    registered in its own .C file (escape and remove, which differ only in
+    the counter, are one class under two names); its static check(dict)
+    holds every rule of its dictionary (run without a mesh by
+    checkFiberCloud).
 
 SourceFiles
     fiberPatchModel.C

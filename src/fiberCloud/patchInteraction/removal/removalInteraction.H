@@ -5,26 +5,33 @@ License
     GPL-3.0-or-later, as OpenFOAM.
 
 Class
-    Foam::fiberPatchModels::removeInteraction
+    Foam::fiberPatchModels::removalInteraction
 
 Description
-    The fibre is removed from the domain and counted as removed (nRemoved;
-    docs/model.md 11): a wall that takes fibres out of the flow (deposition
-    counted apart from the fibres that leave through outlets). The default
-    of walls with `wallInteraction remove`.
+    The fibre leaves the domain: it is removed and counted (docs/model.md
+    section 11), selected under two names that differ only in the counter:
+      - escape: counted as escaped (nEscaped); the default of every patch
+        that is not a wall (outlets, open boundaries);
+      - remove: counted as removed (nRemoved); a wall that takes fibres out
+        of the flow (deposition counted apart from the fibres that leave
+        through outlets), the default of walls with `wallInteraction remove`.
 
 Usage
     \verbatim
-    patchInteraction { filter { type remove; } }
+    patchInteraction
+    {
+        outlet  { type escape; }
+        filter  { type remove; }
+    }
     \endverbatim
 
 SourceFiles
-    removeInteraction.C
+    removalInteraction.C
 
 \*---------------------------------------------------------------------------*/
 
-#ifndef fiberPatchModels_removeInteraction_H
-#define fiberPatchModels_removeInteraction_H
+#ifndef fiberPatchModels_removalInteraction_H
+#define fiberPatchModels_removalInteraction_H
 
 #include "fiberPatchModel.H"
 
@@ -36,24 +43,30 @@ namespace fiberPatchModels
 {
 
 /*---------------------------------------------------------------------------*\
-                          Class removeInteraction Declaration
+                     Class removalInteraction Declaration
 \*---------------------------------------------------------------------------*/
 
-class removeInteraction
+class removalInteraction
 :
     public fiberPatchModel
 {
+    // Private Data
+
+        //- escaped (type escape) or removed (type remove)
+        const outcome outcome_;
+
 
 public:
 
     //- Runtime type information
-    TypeName("remove");
+    TypeName("removal");
 
 
     // Constructors
 
-        //- Construct from the model's dictionary (checked first)
-        explicit removeInteraction(const dictionary& dict);
+        //- Construct from the model's dictionary (checked first); its type
+        //  (escape or remove) selects the counter
+        explicit removalInteraction(const dictionary& dict);
 
 
     // Static Functions
@@ -63,13 +76,14 @@ public:
 
 
     //- Destructor
-    virtual ~removeInteraction() = default;
+    virtual ~removalInteraction() = default;
 
 
     // Member Functions
 
         virtual bool keepsFibre() const { return false; }
 
+        //- The counter: the cloud removes the fibre
         virtual outcome interact
         (
             fiberSet& s,

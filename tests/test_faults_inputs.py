@@ -370,10 +370,12 @@ def test_sigterm_inside_a_long_flow_step_of_sub_steps(
 
 
 def test_sigterm_inside_a_long_injection(tmp_path: Path, foam_env: dict[str, str]) -> None:
-    """rate 1e9: the first step injects 1e6 fibres (one segment each; minutes):
-    SIGTERM 2 s after the time loop starts stops it within 5 s, exit 143, naming
-    the injection, nothing written. Before: no reaction within 20 s (the issue: more
-    than 12 minutes)."""
+    """rate 1e9: the first step injects 1e6 fibres (one segment each): SIGTERM 0.5 s
+    after the time loop starts stops it within 5 s, exit 143, naming the injection,
+    nothing written. Before: no reaction within 20 s (the issue: more than 12 minutes;
+    with the per-segment cells grown geometrically the whole step, injection, locating
+    and the write of 1e6 fibres, now takes 13 s, so the signal comes earlier than the
+    2 s it was sent at before, to land inside the injection)."""
     case = copy_tutorial("imposedShear", tmp_path)
     set_control(case, endTime="0.001", deltaT="1e-3", writeInterval="1e-3")
     write_cloud_properties(
@@ -392,7 +394,7 @@ def test_sigterm_inside_a_long_injection(tmp_path: Path, foam_env: dict[str, str
     )
     run(["blockMesh"], case, foam_env)
     before = _folders(case)
-    code, log, waited = _sigterm_after(case, foam_env, "Starting time loop", 2.0)
+    code, log, waited = _sigterm_after(case, foam_env, "Starting time loop", 0.5)
     assert code == 143 and waited < 5, (code, waited, log[-2000:])
     m = STOP.search(log)
     assert m, log[-2000:]

@@ -269,14 +269,17 @@ private:
             //  initial shape; else empty
             std::vector<foamfiber::Vec3> theta0_;
 
-            //- Cell of each segment centre (on the processor procs_ names)
-            labelList cells_;
+            //- Cell of each segment centre (on the processor procs_ names);
+            //  a DynamicList, so that fibres injected one by one grow it
+            //  geometrically (a List grown by one fibre at a time made an
+            //  injection of n fibres O(n^2))
+            DynamicList<label> cells_;
 
             //- Parallel runs only (empty in serial): the processor whose
             //  part of the mesh holds each segment centre (docs/parallel.md
             //  section 1); the fibre is this processor's, the centre may
             //  lie in another's part
-            labelList procs_;
+            DynamicList<label> procs_;
 
             //- Per segment: its tetrahedron and barycentric weights
             //  (cellPoint sampling; face -1: not computed)

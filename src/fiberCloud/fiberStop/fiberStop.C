@@ -99,6 +99,32 @@ void Foam::fiberStop::setLastComplete(const word& timeName)
 }
 
 
+void Foam::fiberStop::stopAtEnd(const int sig, const Time& runTime)
+{
+    static bool stopping = false;
+    if (stopping)
+    {
+        return;
+    }
+    stopping = true;
+    Info<< nl << application_.c_str() << ": stopped by "
+        << (sig == SIGINT ? "SIGINT" : "SIGTERM") << " at time "
+        << runTime.timeName() << "; last complete time "
+        << (lastComplete_.empty() ? runTime.timeName() : lastComplete_)
+        << " (the solver ends after this time step)" << endl;
+    std::cout.flush();
+    std::cerr.flush();
+    exitCode_ = 128 + sig;
+    // Registered last, run first when the solver leaves (after its own
+    // MPI_Finalize in a parallel run): std::_Exit with the stop's status
+    std::atexit(exitWithStopCode);
+    // The end time set to this time: Time::run() sees the loop over after
+    // the function objects of this step (stopAt(saWriteNow) would run and
+    // write one more step)
+    const_cast<Time&>(runTime).setEndTime(runTime.value());
+}
+
+
 void Foam::fiberStop::stop
 (
     const int sig,

@@ -82,6 +82,14 @@ void setLastComplete(const word& timeName);
     const std::string& where
 );
 
+//- A stop at the end of a function object's step (another solver's time
+//  loop, which only the function object sees): the stop line (once, even
+//  when several function objects ask), then the end time set to this
+//  time, so that the solver ends its loop after this step, and
+//  the exit status 128 + sig when it leaves (every processor calls it
+//  together in a parallel run). The caller has written the step
+void stopAtEnd(const int sig, const Time& runTime);
+
 //- In a loop that only this processor runs: stop (serial runs only) when
 //  the flag is set. where() builds the text naming the place (called only
 //  then)

@@ -11,6 +11,7 @@ License
 #include "IOdictionary.H"
 #include "volFields.H"
 #include "simpleControl.H"
+#include "fiberStop.H"
 
 // * * * * * * * * * * * * * * Static Data Members * * * * * * * * * * * * * //
 
@@ -168,6 +169,15 @@ Foam::functionObjects::fiberCloudFunctionObject::fiberCloudFunctionObject
             << " (docs/function-object.md)" << nl << exit(FatalIOError);
     }
 
+    // SIGINT/SIGTERM: the flag only (fiberStop.H), acted on in execute()
+    // at the end of the step just solved, and in the cloud's long loops.
+    // Without it the solver's default action killed the run wherever it
+    // was, in a write too; the last complete time is the start until a
+    // write
+    const string app(getEnv("FOAM_EXECUTABLE"));
+    fiberStop::installHandlers(app.empty() ? word("solver") : word(fileName(app).name()));
+    fiberStop::setLastComplete(time_.timeName());
+
     Info<< "Function object " << name << ": constructing the fibre cloud "
         << cloudName << endl;
     try
@@ -222,7 +232,26 @@ bool Foam::functionObjects::fiberCloudFunctionObject::execute()
     // executes before the next increment), and written into its folder
     // after the flow fields
     cloud_->evolve();
+    // A stop agreed by every processor (a reduce, every step): the step
+    // just solved is written completely (the flow fields with
+    // Time::writeNow when it is no write time, then the fibres), then the
+    // solver ends after this step (the other function objects still run
+    // and write theirs) with the stop line and exit 128 + signal, as
+    // fiberIcoFoam
+    const int sig = fiberStop::agreed();
+    if (sig && !time_.writeTime())
+    {
+        const_cast<Time&>(time_).writeNow();
+    }
     cloud_->write();
+    if (time_.writeTime())
+    {
+        fiberStop::setLastComplete(time_.timeName());
+    }
+    if (sig)
+    {
+        fiberStop::stopAtEnd(sig, time_);
+    }
     return true;
 }
 

@@ -1361,6 +1361,16 @@ void Foam::fiberCloud::evolve()
         std::chrono::steady_clock::now() - start
     ).count();
 
+    // The counts per set and patch, summed over the processors once for
+    // the log and the time series (docs/model.md section 11)
+    const bool patchCounts = writeLog_ || patchInteraction_->selected();
+    const List<List<fiberPatchInteraction::counts>> pc
+    (
+        patchCounts
+      ? patchInteraction_->globalCounts()
+      : List<List<fiberPatchInteraction::counts>>()
+    );
+
     if (writeLog_)
     {
         // Whole fibres, each counted by its owner: global sums and maxima
@@ -1438,7 +1448,7 @@ void Foam::fiberCloud::evolve()
         // rebounded (cumulative, global; docs/model.md section 11)
         for (const fiberSet& s : sets_)
         {
-            const string line = patchInteraction_->summary(s.index());
+            const string line = patchInteraction_->summary(pc[s.index()]);
             if (!line.empty())
             {
                 Info<< name_ << ": patches of set " << s.name() << ": "
@@ -1449,7 +1459,7 @@ void Foam::fiberCloud::evolve()
 
     if (patchInteraction_->selected())
     {
-        // The counts per set and patch as a time series (collective)
+        // The counts per set and patch as a time series
         const Time& runTime = mesh_.time();
         wordList names(sets_.size());
         forAll(sets_, si)
@@ -1461,7 +1471,8 @@ void Foam::fiberCloud::evolve()
             runTime.globalPath()/"postProcessing"/name_/"patchInteraction"
            /Time::timeName(runTime.startTime().value()),
             runTime.timeName(),
-            names
+            names,
+            pc
         );
     }
 }

@@ -143,32 +143,54 @@ Foam::fiberPatchInteraction::fiberPatchInteraction
 
 // * * * * * * * * * * * * * * * Member Functions  * * * * * * * * * * * * * //
 
-Foam::List<Foam::fiberPatchInteraction::counts>
-Foam::fiberPatchInteraction::globalCounts(const label seti) const
+Foam::List<Foam::List<Foam::fiberPatchInteraction::counts>>
+Foam::fiberPatchInteraction::summed(const List<List<counts>>& local)
 {
-    List<counts> c(counts_[seti]);
+    List<List<counts>> c(local);
     if (Pstream::parRun())
     {
+        // One exchange for every set and patch: flattened, summed, back
         const label K = fiberPatchModel::nOutcomes;
-        labelList flat(K*c.size());
-        forAll(c, patchi)
+        labelList flat;
+        for (const List<counts>& set : c)
         {
-            for (label k = 0; k < K; ++k)
+            for (const counts& p : set)
             {
-                flat[K*patchi + k] = c[patchi][k];
+                for (label k = 0; k < K; ++k)
+                {
+                    flat.append(p[k]);
+                }
             }
         }
         Pstream::listCombineGather(flat, plusEqOp<label>());
         Pstream::listCombineScatter(flat);
-        forAll(c, patchi)
+        label i = 0;
+        for (List<counts>& set : c)
         {
-            for (label k = 0; k < K; ++k)
+            for (counts& p : set)
             {
-                c[patchi][k] = flat[K*patchi + k];
+                for (label k = 0; k < K; ++k)
+                {
+                    p[k] = flat[i++];
+                }
             }
         }
     }
     return c;
+}
+
+
+Foam::List<Foam::List<Foam::fiberPatchInteraction::counts>>
+Foam::fiberPatchInteraction::globalCounts() const
+{
+    return summed(counts_);
+}
+
+
+Foam::List<Foam::fiberPatchInteraction::counts>
+Foam::fiberPatchInteraction::globalCounts(const label seti) const
+{
+    return summed(List<List<counts>>(1, counts_[seti]))[0];
 }
 
 
@@ -178,9 +200,11 @@ Foam::word Foam::fiberPatchInteraction::slotName(const label patchi) const
 }
 
 
-Foam::string Foam::fiberPatchInteraction::summary(const label seti) const
+Foam::string Foam::fiberPatchInteraction::summary
+(
+    const List<counts>& c
+) const
 {
-    const List<counts> c(globalCounts(seti));
     OStringStream os;
     bool first = true;
     forAll(c, patchi)
@@ -318,14 +342,10 @@ void Foam::fiberPatchInteraction::writeSeries
 (
     const fileName& dir,
     const word& timeName,
-    const wordList& setNames
+    const wordList& setNames,
+    const List<List<counts>>& all
 )
 {
-    List<List<counts>> all(setNames.size());
-    forAll(setNames, seti)
-    {
-        all[seti] = globalCounts(seti);
-    }
     if (!Pstream::master())
     {
         return;

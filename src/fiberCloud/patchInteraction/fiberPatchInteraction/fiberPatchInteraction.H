@@ -83,6 +83,13 @@ private:
         autoPtr<OFstream> file_;
 
 
+    // Private Member Functions
+
+        //- Local counts [set][patch] summed over the processors, in one
+        //  exchange (collective)
+        static List<List<counts>> summed(const List<List<counts>>& local);
+
+
 public:
 
     // Constructors
@@ -135,6 +142,10 @@ public:
             counts_[seti][slot(patchi)][static_cast<label>(o)]++;
         }
 
+        //- The counts of every set summed over the processors [set][patch]
+        //  (collective: one exchange)
+        List<List<counts>> globalCounts() const;
+
         //- The counts of set seti summed over the processors [patch]
         //  (collective)
         List<counts> globalCounts(const label seti) const;
@@ -142,9 +153,10 @@ public:
         //- Name of count slot patchi (a patch name, or "none")
         word slotName(const label patchi) const;
 
-        //- The patches with a non-zero count of set seti, as one line
-        //  "patch outcome n, ...; patch ..." (collective; empty if none)
-        string summary(const label seti) const;
+        //- The patches with a non-zero count in the global counts c of a
+        //  set [patch], as one line "patch outcome n, ...; patch ..." (empty
+        //  if none)
+        string summary(const List<counts>& c) const;
 
         //- Add set seti's counts to its state dictionary sd (collective;
         //  only with patchInteraction selected)
@@ -161,13 +173,14 @@ public:
             const word& setName
         );
 
-        //- Append the counts of every set at time timeName to the time series
-        //  (collective; the master writes)
+        //- Append the global counts of every set, all [set][patch], at time
+        //  timeName to the time series (the master writes)
         void writeSeries
         (
             const fileName& dir,
             const word& timeName,
-            const wordList& setNames
+            const wordList& setNames,
+            const List<List<counts>>& all
         );
 
         //- The models, one line per patch (the log at start)

@@ -224,17 +224,6 @@ def _rulers(plotter: Any, zoom: bool) -> None:
         )
 
 
-def _crop_white(img: NDArray[np.uint8], pad: int = 12) -> NDArray[np.uint8]:
-    """``img`` without its white border (``pad`` pixels kept): no white space in the figure."""
-    body = np.any(img[..., :3] < 250, axis=-1)
-    rows, cols = np.flatnonzero(body.any(axis=1)), np.flatnonzero(body.any(axis=0))
-    if not rows.size:
-        return img
-    r0, r1 = max(0, rows[0] - pad), min(img.shape[0], rows[-1] + pad + 1)
-    c0, c1 = max(0, cols[0] - pad), min(img.shape[1], cols[-1] + pad + 1)
-    return img[r0:r1, c0:c1]
-
-
 def _compose(
     img: NDArray[np.uint8],
     path: Path,
@@ -360,7 +349,9 @@ def render_time(
                     show_scalar_bar=False,
                 )
         _camera(plotter, zoom=kind == "alignment")
-        img = _crop_white(np.asarray(plotter.screenshot(return_img=True)))
+        from foamfiber._pictures import crop_white
+
+        img = crop_white(np.asarray(plotter.screenshot(return_img=True)), pad=12)
         plotter.close()
         where = "the contraction" if kind == "alignment" else "the duct"
         thicker = 2 * r_tube / float(np.mean(poly.point_data["d"])) if poly.n_cells else 0.0

@@ -30,6 +30,7 @@ __all__ = [
     "CAMERAS",
     "FIBER_FIELDS",
     "PLOT_QUANTITIES",
+    "crop_white",
     "fiber_state_at",
     "plot_time_series",
     "render_flow",
@@ -767,7 +768,7 @@ def _render_3d(
     cam.zoom(1.1)
     img = np.asarray(plotter.screenshot(return_img=True))
     plotter.close()
-    img = _crop_white(img)
+    img = crop_white(img)
     n_fib = sum(s.n_fibers for s in (state or {}).values())
     note = _thickness_note(state, radius)
     where = ", ".join(
@@ -791,8 +792,22 @@ def _render_3d(
     )
 
 
-def _crop_white(img: NDArray[np.uint8], pad: int = 8) -> NDArray[np.uint8]:
-    """``img`` without its white border (``pad`` pixels kept)."""
+def crop_white(img: NDArray[np.uint8], pad: int = 8) -> NDArray[np.uint8]:
+    """Return ``img`` without its white border, ``pad`` pixels kept.
+
+    Parameters
+    ----------
+    img : ndarray of uint8, shape (H, W, 3 or 4)
+        An RGB(A) picture.
+    pad : int
+        White pixels kept around what is not white.
+
+    Returns
+    -------
+    ndarray of uint8, shape (h, w, 3 or 4)
+        The cropped picture (``img`` itself when it is all white).
+
+    """
     body = np.any(img[..., :3] < 250, axis=-1)
     rows, cols = np.flatnonzero(body.any(axis=1)), np.flatnonzero(body.any(axis=0))
     if not rows.size:

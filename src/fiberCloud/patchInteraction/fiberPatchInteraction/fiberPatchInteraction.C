@@ -80,7 +80,8 @@ Foam::fiberPatchInteraction::fiberPatchInteraction
     models_(nPatch_ + 1),
     counts_(nSets, List<counts>(nPatch_ + 1, counts(Zero)))
 {
-    check(cloudDict);
+    // The entries' types and coefficients: checked by fiberCloudSettings
+    // (check) before the cloud is built, and by each model's constructor
     const dictionary* pd = patchDict(cloudDict);
     selected_ = pd != nullptr;
 

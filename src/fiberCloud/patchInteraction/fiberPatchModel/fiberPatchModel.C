@@ -65,9 +65,19 @@ Foam::autoPtr<Foam::fiberPatchModel> Foam::fiberPatchModel::New
     const dictionary& dict
 )
 {
-    check(dict);
+    // Each type's constructor checks its own dictionary first
     const word modelType(dict.get<word>("type"));
     auto cstrIter = dictionaryConstructorTablePtr_->cfind(modelType);
+    if (!cstrIter.found())
+    {
+        FatalIOErrorInLookup
+        (
+            dict,
+            "patch interaction (entry 'type' of a patchInteraction entry)",
+            modelType,
+            *dictionaryConstructorTablePtr_
+        ) << exit(FatalIOError);
+    }
     return autoPtr<fiberPatchModel>(cstrIter()(dict));
 }
 

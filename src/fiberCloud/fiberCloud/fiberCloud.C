@@ -99,15 +99,6 @@ void Foam::fiberCloud::startContacts()
         return;
     }
     const dictionary& cd = dict.subDict("contacts");
-    if (Pstream::parRun())
-    {
-        FatalIOErrorInEntry(cd, "type")
-            << "Entry 'contacts.type' = frictional: contacts run in serial"
-            << " only so far (the segments of other processors' fibres within"
-            << " the contact range are not yet copied in; docs/model.md"
-            << " section 12). Run this case without decomposing it, or with"
-            << " contacts { type none; }" << nl << exit(FatalIOError);
-    }
     for (fiberSet& s : sets_)
     {
         s.selectExternalLoads();
@@ -212,6 +203,10 @@ void Foam::fiberCloud::migratePhase()
     if (!exchange_.valid())
     {
         return;
+    }
+    if (contacts_.valid())
+    {
+        contacts_->migrateHistory(sets_);   // the springs go with the fibres
     }
     for (fiberSet& s : sets_)
     {
@@ -717,6 +712,12 @@ void Foam::fiberCloud::logStep
         else
         {
             Info<< "- (no contact)";
+        }
+        if (Pstream::parRun())
+        {
+            // The copies of other processors' segments of the last sub-step
+            Info<< ", referred segments "
+                << returnReduce(contacts_->nReferred(), sumOp<label>());
         }
         for (const fiberSet& s : sets_)
         {

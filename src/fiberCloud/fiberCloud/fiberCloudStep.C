@@ -128,6 +128,10 @@ bool Foam::fiberCloud::stepSet
     in.joints = s.jointConstants();
     if (contacts_.valid())
     {
+        if (!s.nFibers())
+        {
+            return true;    // none here (a processor's part): no loads
+        }
         // Each fibre's own loads (interactionPhase): fibre f's at f N
         in.Fext = w.Fload.data();
         in.Text = w.Tload.data();

@@ -128,7 +128,8 @@ ContactStatistics contactForces
     ContactHistory& after,
     ContactOrder& work,
     Vec3* F,
-    Vec3* T
+    Vec3* T,
+    const int nOwned
 )
 {
     ContactStatistics stats;
@@ -211,11 +212,12 @@ ContactStatistics contactForces
         xi += dt*vt;
         Vec3 ft = -kt*xi - ct*vt;
         const double ftNorm = ft.norm();
+        const bool counted = nOwned < 0 || a < nOwned;
         if (ftNorm > p.muStatic*fRep)
         {
             // Slip: Coulomb at the kinetic coefficient, the spring set back
             // to the force it carries
-            ++stats.nSliding;
+            stats.nSliding += counted;
             ft *= ftNorm > 0 ? p.muKinetic*fRep/ftNorm : 0.0;
             xi = kt > 0 ? Vec3(-(ft + ct*vt)/kt) : Vec3(Vec3::Zero());
         }
@@ -228,7 +230,7 @@ ContactStatistics contactForces
 
         after.keys.push_back(it.key);
         after.xi.push_back(xi);
-        ++stats.nContacts;
+        stats.nContacts += counted;
         stats.minGap = std::min(stats.minGap, h);
     }
     return stats;

@@ -179,7 +179,12 @@ struct ContactOrder
 //- The contact forces and torques (12.3) on every segment of s, added to
 //  F[s.n] and T[s.n] (zeroed first), from the contacts found (findContacts
 //  with range >= p.range); history: the elongations before the step (read)
-//  and after it (written; not the same object); work: reused buffer
+//  and after it (written; not the same object); work: reused buffer.
+//  nOwned >= 0 (a processor's part of a decomposed cloud: its own segments
+//  first, then the read-only copies of other processors' segments): the
+//  statistics count a contact only where the key's first segment is one of
+//  the first nOwned, so that summed over the processors every contact is
+//  counted once; the forces are those of every contact given
 ContactStatistics contactForces
 (
     const SegmentSet& s,
@@ -191,7 +196,8 @@ ContactStatistics contactForces
     ContactHistory& after,
     ContactOrder& work,
     Vec3* F,
-    Vec3* T
+    Vec3* T,
+    int nOwned = -1
 );
 
 

@@ -37,6 +37,17 @@ Description
     the fibre's global key being set index * 2^40 + fibre id, so that the
     friction history is keyed by global ids.
 
+    In parallel (docs/model.md 12.9, docs/parallel.md 6) every processor
+    gathers the segments of its own fibres and, once per sub-step, copies
+    of the other processors' segments that can touch them (referred,
+    read-only: their capsule grown by the range overlaps the box of the
+    processor's own capsules); each processor computes every contact of
+    one of its segments, the reaction on the other owner's segment being
+    that owner's own computation of the same pair, in the same order of
+    global keys: the forces do not depend on the decomposition, bit for
+    bit. The friction history of a pair lives on both owners and moves
+    with a migrating fibre (migrateHistory).
+
 SourceFiles
     fiberContacts.C
 
@@ -107,6 +118,11 @@ private:
         //- First segment of each set in the gathered arrays (nSets + 1)
         std::vector<label> offset_;
 
+        //- The segments of this processor's fibres (the first nLocal_ of
+        //  the gathered arrays); after them the referred segments, read-only
+        //  copies of other processors' segments within the contact range
+        label nLocal_;
+
         // Search and law
         foamfiber::SegmentGrid grid_;
         std::vector<foamfiber::SegmentContact> contacts_;
@@ -171,7 +187,8 @@ public:
             return nSelf_.data() + offset_[si];
         }
 
-        //- Contacts per fibre of set si (other fibres' segments touched)
+        //- Contacts per fibre of set si (other fibres' segments touched), over
+        //  the fibres of the last search and all processors (collective)
         setStatistics statistics(const fiberSet& s) const;
 
         //- The last step's totals (local to this processor)
@@ -189,7 +206,17 @@ public:
         foamfiber::ContactHistory& history() { return history_; }
 
         //- Largest step of the explicit law for the lightest segment
+        //  (over all processors)
         scalar stableDeltaT(const PtrList<fiberSet>& sets) const;
+
+        //- Before the fibres migrate (collective; the sets' procs() give
+        //  each fibre's new owner): the friction history of every pair
+        //  with a leaving fibre is sent to its new owner, so that a
+        //  contact keeps its spring across processors (docs/model.md 12.9)
+        void migrateHistory(const PtrList<fiberSet>& sets);
+
+        //- Referred segments of the last search (parallel)
+        label nReferred() const { return label(r_.size()) - nLocal_; }
 
 
 private:
@@ -197,7 +224,13 @@ private:
         //- Gather the segments of all sets (with velocities if motion)
         void gather(const PtrList<fiberSet>& sets);
 
-        //- Search (range of the law, or 0 for count)
+        //- In parallel (collective): append the referred segments, copies
+        //  of the segments of other processors whose capsule, grown by
+        //  the range, overlaps the box of this processor's capsules
+        void refer(scalar range);
+
+        //- Search (range of the law, or 0 for count); contacts of two
+        //  referred segments are dropped (their owners compute them)
         void search(scalar range);
 };
 

@@ -251,6 +251,71 @@ void testGrid()
 }
 
 
+//- The Verlet list (ContactSearch) gives findContacts' contacts to the last
+//  bit at every step of a cloud that moves and turns (reference: the grid
+//  search, itself checked against the brute force in testGrid), rebuilding
+//  the list only now and then; and again when the segments change
+void testVerlet()
+{
+    std::mt19937_64 g(17);
+    std::uniform_real_distribution<double> u(0, 1);
+    std::normal_distribution<double> nrm(0, 1);
+    const int n = 1500;
+    std::vector<Vec3> r(n), z(n), v(n), w(n);
+    std::vector<double> l(n), d(n);
+    std::vector<long> fib(n);
+    std::vector<int> idx(n);
+    for (int i = 0; i < n; ++i)
+    {
+        r[i] = Vec3(u(g), u(g), u(g))*0.6;
+        z[i] = Vec3(nrm(g), nrm(g), nrm(g)).normalized();
+        v[i] = Vec3(nrm(g), nrm(g), nrm(g))*2e-4;
+        w[i] = Vec3(nrm(g), nrm(g), nrm(g))*0.005;
+        l[i] = 0.05 + 0.1*u(g);
+        d[i] = 0.01 + 0.02*u(g);
+        fib[i] = i/5;
+        idx[i] = i%5;
+    }
+    SegmentSet s;
+    s.n = n; s.r = r.data(); s.z = z.data(); s.l = l.data();
+    s.d = d.data(); s.fibre = fib.data(); s.index = idx.data();
+    SegmentGrid grid;
+    ContactSearch search;
+    std::vector<SegmentContact> a, b;
+    const double range = 0.002;
+    bool same = true;
+    std::size_t nMax = 0;
+    for (int step = 0; step < 300; ++step)
+    {
+        for (int i = 0; i < n; ++i)
+        {
+            r[i] += v[i];
+            z[i] = (z[i] + w[i].cross(z[i])).normalized();
+        }
+        if (step == 150)
+        {
+            std::swap(fib[3], fib[700]);    // other segments: rebuilt
+        }
+        findContacts(s, range, grid, a);
+        search.find(s, range, b);
+        nMax = std::max(nMax, a.size());
+        same = same && a.size() == b.size();
+        for (std::size_t k = 0; same && k < a.size(); ++k)
+        {
+            same = a[k].a == b[k].a && a[k].b == b[k].b && a[k].gap == b[k].gap
+                && a[k].sa == b[k].sa && a[k].sb == b[k].sb
+                && a[k].normal == b[k].normal;
+        }
+    }
+    std::cout << "verlet: " << n << " moving segments, up to " << nMax
+        << " contacts, " << search.builds() << " builds in "
+        << search.calls() << " searches" << std::endl;
+    check(nMax > 50, "verlet: the cloud has contacts");
+    check(same, "verlet list = grid search, bit for bit, at every step");
+    check(search.builds() > 2 && search.builds() < 100, "verlet: rebuilt now and then");
+}
+
+
 //- forEachPair gives every pair of centres within the cutoff once, on dense
 //  and sparse clouds, with the cutoff at and below the cell size
 void testPairs()
@@ -755,6 +820,7 @@ int main(int argc, char* argv[])
     }
     testClosestPoints();
     testGrid();
+    testVerlet();
     testPairs();
     testNormal();
     testMomentum();

@@ -680,7 +680,13 @@ void Foam::fiberCloud::logStep
     Info
         << ", fibre step " << seconds << " s (" << nSub
         << " x " << dt << " s; sample " << timeSample_ << ", core "
-        << timeStep_ << ", locate " << timeLocate_ << ")";
+        << timeStep_ << ", locate " << timeLocate_;
+    if (contacts_.valid())
+    {
+        // Of the core: the interaction phase (benchmarks/contacts.py)
+        Info<< ", contacts " << contacts_->seconds();
+    }
+    Info<< ")";
     if (exchange_.valid())
     {
         // benchmarks/parallel_cloud.py reads this: the remote share of

@@ -103,6 +103,11 @@ void SegmentGrid::build(const int n, const Vec3* x, const double cutoff)
         cellStart_[c] = cellStart_[c - 1];
     }
     cellStart_[0] = 0;
+    xs_.resize(static_cast<std::size_t>(n));
+    for (int p = 0; p < n; ++p)
+    {
+        xs_[p] = x[sorted_[p]];
+    }
 }
 
 
@@ -134,6 +139,103 @@ Vec3 contactNormal
 }
 
 
+namespace
+{
+
+//- The test of one candidate pair (i, j) of findContacts: the contact
+//  appended where the capsule gap is below range
+inline void testPair
+(
+    const SegmentSet& s,
+    const double range,
+    int i,
+    int j,
+    std::vector<SegmentContact>& contacts
+)
+{
+    // a: the segment first by global id (fibre, index), so that the
+    // geometry is computed in one order whatever the memory order (bit
+    // for bit the same contact on every processor and after a sort)
+    if
+    (
+        s.fibre[j] < s.fibre[i]
+     || (s.fibre[j] == s.fibre[i] && s.index[j] < s.index[i])
+    )
+    {
+        std::swap(i, j);
+    }
+    if
+    (
+        s.fibre[i] == s.fibre[j]
+     && std::abs(s.index[i] - s.index[j]) < 2
+    )
+    {
+        return;     // neighbours at a joint
+    }
+    // A cheap bound first: the two axes' lines are at least the
+    // distance |(r_j - r_i).(z_i x z_j)|/|z_i x z_j| apart, and the
+    // segments no nearer; most candidates of the grid are rejected so
+    // (the bound is loosened by 1e-9 relative, so that round-off never
+    // drops a contact that closestPoints would find). Near-parallel
+    // axes (sin^2 below 1e-6) go to closestPoints
+    {
+        const Vec3 zc = s.z[i].cross(s.z[j]);
+        const double c2 = zc.squaredNorm();
+        const double lim = 0.5*(s.d[i] + s.d[j]) + range;
+        const double e = zc.dot(s.r[j] - s.r[i]);
+        if (c2 > 1e-6 && e*e > c2*lim*lim*(1 + 1e-9))
+        {
+            return;
+        }
+    }
+    const double hi = 0.5*s.l[i], hj = 0.5*s.l[j];
+    const Vec3 a0 = s.r[i] - hi*s.z[i], a1 = s.r[i] + hi*s.z[i];
+    const Vec3 b0 = s.r[j] - hj*s.z[j], b1 = s.r[j] + hj*s.z[j];
+    const SegmentClosest c = closestPoints(a0, a1, b0, b1);
+    const double gap = c.distance - 0.5*(s.d[i] + s.d[j]);
+    if (!(gap < range))
+    {
+        return;
+    }
+    SegmentContact k;
+    k.a = i;
+    k.b = j;
+    k.sa = (c.s - 0.5)*s.l[i];
+    k.sb = (c.t - 0.5)*s.l[j];
+    k.gap = gap;
+    const Vec3 pq = (b0 + c.t*(b1 - b0)) - (a0 + c.s*(a1 - a0));
+    k.normal = contactNormal(pq, c.distance, s.z[i], s.z[j], s.r[j] - s.r[i]);
+    contacts.push_back(k);
+}
+
+//- The contacts in the order of the indices (a, b)
+inline void sortContacts(std::vector<SegmentContact>& contacts)
+{
+    std::sort
+    (
+        contacts.begin(), contacts.end(),
+        [](const SegmentContact& x, const SegmentContact& y)
+        {
+            return x.a < y.a || (x.a == y.a && x.b < y.b);
+        }
+    );
+}
+
+//- Two capsules within the range have centres at most
+//  (l_a + l_b)/2 + (d_a + d_b)/2 + range <= max(l + d) + range apart
+inline double reachOf(const SegmentSet& s)
+{
+    double reach = 0;
+    for (int i = 0; i < s.n; ++i)
+    {
+        reach = std::max(reach, s.l[i] + s.d[i]);
+    }
+    return reach;
+}
+
+} // End anonymous namespace
+
+
 void findContacts
 (
     const SegmentSet& s,
@@ -151,65 +253,130 @@ void findContacts
     {
         throw std::invalid_argument("contact range must be non-negative");
     }
-
-    // Two capsules within the range have centres at most
-    // (l_a + l_b)/2 + (d_a + d_b)/2 + range <= max(l + d) + range apart
-    double reach = 0;
-    for (int i = 0; i < s.n; ++i)
-    {
-        reach = std::max(reach, s.l[i] + s.d[i]);
-    }
-    grid.build(s.n, s.r, reach + range);
-
+    grid.build(s.n, s.r, reachOf(s) + range);
     grid.forEachPair([&](int i, int j)
     {
-        // a: the segment first by global id (fibre, index), so that the
-        // geometry is computed in one order whatever the memory order (bit
-        // for bit the same contact on every processor and after a sort)
-        if
-        (
-            s.fibre[j] < s.fibre[i]
-         || (s.fibre[j] == s.fibre[i] && s.index[j] < s.index[i])
-        )
-        {
-            std::swap(i, j);
-        }
-        if
-        (
-            s.fibre[i] == s.fibre[j]
-         && std::abs(s.index[i] - s.index[j]) < 2
-        )
-        {
-            return;     // neighbours at a joint
-        }
-        const double hi = 0.5*s.l[i], hj = 0.5*s.l[j];
-        const Vec3 a0 = s.r[i] - hi*s.z[i], a1 = s.r[i] + hi*s.z[i];
-        const Vec3 b0 = s.r[j] - hj*s.z[j], b1 = s.r[j] + hj*s.z[j];
-        const SegmentClosest c = closestPoints(a0, a1, b0, b1);
-        const double gap = c.distance - 0.5*(s.d[i] + s.d[j]);
-        if (!(gap < range))
-        {
-            return;
-        }
-        SegmentContact k;
-        k.a = i;
-        k.b = j;
-        k.sa = (c.s - 0.5)*s.l[i];
-        k.sb = (c.t - 0.5)*s.l[j];
-        k.gap = gap;
-        const Vec3 pq = (b0 + c.t*(b1 - b0)) - (a0 + c.s*(a1 - a0));
-        k.normal = contactNormal(pq, c.distance, s.z[i], s.z[j], s.r[j] - s.r[i]);
-        contacts.push_back(k);
+        testPair(s, range, i, j, contacts);
     });
+    sortContacts(contacts);
+}
 
-    std::sort
+
+bool ContactSearch::valid(const SegmentSet& s, const double range) const
+{
+    if
     (
-        contacts.begin(), contacts.end(),
-        [](const SegmentContact& x, const SegmentContact& y)
+        range != range_ || static_cast<std::size_t>(s.n) != r0_.size()
+     || !std::equal(fibre0_.begin(), fibre0_.end(), s.fibre)
+     || !std::equal(index0_.begin(), index0_.end(), s.index)
+    )
+    {
+        return false;
+    }
+    // A point r + s z of an axis (|s| <= l/2) has moved by at most
+    // |r - r_0| + (l/2)|z - z_0|: two capsules' gap by at most twice that
+    const double half = 0.5*skin_;
+    for (int i = 0; i < s.n; ++i)
+    {
+        if
+        (
+            (s.r[i] - r0_[i]).norm() + 0.5*s.l[i]*(s.z[i] - z0_[i]).norm()
+          > half
+        )
         {
-            return x.a < y.a || (x.a == y.a && x.b < y.b);
+            return false;
         }
-    );
+    }
+    return true;
+}
+
+
+void ContactSearch::find
+(
+    const SegmentSet& s,
+    const double range,
+    std::vector<SegmentContact>& contacts
+)
+{
+    ++calls_;
+    contacts.clear();
+    if (s.n == 0)
+    {
+        return;
+    }
+    if (!(range >= 0) || !std::isfinite(range))
+    {
+        throw std::invalid_argument("contact range must be non-negative");
+    }
+    const std::size_t n = static_cast<std::size_t>(s.n);
+    const bool build = !valid(s, range);
+    if (build)
+    {
+        // The grid's candidates (the cutoff bounds the centres' distance
+        // of a pair within range + skin), in the cells' order
+        double dMax = 0;
+        for (int i = 0; i < s.n; ++i)
+        {
+            dMax = std::max(dMax, s.d[i]);
+        }
+        skin_ = skinFraction_*dMax;
+        grid_.build(s.n, s.r, reachOf(s) + range + skin_);
+        order_ = grid_.sorted();
+        r0_.assign(s.r, s.r + n);
+        z0_.assign(s.z, s.z + n);
+        fibre0_.assign(s.fibre, s.fibre + n);
+        index0_.assign(s.index, s.index + n);
+        fibreS_.resize(n); indexS_.resize(n); lS_.resize(n); dS_.resize(n);
+        for (std::size_t p = 0; p < n; ++p)
+        {
+            const int k = order_[p];
+            fibreS_[p] = s.fibre[k];
+            indexS_[p] = s.index[k];
+            lS_[p] = s.l[k];
+            dS_[p] = s.d[k];
+        }
+        range_ = range;
+        ++builds_;
+    }
+
+    // The segments in the cells' order (neighbours in space near in memory)
+    rS_.resize(n);
+    zS_.resize(n);
+    for (std::size_t p = 0; p < n; ++p)
+    {
+        rS_[p] = s.r[order_[p]];
+        zS_[p] = s.z[order_[p]];
+    }
+    SegmentSet o;
+    o.n = s.n;
+    o.r = rS_.data(); o.z = zS_.data(); o.l = lS_.data(); o.d = dS_.data();
+    o.fibre = fibreS_.data(); o.index = indexS_.data();
+
+    if (build)
+    {
+        // The list: the pairs within range + skin now, which no pair
+        // within the range later misses while the list is valid
+        buildContacts_.clear();
+        grid_.forEachPosition([&](int p, int q)
+        {
+            testPair(o, range + skin_, p, q, buildContacts_);
+        });
+        pairs_.clear();
+        for (const SegmentContact& c : buildContacts_)
+        {
+            pairs_.emplace_back(c.a, c.b);
+        }
+    }
+    for (const std::pair<int, int>& p : pairs_)
+    {
+        testPair(o, range, p.first, p.second, contacts);
+    }
+    for (SegmentContact& c : contacts)
+    {
+        c.a = order_[c.a];
+        c.b = order_[c.b];
+    }
+    sortContacts(contacts);
 }
 
 } // End namespace foamfiber

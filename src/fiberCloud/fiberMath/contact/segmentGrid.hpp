@@ -62,6 +62,14 @@ public:
     template<class F>
     void forEachPair(F&& f) const;
 
+    //- The same pairs as positions p < q... in the order of the cells
+    //  (sorted()[p] is the centre at position p)
+    template<class F>
+    void forEachPosition(F&& f) const;
+
+    //- The centres' indices in the order of the cells
+    const std::vector<int>& sorted() const { return sorted_; }
+
     //- Side of the cells [m]
     double cellSize() const { return h_; }
 
@@ -81,6 +89,10 @@ private:
     //  of each cell in sorted_ (nCells + 1)
     std::vector<int> cellOf_;
     std::vector<int> sorted_;
+
+    //- The centres in the order of sorted_ (contiguous reads in the pair
+    //  loops)
+    std::vector<Vec3> xs_;
     std::vector<int> cellStart_;
 };
 
@@ -147,10 +159,78 @@ void findContacts
 );
 
 
+//- The contacts of s (as findContacts) from a Verlet list (12.2): the pairs
+//  whose capsule gap is below range + skin when the list is built are kept
+//  and only they are tested, until a point of a segment's axis has moved
+//  by half the skin since (|r - r_0| + (l/2)|z - z_0| > skin/2 for some
+//  segment: a gap then has changed by less than the skin) or the segments
+//  are not the same ones in the same order (fibres sorted, removed,
+//  migrated, other referred segments), when it is built again. The
+//  contacts found are those of findContacts, in the same order, to the
+//  last bit: only the work differs. The tests read the segments copied
+//  into the grid's order of cells, so that neighbours in space are near
+//  in memory
+class ContactSearch
+{
+public:
+
+    //- skinFraction: the skin as a fraction of the largest diameter
+    explicit ContactSearch(double skinFraction = 1)
+    :
+        skinFraction_(skinFraction), skin_(0), range_(-1), builds_(0),
+        calls_(0)
+    {}
+
+    void find
+    (
+        const SegmentSet& s,
+        double range,
+        std::vector<SegmentContact>& contacts
+    );
+
+    //- Lists built and searches done since construction
+    long builds() const { return builds_; }
+    long calls() const { return calls_; }
+
+    //- Candidate pairs in the list
+    std::size_t nCandidates() const { return pairs_.size(); }
+
+private:
+
+    bool valid(const SegmentSet& s, double range) const;
+
+    double skinFraction_;
+    double skin_;
+    double range_;
+    long builds_;
+    long calls_;
+    SegmentGrid grid_;
+
+    //- The candidates as positions in the grid's order (cells), and the
+    //  segment at each position: the tests read the segments' data copied
+    //  into that order (neighbours in space near in memory)
+    std::vector<std::pair<int, int>> pairs_;
+    std::vector<int> order_;
+
+    //- At the build: centres and axes (by segment), ids (by segment and in
+    //  order), the pairs then within range + skin
+    std::vector<Vec3> r0_, z0_;
+    std::vector<SegmentContact> buildContacts_;
+    std::vector<long> fibre0_;
+    std::vector<int> index0_;
+    std::vector<long> fibreS_;
+    std::vector<int> indexS_;
+    std::vector<double> lS_, dS_;
+
+    //- Each search: centres and axes in order
+    std::vector<Vec3> rS_, zS_;
+};
+
+
 // * * * * * * * * * * * * * * * Template code * * * * * * * * * * * * * * * //
 
 template<class F>
-void SegmentGrid::forEachPair(F&& f) const
+void SegmentGrid::forEachPosition(F&& f) const
 {
     // The cell itself and its 13 forward neighbours: offsets (dx, dy, dz)
     // with dz > 0, or dz = 0 and dy > 0, or dz = dy = 0 and dx > 0
@@ -176,13 +256,12 @@ void SegmentGrid::forEachPair(F&& f) const
                 }
                 for (int p = b0; p < b1; ++p)
                 {
-                    const int i = sorted_[p];
+                    const Vec3& xp = xs_[p];
                     for (int q = p + 1; q < b1; ++q)
                     {
-                        const int j = sorted_[q];
-                        if ((x_[i] - x_[j]).squaredNorm() <= cutoff2_)
+                        if ((xp - xs_[q]).squaredNorm() <= cutoff2_)
                         {
-                            f(i, j);
+                            f(p, q);
                         }
                     }
                 }
@@ -201,13 +280,12 @@ void SegmentGrid::forEachPair(F&& f) const
                     const int e0 = cellStart_[d], e1 = cellStart_[d + 1];
                     for (int p = b0; p < b1; ++p)
                     {
-                        const int i = sorted_[p];
+                        const Vec3& xp = xs_[p];
                         for (int q = e0; q < e1; ++q)
                         {
-                            const int j = sorted_[q];
-                            if ((x_[i] - x_[j]).squaredNorm() <= cutoff2_)
+                            if ((xp - xs_[q]).squaredNorm() <= cutoff2_)
                             {
-                                f(i, j);
+                                f(p, q);
                             }
                         }
                     }
@@ -215,6 +293,16 @@ void SegmentGrid::forEachPair(F&& f) const
             }
         }
     }
+}
+
+
+template<class F>
+void SegmentGrid::forEachPair(F&& f) const
+{
+    forEachPosition([&](const int p, const int q)
+    {
+        f(sorted_[p], sorted_[q]);
+    });
 }
 
 } // End namespace foamfiber

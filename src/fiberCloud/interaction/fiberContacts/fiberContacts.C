@@ -14,6 +14,7 @@ License
 #include "PstreamReduceOps.H"
 
 #include <algorithm>
+#include <chrono>
 #include <map>
 #include <stdexcept>
 
@@ -70,7 +71,8 @@ foamfiber::ContactParameters readLaw(const Foam::dictionary& dict)
 Foam::fiberContacts::fiberContacts(const dictionary& cloudDict)
 :
     type_(contactType::none),
-    nLocal_(0)
+    nLocal_(0),
+    seconds_(0)
 {
     resetStep();
     check(cloudDict);
@@ -174,7 +176,14 @@ void Foam::fiberContacts::search(const scalar range)
     s.n = static_cast<int>(r_.size());
     s.r = r_.data(); s.z = z_.data(); s.l = l_.data(); s.d = d_.data();
     s.fibre = fibre_.data(); s.index = index_.data();
-    foamfiber::findContacts(s, range, grid_, contacts_);
+    if (active())
+    {
+        verlet_.find(s, range, contacts_);      // the step: a Verlet list
+    }
+    else
+    {
+        foamfiber::findContacts(s, range, grid_, contacts_);
+    }
     if (label(r_.size()) > nLocal_)
     {
         // Two referred segments: their owners compute the pair
@@ -471,6 +480,7 @@ void Foam::fiberContacts::compute(const PtrList<fiberSet>& sets, const scalar dt
     {
         return;
     }
+    const auto t0 = std::chrono::steady_clock::now();
     gather(sets);
     refer(law_.range);
     search(law_.range);
@@ -499,6 +509,10 @@ void Foam::fiberContacts::compute(const PtrList<fiberSet>& sets, const scalar dt
     step_.nContacts = max(step_.nContacts, last_.nContacts);
     step_.nSliding = max(step_.nSliding, last_.nSliding);
     step_.minGap = min(step_.minGap, last_.minGap);
+    seconds_ += std::chrono::duration<double>
+    (
+        std::chrono::steady_clock::now() - t0
+    ).count();
 }
 
 
@@ -506,6 +520,7 @@ void Foam::fiberContacts::resetStep()
 {
     step_ = foamfiber::ContactStatistics();
     step_.minGap = GREAT;
+    seconds_ = 0;
 }
 
 

@@ -125,6 +125,7 @@ private:
 
         // Search and law
         foamfiber::SegmentGrid grid_;
+        foamfiber::ContactSearch verlet_;
         std::vector<foamfiber::SegmentContact> contacts_;
         foamfiber::ContactHistory history_, historyNew_;
         foamfiber::ContactOrder order_;
@@ -140,6 +141,9 @@ private:
         //- Over the sub-steps since resetStep: the most contacts and sliding
         //  contacts of a sub-step and the smallest gap
         foamfiber::ContactStatistics step_;
+
+        //- Wall-clock seconds of compute since resetStep
+        double seconds_;
 
 
 public:
@@ -200,6 +204,10 @@ public:
         //- Over the sub-steps since resetStep: the most contacts and
         //  sliding contacts of one sub-step, the smallest gap (+inf: none)
         const foamfiber::ContactStatistics& stepTotals() const { return step_; }
+
+        //- Wall-clock seconds spent in compute since resetStep (this
+        //  processor: gather, exchange, search, law)
+        double seconds() const { return seconds_; }
 
         //- The friction history (global keys, elongations)
         const foamfiber::ContactHistory& history() const { return history_; }

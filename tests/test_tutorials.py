@@ -117,3 +117,19 @@ def test_duct_contraction_smoke(tmp_path: Path, foam_env: dict[str, str]) -> Non
     assert pictures
     for p in pictures:
         _png_ok(p)
+
+
+def test_flocs_smoke(tmp_path: Path, foam_env: dict[str, str]) -> None:
+    """tutorials/flocs: one case of 30 fibres for two flow steps (and the study's plot
+    of that one run); the log has the contact lines the plots read."""
+    case = copy_tutorial("flocs", tmp_path, restore_zero=False)
+    _allrun(case, foam_env, "-fibres", "30", "-endTime", "0.002")
+    run = case / "runs" / "N16-mu0.3"
+    assert written_times(run) == ["0.002"]
+    state = read_state(run, "0.002")
+    assert sum(s.n_fibers for s in state.values()) == 30
+    log = (run / "log.fiberIcoFoam").read_text()
+    assert "Contacts: frictional" in log and "fiberCloud: contacts" in log
+    _png_ok(run / "flocs.png")
+    for p in sorted((run / "images").glob("*.png")):
+        _png_ok(p)

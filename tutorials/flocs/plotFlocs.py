@@ -51,6 +51,7 @@ def series(case: Path) -> dict[str, np.ndarray]:
 
 
 def plot_case(case: Path) -> None:
+    """Write CASE/flocs.png (contacts per fibre and the index against time), print a table."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -72,6 +73,7 @@ def plot_case(case: Path) -> None:
 
 
 def plot_study(runs: Path) -> None:
+    """Write RUNS/flocs-study.png: the index against time, N and mu; print a table."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -113,6 +115,7 @@ def plot_study(runs: Path) -> None:
 
 
 def main() -> None:
+    """Command line: a case, or --study and the runs folder."""
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("path", type=Path)
     ap.add_argument("--study", action="store_true")

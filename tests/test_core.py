@@ -493,6 +493,9 @@ def test_scene_version3_unknown_term(tmp_path: Path, foam_env: dict[str, str]) -
                           text=True)
     assert proc.returncode == 1
     assert "unknown force term 'lift'" in proc.stderr
-    assert "viscousDrag, dynamicDrag, strainTorque, gravity, externalForce or externalTorque" in (
+    assert (
+        "viscousDrag, correlationDrag, dynamicDrag, strainTorque, gravity, externalForce or "
+        "externalTorque"
+    ) in (
         proc.stderr
     )

@@ -667,6 +667,16 @@ struct LaneSegment
     {}
 
     static FOAMFIBER_INLINE D all(const double x) { return Lanes<D>::all(x); }
+    template<class F>
+    static FOAMFIBER_INLINE D eachLane(const D& x, F f)
+    {
+        D r = x;
+        for (int l = 0; l < Lanes<D>::value; ++l)
+        {
+            setLane(r, l, f(lane(x, l)));
+        }
+        return r;
+    }
     static FOAMFIBER_INLINE V zero() { return zero3<D>(); }
     FOAMFIBER_INLINE V E(const V& a) const { return mulE(flow, idx, a); }
     FOAMFIBER_INLINE V input(const Vec3* a) const { return gather<D>(a, fidx); }

@@ -76,6 +76,8 @@ struct Segment
     {}
 
     static double all(const double x) { return x; }
+    template<class F>
+    static double eachLane(const double x, F f) { return f(x); }
     static V zero() { return small::zero3(); }
     V E(const V& a) const { return small::mul(flow.E, a); }
     V input(const Vec3* a) const { return small::load(a[i]); }
@@ -154,6 +156,24 @@ FiberStepper::FiberStepper(const ModelOptions& opts)
     if (t.gravity && !t.g.allFinite())
     {
         throw std::invalid_argument("gravity vector must be finite");
+    }
+    // correlationDrag raises viscousDrag's coefficients (docs/model.md 14);
+    // it holds the cylinder's form drag, which dynamicDrag would add again
+    if (t.correlationDrag && (!t.viscousDrag || t.dynamicDrag))
+    {
+        throw std::invalid_argument
+        (
+            "correlationDrag needs viscousDrag and excludes dynamicDrag (it"
+            " raises the viscous drag to the finite-Re cylinder drag, form"
+            " drag included; docs/model.md section 14)"
+        );
+    }
+    if (t.correlationDrag && !(opts_.fluid.eta() > 0))
+    {
+        throw std::invalid_argument
+        (
+            "correlationDrag needs a positive viscosity nu (Re = |u - v| d/nu)"
+        );
     }
     if (t.rotationalInertia == RotationalInertia::none)
     {

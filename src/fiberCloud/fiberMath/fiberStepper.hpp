@@ -76,6 +76,7 @@ SourceFiles
 
 #include "fiberTypes.hpp"
 #include "resistanceFunctions.hpp"
+#include "cylinderDrag.hpp"
 #include "blockTridiagonal.hpp"
 #include "smallTensors.hpp"
 #include "elasticJoints.hpp"

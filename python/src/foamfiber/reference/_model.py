@@ -64,6 +64,7 @@ from ._elastic import (
     orthonormalised,
     parallel_transport_frames,
 )
+from ._finite_re import finite_re_factors
 from ._resistance import check_cox_validity, segment_resistance
 from ._vocabulary import CASE_OPTIONS, FORCE_TERMS, case_keyword
 
@@ -197,6 +198,11 @@ class Options:
     viscous_drag : bool
         Stokes drag and torque of the equivalent spheroid (``viscousDrag``,
         2.9-2.12). Default True.
+    correlation_drag : bool
+        Finite-Reynolds drag (``correlationDrag``, docs/model.md section 14): the
+        viscous drag raised to the drag of a long cylinder at the segment Reynolds
+        numbers (Kaplun, White; ``C_t = 4 Re_t^(-1/2)``). Needs ``viscous_drag``,
+        excludes ``dynamic_drag``. Default False.
     dynamic_drag : bool
         Cross-flow (form) drag and torque (``dynamicDrag``, 2.3.2). Default False.
     c_d : float
@@ -253,6 +259,7 @@ class Options:
     """
 
     viscous_drag: bool = True
+    correlation_drag: bool = False
     dynamic_drag: bool = False
     c_d: float = 1.0
     strain_torque: bool = True
@@ -277,6 +284,11 @@ class Options:
                 raise ValueError(
                     f"{name} = {getattr(self, name)!r}; expected one of {get_args(kind)}"
                 )
+        if self.correlation_drag and (not self.viscous_drag or self.dynamic_drag):
+            raise ValueError(
+                "correlation_drag needs viscous_drag=True and excludes dynamic_drag "
+                "(docs/model.md section 14)"
+            )
         if self.rotational_inertia == "none" and not self.viscous_drag:
             raise ValueError('rotational_inertia="none" needs viscous_drag=True')
         if self.gravity is not None:
@@ -1101,10 +1113,34 @@ def _step_single(
         rf = segment_resistance(l, d)
         ka = 3.0 * math.pi * fluid.eta * l
         kc = math.pi * fluid.eta * l**3
-        a_res = (ka * rf.YA)[..., None, None] * _EYE + (ka * (rf.XA - rf.YA))[..., None, None] * zz
-        c_res = (kc * rf.YC)[..., None, None] * _EYE + (kc * (rf.XC - rf.YC))[..., None, None] * zz
-        if ez_cross is not None:
-            torque_e = (kc * rf.YH)[..., None] * ez_cross
+        if options.correlation_drag:
+            # finite-Re drag (section 14): A = c_n I + (c_t - c_n) zz, C_perp and
+            # T^E times f_n = c_n / (3 pi eta l Y^A)
+            c_n, c_t, f_n = finite_re_factors(
+                u - v0,
+                z,
+                d=d,
+                l=l,
+                nu=fluid.nu,
+                eta=fluid.eta,
+                stokes_normal=ka * rf.YA,
+                stokes_tangential=ka * rf.YA + ka * (rf.XA - rf.YA),
+            )
+            c_perp = f_n * (kc * rf.YC)
+            c_par = kc * rf.YC + kc * (rf.XC - rf.YC)
+            a_res = c_n[..., None, None] * _EYE + (c_t - c_n)[..., None, None] * zz
+            c_res = c_perp[..., None, None] * _EYE + (c_par - c_perp)[..., None, None] * zz
+            if ez_cross is not None:
+                torque_e = (f_n * (kc * rf.YH))[..., None] * ez_cross
+        else:
+            a_res = (ka * rf.YA)[..., None, None] * _EYE + (ka * (rf.XA - rf.YA))[
+                ..., None, None
+            ] * zz
+            c_res = (kc * rf.YC)[..., None, None] * _EYE + (kc * (rf.XC - rf.YC))[
+                ..., None, None
+            ] * zz
+            if ez_cross is not None:
+                torque_e = (kc * rf.YH)[..., None] * ez_cross
     if options.dynamic_drag:
         assert zz is not None
         p_perp = _EYE - zz

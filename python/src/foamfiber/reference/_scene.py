@@ -213,9 +213,9 @@ def write_scene(
     comment : str, optional
         Text written as ``#`` comment lines at the top.
     version : int, optional
-        3: the force terms by name (see the module docstring). Default: 2 when
-        the options use section 9 of docs/model.md or the fibres carry frames,
-        else 1 (the positional ``terms`` line).
+        3: the force terms by name (see the module docstring). Default: 3 with
+        ``correlation_drag``, 2 when the options use section 9 of docs/model.md or
+        the fibres carry frames, else 1 (the positional ``terms`` line).
 
     Raises
     ------
@@ -231,6 +231,8 @@ def write_scene(
 
     """
     o, fl, fib = scene.options, scene.flow, scene.fibers
+    if version is None and o.correlation_drag:
+        version = 3  # a term the positional versions cannot name
     if version is None:
         version = 2 if (o.coupled or o.external_torque is not None or fib.y is not None) else 1
     elif version != 3:

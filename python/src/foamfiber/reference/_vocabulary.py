@@ -96,6 +96,7 @@ class CaseKeyword:
 #: The words of ``forces`` (fiberSet.C ``forceNames``), in the C++ order.
 FORCE_TERMS: tuple[str, ...] = (
     "viscousDrag",
+    "correlationDrag",
     "dynamicDrag",
     "strainTorque",
     "gravity",
@@ -112,6 +113,12 @@ CASE_OPTIONS: tuple[CaseKeyword, ...] = (
     CaseKeyword(
         "viscous_drag", "viscousDrag", "term", True,
         meaning="Stokes drag and torque of the equivalent spheroid (2.9-2.12)",
+    ),
+    CaseKeyword(
+        "correlation_drag", "correlationDrag", "term", False,
+        meaning="finite-Reynolds drag: viscousDrag raised to the cylinder drag at the "
+        "segment Reynolds numbers (docs/model.md section 14); needs viscousDrag, "
+        "excludes dynamicDrag",
     ),
     CaseKeyword(
         "dynamic_drag", "dynamicDrag", "term", False,

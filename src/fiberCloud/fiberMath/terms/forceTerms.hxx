@@ -34,9 +34,11 @@ Description
 #define foamfiber_forceTermList_hxx
 
 //- X(dictionaryName, Type, selectedByDefault), in summation order.
-//  viscousDrag must stay first: it sets the coefficients (terms/viscousDrag.hxx)
+//  viscousDrag must stay first: it sets the coefficients (terms/viscousDrag.hxx);
+//  correlationDrag second: it raises viscousDrag's to the finite-Re drag
 #define FOAMFIBER_FORCE_TERMS(X)                                              \
     X(viscousDrag, ViscousDrag, true)                                         \
+    X(correlationDrag, CorrelationDrag, false)                                \
     X(dynamicDrag, DynamicDrag, false)                                        \
     X(strainTorque, StrainTorque, true)                                       \
     X(gravity, Gravity, false)                                                \
@@ -55,6 +57,7 @@ Description
 
 #include "termBase.hxx"
 #include "viscousDrag.hxx"
+#include "correlationDrag.hxx"
 #include "dynamicDrag.hxx"
 #include "strainTorque.hxx"
 #include "gravity.hxx"

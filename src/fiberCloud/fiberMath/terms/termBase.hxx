@@ -45,6 +45,8 @@ Description
         input(a)     this segment's value of the per-segment array a[N]
         constant(x)  the Vec3 x on every lane
         all(x)       the double x on every lane (static)
+        eachLane(x, f)  f(x_l) on every lane l, f a scalar function of a
+                     double (static; for a term's scalar correlation)
 
     Not a header of its own: included (through forceTerms.hxx) in the
     namespace of each kernel copy, no include guard.

@@ -277,6 +277,22 @@ int checkCase(const argList& args, const bool writeInitial)
             Info<< "Wrote the initial state to " << timeDir << endl;
         }
 
+        // The regime check at start (docs/model.md section 16): without a
+        // flow only the response times and the flow step over them; the
+        // Reynolds and Stokes numbers come with the flow (the solver's log)
+        for (const fiberSet& s : cloud.sets())
+        {
+            const scalar tau = s.minResponseTime();
+            if (tau > 0)
+            {
+                Info<< "Regime at start of set " << s.name()
+                    << ": shortest segment response time " << tau
+                    << " s, flow step/tau " << runTime.deltaTValue()/tau
+                    << "; Re_s and the Stokes number need the flow (the"
+                    << " solver logs them: 'regime of set')" << endl;
+            }
+        }
+
         Info<< prefix << "ok: " << cloud.nFibers() << " fibres in "
             << cloud.nSets() << " sets (mesh checked)" << endl;
         return 0;

@@ -55,6 +55,13 @@ class SetInfo:
     patch_counts : dict of str to dict of str to int, or None
         With ``patchInteraction``, at the last written time: per patch, the
         fibres that escaped, were removed, stuck or rebounded there.
+    regime : str
+        The last regime line of the set in the solver's log ``log.<application>``
+        (largest segment Reynolds number, Stokes number, dt/tau, bending ratio;
+        docs/model.md section 16), ``""`` without a log.
+    regime_warning : str
+        The solver's warning that the set's drag model was used outside its range
+        (it names the term needed), ``""`` without one.
 
     """
 
@@ -72,6 +79,8 @@ class SetInfo:
     patch_counts: dict[str, dict[str, int]] | None = None
     injection: str = ""
     n_injected: int | None = None
+    regime: str = ""
+    regime_warning: str = ""
 
 
 @dataclass(frozen=True)
@@ -157,6 +166,10 @@ class CaseInfo:
                 )
                 if s.patch_counts:
                     lines.append(f"  {'':<12} at the patches: {_patch_text(s.patch_counts)}")
+                if s.regime:
+                    lines.append(f"  {'':<12} regime (log): {s.regime}")
+                if s.regime_warning:
+                    lines.append(f"  {'':<12} warning: {s.regime_warning}")
         times = self.written_times
         shown = " ".join(times) if len(times) <= 12 else " ".join([*times[:5], "...", *times[-5:]])
         lines.append(f"written      {len(times)} times with fibres: {shown or '-'}")
@@ -239,6 +252,40 @@ def _initial_count(entries: Mapping[str, Any], case: Path) -> int | None:
         return None
 
 
+_REGIME = re.compile(r"^\S+: regime of set (\S+): (.*)$")
+_REGIME_WARNING = re.compile(r"Fibre set (\S+): (segment Reynolds number .*)$")
+
+
+def _log_regimes(log: Path) -> tuple[dict[str, str], dict[str, str]]:
+    """Return per set the last regime line and the regime warning of a solver log.
+
+    Parameters
+    ----------
+    log : Path
+        ``log.<application>`` of the case (absent: nothing).
+
+    Returns
+    -------
+    regimes, warnings : dict of str to str
+        Set name to the text after ``regime of set <name>:``; set name to the
+        warning's text (``segment Reynolds number ...``).
+
+    """
+    regimes: dict[str, str] = {}
+    warnings: dict[str, str] = {}
+    if not log.is_file():
+        return regimes, warnings
+    for line in log.read_text(errors="replace").splitlines():
+        m = _REGIME.match(line.strip())
+        if m:
+            regimes[m.group(1)] = m.group(2)
+            continue
+        w = _REGIME_WARNING.search(line.strip())
+        if w:
+            warnings[w.group(1)] = w.group(2)
+    return regimes, warnings
+
+
 def case_info(case: str | os.PathLike[str], *, cloud: str = "fiberCloud") -> CaseInfo:
     """Summarise a case: fibre sets, counts, written times, flow type.
 
@@ -271,6 +318,7 @@ def case_info(case: str | os.PathLike[str], *, cloud: str = "fiberCloud") -> Cas
     last = read_state(root, times[-1], cloud) if times else {}
     props_path = root / CLOUD_PROPERTIES
     props = read_dictionary(props_path) if props_path.is_file() else None
+    regimes, warnings = _log_regimes(root / f"log.{control.get('application', '')}")
     sets: list[SetInfo] = []
     flow: dict[str, Any] = {}
     flow_type = None
@@ -307,6 +355,8 @@ def case_info(case: str | os.PathLike[str], *, cloud: str = "fiberCloud") -> Cas
                     forces=tuple(str(f) for f in forces),
                     elastic=_elastic_text(entries) if "elasticJoints" in forces else "",
                     start_end=str(entries.get("startEnd", "free")),
+                    regime=regimes.get(name, ""),
+                    regime_warning=warnings.get(name, ""),
                 )
             )
     return CaseInfo(

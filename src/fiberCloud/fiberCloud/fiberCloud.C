@@ -615,6 +615,7 @@ void Foam::fiberCloud::evolve()
     if (writeLog_)
     {
         logStep(seconds, nSub, dt, diag, maxRe, bytesBefore, pc);
+        checkRegime(dt, mesh_.time().writeTime());
     }
 
     if (patchInteraction_->selected())

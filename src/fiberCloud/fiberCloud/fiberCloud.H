@@ -335,6 +335,9 @@ private:
         //- Whether some set injects (inject() and the per-set log line)
         bool anyInjection_;
 
+        //- Per set: the regime warning was given (checkRegime)
+        mutable std::vector<bool> regimeWarned_;
+
         //- Fibres injected in the last evolve(), per set (global)
         labelList nInjectedStep_;
 
@@ -582,6 +585,20 @@ private:
             const double bytesBefore,
             const List<List<fiberPatchInteraction::counts>>& pc
         ) const;
+
+        //- The regime of a set (docs/model.md section 16): largest Re_s,
+        //  Stokes number tau_max |E|_max, dt/tau_min, bending ratio (-1:
+        //  not defined); collective in parallel
+        struct regime
+        {
+            scalar maxRe, tauMax, strain, stokes, dtOverTau, bending;
+        };
+        regime setRegime(const fiberSet& s, const scalar dt) const;
+
+        //- Log the regime of every set with viscousDrag (report) and warn,
+        //  once per set, where its drag model is used outside its range
+        //  (fiberCloudRegime.C; collective in parallel)
+        void checkRegime(const scalar dt, const bool report) const;
 
         //- Put the fibres of every set in the order of the cell of their
         //  middle segment (stable), or (byId) of their fibre ids

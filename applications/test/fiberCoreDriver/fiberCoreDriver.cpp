@@ -114,6 +114,7 @@ SourceFiles
 
 #include "fiberStepper.hpp"
 #include "linearFlow.hpp"
+#include "turbulentDispersion.hpp"
 
 #include <cerrno>
 #include <cmath>
@@ -1315,6 +1316,42 @@ int main(int argc, char* argv[])
             FOAMFIBER_FORCE_TERM_COEFFS(FOAMFIBER_TERM_COEFF)
 #undef FOAMFIBER_TERM_COEFF
             std::cout << std::endl;
+            return 0;
+        }
+        if (argc == 10 && std::string(argv[1]) == "--dispersion")
+        {
+            // --dispersion seed firstId nFibres k epsilon CT dt nSteps: the
+            // displacement x = sum u'_step dt of fibres following the eddies
+            // of turbulentDispersion.hpp (tests/test_dispersion_core.py),
+            // one line per fibre: x y z and the number of eddies drawn
+            const std::uint64_t seed = std::strtoull(argv[2], nullptr, 10);
+            const std::uint64_t id0 = std::strtoull(argv[3], nullptr, 10);
+            const long nF = std::atol(argv[4]);
+            const double k = std::atof(argv[5]);
+            const double eps = std::atof(argv[6]);
+            const double CT = std::atof(argv[7]);
+            const double dt = std::atof(argv[8]);
+            const long nSteps = std::atol(argv[9]);
+            std::cout.precision(17);
+            for (long f = 0; f < nF; ++f)
+            {
+                foamfiber::dispersion::EddyState e;
+                double x[3] = {0, 0, 0};
+                for (long n = 0; n < nSteps; ++n)
+                {
+                    double um[3];
+                    foamfiber::dispersion::advance
+                    (
+                        seed, id0 + std::uint64_t(f), k, eps, CT, dt, e, um
+                    );
+                    for (int c = 0; c < 3; ++c)
+                    {
+                        x[c] += um[c]*dt;
+                    }
+                }
+                std::cout << x[0] << ' ' << x[1] << ' ' << x[2] << ' ' << e.n
+                    << '\n';
+            }
             return 0;
         }
         if (argc >= 2 && std::string(argv[1]) == "--bench")

@@ -23,8 +23,8 @@ References, by test:
   at segment Reynolds numbers 2-30, scalar step and SIMD block step, within 1e-9,
   block = step bit for bit;
 - bad input: correlationDrag without viscousDrag, or with dynamicDrag, is
-  refused naming the term (core driver; the cloud reads through the same
-  FiberStepper check).
+  refused naming the term (core driver), and in a case by checkFiberCloud and
+  the solver alike (the same FiberStepper check), naming the set and forces.
 """
 
 from __future__ import annotations
@@ -251,3 +251,30 @@ def test_refused_combinations(
     assert message in proc.stderr
     with pytest.raises(ValueError, match="correlation_drag needs viscous_drag"):
         Options(correlation_drag=True, viscous_drag=False)
+
+
+def test_case_refuses_correlation_with_dynamic_drag(
+    tmp_path: Path, foam_env: dict[str, str]
+) -> None:
+    """In a case (the cavity with correlationDrag added to its dynamicDrag): the
+    checker and the solver fail cleanly, naming the set, the term and forces."""
+    from cloudcase import coarsen_cavity, copy_tutorial, expect_clean_failure, run
+
+    case = copy_tutorial("cavity", tmp_path)
+    coarsen_cavity(case, 10)
+    props = case / "constant" / "fiberCloudProperties"
+    text = props.read_text()
+    assert "(viscousDrag dynamicDrag strainTorque)" in text
+    props.write_text(
+        text.replace(
+            "(viscousDrag dynamicDrag strainTorque)",
+            "(viscousDrag correlationDrag dynamicDrag strainTorque)",
+        )
+    )
+    run(["blockMesh"], case, foam_env)
+    proc = run(["checkFiberCloud"], case, foam_env, check=False)
+    out = proc.stdout + proc.stderr
+    assert proc.returncode != 0
+    assert "correlationDrag needs viscousDrag and excludes dynamicDrag" in out
+    assert "Fibre set " in out and "given: forces" in out
+    expect_clean_failure(case, foam_env, "excludes dynamicDrag")

@@ -90,28 +90,43 @@ def test_cavity_is_silent(tmp_path: Path, foam_env: dict[str, str]) -> None:
 
 
 def test_imposed_shear_is_silent(tmp_path: Path, foam_env: dict[str, str]) -> None:
-    """imposedShear, 100 1/s, 5 steps: no warning; |E| = 100 1/s and the Stokes
+    """imposedShear's case in u = (100 y, 0, 0), 5 steps: no warning; |E| = 100 1/s and the Stokes
     number tau |E| with tau = m/(3 pi eta l X^A) of the thesis fibre."""
-    case = copy_tutorial("imposedShear", tmp_path, restore_zero=False)
-    proc = subprocess.run(
-        ["./Allrun", "-steps", "5", "100y"],
-        cwd=case,
+    case = copy_tutorial("imposedShear", tmp_path)
+    props = case / "constant" / "fiberCloudProperties"
+    for entry, value, path in (
+        ("flow/G", "(0 100 0  0 0 0  0 0 0)", props),
+        ("endTime", "0.01", case / "system" / "controlDict"),
+        ("deltaT", "0.002", case / "system" / "controlDict"),
+        ("writeInterval", "0.01", case / "system" / "controlDict"),
+    ):
+        subprocess.run(
+            ["foamDictionary", "-entry", entry, "-set", value, str(path)],
+            env=foam_env,
+            check=True,
+            capture_output=True,
+        )
+    run(["blockMesh"], case, foam_env)
+    subprocess.run(
+        [
+            str(Path(__file__).resolve().parents[1] / ".venv" / "bin" / "foamfiber"),
+            "imposed-flow",
+            str(case),
+        ],
         env=foam_env,
+        check=True,
         capture_output=True,
-        text=True,
-        check=False,
     )
-    assert proc.returncode == 0, proc.stdout[-2000:] + proc.stderr[-2000:]
-    out = (case / "runs" / "100y" / "log.fiberIcoFoam").read_text()
+    out = run(["fiberIcoFoam"], case, foam_env).stdout
     assert WARNING not in out
     rows = _regime_lines(out)
     assert set(rows) >= {"horizontal", "vertical"}
-    props = (case / "runs" / "100y" / "constant" / "fiberCloudProperties").read_text()
-    d = float(re.search(r"\bd\s+([0-9.e+-]+);", props).group(1))  # type: ignore[union-attr]
-    l = float(re.search(r"\bl\s+([0-9.e+-]+);", props).group(1))  # type: ignore[union-attr]  # noqa: E741
-    rho = float(re.search(r"\brho\s+([0-9.e+-]+);", props).group(1))  # type: ignore[union-attr]
-    rho_f = float(re.search(r"rhoFluid\s+([0-9.e+-]+);", props).group(1))  # type: ignore[union-attr]
-    tp = (case / "runs" / "100y" / "constant" / "transportProperties").read_text()
+    props_text = props.read_text()
+    d = float(re.search(r"\bd\s+([0-9.e+-]+);", props_text).group(1))  # type: ignore[union-attr]
+    l = float(re.search(r"\bl\s+([0-9.e+-]+);", props_text).group(1))  # type: ignore[union-attr]  # noqa: E741
+    rho = float(re.search(r"\brho\s+([0-9.e+-]+);", props_text).group(1))  # type: ignore[union-attr]
+    rho_f = float(re.search(r"rhoFluid\s+([0-9.e+-]+);", props_text).group(1))  # type: ignore[union-attr]
+    tp = (case / "constant" / "transportProperties").read_text()
     nu = float(re.search(r"nu\s+(?:\[[^\]]*\]\s*)?([0-9.e+-]+);", tp).group(1))  # type: ignore[union-attr]
     rf = segment_resistance(np.array([l]), np.array([d]))
     m = rho * math.pi * d**2 / 4 * l

@@ -20,7 +20,7 @@ References, by test:
   Stokes drag alone gives a speed more than 2 times larger (the test fails
   without the term);
 - C++ = numpy reference: a bent fibre of 7 segments towed through a shear flow
-  at segment Reynolds numbers 2-30, scalar step and SIMD block step, within 1e-9,
+  at segment Reynolds numbers 2.9-20, scalar step and SIMD block step, within 1e-9,
   block = step bit for bit;
 - bad input: correlationDrag without viscousDrag, or with dynamicDrag, is
   refused naming the term (core driver), and in a case by checkFiberCloud and
@@ -197,7 +197,7 @@ def _bent_fibre(n: int, offset: float):  # type: ignore[no-untyped-def]
 @pytest.mark.parametrize("simd", ["default", "sse2"])
 def test_cpp_agrees_with_numpy(simd: str, tmp_path: Path, foam_env: dict[str, str]) -> None:
     """Five bent fibres (7 segments, d 0.2 mm) towed at 0.1 m/s through shear
-    50 1/s in water with gravity (segment Re 2-30), 200 steps: the C++ scalar and
+    50 1/s in water with gravity (segment Re 2.9-20 at the end), 200 steps: the C++ scalar and
     block steps equal the numpy reference within 1e-9, block = step bit for bit."""
     pairs = [_bent_fibre(7, o) for o in (0.0, 0.2, 0.4, 0.6, 0.8)]
     r = np.stack([p[0] for p in pairs])
@@ -215,9 +215,48 @@ def test_cpp_agrees_with_numpy(simd: str, tmp_path: Path, foam_env: dict[str, st
         assert err < 1e-9, f"{name}: C++ and numpy differ by {err:.3g}"
     for name in ("r", "z", "v", "w"):
         assert np.array_equal(getattr(blk, name), getattr(one, name)), name
+    # Segment Reynolds numbers at the end, d |u - v|/nu: the correlations' range
+    u = flow.U0 + np.einsum("ab,fnb->fna", flow.G, ref.r)
+    re = 2e-4 * np.linalg.norm(u - ref.v, axis=-1) / WATER.nu
+    assert 1.0 < float(re.min()) and float(re.max()) < 50.0, (re.min(), re.max())
     # The correlation acted: the Stokes-only run ends elsewhere
     stokes, _ = run(fib, flow, 2e-4, 200, Options(gravity=opts.gravity), WATER)
     assert float(np.abs(stokes.r - ref.r).max()) > 1e-5
+
+
+@pytest.mark.parametrize("variant", ["extrapolated", "elastic clamped"])
+def test_cpp_agrees_with_numpy_other_steps(
+    variant: str, tmp_path: Path, foam_env: dict[str, str]
+) -> None:
+    """The same towed fibres with scheme extrapolated, and with elastic joints and a
+    clamped start (the coupled system): C++ = numpy within 1e-9."""
+    from foamfiber.reference import Elasticity, with_frames
+
+    pairs = [_bent_fibre(7, o) for o in (0.0, 0.4)]
+    fib = make_fibers(
+        np.stack([p[0] for p in pairs]), np.stack([p[1] for p in pairs]), d=2e-4, l=2e-3, rho=1500.0
+    )
+    flow = LinearFlow(np.array([0.1, 0.02, 0.0]), np.array([[0, 50.0, 0], [0, 0, 0], [0, 0, 5.0]]))
+    if variant == "extrapolated":
+        opts = Options(
+            correlation_drag=True, scheme="extrapolated", gravity=np.array([0.0, -9.81, 0.0])
+        )
+    else:
+        fib = with_frames(fib)
+        opts = Options(
+            correlation_drag=True, elastic=Elasticity(young_modulus=1e8), start_end="clamped"
+        )
+    scene = Scene(fibers=fib, flow=flow, dt=2e-4, n_steps=100, options=opts, fluid=WATER)
+    one, _ = _driver(scene, tmp_path, foam_env, "step")
+    ref, _ = run(fib, flow, 2e-4, 100, opts, WATER)
+    for name, a, b in (("r", one.r, ref.r), ("z", one.z, ref.z), ("v", one.v, ref.v)):
+        err = float(np.abs(a - b).max() / np.abs(b).max())
+        assert err < 1e-9, f"{name}: C++ and numpy differ by {err:.3g}"
+    plain = Options(
+        scheme=opts.scheme, gravity=opts.gravity, elastic=opts.elastic, start_end=opts.start_end
+    )
+    stokes, _ = run(fib, flow, 2e-4, 100, plain, WATER)
+    assert float(np.abs(stokes.v - ref.v).max()) > 1e-3 * float(np.abs(ref.v).max())
 
 
 @pytest.mark.parametrize(

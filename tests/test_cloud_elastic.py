@@ -179,8 +179,8 @@ BAD_INPUTS = {
     ),
     "unknown force term lists the new ones": (
         "forces (viscousDrag bending);",
-        "Valid force terms: 7(viscousDrag dynamicDrag strainTorque gravity externalForce"
-        " elasticJoints externalTorque)",
+        "Valid force terms: 8(viscousDrag correlationDrag dynamicDrag strainTorque gravity"
+        " externalForce elasticJoints externalTorque)",
     ),
 }
 

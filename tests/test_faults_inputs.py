@@ -119,7 +119,10 @@ def test_no_fluid_with_fluid_forces_is_an_error(tmp_path: Path, foam_env: dict[s
     proc = _check(case, foam_env)
     assert proc.returncode == 1, proc.stdout[-2000:]
     assert "Entry 'rhoFluid' = 0 kg/m3" in proc.stdout and "selects viscousDrag" in proc.stdout
-    assert "rhoFluid must be > 0 with viscousDrag, dynamicDrag or strainTorque" in proc.stdout
+    assert (
+        "rhoFluid must be > 0 with viscousDrag, correlationDrag, dynamicDrag or strainTorque"
+        in proc.stdout
+    )
 
 
 # --------------------------------------------------------------------------- #

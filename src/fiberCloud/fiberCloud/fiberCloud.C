@@ -138,14 +138,22 @@ void Foam::fiberCloud::startContacts()
 
 void Foam::fiberCloud::interactionPhase(const scalar dt)
 {
-    if (!contacts_.valid())
+    if (!perFibreLoads())
     {
         return;     // fibres that do not touch: nothing to do
     }
-    // The contacts at the state before the step (docs/model.md 12.3): the
-    // forces and torques on every segment of every set, added to the set's
-    // own external loads (constant per segment) as the step's loads
-    contacts_->compute(sets_, dt);
+    // The contacts at the state before the step (docs/model.md 12.3, and
+    // with the walls 11.2): the forces and torques on every segment of
+    // every set, added to the set's own external loads (constant per
+    // segment) as the step's loads
+    if (contacts_.valid())
+    {
+        contacts_->compute(sets_, dt);
+    }
+    if (wallContacts_.valid())
+    {
+        wallContacts_->compute(sets_, dt);
+    }
     for (fiberSet& s : sets_)
     {
         setWork& w = work(s);
@@ -153,15 +161,37 @@ void Foam::fiberCloud::interactionPhase(const scalar dt)
         const label nSeg = s.r().size();
         w.Fload.resize(nSeg);
         w.Tload.resize(nSeg);
-        const foamfiber::Vec3* Fc = contacts_->force(s.index());
-        const foamfiber::Vec3* Tc = contacts_->torque(s.index());
         const foamfiber::Vec3* Fs = s.externalForce();
         const foamfiber::Vec3* Ts = s.externalTorque();
-        for (label k = 0; k < nSeg; ++k)
+        if (contacts_.valid())
         {
-            const label i = k % N;
-            w.Fload[k] = Fs ? foamfiber::Vec3(Fs[i] + Fc[k]) : Fc[k];
-            w.Tload[k] = Ts ? foamfiber::Vec3(Ts[i] + Tc[k]) : Tc[k];
+            const foamfiber::Vec3* Fc = contacts_->force(s.index());
+            const foamfiber::Vec3* Tc = contacts_->torque(s.index());
+            for (label k = 0; k < nSeg; ++k)
+            {
+                const label i = k % N;
+                w.Fload[k] = Fs ? foamfiber::Vec3(Fs[i] + Fc[k]) : Fc[k];
+                w.Tload[k] = Ts ? foamfiber::Vec3(Ts[i] + Tc[k]) : Tc[k];
+            }
+        }
+        else
+        {
+            for (label k = 0; k < nSeg; ++k)
+            {
+                const label i = k % N;
+                w.Fload[k] = Fs ? Fs[i] : foamfiber::Vec3::Zero();
+                w.Tload[k] = Ts ? Ts[i] : foamfiber::Vec3::Zero();
+            }
+        }
+        if (wallContacts_.valid())
+        {
+            const foamfiber::Vec3* Fw = wallContacts_->force(s.index());
+            const foamfiber::Vec3* Tw = wallContacts_->torque(s.index());
+            for (label k = 0; k < nSeg; ++k)
+            {
+                w.Fload[k] += Fw[k];
+                w.Tload[k] += Tw[k];
+            }
         }
     }
 }
@@ -436,6 +466,7 @@ Foam::fiberCloud::fiberCloud
     }
     warnVtkCloud();
     startContacts();
+    startWallContacts();
     kinematicView_.reset
     (
         new fiberCloudKinematicView
@@ -546,6 +577,10 @@ void Foam::fiberCloud::evolve()
     if (contacts_.valid())
     {
         contacts_->resetStep();     // the log's totals over the sub-steps
+    }
+    if (wallContacts_.valid())
+    {
+        wallContacts_->resetStep();
     }
     for (label sub = 0; sub < nSub; ++sub)
     {
@@ -725,6 +760,22 @@ void Foam::fiberCloud::logStep
                 << " variance/mean " << st.index();
         }
         Info<< endl;
+    }
+    if (wallContacts_.valid())
+    {
+        // Over the flow step's sub-steps (docs/model.md 11.2)
+        const foamfiber::WallContactStatistics& ws =
+            wallContacts_->stepTotals();
+        Info<< name_ << ": wall contacts " << ws.nContacts << " (sliding "
+            << ws.nSliding << "), min gap ";
+        if (ws.nContacts)
+        {
+            Info<< ws.minGap << " m" << endl;
+        }
+        else
+        {
+            Info<< "- (no contact)" << endl;
+        }
     }
     if (anyInjection_)
     {

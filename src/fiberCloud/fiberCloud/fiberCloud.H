@@ -160,6 +160,7 @@ SourceFiles
 #include "fiberInjector.H"
 #include "fiberPatchInteraction.H"
 #include "fiberContacts.H"
+#include "fiberWallContacts.H"
 
 // * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * //
 
@@ -216,6 +217,10 @@ private:
         //- Contacts between segments (contacts { type frictional; });
         //  null unless selected (docs/model.md section 12)
         autoPtr<fiberContacts> contacts_;
+
+        //- Segment-wall contacts of the patches of model contact; null
+        //  unless one is selected (docs/model.md section 11.2)
+        autoPtr<fiberWallContacts> wallContacts_;
 
         //- Output switches
         bool writeVTK_;
@@ -382,6 +387,17 @@ private:
             //- Contacts: the model when selected (serial only so far), the
             //  sets' steps given per-fibre loads, the step limit warned
             void startContacts();
+
+            //- Wall contacts: when a patch's model is contact (serial
+            //  only), the sets' steps given per-fibre loads, the step limit
+            //  warned (fiberCloudWallContacts.C)
+            void startWallContacts();
+
+            //- Whether the step takes per-fibre loads (interactionPhase)
+            bool perFibreLoads() const
+            {
+                return contacts_.valid() || wallContacts_.valid();
+            }
 
             //- Step: every free fibre advanced by dt (collective for scheme
             //  extrapolated: its half-step centres are sampled between the

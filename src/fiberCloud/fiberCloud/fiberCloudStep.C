@@ -126,7 +126,7 @@ bool Foam::fiberCloud::stepSet
     in.Fext = s.externalForce();
     in.Text = s.externalTorque();
     in.joints = s.jointConstants();
-    if (contacts_.valid())
+    if (perFibreLoads())
     {
         // Each fibre's own loads (interactionPhase): fibre f's at f N
         in.Fext = w.Fload.data();
@@ -213,7 +213,7 @@ bool Foam::fiberCloud::stepSetBlock
     blk.skip = w.skip.data();
     // With contacts each fibre has its own loads (in.Fext, in.Text: the
     // set's w.Fload, w.Tload), else one array shared by the fibres
-    blk.forceStride = contacts_.valid() ? static_cast<int>(N) : 0;
+    blk.forceStride = perFibreLoads() ? static_cast<int>(N) : 0;
     blk.Re = s.Re().data();
     blk.jointForce = s.Xend().data();
     // The fluid force and torque of the step (output.fields), else null:

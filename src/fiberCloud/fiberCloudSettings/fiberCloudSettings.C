@@ -8,6 +8,7 @@ License
 
 #include "fiberCloudSettings.H"
 #include "fiberContacts.H"
+#include "fiberWallContacts.H"
 #include "fiberPatchInteraction.H"
 #include "carrierFlow.H"
 #include "dictionaryChecks.H"
@@ -175,6 +176,10 @@ Foam::fiberCloudSettings::fiberCloudSettings(const dictionary& dict)
 
     // Contacts between segments (docs/model.md section 12)
     fiberContacts::check(dict);
+
+    // The laws of the wall model contact, with their defaults from contacts
+    // (docs/model.md section 11.2)
+    fiberWallContacts::check(dict);
 
     if (dict.found("output"))
     {

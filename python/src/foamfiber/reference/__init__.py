@@ -38,6 +38,7 @@ from ._contact import (
     contact_forces,
     contacts_brute_force,
     segment_distance,
+    segment_triangle_closest,
 )
 from ._elastic import (
     Elasticity,
@@ -164,6 +165,7 @@ __all__ = [
     "run",
     "second_moments",
     "segment_distance",
+    "segment_triangle_closest",
     "segment_resistance",
     "step",
     "stiffness_ratio",

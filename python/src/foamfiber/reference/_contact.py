@@ -13,6 +13,7 @@ distance of their axis segments minus ``(d_a + d_b)/2``.
 
 from __future__ import annotations
 
+import itertools
 import math
 from dataclasses import dataclass
 
@@ -26,6 +27,7 @@ __all__ = [
     "contact_forces",
     "contacts_brute_force",
     "segment_distance",
+    "segment_triangle_closest",
 ]
 
 FloatArray = NDArray[np.float64]
@@ -404,3 +406,67 @@ def contact_forces(
         torques[a] -= np.cross(ra, f)
         new[key] = xi
     return forces, torques, new
+
+
+def segment_triangle_closest(
+    a0: ArrayLike, a1: ArrayLike, p0: ArrayLike, p1: ArrayLike, p2: ArrayLike
+) -> tuple[float, FloatArray, float]:
+    """Closest points of a segment and a triangle by enumerating active sets (KKT).
+
+    An algorithm independent of the C++ core's (which compares the piercing point,
+    the two ends and the three edges, docs/model.md 11.2): the squared distance
+    ``|a0 + s (a1 - a0) - p0 - u (p1 - p0) - v (p2 - p0)|^2`` is a convex quadratic
+    of ``x = (s, u, v)`` on the prism ``0 <= s <= 1, u >= 0, v >= 0, u + v <= 1``.
+    Its minimum is the stationary point of the quadratic restricted to some set of
+    active constraints (at most three, as equalities); every such set is solved as
+    an equality-constrained least-squares problem (a KKT system, by least squares
+    where it is singular) and the feasible candidate of least distance kept.
+
+    Parameters
+    ----------
+    a0, a1 : array_like of shape (3,)
+        Ends of the segment [m].
+    p0, p1, p2 : array_like of shape (3,)
+        Vertices of the triangle [m].
+
+    Returns
+    -------
+    s : float
+        Parameter of the closest point on the segment, in [0, 1] (one of them where
+        several are closest, e.g. a segment parallel to the triangle).
+    q : ndarray of shape (3,)
+        The closest point of the triangle [m].
+    distance : float
+        The least distance [m].
+
+    """
+    a0_, a1_, p0_, p1_, p2_ = (np.asarray(x, dtype=float) for x in (a0, a1, p0, p1, p2))
+    # residual = M x + c with x = (s, u, v)
+    mat = np.column_stack([a1_ - a0_, -(p1_ - p0_), -(p2_ - p0_)])
+    c = a0_ - p0_
+    # constraints g . x <= h: s >= 0, s <= 1, u >= 0, v >= 0, u + v <= 1
+    g = np.array([[-1.0, 0, 0], [1, 0, 0], [0, -1, 0], [0, 0, -1], [0, 1, 1]])
+    h = np.array([0.0, 1, 0, 0, 1])
+    best: tuple[float, FloatArray, float] | None = None
+    scale = max(float(np.abs(mat).max()), float(np.abs(c).max()), 1e-300)
+    for k in range(4):
+        for active in itertools.combinations(range(5), k):
+            # minimise |M x + c|^2 subject to G_A x = h_A: KKT [[M^T M, G_A^T], [G_A, 0]]
+            ga = g[list(active)]
+            kkt = np.zeros((3 + k, 3 + k))
+            kkt[:3, :3] = mat.T @ mat
+            kkt[:3, 3:] = ga.T
+            kkt[3:, :3] = ga
+            rhs = np.concatenate([-mat.T @ c, h[list(active)]])
+            sol = np.linalg.lstsq(kkt, rhs, rcond=None)[0]
+            x = sol[:3]
+            if np.any(g @ x > h + 1e-12) or np.linalg.norm(ga @ x - h[list(active)]) > 1e-9:
+                continue
+            dist = float(np.linalg.norm(mat @ x + c))
+            if best is None or dist < best[2] - 1e-15 * scale:
+                xs = np.clip(x, 0.0, 1.0)
+                q = p0_ + xs[1] * (p1_ - p0_) + xs[2] * (p2_ - p0_)
+                best = (float(xs[0]), q, dist)
+    assert best is not None  # the vertex sets always give a feasible point
+    return best
+

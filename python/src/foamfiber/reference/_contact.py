@@ -469,4 +469,3 @@ def segment_triangle_closest(
                 best = (float(xs[0]), q, dist)
     assert best is not None  # the vertex sets always give a feasible point
     return best
-

@@ -150,12 +150,13 @@ void testFlatWallAndCorner()
     Vec3 F, T;
     const WallContactStatistics st =
         wallContactForces(s, mo, w, grid, params, 1e-3, h0, h1, work, &F, &T);
-    check(st.nContacts == 1, "flat wall: one contact over two faces");
+    // One plane (the two faces are coplanar), carried at both axis ends
+    check(st.nContacts == 2, "flat wall: one plane over two faces, two ends");
     check(near(st.minGap, 0.01, 1e-15), "flat wall: gap");
-    // Normal force k_n (h0 - h) - c_n v_n with v_n = -0.1, along +y; no
-    // torque about the centre (contact point under the centre)
-    const double cn = p.normalDamping(m, p.dampingRatio());
-    check(near(F(1), 1*(0.05 - 0.01) + cn*0.1, 1e-15), "flat wall: force");
+    // Normal force per end k_n (h0 - h) - c_n v_n with v_n = -0.1 and
+    // m_eff = m/2, along +y; no torque about the centre (symmetric ends)
+    const double cn = p.normalDamping(m/2, p.dampingRatio());
+    check(near(F(1), 2*(1*(0.05 - 0.01) + cn*0.1), 1e-15), "flat wall: force");
     check(std::abs(F(0)) < 1e-15 && std::abs(F(2)) < 1e-15, "flat wall: normal");
     check(T.norm() < 1e-15, "flat wall: no torque");
 
@@ -187,8 +188,8 @@ void testFlatWallAndCorner()
     v = Vec3::Zero();
     const WallContactStatistics sc =
         wallContactForces(s, mo, c, gc, params, 1e-3, h0, h1, work, &F, &T);
-    check(sc.nContacts == 2, "corner: two contacts");
-    check(near(F(0), 0.04, 1e-15) && near(F(1), 0.04, 1e-15), "corner: forces");
+    check(sc.nContacts == 4, "corner: two walls, two ends each");
+    check(near(F(0), 0.08, 1e-15) && near(F(1), 0.08, 1e-15), "corner: forces");
 
     // No allocation on a second call: the buffers keep their storage
     const void* b0 = work.candidates.data();
@@ -233,8 +234,11 @@ void testHistoryAcrossFaces()
         r(0) += v(0)*dt;
     }
     // 20 steps of v dt = 0.01: the spring is 0.2 long, the face changed
-    check(h0.size() == 1 && h0.entries[0].key.face == 1, "history: new face");
+    // two ends (keys 3 face + 0, 1) on face 1 now, each spring 0.2
+    check(h0.size() == 2 && h0.entries[0].key.face == 3, "history: new face");
+    check(h0.size() == 2 && h0.entries[1].key.face == 4, "history: new face");
     check(near(h0.entries[0].xi(0), 0.2, 1e-12), "history: spring kept");
+    check(near(h0.entries[1].xi(0), 0.2, 1e-12), "history: spring kept");
 }
 
 

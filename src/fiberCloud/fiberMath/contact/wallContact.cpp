@@ -43,7 +43,6 @@ WallContactGeometry wallContactGeometry
     const Vec3& a0,
     const Vec3& a1,
     const double d,
-    const double h0,
     const WallFaces& faces,
     const int f
 )
@@ -52,40 +51,25 @@ WallContactGeometry wallContactGeometry
     g.face = f;
     const FaceClosest fc = closestSegmentFace(a0, a1, faces, f);
     g.interior = fc.interior;
-    if (fc.interior)
+    if (!g.interior && fc.distance > 0)
     {
-        //- The face's plane: e_k = n . (a_k - c), h = min(e_0, e_1) - d/2;
-        //  the depth delta(s) = A + B s = h0 - (e_0 + s (e_1 - e_0) - d/2)
-        //  where positive, its centroid s_c = int s delta/int delta (11.2)
+        // Closest to the face's edge straight along the face's normal: the
+        // axis lies over the edge itself, a plane contact (a fibre sliding
+        // from face to face over their common edge)
+        const Vec3 p = a0 + fc.s*(a1 - a0);
+        g.interior =
+            faces.normal[f].dot(p - fc.q) >= (1 - 1e-9)*fc.distance;
+    }
+    if (g.interior)
+    {
+        //- The face's plane: the gaps of the axis ends e_k - d/2,
+        //  e_k = n . (a_k - c); the segment's gap the smaller (11.2)
         const Vec3& n = faces.normal[f];
-        const double e0 = n.dot(a0 - faces.centre[f]);
-        const double e1 = n.dot(a1 - faces.centre[f]);
+        g.endGap[0] = n.dot(a0 - faces.centre[f]) - 0.5*d;
+        g.endGap[1] = n.dot(a1 - faces.centre[f]) - 0.5*d;
         g.normal = n;
-        g.gap = std::min(e0, e1) - 0.5*d;
-        const double A = h0 + 0.5*d - e0, B = e0 - e1;
-        double lo = 0, hi = 1;
-        if (B > 0)
-        {
-            lo = std::max(0.0, -A/B);
-        }
-        else if (B < 0)
-        {
-            hi = std::min(1.0, -A/B);
-        }
-        const double deepest = B > 0 ? 1.0 : (B < 0 ? 0.0 : 0.5);
-        double s = deepest;
-        if (hi > lo)
-        {
-            const double I0 = A*(hi - lo) + 0.5*B*(hi*hi - lo*lo);
-            const double I1 =
-                0.5*A*(hi*hi - lo*lo) + B*(hi*hi*hi - lo*lo*lo)/3;
-            if (I0 > 0)
-            {
-                s = std::min(1.0, std::max(0.0, I1/I0));
-            }
-        }
-        g.s = s;
-        g.pointGap = e0 + s*(e1 - e0) - 0.5*d;
+        g.s = g.endGap[1] < g.endGap[0] ? 1.0 : 0.0;
+        g.gap = std::min(g.endGap[0], g.endGap[1]);
     }
     else
     {
@@ -96,7 +80,7 @@ WallContactGeometry wallContactGeometry
         g.normal = fc.distance > 1e-12*scale
             ? Vec3(pq/fc.distance) : faces.normal[f];
         g.gap = fc.distance - 0.5*d;
-        g.pointGap = g.gap;
+        g.endGap[0] = g.endGap[1] = g.gap;
         g.s = fc.s;
     }
     return g;
@@ -132,7 +116,7 @@ Vec3 WallHistory::find(const WallKey& k, const Vec3& n) const
     )
     {
         const double c = e->normal.dot(n);
-        if (c > bestCos)
+        if (c > bestCos && e->key.face % 3 == k.face % 3)
         {
             bestCos = c;
             xi = e->xi;
@@ -189,7 +173,7 @@ WallContactStatistics wallContactForces
         {
             const ContactParameters& p = params[faces.patch[f]];
             const WallContactGeometry g =
-                wallContactGeometry(a0, a1, s.d[i], p.range, faces, f);
+                wallContactGeometry(a0, a1, s.d[i], faces, f);
             if (g.gap < p.range)
             {
                 cand.push_back(g);
@@ -255,56 +239,74 @@ WallContactStatistics wallContactForces
             const ContactParameters& p = params[pi_];
             const double zeta = zetas[static_cast<std::size_t>(pi_)];
             const Vec3& n = g.normal;
-            const double h = g.gap;
-
-            //- Contact point: the middle of the gap at the contact point
-            const Vec3 pAxis = a0 + g.s*(a1 - a0);
-            const Vec3 cp = pAxis - (0.5*s.d[i] + 0.5*g.pointGap)*n;
-            const Vec3 rc = cp - s.r[i];
-            const Vec3 vRel = motion.v[i] + motion.w[i].cross(rc);
-            const double vn = n.dot(vRel);
-            const Vec3 vt = vRel - vn*n;
-
-            //- c_n = 2 zeta sqrt(m k_n) (the wall's mass infinite)
-            const double cn = p.normalDamping(motion.m[i], zeta);
-            const double ct = p.ktRatio*cn;
-            const double kt = p.ktRatio*p.kn;
-
-            //- F_rep = max(0, k_n (h0 - h) - c_n v_n), F_n = F_rep - f_c
-            const double fRep = std::max(0.0, p.kn*(p.range - h) - cn*vn);
-            const double fn = fRep - p.cohesion;
-
-            //- The spring turned into the tangent plane, length kept,
-            //  plus v_t dt; Coulomb cap (12.3)
-            const WallKey key{s.fibre[i], s.index[i], pi_, g.face};
-            Vec3 xi = before.find(key, n);
-            const double xiNorm = xi.norm();
-            xi -= n.dot(xi)*n;
-            const double xiT = xi.norm();
-            if (xiT > 0)
+            // A plane contact at each axis end within the range, each with
+            // half the mass; an edge or vertex contact at its closest point
+            // (11.2)
+            const int nPoints = g.interior ? 2 : 1;
+            for (int e = 0; e < nPoints; ++e)
             {
-                xi *= xiNorm/xiT;
-            }
-            xi += dt*vt;
-            Vec3 ft = -kt*xi - ct*vt;
-            const double ftNorm = ft.norm();
-            if (ftNorm > p.muStatic*fRep)
-            {
-                ++stats.nSliding;
-                ft *= ftNorm > 0 ? p.muKinetic*fRep/ftNorm : 0.0;
-                xi = kt > 0 ? Vec3(-(ft + ct*vt)/kt) : Vec3(Vec3::Zero());
-            }
-            const Vec3 f = fn*n + ft;
-            F[i] += f;
-            T[i] += rc.cross(f);
+                const double h = g.interior ? g.endGap[e] : g.gap;
+                if (!(h < p.range))
+                {
+                    continue;
+                }
+                const double sc = g.interior ? double(e) : g.s;
+                const double mEff = g.interior ? 0.5*motion.m[i] : motion.m[i];
 
-            WallHistory::Entry e;
-            e.key = key;
-            e.xi = xi;
-            e.normal = n;
-            after.entries.push_back(e);
-            ++stats.nContacts;
-            stats.minGap = std::min(stats.minGap, h);
+                //- Contact point: the middle of the gap
+                const Vec3 pAxis = a0 + sc*(a1 - a0);
+                const Vec3 cp = pAxis - (0.5*s.d[i] + 0.5*h)*n;
+                const Vec3 rc = cp - s.r[i];
+                const Vec3 vRel = motion.v[i] + motion.w[i].cross(rc);
+                const double vn = n.dot(vRel);
+                const Vec3 vt = vRel - vn*n;
+
+                //- c_n = 2 zeta sqrt(m_eff k_n) (the wall's mass infinite)
+                const double cn = p.normalDamping(mEff, zeta);
+                const double ct = p.ktRatio*cn;
+                const double kt = p.ktRatio*p.kn;
+
+                //- F_rep = max(0, k_n (h0 - h) - c_n v_n), F_n = F_rep - f_c
+                const double fRep =
+                    std::max(0.0, p.kn*(p.range - h) - cn*vn);
+                const double fn = fRep - p.cohesion;
+
+                //- The spring turned into the tangent plane, length kept,
+                //  plus v_t dt; Coulomb cap (12.3)
+                const WallKey key
+                {
+                    s.fibre[i], s.index[i], pi_,
+                    3*g.face + (g.interior ? e : 2)
+                };
+                Vec3 xi = before.find(key, n);
+                const double xiNorm = xi.norm();
+                xi -= n.dot(xi)*n;
+                const double xiT = xi.norm();
+                if (xiT > 0)
+                {
+                    xi *= xiNorm/xiT;
+                }
+                xi += dt*vt;
+                Vec3 ft = -kt*xi - ct*vt;
+                const double ftNorm = ft.norm();
+                if (ftNorm > p.muStatic*fRep)
+                {
+                    ++stats.nSliding;
+                    ft *= ftNorm > 0 ? p.muKinetic*fRep/ftNorm : 0.0;
+                    xi = kt > 0 ? Vec3(-(ft + ct*vt)/kt) : Vec3(Vec3::Zero());
+                }
+                const Vec3 f = fn*n + ft;
+                F[i] += f;
+                T[i] += rc.cross(f);
+
+                WallHistory::Entry en;
+                en.key = key;
+                en.xi = xi;
+                en.normal = n;
+                after.entries.push_back(en);
+                ++stats.nContacts;
+                stats.minGap = std::min(stats.minGap, h);
+            }
         }
     }
     std::sort

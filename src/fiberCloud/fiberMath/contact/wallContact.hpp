@@ -15,38 +15,45 @@ Description
     search box (wallContactGeometry):
     - the closest point q of the face is interior to it: the contact is
       with the face's plane (inward unit normal n, through its centre c):
-      the signed distances of the ends e_k = n . (a_k - c), the gap
-      h = min(e_0, e_1) - d/2 (the deepest end; negative once the axis is
-      behind the plane), and the contact point along the axis is the
-      centroid of the depth profile delta(s) = max(0, h0 - (e(s) - d/2)),
-      e(s) = e_0 + s (e_1 - e_0): s = 1/2 for a segment parallel to the
-      wall (a fibre lying on it is not tipped by its contact), moving to the
-      deeper end as the segment tilts;
+      the gaps of the axis ends h_k = n . (a_k - c) - d/2 (signed: negative
+      once an end is behind the plane), the segment's gap min(h_0, h_1);
     - q on the face's edge or a vertex: the point contact of the closest
       points p (on the axis), q: n = (p - q)/|p - q|, h = |p - q| - d/2.
     Per segment and patch the contacts with h < h0 are taken by increasing
     gap (an interior contact before an edge one of the same gap, then by
     face index); one is kept when its normal makes more than 25 degrees
-    with the normal of every contact kept before (coplanarCos): a segment
-    over several faces of one flat wall (or a gently curved one) feels one
-    contact, in the corner of two walls meeting at more than 25 degrees
-    one per wall.
+    with the normal of every contact kept before (wallCoplanarCos): a
+    segment over several faces of one flat wall (or a gently curved one)
+    feels one wall, in the corner of two walls meeting at more than 25
+    degrees one per wall.
+
+    Contact points: a plane contact acts at each axis end whose gap h_k is
+    below the range, each end a contact of the law with the effective mass
+    m/2: the line contact of a capsule with a plane discretised at the two
+    ends, exact for a plane (the depth is linear along the axis, so every
+    point's depth is a mix of the ends'), conservative and continuous in
+    the tilt, so that a fibre lying on a wall is carried at both ends (with
+    twice the stiffness of one point: a flat impact still rebounds with e,
+    the two halves of the mass each on their spring). An edge or vertex
+    contact acts at its closest point with m_eff = m.
 
     Law (12.3, a = the wall, b = the segment, n from the wall to the
-    segment): the contact point cp = p - (d/2 + h_p/2) n (the middle of the
-    gap at the contact point, h_p its gap there), v_rel = v + w x (cp - r),
+    segment), at a contact point p on the axis of gap h: cp = p - (d/2 +
+    h/2) n (the middle of the gap), v_rel = v + w x (cp - r),
     v_n = n . v_rel, v_t = v_rel - v_n n;
         F_rep = max(0, k_n (h0 - h) - c_n v_n),  F_n = F_rep - f_c,
         xi = |xi_old| P_t xi_old/|P_t xi_old| + v_t dt,
         F_t = -k_t xi - c_t v_t, capped at mu_k F_rep beyond mu_s F_rep
         (xi = -(F_t + c_t v_t)/k_t), F = F_n n + F_t, T = (cp - r) x F,
-    with c_n = 2 zeta sqrt(m k_n) (m_eff = m: the wall's mass is infinite).
+    with c_n = 2 zeta sqrt(m_eff k_n) (the wall's mass infinite).
 
-    History: the spring xi of each contact is keyed by (fibre, segment,
-    patch, face) with its normal; a contact with a face that had none takes
-    over the spring of the same fibre, segment and patch whose normal is
-    nearest to its own within the 25 degrees (a fibre sliding from face to
-    face of a wall keeps its spring, turned into the new tangent plane).
+    History: the spring xi of each contact point is keyed by (fibre,
+    segment, patch, 3 face + k), k = 0, 1 the ends of a plane contact, 2 an
+    edge or vertex contact, with its normal; a contact point without one
+    takes over the spring of the same fibre, segment, patch and k whose
+    normal is nearest to its own within the 25 degrees (a fibre sliding from
+    face to face of a wall keeps its springs, turned into the new tangent
+    plane).
 
 SourceFiles
     wallContact.cpp
@@ -73,29 +80,28 @@ const double wallCoplanarCos = 0.90630778703665;
 //- The contact geometry of a segment and a face (see above)
 struct WallContactGeometry
 {
-    double s;           //!< the contact point on the axis, a0 + s (a1 - a0)
+    double s;           //!< the closest point on the axis, a0 + s (a1 - a0)
     double gap;         //!< h [m] (negative: overlap)
-    double pointGap;    //!< the gap at the contact point [m]
+    double endGap[2];   //!< plane contact: the gaps of the axis ends [m]
     Vec3 normal;        //!< unit, from the wall to the segment
     bool interior;      //!< with the face's plane (else edge or vertex)
     int face;
 };
 
 
-//- The contact geometry of the axis [a0, a1] (diameter d) and face f, for
-//  the range h0 (the centroid of the depth profile)
+//- The contact geometry of the axis [a0, a1] (diameter d) and face f
 WallContactGeometry wallContactGeometry
 (
     const Vec3& a0,
     const Vec3& a1,
     double d,
-    double h0,
     const WallFaces& faces,
     int f
 );
 
 
-//- Identity of a wall contact: fibre (global key), segment, patch, face
+//- Identity of a wall contact point: fibre (global key), segment, patch,
+//  3 face + k (k = 0, 1: the ends of a plane contact, 2: edge or vertex)
 struct WallKey
 {
     long fibre;

@@ -47,12 +47,21 @@ $CXX $warn ${OPTFLAGS:--O2} $inc \
     "$src/contact/segmentGrid.cpp" "$src/contact/contactLaw.cpp" \
     -o "$out/fiberContactTest"
 
+echo "fiberWallTest   -> $out/fiberWallTest"
+$CXX $warn ${OPTFLAGS:--O2} $inc \
+    "$top/applications/test/fiberWallTest/fiberWallTest.cpp" \
+    "$src/contact/wallGeometry.cpp" "$src/contact/wallContact.cpp" \
+    "$src/contact/contactLaw.cpp" \
+    -o "$out/fiberWallTest"
+
 if [ "$1" != "-norun" ]
 then
     echo "running $out/fiberMathTest"
     "$out/fiberMathTest"
     echo "running $out/fiberContactTest"
     "$out/fiberContactTest"
+    echo "running $out/fiberWallTest"
+    "$out/fiberWallTest"
 fi
 
 #------------------------------------------------------------------------------

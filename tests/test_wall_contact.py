@@ -34,6 +34,7 @@ from __future__ import annotations
 
 import math
 import re
+import subprocess
 from pathlib import Path
 
 import numpy as np
@@ -337,3 +338,38 @@ def test_kn_from_contacts_is_taken(tmp_path: Path, foam_env: dict[str, str]) -> 
     )
     proc = run(["fiberIcoFoam"], case, foam_env)
     assert "floor (kn 3.5 N/m" in proc.stdout
+
+
+def test_parallel_is_refused(tmp_path: Path, foam_env: dict[str, str]) -> None:
+    """Serial only so far: a decomposed run stops at start naming the entry, writing no
+    time folder (a segment near a processor boundary may touch the neighbour's faces)."""
+    from test_parallel import DECOMPOSE, MPIRUN
+
+    case = _box(tmp_path / "par", foam_env, end="1e-3", dt="1e-4", write="10")
+    write_cloud_properties(
+        case,
+        flow="type linear; U0 (0 0 0); G (0 0 0 0 0 0 0 0 0);",
+        extra=f"patchInteraction {{ floor {{ {_law(1.0, 1e-6)} }} }}\n",
+        sets=fiber_set(
+            "rod",
+            "segments 1; forces (viscousDrag); shape straight; direction (1 0 0);",
+            "type points; points ((0.05 0.05 0.05));",
+        ),
+    )
+    (case / "system" / "decomposeParDict").write_text(
+        DECOMPOSE.format(n=2, method="simple", nx=2, ny=1)
+    )
+    run(["decomposePar", "-force"], case, foam_env)
+    proc = subprocess.run(
+        [*MPIRUN, "-np", "2", "fiberIcoFoam", "-parallel", "-case", str(case)],
+        env=foam_env,
+        capture_output=True,
+        text=True,
+        timeout=90,
+        check=False,
+    )
+    out = proc.stdout + proc.stderr
+    assert proc.returncode != 0, out[-2000:]
+    assert "Entry 'patchInteraction': the wall model contact runs in serial only" in out
+    for proc_dir in ("processor0", "processor1"):
+        assert sorted(p.name for p in (case / proc_dir).iterdir()) == ["0", "constant"]

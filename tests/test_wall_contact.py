@@ -373,3 +373,52 @@ def test_parallel_is_refused(tmp_path: Path, foam_env: dict[str, str]) -> None:
     assert "Entry 'patchInteraction': the wall model contact runs in serial only" in out
     for proc_dir in ("processor0", "processor1"):
         assert sorted(p.name for p in (case / proc_dir).iterdir()) == ["0", "constant"]
+
+
+def test_chains_of_two_sets_come_to_rest_on_the_wall(
+    tmp_path: Path, foam_env: dict[str, str]
+) -> None:
+    """Two sets, a free chain of 3 segments and a single segment (the cloud's gathered
+    segments of several sets and fibres of several segments), dropped flat from 0.2 mm in
+    air onto the floor (gravity -y): no capsule crosses the wall by more than 2 um at any
+    written time or sub-step (the undamped estimate of the depth below the range at the
+    0.063 m/s impact, v sqrt((m/2)/k_n) - h0, is 1.3 um; the log's smallest gap is
+    -0.43 um), all 4 segments touch it at both ends (8 contacts), and at rest every
+    segment carries its own buoyant weight on its two end springs (a uniform straight
+    chain has no joint force): the gap h0 - m_b g/(2 k_n) of each, within 1 %."""
+    case = _box(tmp_path / "drop", foam_env, end="0.1", dt="0.01", write="1")
+    y0 = D / 2 + 2e-4
+    write_cloud_properties(
+        case,
+        flow="type linear; U0 (0 0 0); G (0 0 0 0 0 0 0 0 0);",
+        time_step="type fixed; deltaT 1e-5; maxSubSteps 2000;",
+        extra=f"rhoFluid {RHO_F};\ng (0 {-G} 0);\n"
+        f"patchInteraction {{ floor {{ {_law(KN, H0, muStatic=MU_S, muKinetic=MU_K)} }} }}\n",
+        sets=fiber_set(
+            "chain",
+            f"segments 3; l {L}; d {D}; rho {RHO}; forces (viscousDrag gravity); "
+            "initialVelocity zero; shape straight; direction (1 0 0);",
+            f"type points; points ((0.03 {y0} 0.03));",
+        )
+        + fiber_set(
+            "rod",
+            f"segments 1; l {L}; d {D}; rho {RHO}; forces (viscousDrag gravity); "
+            "initialVelocity zero; shape straight; direction (0 0 1);",
+            f"type points; points ((0.06 {y0} 0.06));",
+        ),
+    )
+    run(["fiberIcoFoam"], case, foam_env)
+    times = written_times(case)
+    rest = H0 - M_B * G / (2 * KN)
+    for name, n in (("chain", 3), ("rod", 1)):
+        for t in times:
+            s = read_state(case, t)[name]
+            c, z = s.centre[0], s.axis[0]
+            ends = np.concatenate([c - 0.5 * L * z, c + 0.5 * L * z])
+            assert ends[:, 1].min() - D / 2 > -2e-6, (name, t)
+        final = read_state(case, times[-1])[name]
+        assert final.centre.shape[1] == n
+        np.testing.assert_allclose(final.centre[0, :, 1] - D / 2, rest, rtol=0.01)
+    assert _logged_min_gap(case) > -2e-6
+    log = (case / "log.fiberIcoFoam").read_text()
+    assert re.findall(r"wall contacts (\d+) \(sliding", log)[-1] == "8"

@@ -422,3 +422,24 @@ def test_chains_of_two_sets_come_to_rest_on_the_wall(
     assert _logged_min_gap(case) > -2e-6
     log = (case / "log.fiberIcoFoam").read_text()
     assert re.findall(r"wall contacts (\d+) \(sliding", log)[-1] == "8"
+
+
+def test_a_centre_that_still_crosses_is_put_back_and_stopped(
+    tmp_path: Path, foam_env: dict[str, str]
+) -> None:
+    """The safety rule (docs/model.md 11.2): with a spring far too soft for the impact
+    (k_n = 1e-6 N/m: the overlap v sqrt(m/k_n) would be 20 mm) the segment centre crosses
+    the wall; the fibre is put back where it was before that step and its velocity towards
+    the wall removed (counted rebound), the tangential velocity kept: its centre never
+    leaves the domain and it ends moving along the wall."""
+    case = _throw(tmp_path / "soft", foam_env, 0.0, _law(1e-6, 0.0, muStatic=0.0), vx=0.1)
+    times = written_times(case)
+    ys = np.array([read_state(case, t)["rod"].centre[0, 0, 1] for t in times])
+    assert np.all(ys > 0), ys
+    v = read_state(case, times[-1])["rod"].velocity[0, 0]
+    # before the crossing the soft spring barely slowed it; after it, v_n = 0 (the
+    # soft spring's push since then is below 1e-3 m/s), v_t = 0.1 kept
+    assert abs(v[1]) < 1e-3, v
+    assert v[0] == pytest.approx(0.1, abs=1e-9)
+    log = (case / "log.fiberIcoFoam").read_text()
+    assert re.search(r"patches of set rod: floor rebound 1\b", log), log[-2000:]

@@ -268,6 +268,7 @@ void WallGrid::build(const WallFaces& faces, const double minCell)
     }
     h_ = h;
     origin_ = lo;
+    boxHi_ = hi;
     nx_ = static_cast<int>(std::floor(ext(0)/h)) + 1;
     ny_ = static_cast<int>(std::floor(ext(1)/h)) + 1;
     nz_ = static_cast<int>(std::floor(ext(2)/h)) + 1;

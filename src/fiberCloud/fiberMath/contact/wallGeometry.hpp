@@ -137,7 +137,7 @@ class WallGrid
 public:
 
     WallGrid() : h_(0), nx_(0), ny_(0), nz_(0), origin_(Vec3::Zero()),
-        stamp_(0) {}
+        boxHi_(Vec3::Zero()), stamp_(0) {}
 
     //- Bin the faces in cubic cells of side h >= minCell [m] over the
     //  faces' bounding box (h grown until there are at most 8 n + 64 cells)
@@ -156,6 +156,9 @@ private:
     double h_;
     int nx_, ny_, nz_;
     Vec3 origin_;
+
+    //- The upper corner of the faces' bounding box
+    Vec3 boxHi_;
 
     //- Faces' bounding boxes
     std::vector<Vec3> lo_, hi_;
@@ -179,7 +182,14 @@ private:
 template<class F>
 void WallGrid::query(const Vec3& lo, const Vec3& hi, F&& f) const
 {
-    if (nx_ == 0)
+    // Nothing beyond the faces' bounding box (a segment far from every
+    // wall costs this test only)
+    if
+    (
+        nx_ == 0
+     || (lo.array() > boxHi_.array()).any()
+     || (hi.array() < origin_.array()).any()
+    )
     {
         return;
     }

@@ -375,25 +375,16 @@ def test_parallel_is_refused(tmp_path: Path, foam_env: dict[str, str]) -> None:
         assert sorted(p.name for p in (case / proc_dir).iterdir()) == ["0", "constant"]
 
 
-def test_chains_of_two_sets_come_to_rest_on_the_wall(
-    tmp_path: Path, foam_env: dict[str, str]
-) -> None:
-    """Two sets, a free chain of 3 segments and a single segment (the cloud's gathered
-    segments of several sets and fibres of several segments), dropped flat from 0.2 mm in
-    air onto the floor (gravity -y): no capsule crosses the wall by more than 2 um at any
-    written time or sub-step (the undamped estimate of the depth below the range at the
-    0.063 m/s impact, v sqrt((m/2)/k_n) - h0, is 1.3 um; the log's smallest gap is
-    -0.43 um), all 4 segments touch it at both ends (8 contacts), and at rest every
-    segment carries its own buoyant weight on its two end springs (a uniform straight
-    chain has no joint force): the gap h0 - m_b g/(2 k_n) of each, within 1 %."""
-    case = _box(tmp_path / "drop", foam_env, end="0.1", dt="0.01", write="1")
+def _drop(root: Path, env: dict[str, str], *, contacts: bool) -> Path:
+    case = _box(root, env, end="0.1", dt="0.01", write="1")
     y0 = D / 2 + 2e-4
     write_cloud_properties(
         case,
         flow="type linear; U0 (0 0 0); G (0 0 0 0 0 0 0 0 0);",
         time_step="type fixed; deltaT 1e-5; maxSubSteps 2000;",
         extra=f"rhoFluid {RHO_F};\ng (0 {-G} 0);\n"
-        f"patchInteraction {{ floor {{ {_law(KN, H0, muStatic=MU_S, muKinetic=MU_K)} }} }}\n",
+        f"patchInteraction {{ floor {{ {_law(KN, H0, muStatic=MU_S, muKinetic=MU_K)} }} }}\n"
+        + ("contacts { type frictional; kn 1; range 1e-6; }\n" if contacts else ""),
         sets=fiber_set(
             "chain",
             f"segments 3; l {L}; d {D}; rho {RHO}; forces (viscousDrag gravity); "
@@ -407,7 +398,25 @@ def test_chains_of_two_sets_come_to_rest_on_the_wall(
             f"type points; points ((0.06 {y0} 0.06));",
         ),
     )
-    run(["fiberIcoFoam"], case, foam_env)
+    run(["fiberIcoFoam"], case, env)
+    return case
+
+
+def test_chains_of_two_sets_come_to_rest_on_the_wall(
+    tmp_path: Path, foam_env: dict[str, str]
+) -> None:
+    """Two sets, a free chain of 3 segments and a single segment (the cloud's gathered
+    segments of several sets and fibres of several segments), dropped flat from 0.2 mm in
+    air onto the floor (gravity -y): no capsule crosses the wall by more than 2 um at any
+    written time or sub-step (the undamped estimate of the depth below the range at the
+    0.063 m/s impact, v sqrt((m/2)/k_n) - h0, is 1.3 um; the log's smallest gap is
+    -0.43 um), all 4 segments touch it at both ends (8 contacts), and at rest every
+    segment carries its own buoyant weight on its two end springs (a uniform straight
+    chain has no joint force): the gap h0 - m_b g/(2 k_n) of each, within 1 %. With the
+    segment contacts selected too (the fibres far apart: no segment contact) the loads
+    are summed in the same interaction phase and every written centre is the same to the
+    bit."""
+    case = _drop(tmp_path / "walls", foam_env, contacts=False)
     times = written_times(case)
     rest = H0 - M_B * G / (2 * KN)
     for name, n in (("chain", 3), ("rod", 1)):
@@ -422,6 +431,15 @@ def test_chains_of_two_sets_come_to_rest_on_the_wall(
     assert _logged_min_gap(case) > -2e-6
     log = (case / "log.fiberIcoFoam").read_text()
     assert re.findall(r"wall contacts (\d+) \(sliding", log)[-1] == "8"
+
+    both = _drop(tmp_path / "both", foam_env, contacts=True)
+    assert "Contacts: frictional" in (both / "log.fiberIcoFoam").read_text()
+    assert written_times(both) == times
+    for t in times:
+        for name in ("chain", "rod"):
+            np.testing.assert_array_equal(
+                read_state(both, t)[name].centre, read_state(case, t)[name].centre
+            )
 
 
 def test_a_centre_that_still_crosses_is_put_back_and_stopped(

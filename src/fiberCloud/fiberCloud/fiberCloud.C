@@ -113,6 +113,13 @@ void Foam::fiberCloud::startContacts()
         s.selectExternalLoads();
     }
 
+    // A restart continues the friction history of the state (12.6)
+    const word t = mesh_.time().timeName();
+    if (stateExists(t))
+    {
+        readContactHistory(t);
+    }
+
     // The explicit law's step limit (12.4), against the fibre step
     const scalar dtC = contacts_->stableDeltaT(sets_);
     const scalar dt = settings_->fiberDeltaT(mesh_.time().deltaTValue(), sets_);

@@ -383,6 +383,10 @@ private:
             //  sets' steps given per-fibre loads, the step limit warned
             void startContacts();
 
+            //- Restart: the contacts' friction history from the state of
+            //  timeName, if it has one (fiberCloudContacts.C, model.md 12.6)
+            void readContactHistory(const word& timeName);
+
             //- Step: every free fibre advanced by dt (collective for scheme
             //  extrapolated: its half-step centres are sampled between the
             //  two phases of its step). False at the first non-finite or

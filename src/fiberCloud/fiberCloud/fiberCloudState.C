@@ -579,6 +579,21 @@ void Foam::fiberCloud::writeStateTo(const fileName& timeDir) const
         writeFieldFile(io(f.first), f.second, dir, fmt, cmp);
     }
 
+    // The contacts' friction history, per fibre (docs/model.md 12.6); a
+    // history of an earlier run without contacts removed
+    if (contacts_.valid())
+    {
+        contacts_->writeHistory
+        (
+            sets_, io(fiberContacts::historyName), dir, fmt, cmp
+        );
+    }
+    else
+    {
+        rm(dir/fiberContacts::historyName);
+        rm(dir/fiberContacts::historyName + ".gz");
+    }
+
     // Legacy positions "(x y z) celli", which ParaView's reader needs: for
     // display only (a restart reads centre), so ascii at the case's
     // writePrecision and with its writeCompression (positions.gz)
@@ -626,6 +641,11 @@ void Foam::fiberCloud::writeStateTo(const fileName& timeDir) const
     wordList fileNames(names);
     fileNames.append("positions");
     state.add("fields", fileNames);
+    if (contacts_.valid())
+    {
+        // The friction history is in the state (12.6)
+        state.add("contactHistory", fiberContacts::historyName);
+    }
     for (const fiberSet& s : sets_)
     {
         dictionary sd;

@@ -39,6 +39,7 @@ Description
 
 SourceFiles
     fiberContacts.C
+    fiberContactsIO.C
 
 \*---------------------------------------------------------------------------*/
 
@@ -50,6 +51,7 @@ SourceFiles
 
 #include "dictionary.H"
 #include "Enum.H"
+#include "IOobject.H"
 #include "PtrList.H"
 
 #include <vector>
@@ -75,6 +77,10 @@ public:
     };
 
     static const Enum<contactType> contactTypeNames;
+
+    //- The file of the friction history in the state (lagrangian/<cloud>/,
+    //  fiberContactsIO.C)
+    static const word historyName;
 
     //- Per set: contacts per fibre (with segments of other fibres), their
     //  mean and variance over the set's fibres, and the flocculation index
@@ -187,6 +193,27 @@ public:
         //- The friction history (global keys, elongations)
         const foamfiber::ContactHistory& history() const { return history_; }
         foamfiber::ContactHistory& history() { return history_; }
+
+        //- The state (docs/model.md 12.6): the friction history of the
+        //  local fibres, per fibre, into dir/io.name() (fiberContactsIO.C)
+        void writeHistory
+        (
+            const PtrList<fiberSet>& sets,
+            const IOobject& io,
+            const fileName& dir,
+            const IOstream::streamFormat fmt,
+            const IOstream::compressionType cmp
+        ) const;
+
+        //- At a restart: the friction history from the records of the
+        //  local fibres in file (both copies of a pair checked to agree);
+        //  FatalError naming the file where it is damaged
+        void readHistory
+        (
+            const PtrList<fiberSet>& sets,
+            const IOobject& io,
+            const fileName& file
+        );
 
         //- Largest step of the explicit law for the lightest segment
         scalar stableDeltaT(const PtrList<fiberSet>& sets) const;

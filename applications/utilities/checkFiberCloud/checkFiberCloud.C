@@ -273,7 +273,10 @@ int checkCase(const argList& args, const bool writeInitial)
             {
                 return fail("cannot remove the old " + timeDir);
             }
+            // The contacts of the placement (docs/model.md 12.5)
+            cloud.countPlacementContacts(Info);
             cloud.writeStateTo(timeDir);
+            cloud.writePlacementContacts(timeDir);
             Info<< "Wrote the initial state to " << timeDir << endl;
         }
 

@@ -21,6 +21,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 __all__ = [
+    "CONTACT_FIELDS",
     "OPTIONAL_FIELDS",
     "REQUIRED_FIELDS",
     "FiberSetSeries",
@@ -54,6 +55,17 @@ OPTIONAL_FIELDS: dict[str, str] = {
     "jointMoment": "joint_moment",
     "theta0": "theta0",
     "anchorForce": "anchor_force",
+}
+
+
+#: The contact outputs (``output { fields (...); }``, docs/model.md 12.5), read
+#: into :class:`FiberSetState` (not into :class:`FiberSetSeries`), and the
+#: attribute each is read into
+CONTACT_FIELDS: dict[str, str] = {
+    "contacts": "contacts",
+    "contactsSelf": "contacts_self",
+    "contactForce": "contact_force",
+    "contactFibers": "contact_fibers",
 }
 
 
@@ -107,6 +119,15 @@ class FiberSetState:
         (``equilibrium initial``), stored on segment ``j`` [rad].
     anchor_force : ndarray, shape (F, N, 3), or None
         Reaction ``X_0`` at a pinned start, on segment 0 [N].
+    contacts, contacts_self : ndarray of int, shape (F, N), or None
+        Contacts of each segment in the last step with segments of other fibres
+        and of its own fibre (output fields ``contacts``, ``contactsSelf``;
+        docs/model.md 12.5).
+    contact_force : ndarray, shape (F, N, 3), or None
+        Summed contact force on each segment in the last step [N]
+        (``contactForce``).
+    contact_fibers : ndarray of int, shape (F,), or None
+        Other fibres each fibre touches (``contactFibers``).
     n_removed, n_escaped : int
         Fibres removed at walls and escaped through open boundaries up to
         this time (``nRemoved``, ``nEscaped`` of the state dictionary).
@@ -137,6 +158,12 @@ class FiberSetState:
     n_removed: int = 0
     n_escaped: int = 0
     patch_counts: dict[str, dict[str, int]] | None = None
+    # int64 counts, float64 forces (typed Any: the readers pass the optional
+    # blocks by keyword)
+    contacts: NDArray[Any] | None = None
+    contacts_self: NDArray[Any] | None = None
+    contact_force: NDArray[Any] | None = None
+    contact_fibers: NDArray[Any] | None = None
 
     def __repr__(self) -> str:
         """Name and shapes (no array values)."""

@@ -25,6 +25,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from foamfiber._fibersets import (
+    CONTACT_FIELDS,
     OPTIONAL_FIELDS,
     REQUIRED_FIELDS,
     FiberSetSeries,
@@ -38,6 +39,7 @@ from foamfiber._validate import InvalidParameterError, check
 from foamfiber.reference._vocabulary import case_keyword
 
 __all__ = [
+    "CONTACT_FIELDS",
     "OPTIONAL_FIELDS",
     "REQUIRED_FIELDS",
     "FiberSetSeries",
@@ -289,6 +291,14 @@ def _read_state(base: Path, time: str, cloud: str, reader: FieldReader) -> dict[
             if a.shape[0] != total:
                 raise ValueError(f"{p}: {a.shape[0]} values for {total} segments (field setId)")
             optional[k] = a
+    contact = {}
+    for k in CONTACT_FIELDS:
+        p = _file(folder, k)
+        if p is not None:
+            c = reader(p)
+            if c.shape[0] != total:
+                raise ValueError(f"{p}: {c.shape[0]} values for {total} segments (field setId)")
+            contact[k] = c
     out: dict[str, FiberSetState] = {}
     for si, name in enumerate(names):
         sel = _set_order(f["setId"], f["fiberId"], f["segmentId"], si, name, folder)
@@ -323,7 +333,29 @@ def _read_state(base: Path, time: str, cloud: str, reader: FieldReader) -> dict[
             n_escaped=int(sd.get("nEscaped", 0)),
             patch_counts=_patch_counts(sd.get("patches")),
             **_optional_blocks(optional, shaped, sel.size, _flags(sd)),
+            **_contact_blocks(contact, sel, n_fib, n_seg),
         )
+    return out
+
+
+def _contact_blocks(
+    contact: Mapping[str, NDArray[Any]], sel: NDArray[np.intp], n_fib: int, n_seg: int
+) -> dict[str, NDArray[Any] | None]:
+    """One set's blocks of the contact outputs, by attribute; None where absent.
+
+    ``contacts``, ``contactsSelf`` shape (F, N), ``contactForce`` (F, N, 3) per segment;
+    ``contactFibers`` (F,), per fibre (written on each of its segments).
+    """
+    out: dict[str, NDArray[Any] | None] = dict.fromkeys(CONTACT_FIELDS.values())
+    for k, attr in CONTACT_FIELDS.items():
+        if k not in contact:
+            continue
+        a = contact[k][sel]
+        if k == "contactForce":
+            out[attr] = a.astype(np.float64).reshape((n_fib, n_seg, 3))
+        else:
+            a = a.astype(np.int64).reshape((n_fib, n_seg))
+            out[attr] = a[:, 0] if k == "contactFibers" else a
     return out
 
 

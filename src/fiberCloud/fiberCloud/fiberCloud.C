@@ -170,6 +170,7 @@ void Foam::fiberCloud::interactionPhase(const scalar dt)
             w.Fload[k] = Fs ? foamfiber::Vec3(Fs[i] + Fc[k]) : Fc[k];
             w.Tload[k] = Ts ? foamfiber::Vec3(Ts[i] + Tc[k]) : Tc[k];
         }
+        contacts_->fillOutputs(s);      // the selected outputs (12.5)
     }
 }
 

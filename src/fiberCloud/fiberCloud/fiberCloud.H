@@ -791,6 +791,16 @@ public:
         //  Used for every written time and by checkFiberCloud
         //  -writeInitialState (timeDir need not be under the case's root)
         void writeStateTo(const fileName& timeDir) const;
+
+        //- checkFiberCloud -writeInitialState (docs/model.md 12.5): with
+        //  contacts, the contacts of the placement counted (the selected
+        //  contact outputs filled) and one line on os giving the segment
+        //  pairs that overlap and the smallest gap; call before writeStateTo
+        void countPlacementContacts(Ostream& os);
+
+        //- After writeStateTo(timeDir) of the placement: contacts and
+        //  contactsSelf written there if output.fields did not select them
+        void writePlacementContacts(const fileName& timeDir) const;
 };
 
 

@@ -363,6 +363,16 @@ private:
             std::vector<foamfiber::Vec3> fluidForce_;
             std::vector<foamfiber::Vec3> fluidTorque_;
 
+            //- Per segment: the contacts of the last step with segments of
+            //  other fibres and of its own fibre, and the summed contact
+            //  force on it [N]; per fibre: the other fibres it touches
+            //  (output only; empty unless selected in output.fields,
+            //  docs/model.md 12.5)
+            DynamicList<label> contacts_;
+            DynamicList<label> contactsSelf_;
+            std::vector<foamfiber::Vec3> contactForce_;
+            DynamicList<label> contactFibers_;
+
             //- Per fibre: identifier within the set, and status
             DynamicList<label> fiberIds_;
             DynamicList<label> status_;
@@ -538,6 +548,10 @@ public:
             v(&S::fiberIds_,  info{"fiberId",      fib, all,    o, W|R|P|A});
             v(derived::segmentId, info{"segmentId", seg, all,   o, W|R});
             v(&S::status_,    info{"status",       fib, all,    o, W|R|P|A});
+            v(&S::contactForce_, info{"contactForce", seg, sel, o, W|P});
+            v(&S::contacts_,  info{"contacts",     seg, sel,    o, W|P});
+            v(&S::contactsSelf_, info{"contactsSelf", seg, sel, o, W|P});
+            v(&S::contactFibers_, info{"contactFibers", fib, sel, o, W|P});
             v(&S::procs_,     info{"", seg, when::parallel, fill::myProc, P});
             v(&S::cells_,     info{"", seg, all, fill::minusOne, P});
             v(&S::hints_,     info{"", seg, all, o, 0});
@@ -756,6 +770,18 @@ public:
             {
                 return fluidTorque_;
             }
+
+            //- The contact outputs (empty unless selected in output.fields;
+            //  model.md 12.5): per segment the contacts with other fibres
+            //  and with its own, the contact force; per fibre the other
+            //  fibres touched
+            DynamicList<label>& contacts() { return contacts_; }
+            DynamicList<label>& contactsSelf() { return contactsSelf_; }
+            std::vector<foamfiber::Vec3>& contactForce()
+            {
+                return contactForce_;
+            }
+            DynamicList<label>& contactFibers() { return contactFibers_; }
 
             //- The optional outputs selected (output.fields)
             const wordList& outputs() const { return outputs_; }

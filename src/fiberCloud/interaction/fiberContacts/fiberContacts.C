@@ -94,6 +94,7 @@ void Foam::fiberContacts::check(const dictionary& cloudDict)
             << "frictional; ... }" << nl << exit(FatalIOError);
     }
     const dictionary* dict = cloudDict.findDict("contacts");
+    checkOutputs(cloudDict, dict);
     if (!dict)
     {
         return;

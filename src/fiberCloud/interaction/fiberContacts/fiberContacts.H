@@ -194,6 +194,24 @@ public:
         const foamfiber::ContactHistory& history() const { return history_; }
         foamfiber::ContactHistory& history() { return history_; }
 
+        //- The selected contact outputs of set s (output.fields: contacts,
+        //  contactsSelf, contactForce, contactFibers; model.md 12.5) from
+        //  the last compute or count (fibres in the order they had then)
+        void fillOutputs(fiberSet& s) const;
+
+        //- Of the last search (count or compute): the segment pairs that
+        //  overlap (gap < 0), those within the range, the smallest gap
+        //  (GREAT: none) and per gathered segment the contacts with other
+        //  fibres and with its own (the order of the sets, fibres, segments)
+        void searchSummary
+        (
+            label& nOverlap,
+            label& nInRange,
+            scalar& minGap
+        ) const;
+        const std::vector<label>& otherCounts() const { return nOther_; }
+        const std::vector<label>& selfCounts() const { return nSelf_; }
+
         //- The state (docs/model.md 12.6): the friction history of the
         //  local fibres, per fibre, into dir/io.name() (fiberContactsIO.C)
         void writeHistory
@@ -226,6 +244,14 @@ private:
 
         //- Search (range of the law, or 0 for count)
         void search(scalar range);
+
+        //- The contact outputs of output.fields need contacts: FatalIOError
+        //  naming output.fields otherwise (fiberContactsIO.C)
+        static void checkOutputs
+        (
+            const dictionary& cloudDict,
+            const dictionary* contactsDict
+        );
 };
 
 

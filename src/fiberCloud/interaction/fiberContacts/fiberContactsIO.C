@@ -41,6 +41,7 @@ Description
 #include "fiberContacts.H"
 #include "fiberSet.H"
 #include "fiberCloudIOTools.H"
+#include "dictionaryChecks.H"
 #include "IFstream.H"
 #include "OFstream.H"
 #include "OSspecific.H"
@@ -153,6 +154,126 @@ Foam::string readEntry(Foam::Istream& is, const Foam::word& name, ListType& list
 
 
 // * * * * * * * * * * * * * * * Member Functions  * * * * * * * * * * * * * //
+
+void Foam::fiberContacts::checkOutputs
+(
+    const dictionary& cloudDict,
+    const dictionary* contactsDict
+)
+{
+    const dictionary* out = cloudDict.findDict("output");
+    if (!out || !out->found("fields"))
+    {
+        return;
+    }
+    const bool active = contactsDict
+     && fiberInput::readEnum
+        (
+            *contactsDict, "type", contactTypeNames, contactType::none
+        ) != contactType::none;
+    if (active)
+    {
+        return;
+    }
+    const wordList fields(out->get<wordList>("fields"));
+    for (const word f : {"contacts", "contactsSelf", "contactForce", "contactFibers"})
+    {
+        if (fields.found(f))
+        {
+            FatalIOErrorInEntry(*out, "fields")
+                << "Entry 'output.fields' selects '" << f << "', a contact"
+                << " output, but the cloud has no contacts (contacts { type"
+                << " none; }): select contacts { type frictional; ... }"
+                << " (docs/model.md 12), or remove the contact outputs"
+                << " (contacts, contactsSelf, contactForce, contactFibers)"
+                << nl << exit(FatalIOError);
+        }
+    }
+}
+
+
+void Foam::fiberContacts::searchSummary
+(
+    label& nOverlap,
+    label& nInRange,
+    scalar& minGap
+) const
+{
+    nOverlap = 0;
+    nInRange = 0;
+    minGap = GREAT;
+    for (const foamfiber::SegmentContact& c : contacts_)
+    {
+        nOverlap += c.gap < 0;
+        nInRange += c.gap < law_.range;
+        minGap = min(minGap, c.gap);
+    }
+}
+
+
+void Foam::fiberContacts::fillOutputs(fiberSet& s) const
+{
+    if (offset_.size() <= std::size_t(s.index()) + 1)
+    {
+        return;     // no search yet
+    }
+    const label o = offset_[s.index()];
+    const label nSeg = offset_[s.index() + 1] - o;
+    const bool forces = F_.size() == r_.size();
+    DynamicList<label>& nc = s.contacts();
+    DynamicList<label>& ns = s.contactsSelf();
+    std::vector<foamfiber::Vec3>& cf = s.contactForce();
+    for (label k = 0; k < nSeg && nc.size() == nSeg; ++k)
+    {
+        nc[k] = nOther_[o + k];
+    }
+    for (label k = 0; k < nSeg && ns.size() == nSeg; ++k)
+    {
+        ns[k] = nSelf_[o + k];
+    }
+    if (label(cf.size()) == nSeg)
+    {
+        for (label k = 0; k < nSeg; ++k)
+        {
+            cf[k] = forces ? F_[o + k] : foamfiber::Vec3(foamfiber::Vec3::Zero());
+        }
+    }
+    DynamicList<label>& nf = s.contactFibers();
+    if (nf.empty())
+    {
+        return;
+    }
+    // The distinct pairs of fibres in contact (fibre, other fibre)
+    std::vector<std::pair<long, long>> touch;
+    touch.reserve(2*contacts_.size());
+    for (const foamfiber::SegmentContact& c : contacts_)
+    {
+        const long fa = fibre_[c.a], fb = fibre_[c.b];
+        if (fa != fb)
+        {
+            touch.emplace_back(fa, fb);
+            touch.emplace_back(fb, fa);
+        }
+    }
+    std::sort(touch.begin(), touch.end());
+    touch.erase(std::unique(touch.begin(), touch.end()), touch.end());
+    const label N = s.nSegments();
+    forAll(nf, f)
+    {
+        const long key = fibre_[o + f*N];
+        const auto lo = std::lower_bound
+        (
+            touch.begin(), touch.end(), std::make_pair(key, long(-1))
+        );
+        label n = 0;
+        for (auto it = lo; it != touch.end() && it->first == key; ++it)
+        {
+            ++n;
+        }
+        nf[f] = n;
+    }
+}
+
 
 void Foam::fiberContacts::writeHistory
 (

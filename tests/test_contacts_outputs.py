@@ -221,3 +221,44 @@ def test_check_writes_the_contacts_of_a_placement(tmp_path: Path, foam_env: dict
     assert st["a"].contacts.ravel().tolist() == [4, 4, 4]
     assert st["b"].contacts.ravel().tolist() == [3, 3, 3, 3]
     assert st["a"].contacts_self is not None and not st["a"].contacts_self.any()
+
+
+def test_statistics_series_and_info(placed: Path) -> None:
+    """The series' row of each set at the written time against a hand computation from
+    the written per-segment ``contacts`` (per fibre their sum; mean, variance with
+    n - 1, variance/mean); ``foamfiber info`` gives the last values."""
+    from foamfiber._info import case_info
+
+    series = placed / "postProcessing" / "fiberCloud" / "contacts" / "0" / "contacts.dat"
+    lines = series.read_text().splitlines()
+    assert lines[1].split("\t") == [
+        "# Time",
+        "set",
+        "fibres",
+        "mean",
+        "variance",
+        "index",
+        "contacts",
+        "sliding",
+        "minGap",
+    ]
+    rows = {r[1]: r for r in (ln.split("\t") for ln in lines[2:])}
+    assert sorted(rows) == ["a", "b"] and all(r[0] == f"{DT:g}" for r in rows.values())
+    st = read_state(placed, f"{DT:g}")
+    for name, row in rows.items():
+        per_fibre = st[name].contacts.sum(axis=1)  # type: ignore[union-attr]
+        mean = per_fibre.mean()
+        var = per_fibre.var(ddof=1) if per_fibre.size > 1 else 0.0
+        assert int(row[2]) == per_fibre.size
+        assert float(row[3]) == pytest.approx(mean, rel=1e-6)
+        assert float(row[4]) == pytest.approx(var, rel=1e-6, abs=1e-12)
+        assert float(row[5]) == pytest.approx(var / mean if mean else 0.0, rel=1e-6, abs=1e-12)
+        assert int(row[6]) == 9 and float(row[8]) == pytest.approx(-D, rel=1e-9)
+    # by hand: set a's fibres touch 7, 8 and 0 other segments: mean 5, variance 19
+    assert float(rows["a"][5]) == pytest.approx(19 / 5, rel=1e-6)
+    text = case_info(placed).format()
+    assert re.search(
+        rf"contacts at t = {DT:g} s: 5 per fibre \(variance 19, flocculation index "
+        r"variance/mean 3.8, 3 fibres\)",
+        text,
+    ), text

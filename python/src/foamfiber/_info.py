@@ -20,7 +20,7 @@ from foamfiber._results import read_state
 from foamfiber._results import written_times as state_times
 from foamfiber._run import has_mesh
 
-__all__ = ["CaseInfo", "SetInfo", "case_info"]
+__all__ = ["CaseInfo", "ContactStats", "SetInfo", "case_info"]
 
 
 @dataclass(frozen=True)
@@ -55,6 +55,9 @@ class SetInfo:
     patch_counts : dict of str to dict of str to int, or None
         With ``patchInteraction``, at the last written time: per patch, the
         fibres that escaped, were removed, stuck or rebounded there.
+    contacts : ContactStats or None
+        With contacts, the last row of the set in
+        ``postProcessing/<cloud>/contacts/<start>/contacts.dat`` (docs/model.md 12.5).
 
     """
 
@@ -72,6 +75,52 @@ class SetInfo:
     patch_counts: dict[str, dict[str, int]] | None = None
     injection: str = ""
     n_injected: int | None = None
+    contacts: ContactStats | None = None
+
+
+@dataclass(frozen=True)
+class ContactStats:
+    """Contacts of a set at one flow step (a row of ``contacts.dat``, model.md 12.5).
+
+    Attributes
+    ----------
+    time : str
+        The time [s], as written.
+    n_fibers : int
+        Fibres of the set.
+    mean, variance : float
+        Mean and variance over the fibres of the contacts per fibre with segments of
+        other fibres [-].
+    index : float
+        Flocculation index ``variance/mean`` [-] (1 for a random placement: Poisson).
+
+    """
+
+    time: str
+    n_fibers: int
+    mean: float
+    variance: float
+    index: float
+
+
+def _contact_stats(root: Path, cloud: str) -> dict[str, ContactStats]:
+    """Return the last row of each set over the ``contacts.dat`` files of every start."""
+    out: dict[str, tuple[float, ContactStats]] = {}
+    for f in sorted((root / "postProcessing" / cloud / "contacts").glob("*/contacts.dat")):
+        for line in f.read_text().splitlines():
+            cols = line.split("\t")
+            if line.startswith("#") or len(cols) < 6:
+                continue
+            try:
+                t = float(cols[0])
+                row = ContactStats(
+                    cols[0], int(cols[2]), float(cols[3]), float(cols[4]), float(cols[5])
+                )
+            except ValueError:
+                continue
+            if cols[1] not in out or t >= out[cols[1]][0]:
+                out[cols[1]] = (t, row)
+    return {k: v[1] for k, v in out.items()}
 
 
 @dataclass(frozen=True)
@@ -157,6 +206,13 @@ class CaseInfo:
                 )
                 if s.patch_counts:
                     lines.append(f"  {'':<12} at the patches: {_patch_text(s.patch_counts)}")
+                if s.contacts is not None:
+                    c = s.contacts
+                    lines.append(
+                        f"  {'':<12} contacts at t = {c.time} s: {c.mean:g} per fibre "
+                        f"(variance {c.variance:g}, flocculation index variance/mean "
+                        f"{c.index:g}, {c.n_fibers} fibres)"
+                    )
         times = self.written_times
         shown = " ".join(times) if len(times) <= 12 else " ".join([*times[:5], "...", *times[-5:]])
         lines.append(f"written      {len(times)} times with fibres: {shown or '-'}")
@@ -272,6 +328,7 @@ def case_info(case: str | os.PathLike[str], *, cloud: str = "fiberCloud") -> Cas
     props_path = root / CLOUD_PROPERTIES
     props = read_dictionary(props_path) if props_path.is_file() else None
     sets: list[SetInfo] = []
+    stats = _contact_stats(root, cloud)
     flow: dict[str, Any] = {}
     flow_type = None
     if props is not None:
@@ -307,6 +364,7 @@ def case_info(case: str | os.PathLike[str], *, cloud: str = "fiberCloud") -> Cas
                     forces=tuple(str(f) for f in forces),
                     elastic=_elastic_text(entries) if "elasticJoints" in forces else "",
                     start_end=str(entries.get("startEnd", "free")),
+                    contacts=stats.get(name),
                 )
             )
     return CaseInfo(

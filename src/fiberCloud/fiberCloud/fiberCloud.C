@@ -625,6 +625,19 @@ void Foam::fiberCloud::evolve()
         logStep(seconds, nSub, dt, diag, maxRe, bytesBefore, pc);
     }
 
+    if (contacts_.valid())
+    {
+        // The contacts per set as a time series (docs/model.md 12.5)
+        const Time& runTime = mesh_.time();
+        contacts_->writeSeries
+        (
+            runTime.globalPath()/"postProcessing"/name_/"contacts"
+           /Time::timeName(runTime.startTime().value()),
+            runTime.timeName(),
+            sets_
+        );
+    }
+
     if (patchInteraction_->selected())
     {
         // The counts per set and patch as a time series

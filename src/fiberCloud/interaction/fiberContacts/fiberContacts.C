@@ -231,13 +231,20 @@ Foam::fiberContacts::setStatistics Foam::fiberContacts::statistics
 {
     setStatistics st;
     const label N = s.nSegments();
-    const label nF = s.nFibers();
+    if (offset_.size() <= std::size_t(s.index()) + 1)
+    {
+        st.nFibers = s.nFibers();
+        return st;
+    }
+    // The fibres of the last search (fibres removed at a patch since are
+    // still in its counts)
+    const label o = offset_[s.index()];
+    const label nF = (offset_[s.index() + 1] - o)/N;
     st.nFibers = nF;
-    if (!nF || offset_.size() <= std::size_t(s.index()))
+    if (!nF)
     {
         return st;
     }
-    const label o = offset_[s.index()];
     scalar sum = 0, sum2 = 0;
     for (label f = 0; f < nF; ++f)
     {

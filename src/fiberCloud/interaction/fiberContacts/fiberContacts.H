@@ -52,6 +52,8 @@ SourceFiles
 #include "dictionary.H"
 #include "Enum.H"
 #include "IOobject.H"
+#include "OFstream.H"
+#include "autoPtr.H"
 #include "PtrList.H"
 
 #include <vector>
@@ -130,6 +132,10 @@ private:
         //- Over the sub-steps since resetStep: the most contacts and sliding
         //  contacts of a sub-step and the smallest gap
         foamfiber::ContactStatistics step_;
+
+        //- The time series postProcessing/<cloud>/contacts/<start>/
+        //  contacts.dat (opened at the first write)
+        autoPtr<OFstream> series_;
 
 
 public:
@@ -211,6 +217,17 @@ public:
         ) const;
         const std::vector<label>& otherCounts() const { return nOther_; }
         const std::vector<label>& selfCounts() const { return nSelf_; }
+
+        //- One row per set of the time series dir/contacts.dat (model.md
+        //  12.5): time, set, fibres, mean and variance of the contacts per
+        //  fibre, variance/mean, and the flow step's contacts, sliding and
+        //  smallest gap (nan: none); the master writes
+        void writeSeries
+        (
+            const fileName& dir,
+            const word& timeName,
+            const PtrList<fiberSet>& sets
+        );
 
         //- The state (docs/model.md 12.6): the friction history of the
         //  local fibres, per fibre, into dir/io.name() (fiberContactsIO.C)

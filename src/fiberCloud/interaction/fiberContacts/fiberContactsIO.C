@@ -192,6 +192,56 @@ void Foam::fiberContacts::checkOutputs
 }
 
 
+void Foam::fiberContacts::writeSeries
+(
+    const fileName& dir,
+    const word& timeName,
+    const PtrList<fiberSet>& sets
+)
+{
+    if (!Pstream::master())
+    {
+        return;
+    }
+    if (!series_.valid())
+    {
+        mkDir(dir);
+        series_.reset(new OFstream(dir/"contacts.dat"));
+        OFstream& os = series_();
+        if (!os.good())
+        {
+            fiberCloudIO::writeFailed(dir/"contacts.dat");
+        }
+        os  << "# Contacts per set (docs/model.md 12.5): per fibre the"
+            << " contacts with segments of other fibres (last sub-step),"
+            << " their mean and variance over the set's fibres, the"
+            << " flocculation index variance/mean (1: Poisson); the flow"
+            << " step's most contacts and sliding contacts of a sub-step and"
+            << " smallest gap [m] (nan: none), for the whole cloud" << nl
+            << "# Time\tset\tfibres\tmean\tvariance\tindex\tcontacts"
+            << "\tsliding\tminGap" << nl;
+    }
+    OFstream& os = series_();
+    for (const fiberSet& s : sets)
+    {
+        const setStatistics st = statistics(s);
+        os  << timeName << '\t' << s.name() << '\t' << st.nFibers << '\t'
+            << st.mean << '\t' << st.variance << '\t' << st.index() << '\t'
+            << step_.nContacts << '\t' << step_.nSliding << '\t';
+        if (step_.nContacts)
+        {
+            os  << step_.minGap;
+        }
+        else
+        {
+            os  << "nan";
+        }
+        os  << nl;
+    }
+    os.flush();
+}
+
+
 void Foam::fiberContacts::searchSummary
 (
     label& nOverlap,

@@ -221,3 +221,54 @@ def test_damaged_history_is_refused(
     )
     assert expected in out, out[-2000:]
     assert not (case / "0.02").exists()
+
+
+def test_fibre_folded_onto_itself_restarts_bit_for_bit(
+    tmp_path: Path, foam_env: dict[str, str]
+) -> None:
+    """A 3-segment zigzag folded so that its segments 0 and 2 lie parallel 51 um apart
+    (d = 50 um: gap 1 um, within the 2 um range): the pair is written twice with the
+    one fibre (segment 0 with partner 2, segment 2 with partner 0), and a restart from
+    the first written time continues bit for bit."""
+    case = copy_tutorial("imposedShear", tmp_path / "fold")
+    set_control(case, endTime="4e-5", deltaT="1e-5", writeInterval="2e-5")
+    seg, s = 1e-3, 51e-6 / 1e-3
+    c = np.sqrt(1 - s * s)
+    a = np.array([0.0495, Y0, Z0])
+    rows, p = [], a
+    for z in (np.array([1.0, 0, 0]), np.array([-c, s, 0]), np.array([1.0, 0, 0])):
+        rows.append((*(p + 0.5 * seg * z), *z))
+        p = p + seg * z
+    (case / "constant" / "fold.dat").write_text(
+        "".join(" ".join(f"{v:.17g}" for v in r) + "\n" for r in rows)
+    )
+    props = case / "constant" / "fiberCloudProperties"
+    text = props.read_text()
+    text = re.sub(r"G\s+\([^)]*\);", "G (0 0 0  0 0 0  0 0 0);", text, count=1)
+    text = re.sub(
+        r"timeStep\s*\{[^}]*\}", "timeStep\n{\n    type fixed;\n    deltaT 1e-6;\n}", text, count=1
+    )
+    text = re.sub(r"segments\s+\d+;", "segments 3;", text, count=1)
+    start = text.index("fiberSets")
+    text = (
+        text[:start]
+        + CONTACTS
+        + 'fiberSets\n{\n    f { shape file; file "constant/fold.dat"; }\n}\n'
+    )
+    props.write_text(text)
+    run(["blockMesh"], case, foam_env)
+    run(["fiberIcoFoam"], case, foam_env)
+    h = _history(case, "2e-05")
+    assert h["setId"] == ["0", "0"] and h["partnerSetId"] == ["0", "0"], h
+    assert h["segment"] == ["0", "2"] and h["partnerSegment"] == ["2", "0"], h
+    assert h["xi"][0] == h["xi"][1]
+    restarted = tmp_path / "foldrestart"
+    shutil.copytree(case, restarted)
+    shutil.rmtree(restarted / "4e-05")
+    set_control(restarted, startFrom="latestTime")
+    run(["fiberIcoFoam"], restarted, foam_env)
+    assert "friction history of 1 contacts" in (restarted / "log.fiberIcoFoam").read_text()
+    x, y = _files(case, "4e-05"), _files(restarted, "4e-05")
+    assert sorted(x) == sorted(y)
+    for name in x:
+        assert x[name] == y[name], name

@@ -209,7 +209,10 @@ def test_bad_output_field_is_refused_by_solver_and_checker(
     expect_clean_failure(case, foam_env, f"Entry 'output.fields' = 2{fields}")
     out = (case / "log.fiberIcoFoam").read_text()
     assert f"field '{bad}'" in out
-    assert "Valid fields: 2(fluidForce fluidTorque)" in out
+    assert (
+        "Valid fields: 6(fluidForce fluidTorque contactForce contacts contactsSelf"
+        " contactFibers)" in out
+    )
     proc = subprocess.run(
         ["checkFiberCloud", "-case", str(case)],
         env=foam_env,
@@ -306,6 +309,7 @@ def test_fluid_force_of_settling_fibres_carries_their_weight(
     straight = set_id < 2  # the sets horizontal and vertical (zigzag: 2)
     assert straight.sum() == 34 * 7
     expect = np.array([0.0, weight, 0.0])
-    np.testing.assert_allclose(force[straight], np.tile(expect, (straight.sum(), 1)),
-                               rtol=0, atol=1e-9 * weight)
+    np.testing.assert_allclose(
+        force[straight], np.tile(expect, (straight.sum(), 1)), rtol=0, atol=1e-9 * weight
+    )
     assert np.abs(torque[straight]).max() < 1e-9 * weight * length

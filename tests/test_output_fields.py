@@ -309,7 +309,6 @@ def test_fluid_force_of_settling_fibres_carries_their_weight(
     straight = set_id < 2  # the sets horizontal and vertical (zigzag: 2)
     assert straight.sum() == 34 * 7
     expect = np.array([0.0, weight, 0.0])
-    np.testing.assert_allclose(
-        force[straight], np.tile(expect, (straight.sum(), 1)), rtol=0, atol=1e-9 * weight
-    )
+    np.testing.assert_allclose(force[straight], np.tile(expect, (straight.sum(), 1)),
+                               rtol=0, atol=1e-9 * weight)
     assert np.abs(torque[straight]).max() < 1e-9 * weight * length

@@ -164,6 +164,10 @@ def test_contact_fields_match_the_reference(placed: Path) -> None:
     np.testing.assert_allclose(force, fr, rtol=0, atol=1e-9 * scale)
     # equal and opposite: the forces sum to zero
     assert np.abs(force.sum(axis=0)).max() < 1e-12 * scale
+    # and in the VTK output
+    vtp = next((placed / "VTK" / "fiberCloud").glob("*.vtp")).read_bytes()
+    for name in ("contacts", "contactsSelf", "contactForce", "contactFibers"):
+        assert f'Name="{name}"'.encode() in vtp, name
 
 
 def test_contact_outputs_need_contacts(tmp_path: Path, foam_env: dict[str, str]) -> None:

@@ -184,15 +184,23 @@ def test_restart_continues_bit_for_bit(
     assert c["centre"] != a["centre"] or c["U"] != a["U"]
 
 
-def test_restart_in_binary_continues_bit_for_bit(tmp_path: Path, foam_env: dict[str, str]) -> None:
-    """The same in binary writeFormat (the lists written as binary blocks)."""
-    case = _case(tmp_path, "binary", fmt="binary")
+@pytest.mark.parametrize(("fmt", "compression"), [("binary", "off"), ("ascii", "on")])
+def test_restart_in_binary_or_compressed_continues_bit_for_bit(
+    fmt: str, compression: str, tmp_path: Path, foam_env: dict[str, str]
+) -> None:
+    """The same in binary writeFormat (the lists written as binary blocks), and in ascii
+    with writeCompression on (contactHistory.gz; OpenFOAM v1912 compresses no binary
+    file)."""
+    case = _case(tmp_path, "whole", fmt=fmt)
+    set_control(case, writeCompression=compression)
     run(["blockMesh"], case, foam_env)
     run(["fiberIcoFoam"], case, foam_env)
-    restarted = _restart_copy(case, tmp_path / "binrestart")
+    restarted = _restart_copy(case, tmp_path / "restarted")
     run(["fiberIcoFoam"], restarted, foam_env)
     assert "friction history of 1 contacts" in (restarted / "log.fiberIcoFoam").read_text()
     a, b = _files(case, "0.02"), _files(restarted, "0.02")
+    assert ("contactHistory.gz" if compression == "on" else "contactHistory") in a
+    assert sorted(a) == sorted(b)
     for name in a:
         assert a[name] == b[name], name
 

@@ -266,3 +266,21 @@ def test_statistics_series_and_info(placed: Path) -> None:
         r"variance/mean 3.8, 3 fibres\)",
         text,
     ), text
+
+
+def test_contact_fields_in_the_results_series(placed: Path) -> None:
+    """read_results carries the contact outputs (T, F, N) and (T, F): the series' values
+    are those read_state gives at each written time."""
+    from foamfiber._results import read_results
+
+    res = read_results(placed)
+    st = read_state(placed, f"{DT:g}")
+    for name in ("a", "b"):
+        s = res[name]
+        assert s.contacts is not None and s.contact_fibers is not None
+        assert s.contact_force is not None and s.contact_force.shape[-1] == 3
+        k = s.time_names.index(f"{DT:g}")
+        np.testing.assert_array_equal(s.contacts[k], st[name].contacts)  # type: ignore[arg-type]
+        np.testing.assert_array_equal(s.contact_fibers[k], st[name].contact_fibers)  # type: ignore[arg-type]
+        again = s.state(k)
+        np.testing.assert_array_equal(again.contacts, st[name].contacts)  # type: ignore[arg-type]

@@ -59,8 +59,8 @@ OPTIONAL_FIELDS: dict[str, str] = {
 
 
 #: The contact outputs (``output { fields (...); }``, docs/model.md 12.5), read
-#: into :class:`FiberSetState` (not into :class:`FiberSetSeries`), and the
-#: attribute each is read into
+#: into :class:`FiberSetState` and :class:`FiberSetSeries`, and the attribute
+#: each is read into
 CONTACT_FIELDS: dict[str, str] = {
     "contacts": "contacts",
     "contactsSelf": "contacts_self",
@@ -241,6 +241,13 @@ class FiberSetSeries:
         As in :class:`FiberSetState`; None unless written at every time.
     n_removed, n_escaped : ndarray of int, shape (T,), or None
         The counters of :class:`FiberSetState` at each time.
+    contacts, contacts_self : ndarray, shape (T, F, N), or None
+        The contact counts of :class:`FiberSetState` (float, NaN where a fibre is
+        absent); None unless written at every time (docs/model.md 12.5).
+    contact_force : ndarray, shape (T, F, N, 3), or None
+        Summed contact force on each segment [N].
+    contact_fibers : ndarray, shape (T, F), or None
+        Other fibres each fibre touches (float, NaN where absent).
 
     """
 
@@ -268,6 +275,10 @@ class FiberSetSeries:
     anchor_force: NDArray[np.float64] | None = None
     n_removed: NDArray[np.int64] | None = None
     n_escaped: NDArray[np.int64] | None = None
+    contacts: NDArray[np.float64] | None = None
+    contacts_self: NDArray[np.float64] | None = None
+    contact_force: NDArray[np.float64] | None = None
+    contact_fibers: NDArray[np.float64] | None = None
 
     def __repr__(self) -> str:
         """Name, times and shapes (no array values)."""
@@ -328,6 +339,12 @@ class FiberSetSeries:
         at: dict[str, Any] = {
             a: None if (v := getattr(self, a)) is None else v[index, sel] for a in per_segment
         }
+        counts: dict[str, Any] = {}
+        for attr in CONTACT_FIELDS.values():
+            v = getattr(self, attr)
+            if v is not None:
+                at_t = v[index, sel]
+                counts[attr] = at_t if attr == "contact_force" else at_t.astype(np.int64)
         return FiberSetState(
             name=self.name,
             fiber_id=self.fiber_id[sel],
@@ -336,6 +353,7 @@ class FiberSetSeries:
             n_removed=0 if self.n_removed is None else int(self.n_removed[index]),
             n_escaped=0 if self.n_escaped is None else int(self.n_escaped[index]),
             **at,
+            **counts,
         )
 
     def _ends(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
@@ -551,13 +569,24 @@ def assemble_series(
     for attr in OPTIONAL_FIELDS.values():
         if with_fibres and all(getattr(s, attr) is not None for s in with_fibres):
             arrays[attr] = np.full((n_t, n_f, n_seg, 3), np.nan)
+    # the contact outputs (12.5): (T, F, N), (T, F, N, 3) for the force, (T, F) per fibre
+    contact_shape = {
+        "contacts": (n_seg,),
+        "contacts_self": (n_seg,),
+        "contact_force": (n_seg, 3),
+        "contact_fibers": (),
+    }
+    contact: dict[str, Any] = {}
+    for attr, shape in contact_shape.items():
+        if with_fibres and all(getattr(s, attr) is not None for s in with_fibres):
+            contact[attr] = np.full((n_t, n_f, *shape), np.nan)
     for k, s in enumerate(states):
         if not s.n_fibers:
             continue
         idx = np.searchsorted(ids, s.fiber_id)
         present[k, idx] = True
         status[k, idx] = s.status
-        for attr, arr in arrays.items():
+        for attr, arr in (*arrays.items(), *contact.items()):
             arr[k, idx] = getattr(s, attr)
     per_segment: dict[str, Any] = {
         a: arrays.get(a) for a in (*_SEGMENT_VECTORS, "reynolds", *OPTIONAL_FIELDS.values())
@@ -581,5 +610,6 @@ def assemble_series(
         n_removed=np.array([st.n_removed for st in states], dtype=np.int64),
         n_escaped=np.array([st.n_escaped for st in states], dtype=np.int64),
         **per_segment,
+        **contact,
     )
 

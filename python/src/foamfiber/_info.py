@@ -20,7 +20,7 @@ from foamfiber._results import read_state
 from foamfiber._results import written_times as state_times
 from foamfiber._run import has_mesh
 
-__all__ = ["CaseInfo", "SetInfo", "case_info"]
+__all__ = ["CaseInfo", "ContactStats", "SetInfo", "case_info"]
 
 
 @dataclass(frozen=True)
@@ -62,6 +62,9 @@ class SetInfo:
     regime_warning : str
         The solver's warning that the set's drag model was used outside its range
         (it names the term needed), ``""`` without one.
+    contacts : ContactStats or None
+        With contacts, the last row of the set in
+        ``postProcessing/<cloud>/contacts/<start>/contacts.dat`` (docs/model.md 12.5).
 
     """
 
@@ -81,6 +84,52 @@ class SetInfo:
     n_injected: int | None = None
     regime: str = ""
     regime_warning: str = ""
+    contacts: ContactStats | None = None
+
+
+@dataclass(frozen=True)
+class ContactStats:
+    """Contacts of a set at one flow step (a row of ``contacts.dat``, model.md 12.5).
+
+    Attributes
+    ----------
+    time : str
+        The time [s], as written.
+    n_fibers : int
+        Fibres of the set.
+    mean, variance : float
+        Mean and variance over the fibres of the contacts per fibre with segments of
+        other fibres [-].
+    index : float
+        Flocculation index ``variance/mean`` [-] (1 for a random placement: Poisson).
+
+    """
+
+    time: str
+    n_fibers: int
+    mean: float
+    variance: float
+    index: float
+
+
+def _contact_stats(root: Path, cloud: str) -> dict[str, ContactStats]:
+    """Return the last row of each set over the ``contacts.dat`` files of every start."""
+    out: dict[str, tuple[float, ContactStats]] = {}
+    for f in sorted((root / "postProcessing" / cloud / "contacts").glob("*/contacts.dat")):
+        for line in f.read_text().splitlines():
+            cols = line.split("\t")
+            if line.startswith("#") or len(cols) < 6:
+                continue
+            try:
+                t = float(cols[0])
+                row = ContactStats(
+                    cols[0], int(cols[2]), float(cols[3]), float(cols[4]), float(cols[5])
+                )
+            except ValueError:
+                continue
+            if cols[1] not in out or t >= out[cols[1]][0]:
+                out[cols[1]] = (t, row)
+    return {k: v[1] for k, v in out.items()}
 
 
 @dataclass(frozen=True)
@@ -170,6 +219,13 @@ class CaseInfo:
                     lines.append(f"  {'':<12} regime (log): {s.regime}")
                 if s.regime_warning:
                     lines.append(f"  {'':<12} warning: {s.regime_warning}")
+                if s.contacts is not None:
+                    c = s.contacts
+                    lines.append(
+                        f"  {'':<12} contacts at t = {c.time} s: {c.mean:g} per fibre "
+                        f"(variance {c.variance:g}, flocculation index variance/mean "
+                        f"{c.index:g}, {c.n_fibers} fibres)"
+                    )
         times = self.written_times
         shown = " ".join(times) if len(times) <= 12 else " ".join([*times[:5], "...", *times[-5:]])
         lines.append(f"written      {len(times)} times with fibres: {shown or '-'}")
@@ -320,6 +376,7 @@ def case_info(case: str | os.PathLike[str], *, cloud: str = "fiberCloud") -> Cas
     props = read_dictionary(props_path) if props_path.is_file() else None
     regimes, warnings = _log_regimes(root / f"log.{control.get('application', '')}")
     sets: list[SetInfo] = []
+    stats = _contact_stats(root, cloud)
     flow: dict[str, Any] = {}
     flow_type = None
     if props is not None:
@@ -357,6 +414,7 @@ def case_info(case: str | os.PathLike[str], *, cloud: str = "fiberCloud") -> Cas
                     start_end=str(entries.get("startEnd", "free")),
                     regime=regimes.get(name, ""),
                     regime_warning=warnings.get(name, ""),
+                    contacts=stats.get(name),
                 )
             )
     return CaseInfo(

@@ -104,6 +104,13 @@ void Foam::fiberCloud::startContacts()
         s.selectExternalLoads();
     }
 
+    // A restart continues the friction history of the state (12.6)
+    const word t = mesh_.time().timeName();
+    if (stateExists(t))
+    {
+        readContactHistory(t);
+    }
+
     // The explicit law's step limit (12.4), against the fibre step
     const scalar dtC = contacts_->stableDeltaT(sets_);
     const scalar dt = settings_->fiberDeltaT(mesh_.time().deltaTValue(), sets_);
@@ -184,6 +191,7 @@ void Foam::fiberCloud::interactionPhase(const scalar dt)
                 w.Tload[k] += Tw[k];
             }
         }
+        contacts_->fillOutputs(s);      // the selected outputs (12.5)
     }
 }
 
@@ -646,6 +654,19 @@ void Foam::fiberCloud::evolve()
     {
         logStep(seconds, nSub, dt, diag, maxRe, bytesBefore, pc);
         checkRegime(dt, mesh_.time().writeTime());
+    }
+
+    if (contacts_.valid())
+    {
+        // The contacts per set as a time series (docs/model.md 12.5)
+        const Time& runTime = mesh_.time();
+        contacts_->writeSeries
+        (
+            runTime.globalPath()/"postProcessing"/name_/"contacts"
+           /Time::timeName(runTime.startTime().value()),
+            runTime.timeName(),
+            sets_
+        );
     }
 
     if (patchInteraction_->selected())

@@ -50,6 +50,7 @@ Description
 
 SourceFiles
     fiberContacts.C
+    fiberContactsIO.C
 
 \*---------------------------------------------------------------------------*/
 
@@ -61,6 +62,9 @@ SourceFiles
 
 #include "dictionary.H"
 #include "Enum.H"
+#include "IOobject.H"
+#include "OFstream.H"
+#include "autoPtr.H"
 #include "PtrList.H"
 
 #include <vector>
@@ -86,6 +90,10 @@ public:
     };
 
     static const Enum<contactType> contactTypeNames;
+
+    //- The file of the friction history in the state (lagrangian/<cloud>/,
+    //  fiberContactsIO.C)
+    static const word historyName;
 
     //- Per set: contacts per fibre (with segments of other fibres), their
     //  mean and variance over the set's fibres, and the flocculation index
@@ -144,6 +152,9 @@ private:
 
         //- Wall-clock seconds of compute since resetStep
         double seconds_;
+        //- The time series postProcessing/<cloud>/contacts/<start>/
+        //  contacts.dat (opened at the first write)
+        autoPtr<OFstream> series_;
 
 
 public:
@@ -213,6 +224,56 @@ public:
         const foamfiber::ContactHistory& history() const { return history_; }
         foamfiber::ContactHistory& history() { return history_; }
 
+        //- The selected contact outputs of set s (output.fields: contacts,
+        //  contactsSelf, contactForce, contactFibers; model.md 12.5) from
+        //  the last compute or count (fibres in the order they had then)
+        void fillOutputs(fiberSet& s) const;
+
+        //- Of the last search (count or compute): the segment pairs that
+        //  overlap (gap < 0), those within the range, the smallest gap
+        //  (GREAT: none) and per gathered segment the contacts with other
+        //  fibres and with its own (the order of the sets, fibres, segments)
+        void searchSummary
+        (
+            label& nOverlap,
+            label& nInRange,
+            scalar& minGap
+        ) const;
+        const std::vector<label>& otherCounts() const { return nOther_; }
+        const std::vector<label>& selfCounts() const { return nSelf_; }
+
+        //- One row per set of the time series dir/contacts.dat (model.md
+        //  12.5): time, set, fibres, mean and variance of the contacts per
+        //  fibre, variance/mean, and the flow step's contacts, sliding and
+        //  smallest gap (nan: none); the master writes
+        void writeSeries
+        (
+            const fileName& dir,
+            const word& timeName,
+            const PtrList<fiberSet>& sets
+        );
+
+        //- The state (docs/model.md 12.6): the friction history of the
+        //  local fibres, per fibre, into dir/io.name() (fiberContactsIO.C)
+        void writeHistory
+        (
+            const PtrList<fiberSet>& sets,
+            const IOobject& io,
+            const fileName& dir,
+            const IOstream::streamFormat fmt,
+            const IOstream::compressionType cmp
+        ) const;
+
+        //- At a restart: the friction history from the records of the
+        //  local fibres in file (both copies of a pair checked to agree);
+        //  FatalError naming the file where it is damaged
+        void readHistory
+        (
+            const PtrList<fiberSet>& sets,
+            const IOobject& io,
+            const fileName& file
+        );
+
         //- Largest step of the explicit law for the lightest segment
         //  (over all processors)
         scalar stableDeltaT(const PtrList<fiberSet>& sets) const;
@@ -240,6 +301,14 @@ private:
         //- Search (range of the law, or 0 for count); contacts of two
         //  referred segments are dropped (their owners compute them)
         void search(scalar range);
+
+        //- The contact outputs of output.fields need contacts: FatalIOError
+        //  naming output.fields otherwise (fiberContactsIO.C)
+        static void checkOutputs
+        (
+            const dictionary& cloudDict,
+            const dictionary* contactsDict
+        );
 };
 
 

@@ -39,6 +39,8 @@ Description
 \*---------------------------------------------------------------------------*/
 
 #include "fiberContacts.H"
+
+#include <vector>
 #include "fiberSet.H"
 #include "fiberCloudIOTools.H"
 #include "dictionaryChecks.H"
@@ -199,6 +201,13 @@ void Foam::fiberContacts::writeSeries
     const PtrList<fiberSet>& sets
 )
 {
+    // The statistics are collective (reductions in parallel): every
+    // processor forms them, the master writes
+    std::vector<setStatistics> stats;
+    for (const fiberSet& s : sets)
+    {
+        stats.push_back(statistics(s));
+    }
     if (!Pstream::master())
     {
         return;
@@ -224,7 +233,7 @@ void Foam::fiberContacts::writeSeries
     OFstream& os = series_();
     for (const fiberSet& s : sets)
     {
-        const setStatistics st = statistics(s);
+        const setStatistics& st = stats[s.index()];
         os  << timeName << '\t' << s.name() << '\t' << st.nFibers << '\t'
             << st.mean << '\t' << st.variance << '\t' << st.index() << '\t'
             << step_.nContacts << '\t' << step_.nSliding << '\t';

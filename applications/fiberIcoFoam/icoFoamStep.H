@@ -1,5 +1,6 @@
-// icoFoam v1912's time step, unchanged: Courant number, momentum predictor
-// and PISO loop (included by fiberIcoFoam.C when the flow is solved)
+// icoFoam v1912's time step: Courant number, momentum predictor and PISO
+// loop (included by fiberIcoFoam.C when the flow is solved); unchanged but
+// for the fibres' source with coupling { type twoWay; } (docs/model.md 13)
 
 #include "CourantNo.H"
 
@@ -11,6 +12,12 @@ fvVectorMatrix UEqn
   + fvm::div(phi, U)
   - fvm::laplacian(nu, U)
 );
+
+if (fibers.coupled())
+{
+    // The force of the fibres' last step on the fluid (fiberCoupling::SU)
+    UEqn -= fibers.SU(U);
+}
 
 if (piso.momentumPredictor())
 {

@@ -22,6 +22,7 @@ Description
 #include "OSspecific.H"
 #include "wordRes.H"
 #include "fiberStop.H"
+#include "fvMatrices.H"
 
 #include <algorithm>
 #include <cfenv>
@@ -220,10 +221,28 @@ void Foam::fiberCloud::migratePhase()
 }
 
 
-void Foam::fiberCloud::couplePhase()
+void Foam::fiberCloud::couplePhase(const scalar w)
 {
-    // One-way coupling: the fibres do not act on the flow (two-way
-    // coupling's momentum sources go here)
+    if (!coupling_.valid())
+    {
+        return;     // one-way: the fibres do not act on the flow
+    }
+    // The force of the step just taken, into the cells the centres were
+    // sampled in (docs/model.md 13.2; serial: the cells are this
+    // processor's)
+    for (const fiberSet& s : sets_)
+    {
+        coupling_->deposit(s, s.cells(), w);
+    }
+}
+
+
+Foam::tmp<Foam::fvVectorMatrix> Foam::fiberCloud::SU
+(
+    const volVectorField& U
+)
+{
+    return coupling_->SU(U);
 }
 
 
@@ -436,6 +455,27 @@ Foam::fiberCloud::fiberCloud
     }
     warnVtkCloud();
     startContacts();
+    if (fiberCoupling::selected(dictPtr_()))
+    {
+        // Two-way coupling (docs/model.md 13): a solved flow only
+        if (!flow_->solveFlow())
+        {
+            FatalIOErrorInEntry(dictPtr_().subDict("coupling"), "type")
+                << "Entry 'coupling.type' = twoWay: the flow is not solved"
+                << " (flow { type linear; } or frozen true), so the fibres"
+                << " cannot act on it; use coupling { type none; } or a"
+                << " solved flow (flow { type interpolated; frozen false; })"
+                << nl << exit(FatalIOError);
+        }
+        coupling_.reset
+        (
+            new fiberCoupling
+            (
+                name_, dictPtr_(), mesh_, settings_->rhoFluid()
+            )
+        );
+        coupling_->start(sets_, U_);
+    }
     kinematicView_.reset
     (
         new fiberCloudKinematicView
@@ -493,6 +533,10 @@ void Foam::fiberCloud::evolve()
     const auto start = std::chrono::steady_clock::now();
 
     flow_->update(needGradient_);
+    if (coupling_.valid())
+    {
+        coupling_->startStep(flow_->solveFlow());
+    }
     if (maxFlowSpeed_ < 0 || flow_->solveFlow())
     {
         // The bound of a physical fibre speed (stepSet; once for a frozen
@@ -575,11 +619,12 @@ void Foam::fiberCloud::evolve()
             restoreFpEnv();
             stepFailed(sets_[badSet], badFiber, sub, nSub, dt);
         }
+        // Before the locate: the cells the step's flow was sampled in
+        couplePhase(1.0/nSub);
         const auto t2 = clock::now();
         locatePhase();
         patchPhase();
         migratePhase();
-        couplePhase();
         const auto t3 = clock::now();
         timeSample_ += std::chrono::duration<double>(t1 - t0).count();
         timeStep_ += std::chrono::duration<double>(t2 - t1).count();
@@ -587,6 +632,12 @@ void Foam::fiberCloud::evolve()
     }
 
     restoreFpEnv();
+
+    if (coupling_.valid())
+    {
+        // The source of the next solve (docs/model.md 13.3)
+        coupling_->endStep(sets_, U_, flowDt);
+    }
 
     // A write time writes the fibres in the order of their ids (the order
     // of placement, restart and removal, as without sorting): the next
@@ -701,6 +752,10 @@ void Foam::fiberCloud::logStep
             << " %, received " << kB << " kB";
     }
     Info<< endl;
+    if (coupling_.valid())
+    {
+        coupling_->log();
+    }
     if (contacts_.valid())
     {
         // Over the flow step's sub-steps (docs/model.md 12): the most
@@ -767,6 +822,11 @@ void Foam::fiberCloud::write() const
     }
     typedef std::chrono::steady_clock clock;
     const auto t0 = clock::now();
+    if (coupling_.valid())
+    {
+        // The source of the next solve (the restart reads it back)
+        coupling_->writeFields();
+    }
     writeStateTo(mesh_.time().timePath());
     const auto t1 = clock::now();
     if (writeVTK_)

@@ -160,6 +160,7 @@ SourceFiles
 #include "fiberInjector.H"
 #include "fiberPatchInteraction.H"
 #include "fiberContacts.H"
+#include "fiberCoupling.H"
 
 // * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * //
 
@@ -342,6 +343,11 @@ private:
         //  function objects (cloudInfo), registered under the cloud's name
         autoPtr<regIOobject> kinematicView_;
 
+        //- Two-way coupling (coupling { type twoWay; }): the source of the
+        //  U equation, registered as <name>:coupling; null one-way
+        //  (docs/model.md section 13)
+        autoPtr<fiberCoupling> coupling_;
+
 
     // Private Member Functions
 
@@ -409,9 +415,11 @@ private:
             //  to its new owner (parallel runs; collective)
             void migratePhase();
 
-            //- Coupling of the fibres back to the flow: none yet (one-way;
-            //  the place of two-way coupling: after the fibres moved)
-            void couplePhase();
+            //- Coupling of the fibres back to the flow (coupling twoWay,
+            //  docs/model.md 13; nothing one-way): after the step, before
+            //  the locate, each stepped segment's -F_h w (w = dt/DT) into
+            //  the cell it was sampled in
+            void couplePhase(const scalar w);
 
         //- Advance the fibres of one set by dt; returns false and names the
         //  fibre when a step gave a non-finite or non-physical state (the
@@ -716,6 +724,16 @@ public:
 
         //- Number of fibres in all sets (on this processor)
         label nFibers() const;
+
+        //- Whether the fibres act on the flow (coupling twoWay)
+        bool coupled() const
+        {
+            return coupling_.valid();
+        }
+
+        //- The fibres' source of the kinematic U equation of the next flow
+        //  solve (coupled clouds only; fiberCoupling::SU)
+        tmp<fvVectorMatrix> SU(const volVectorField& U);
 
         //- Number of fibre sets
         label nSets() const

@@ -8,6 +8,7 @@ License
 
 #include "fiberCloudSettings.H"
 #include "fiberContacts.H"
+#include "fiberCoupling.H"
 #include "fiberPatchInteraction.H"
 #include "carrierFlow.H"
 #include "dictionaryChecks.H"
@@ -117,7 +118,8 @@ Foam::fiberCloudSettings::fiberCloudSettings(const dictionary& dict)
         wordList
         ({
             "active", "rhoFluid", "g", "flow", "timeStep", "wallInteraction",
-            "patchInteraction", "contacts", "output", "fiberDefaults",
+            "patchInteraction", "contacts", "coupling", "output",
+            "fiberDefaults",
             "fiberSets"
         })
     );
@@ -175,6 +177,9 @@ Foam::fiberCloudSettings::fiberCloudSettings(const dictionary& dict)
 
     // Contacts between segments (docs/model.md section 12)
     fiberContacts::check(dict);
+
+    // Two-way coupling (docs/model.md section 13)
+    fiberCoupling::check(dict);
 
     if (dict.found("output"))
     {
@@ -319,6 +324,13 @@ void Foam::fiberCloudSettings::createSets
 
     const dictionary& setsDict = dict_.subDict("fiberSets");
     sets.clear();
+    // Two-way coupling deposits the step's fluid force: formed (and
+    // written) as with output { fields (fluidForce); }
+    wordList outputs(outputFields_);
+    if (fiberCoupling::selected(dict_) && !outputs.found("fluidForce"))
+    {
+        outputs.append("fluidForce");
+    }
     scalar plannedBytes = 0;
     for (const entry& e : setsDict)
     {
@@ -335,7 +347,7 @@ void Foam::fiberCloudSettings::createSets
             new fiberSet
             (
                 e.keyword(), sets.size(), setDict, runTime, rhoFluid_, nu,
-                g_, restart, keep, plannedBytes, outputFields_
+                g_, restart, keep, plannedBytes, outputs
             )
         );
         // The memory of the sets so far (each set checks its own fibres

@@ -625,3 +625,57 @@ def test_function_object_and_fv_option_must_agree(
         assert "type fiberCloudSource" in out and "without the fibres' source" in out, out[-2000:]
     else:
         assert "is one-way coupled" in out, out[-2000:]
+
+
+@pytest.mark.parametrize("decomposition", [(2, "simple", 2, 1), (4, "simple", 2, 2)])
+def test_parallel_coupling_is_independent_of_the_decomposition(
+    decomposition: tuple[int, str, int, int], tmp_path: Path, foam_env: dict[str, str]
+) -> None:
+    """Parallel (docs/parallel.md 7): the deposits and the prediction of segments in another
+    processor's part are sent back to it and summed there. The periodic box at loading 10,
+    semi-implicit, 20 ms steps, split in x at 1 cm (and in y), where most fibres (1 to
+    12 mm in x) straddle the processor boundary: the reconstructed U and the fibres agree
+    with the serial run to 1e-12 of their largest values (an independent sum order), and
+    the run conserves momentum as the serial one. Without the send-back the straddling
+    fibres' deposits would be lost (or land in a wrong cell)."""
+    import foamlib
+    from test_parallel import DECOMPOSE
+    from test_parallel_cloud import _mpirun
+
+    kw = {
+        "n_fibres": 506,
+        "coupling": "coupling { type twoWay; }",
+        "delta_t": 0.02,
+        "steps": 5,
+    }
+    serial = _periodic_box(tmp_path, "serial", **kw)  # type: ignore[arg-type]
+    run(["blockMesh"], serial, foam_env)
+    run(["fiberIcoFoam"], serial, foam_env)
+
+    par = _periodic_box(tmp_path, "parallel", **kw)  # type: ignore[arg-type]
+    run(["blockMesh"], par, foam_env)
+    n, method, nx, ny = decomposition
+    (par / "system" / "decomposeParDict").write_text(
+        DECOMPOSE.format(n=n, method=method, nx=nx, ny=ny)
+    )
+    run(["decomposePar", "-force"], par, foam_env)
+    log = _mpirun(par, foam_env, n)
+    assert "remote samples" in log
+    run(["reconstructPar"], par, foam_env)
+    run(["reconstructFiberCloud"], par, foam_env)
+
+    worst = 0.0
+    for t in ("0.02", "0.1"):
+        a = np.asarray(foamlib.FoamFieldFile(serial / t / "U").internal_field)
+        b = np.asarray(foamlib.FoamFieldFile(par / t / "U").internal_field)
+        np.testing.assert_allclose(b, a, rtol=0, atol=1e-12 * np.abs(a).max())
+        worst = max(worst, float(np.abs(b - a).max() / np.abs(a).max()))
+        for name in ("centre", "U"):
+            x = np.asarray(read_field(serial / t / "lagrangian" / "fiberCloud" / name))
+            y = np.asarray(read_field(par / t / "lagrangian" / "fiberCloud" / name))
+            np.testing.assert_allclose(y, x, rtol=0, atol=1e-12 * np.abs(x).max())
+            worst = max(worst, float(np.abs(y - x).max() / np.abs(x).max()))
+    print(f"np {n} against serial: largest relative difference {worst:.3g}")
+    forces = _forces(log)
+    assert len(forces) == 5
+    np.testing.assert_allclose(forces[:, 2], 0, atol=1e-12 * np.abs(forces[:, :2]).max())

@@ -23,6 +23,7 @@ Description
 #include "wordRes.H"
 #include "fiberStop.H"
 #include "fvMatrices.H"
+#include "fiberCoupling.H"
 
 #include <algorithm>
 #include <cfenv>
@@ -221,18 +222,30 @@ void Foam::fiberCloud::migratePhase()
 }
 
 
-void Foam::fiberCloud::couplePhase(const scalar w)
+void Foam::fiberCloud::couplePhase(const label sub, const label nSub)
 {
     if (!coupling_.valid())
     {
         return;     // one-way: the fibres do not act on the flow
     }
     // The force of the step just taken, into the cells the centres were
-    // sampled in (docs/model.md 13.2; serial: the cells are this
-    // processor's)
+    // sampled in (docs/model.md 13.2; those of other processors sent back
+    // at the end of the flow step); after the last sub-step the prediction
+    // of the next flow step's (13.3), from the state and flow of each
+    // fibre before it migrates
+    const scalar flowDt = mesh_.time().deltaTValue();
+    const bool predict = coupling_->implicit() && sub + 1 == nSub;
+    if (predict)
+    {
+        coupling_->startPredict();
+    }
     for (const fiberSet& s : sets_)
     {
-        coupling_->deposit(s, s.cells(), w);
+        coupling_->deposit(s, s.cells(), s.procs(), 1.0/nSub);
+        if (predict)
+        {
+            coupling_->predictSet(s, work_[s.index()].flow.data(), flowDt);
+        }
     }
 }
 
@@ -474,7 +487,7 @@ Foam::fiberCloud::fiberCloud
                 name_, dictPtr_(), mesh_, settings_->rhoFluid()
             )
         );
-        coupling_->start(sets_, U_);
+        coupling_->start(sets_);
     }
     kinematicView_.reset
     (
@@ -508,6 +521,12 @@ Foam::fiberCloud::fiberCloud
     // written state is always one a run computed, and an edited dictionary
     // is never hidden by a state written from the previous one
 }
+
+
+// * * * * * * * * * * * * * * * * Destructor  * * * * * * * * * * * * * * * //
+
+Foam::fiberCloud::~fiberCloud()
+{}
 
 
 // * * * * * * * * * * * * * * * Member Functions  * * * * * * * * * * * * * //
@@ -620,7 +639,7 @@ void Foam::fiberCloud::evolve()
             stepFailed(sets_[badSet], badFiber, sub, nSub, dt);
         }
         // Before the locate: the cells the step's flow was sampled in
-        couplePhase(1.0/nSub);
+        couplePhase(sub, nSub);
         const auto t2 = clock::now();
         locatePhase();
         patchPhase();
@@ -635,8 +654,8 @@ void Foam::fiberCloud::evolve()
 
     if (coupling_.valid())
     {
-        // The source of the next solve (docs/model.md 13.3)
-        coupling_->endStep(sets_, U_, flowDt);
+        // The source of the next solve (docs/model.md 13.3; collective)
+        coupling_->endStep(U_);
     }
 
     // A write time writes the fibres in the order of their ids (the order

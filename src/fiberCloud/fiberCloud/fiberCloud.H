@@ -160,12 +160,14 @@ SourceFiles
 #include "fiberInjector.H"
 #include "fiberPatchInteraction.H"
 #include "fiberContacts.H"
-#include "fiberCoupling.H"
+#include "fvMatricesFwd.H"
 
 // * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * //
 
 namespace Foam
 {
+
+class fiberCoupling;
 
 /*---------------------------------------------------------------------------*\
                          Class fiberCloud Declaration
@@ -416,10 +418,11 @@ private:
             void migratePhase();
 
             //- Coupling of the fibres back to the flow (coupling twoWay,
-            //  docs/model.md 13; nothing one-way): after the step, before
-            //  the locate, each stepped segment's -F_h w (w = dt/DT) into
-            //  the cell it was sampled in
-            void couplePhase(const scalar w);
+            //  docs/model.md 13; nothing one-way): after the step of
+            //  sub-step sub of nSub, before the locate, each stepped
+            //  segment's -F_h dt/DT into the cell it was sampled in (and
+            //  after the last, the next step's prediction)
+            void couplePhase(const label sub, const label nSub);
 
         //- Advance the fibres of one set by dt; returns false and names the
         //  fibre when a step gave a non-finite or non-physical state (the
@@ -699,6 +702,10 @@ public:
 
         //- No copy assignment
         void operator=(const fiberCloud&) = delete;
+
+
+    //- Destructor (fiberCloud.C: the coupling's type is complete there)
+    ~fiberCloud();
 
 
     // Member Functions

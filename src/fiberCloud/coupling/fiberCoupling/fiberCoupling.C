@@ -104,20 +104,16 @@ Foam::fiberCoupling::fiberCoupling
     onFibres_(Zero),
     weight_(Zero),
     inFlight_(Zero),
-    nBuilt_(0)
+    nBuilt_(0),
+    remoteCells_(Pstream::nProcs()),
+    remoteD_(Pstream::nProcs()),
+    Enew_(implicit_ ? mesh.nCells() : 0, Zero),
+    Cnew_(implicit_ ? mesh.nCells() : 0, Zero),
+    predCells_(Pstream::nProcs()),
+    predE_(Pstream::nProcs()),
+    predC_(Pstream::nProcs())
 {
     check(cloudDict);
-    if (Pstream::parRun())
-    {
-        // The deposit into cells of other processors (the reverse of the
-        // sampling exchange, docs/parallel.md 7) is not written yet
-        FatalIOErrorInEntry(cloudDict.subDict("coupling"), "type")
-            << "Entry 'coupling.type' = twoWay: two-way coupling runs in"
-            << " serial only so far (the force of a segment in another"
-            << " processor's part is not yet sent back to it; docs/model.md"
-            << " section 13). Run this case without decomposing it, or with"
-            << " coupling { type none; }" << nl << exit(FatalIOError);
-    }
     Info<< "    Coupling: two-way, "
         << (implicit_ ? "semi-implicit" : "explicit")
         << " drag source in the U equation ("
@@ -162,10 +158,10 @@ bool Foam::fiberCoupling::selected(const dictionary& cloudDict)
 
 // * * * * * * * * * * * * * * * Member Functions  * * * * * * * * * * * //
 
-void Foam::fiberCoupling::predict
+void Foam::fiberCoupling::predictSet
 (
-    const PtrList<fiberSet>& sets,
-    const volVectorField& U,
+    const fiberSet& s,
+    const foamfiber::SegmentFlow* flow,
     const scalar DT
 )
 {
@@ -178,15 +174,18 @@ void Foam::fiberCoupling::predict
     //  exp(-DT/tau))/DT: C += K, E += K (v - G/a) + G. a: the largest
     //  eigenvalue of A (an over-estimate keeps the scheme free of
     //  overshoot): viscous max(aY, aY + aXmY) (A^v = aY I + aXmY zz, thesis
-    //  2.11) plus dynamic kA |P_perp (U - v)| (A^I = kA v_perp P_perp,
-    //  2.17)
-    vectorField& E = UPred_.primitiveFieldRef();
-    scalarField& C = UCoeff_.primitiveFieldRef();
-    E = Zero;
-    C = Zero;
-    const vectorField& u = U.primitiveField();
-    for (const fiberSet& s : sets)
+    //  2.11) plus dynamic kA |P_perp (u - v)| (A^I = kA v_perp P_perp,
+    //  2.17; u the flow sampled at the segment for the last sub-step).
+    //  Into Enew_, Cnew_ at the cells of the centres (of the last sample);
+    //  the segments in other processors' parts: sent there (finishPredict)
+    vectorField& E = Enew_;
+    scalarField& C = Cnew_;
+    const label me = Pstream::myProcNo();
+    List<DynamicList<label>>& rc = predCells_;
+    List<DynamicList<vector>>& rE = predE_;
+    List<DynamicList<scalar>>& rC = predC_;
     {
+        const labelUList& procs = s.procs();
         const label N = s.nSegments();
         const label nF = s.nFibers();
         const std::vector<foamfiber::SegmentConstants>& c = s.constants();
@@ -210,10 +209,11 @@ void Foam::fiberCoupling::predict
                 {
                     a += max(ci.aY, ci.aY + ci.aXmY);
                 }
-                if (t.dynamicDrag)
+                if (t.dynamicDrag && flow)
                 {
                     const vector z(s.z()[k](0), s.z()[k](1), s.z()[k](2));
-                    const vector rel(u[celli] - v);
+                    const foamfiber::Vec3& uk = flow[k].u;
+                    const vector rel(vector(uk(0), uk(1), uk(2)) - v);
                     a += ci.kA*mag(rel - (rel & z)*z);
                 }
                 if (!(a > 0) || !(ci.m > 0))
@@ -233,25 +233,114 @@ void Foam::fiberCoupling::predict
                     G += vector(Fext[i](0), Fext[i](1), Fext[i](2));
                 }
                 const scalar K = ci.m*(-std::expm1(-DT*a/ci.m))/DT;
-                C[celli] += K;
-                E[celli] += K*(v - G/a) + G;
+                const vector Ek(K*(v - G/a) + G);
+                const label p = procs.empty() ? me : procs[k];
+                if (p == me)
+                {
+                    C[celli] += K;
+                    E[celli] += Ek;
+                }
+                else
+                {
+                    rc[p].append(celli);
+                    rE[p].append(Ek);
+                    rC[p].append(K);
+                }
             }
         }
     }
 }
 
 
-void Foam::fiberCoupling::start
+void Foam::fiberCoupling::startPredict()
+{
+    Enew_ = Zero;
+    Cnew_ = Zero;
+}
+
+
+void Foam::fiberCoupling::finishPredict()
+{
+    if (Pstream::parRun())
+    {
+        sendBack(predCells_, predE_, &predC_, Enew_, &Cnew_);
+    }
+    UPred_.primitiveFieldRef() = Enew_;
+    UCoeff_.primitiveFieldRef() = Cnew_;
+}
+
+
+void Foam::fiberCoupling::sendBack
 (
-    const PtrList<fiberSet>& sets,
-    const volVectorField& U
-)
+    List<DynamicList<label>>& cells,
+    List<DynamicList<vector>>& vals,
+    List<DynamicList<scalar>>* svals,
+    vectorField& V,
+    scalarField* S
+) const
+{
+    // The reverse of the sampling exchange (docs/parallel.md 7): (cell,
+    // value) pairs to the processor holding the cell, summed there in the
+    // order of the sending processors
+    PstreamBuffers pBufs(Pstream::commsTypes::nonBlocking);
+    forAll(cells, p)
+    {
+        if (p == Pstream::myProcNo())
+        {
+            continue;
+        }
+        UOPstream os(p, pBufs);
+        os  << cells[p] << vals[p];
+        if (svals)
+        {
+            os  << (*svals)[p];
+        }
+    }
+    pBufs.finishedSends();
+    forAll(cells, p)
+    {
+        if (p == Pstream::myProcNo())
+        {
+            continue;
+        }
+        UIPstream is(p, pBufs);
+        labelList c(is);
+        vectorList v(is);
+        forAll(c, i)
+        {
+            V[c[i]] += v[i];
+        }
+        if (svals)
+        {
+            scalarList sv(is);
+            forAll(c, i)
+            {
+                (*S)[c[i]] += sv[i];
+            }
+        }
+        cells[p].clear();
+        vals[p].clear();
+        if (svals)
+        {
+            (*svals)[p].clear();
+        }
+    }
+}
+
+
+void Foam::fiberCoupling::start(const PtrList<fiberSet>& sets)
 {
     if (read_ || !implicit_)
     {
         return;     // a restart's source as written; explicit: none yet
     }
-    predict(sets, U, mesh_.time().deltaTValue());
+    // No flow sampled yet: the viscous drag's part of a only
+    startPredict();
+    for (const fiberSet& s : sets)
+    {
+        predictSet(s, nullptr, mesh_.time().deltaTValue());
+    }
+    finishPredict();
     UTrans_.primitiveFieldRef() = UPred_.primitiveField();
 }
 
@@ -283,6 +372,7 @@ void Foam::fiberCoupling::deposit
 (
     const fiberSet& s,
     const labelUList& cells,
+    const labelUList& procs,
     const scalar w
 )
 {
@@ -295,6 +385,7 @@ void Foam::fiberCoupling::deposit
     const std::vector<foamfiber::SegmentConstants>& c = s.constants();
     const foamfiber::ForceTerms& t = s.options().terms;
     const foamfiber::Vec3* Fext = s.externalForce();
+    const label me = Pstream::myProcNo();
     for (label f = 0; f < nF; ++f)
     {
         if (s.status()[f] == fiberSet::STUCK)
@@ -305,7 +396,17 @@ void Foam::fiberCoupling::deposit
         {
             const label k = f*N + i;
             const vector F(Fh[k](0), Fh[k](1), Fh[k](2));
-            D_[cells[k]] -= w*F;
+            const label p = procs.empty() ? me : procs[k];
+            if (p == me)
+            {
+                D_[cells[k]] -= w*F;
+            }
+            else
+            {
+                // Another processor's cell: sent there at endStep
+                remoteCells_[p].append(cells[k]);
+                remoteD_[p].append(-w*F);
+            }
             onFibres_ += w*F;
             // The net weight, for the log (gravity less buoyancy, external)
             const foamfiber::SegmentConstants& ci = c[i];
@@ -325,13 +426,12 @@ void Foam::fiberCoupling::deposit
 }
 
 
-void Foam::fiberCoupling::endStep
-(
-    const PtrList<fiberSet>& sets,
-    const volVectorField& U,
-    const scalar DT
-)
+void Foam::fiberCoupling::endStep(const volVectorField& U)
 {
+    if (Pstream::parRun())
+    {
+        sendBack(remoteCells_, remoteD_, nullptr, D_, nullptr);
+    }
     vectorField& UT = UTrans_.primitiveFieldRef();
     if (!implicit_)
     {
@@ -349,7 +449,7 @@ void Foam::fiberCoupling::endStep
         UT[celli] = D_[celli] - (E[celli] - C[celli]*u[celli]);
     }
     inFlight_ = gSum(UT);
-    predict(sets, U, DT);
+    finishPredict();
     UT += UPred_.primitiveField();
 }
 
@@ -384,10 +484,12 @@ void Foam::fiberCoupling::log() const
     // the cells, the force on the fibres from the segments: equal and
     // opposite to round-off
     const vector onFluid = gSum(D_);
+    const vector onFibres = returnReduce(onFibres_, sumOp<vector>());
+    const vector weight = returnReduce(weight_, sumOp<vector>());
     Info<< cloudName_ << ": coupling: force of the fibres on the fluid "
-        << onFluid << " N, of the fluid on the fibres " << onFibres_
-        << " N (sum " << (onFluid + onFibres_) << "), fibres' net weight "
-        << weight_ << " N, "
+        << onFluid << " N, of the fluid on the fibres " << onFibres
+        << " N (sum " << (onFluid + onFibres) << "), fibres' net weight "
+        << weight << " N, "
         << (implicit_ ? "prediction's correction" : "source")
         << " in flight " << inFlight_ << " N" << endl;
 }

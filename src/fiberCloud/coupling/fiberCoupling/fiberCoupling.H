@@ -127,17 +127,33 @@ private:
         //- Number of sources built (SU) since the last fibre step
         label nBuilt_;
 
+        //- Parallel runs: per processor, the cells there and the D of the
+        //  segments whose centres lie in its part (sent at endStep)
+        List<DynamicList<label>> remoteCells_;
+        List<DynamicList<vector>> remoteD_;
+
+        //- The next prediction E, C being formed (the last sub-step), and
+        //  its parts for other processors' cells (semi-implicit)
+        vectorField Enew_;
+        scalarField Cnew_;
+        List<DynamicList<label>> predCells_;
+        List<DynamicList<vector>> predE_;
+        List<DynamicList<scalar>> predC_;
+
 
     // Private Member Functions
 
-        //- The prediction E, C of the fibres' next step of DT from the
-        //  state of sets (cells: their centres' now), U the flow now
-        void predict
+        //- Parallel runs: the values of cells of other processors (per
+        //  processor: cells, vectors, scalars when S non-null) sent there
+        //  and added into V (and S); the lists emptied (collective)
+        void sendBack
         (
-            const PtrList<fiberSet>& sets,
-            const volVectorField& U,
-            const scalar DT
-        );
+            List<DynamicList<label>>& cells,
+            List<DynamicList<vector>>& vals,
+            List<DynamicList<scalar>>* svals,
+            vectorField& V,
+            scalarField* S
+        ) const;
 
 
 public:
@@ -184,11 +200,24 @@ public:
         //- At the start of a run (after the fibres were placed or read):
         //  unless the fields were read (a restart), the prediction of the
         //  first step from the initial state (semi-implicit)
-        void start
+        void start(const PtrList<fiberSet>& sets);
+
+        //- The prediction E, C of the fibres' next step of DT (docs/model.md
+        //  13.3), formed over the sets after their last sub-step's step
+        //  (before the locate: the cells of the flow sampled, flow, of s;
+        //  null: the dynamic drag's part left out of a): startPredict,
+        //  predictSet per set, then endStep (or finishPredict) takes it
+        void startPredict();
+        void predictSet
         (
-            const PtrList<fiberSet>& sets,
-            const volVectorField& U
+            const fiberSet& s,
+            const foamfiber::SegmentFlow* flow,
+            const scalar DT
         );
+
+        //- The prediction formed: the parts of other processors' cells
+        //  sent there (collective), into UPred and UCoeff
+        void finishPredict();
 
         //- Before the fibre sub-steps of a flow step: D and the totals
         //  zeroed. FatalError when the flow step was solved (flowSolved)
@@ -196,24 +225,22 @@ public:
         void startStep(const bool flowSolved);
 
         //- After the step of one sub-step of set s: its stepped segments'
-        //  -F_h w into the cells they were sampled in (cells), w = dt/DT;
-        //  flow: the flow sampled for the step
+        //  -F_h w into the cells they were sampled in (cells, on the
+        //  processors procs: empty in serial), w = dt/DT
         void deposit
         (
             const fiberSet& s,
             const labelUList& cells,
+            const labelUList& procs,
             const scalar w
         );
 
-        //- After the sub-steps of the flow step DT (U the flow they were
+        //- After the sub-steps of the flow step (U the flow they were
         //  stepped in): the source of the next solve (explicit: D;
-        //  semi-implicit: P = D - (E - C U), then the next prediction)
-        void endStep
-        (
-            const PtrList<fiberSet>& sets,
-            const volVectorField& U,
-            const scalar DT
-        );
+        //  semi-implicit: P = D - (E - C U), then the next prediction,
+        //  formed by predictSet); collective in parallel (the deposits into
+        //  other processors' cells sent back)
+        void endStep(const volVectorField& U);
 
         //- The source of the kinematic U equation [m/s^2 in the matrix of
         //  dimensions m^4/s^2] (see the class description)

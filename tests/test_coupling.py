@@ -679,3 +679,38 @@ def test_parallel_coupling_is_independent_of_the_decomposition(
     forces = _forces(log)
     assert len(forces) == 5
     np.testing.assert_allclose(forces[:, 2], 0, atol=1e-12 * np.abs(forces[:, :2]).max())
+
+
+def test_alpha_fibres_is_the_volume_fraction_per_cell(
+    tmp_path: Path, foam_env: dict[str, str]
+) -> None:
+    """``output { fields (alphaFibres); }``: the volume fraction per cell, by construction
+    on the lattice of the settling box (4 fibres of 7 segments in each cell of rows 3 to
+    7, every segment in its fibre's cell): alpha = 28 pi d^2 l/4 / (1 cm)^3 = 5.50e-5 there
+    and 0 elsewhere, to round-off; not asked: not written."""
+    import foamlib
+
+    case = _settling_box(tmp_path, "alpha")
+    set_control(case, endTime="0.01", writeInterval="1", writePrecision="17")
+    props = case / "constant" / "fiberCloudProperties"
+    props.write_text(
+        props.read_text().replace(
+            "output { vtk false; }", "output { vtk false; fields (alphaFibres); }"
+        )
+    )
+    run(["blockMesh"], case, foam_env)
+    run(["fiberIcoFoam"], case, foam_env)
+    alpha = np.asarray(
+        foamlib.FoamFieldFile(case / "0.01" / "fiberCloud:alphaFibres").internal_field
+    )
+    expected = np.zeros((10, 10))
+    expected[3:8, :] = 4 * NSEG * math.pi / 4 * D**2 * L / 1e-6
+    np.testing.assert_allclose(
+        np.broadcast_to(alpha, (100,)).reshape(10, 10), expected, rtol=1e-12, atol=0
+    )
+
+    plain = _settling_box(tmp_path, "plain")
+    set_control(plain, endTime="0.01", writeInterval="1")
+    run(["blockMesh"], plain, foam_env)
+    run(["fiberIcoFoam"], plain, foam_env)
+    assert not (plain / "0.01" / "fiberCloud:alphaFibres").exists()

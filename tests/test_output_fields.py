@@ -209,7 +209,7 @@ def test_bad_output_field_is_refused_by_solver_and_checker(
     expect_clean_failure(case, foam_env, f"Entry 'output.fields' = 2{fields}")
     out = (case / "log.fiberIcoFoam").read_text()
     assert f"field '{bad}'" in out
-    assert "Valid fields: 2(fluidForce fluidTorque)" in out
+    assert "Valid fields: 3(fluidForce fluidTorque alphaFibres)" in out
     proc = subprocess.run(
         ["checkFiberCloud", "-case", str(case)],
         env=foam_env,

@@ -24,6 +24,7 @@ Description
 #include "fiberStop.H"
 #include "fvMatrices.H"
 #include "fiberCoupling.H"
+#include "fiberVolumeFraction.H"
 
 #include <algorithm>
 #include <cfenv>
@@ -845,6 +846,11 @@ void Foam::fiberCloud::write() const
     {
         // The source of the next solve (the restart reads it back)
         coupling_->writeFields();
+    }
+    if (settings_->outputFields().found(fiberVolumeFraction::outputName()))
+    {
+        // output { fields (alphaFibres); } (docs/model.md 13.7; collective)
+        fiberVolumeFraction::write(name_, mesh_, sets_);
     }
     writeStateTo(mesh_.time().timePath());
     const auto t1 = clock::now();

@@ -9,6 +9,7 @@ License
 #include "fiberCloudSettings.H"
 #include "fiberContacts.H"
 #include "fiberCoupling.H"
+#include "fiberVolumeFraction.H"
 #include "fiberPatchInteraction.H"
 #include "carrierFlow.H"
 #include "dictionaryChecks.H"
@@ -190,7 +191,9 @@ Foam::fiberCloudSettings::fiberCloudSettings(const dictionary& dict)
         // The optional outputs: names of the registry's (each once)
         outputFields_ =
             fiberInput::getOrDefault<wordList>(out, "fields", wordList());
-        const wordList valid(fiberSet::outputFieldNames());
+        // and the cloud's per-cell fibre volume fraction (docs/model.md 13.7)
+        wordList valid(fiberSet::outputFieldNames());
+        valid.append(fiberVolumeFraction::outputName());
         forAll(outputFields_, i)
         {
             const word& f = outputFields_[i];

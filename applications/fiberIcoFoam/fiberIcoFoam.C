@@ -33,7 +33,9 @@ Group
 
 Description
     Transient solver for incompressible, laminar flow of Newtonian fluids
-    (icoFoam v1912) carrying a cloud of flexible fibres (one-way coupling,
+    (icoFoam v1912) carrying a cloud of flexible fibres (one-way, or two-way
+    with coupling { type twoWay; }: the fibres' force of their last step in
+    the U equation, docs/model.md section 13;
     Andric 2012, chapter 3). The fibre cloud is constructed from
     constant/fiberCloudProperties and evolved once per flow time step, after
     the PISO loop, with the flow at the new time level. With a frozen flow
@@ -142,7 +144,8 @@ int main(int argc, char *argv[])
             #include "icoFoamStep.H"
         }
 
-        // Fibres: one-way coupled, moved through the new flow field
+        // Fibres: moved through the new flow field (two-way coupled: their
+        // force enters the next U equation, icoFoamStep.H)
         fibers.evolve();
 
         // The flow fields, then the cloud (its state dictionary last)

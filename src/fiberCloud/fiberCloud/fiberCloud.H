@@ -9,7 +9,8 @@ Class
 
 Description
     The cloud of flexible fibres carried by an incompressible flow (Andric
-    2012, chapter 3; one-way coupling): the OpenFOAM layer around the
+    2012, chapter 3; one-way, or two-way with coupling { type twoWay; },
+    docs/model.md section 13): the OpenFOAM layer around the
     OpenFOAM-free fibre core of fiberMath/ (docs/model.md).
 
     Each flow time step, evolve() advances every fibre by one or more fibre
@@ -22,8 +23,9 @@ Description
     patch the fibre escapes and is removed and counted. Each fibre sub-step
     is a sequence of phases, each over every set, so that no set is a
     sub-step ahead of another: sample, interactions (none yet: a contact
-    model), step, locate, patch interaction, migrate (parallel), couple
-    (none yet: two-way coupling). Serial and parallel runs take the same
+    model), step, couple (two-way coupling: the step's fluid force into the
+    cells sampled, fiberCoupling), locate, patch interaction, migrate
+    (parallel). Serial and parallel runs take the same
     locate path (no exchange in serial). Scheme extrapolated is stepped in
     the core's two phases around the sample of the half-step centres
     (located from the segments' cells into separate buffers, across

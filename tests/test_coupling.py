@@ -65,6 +65,7 @@ def _periodic_box(
     delta_t: float,
     steps: int,
     write_every: int = 1,
+    time_step: str = "type responseTime; factor 0.2;",
 ) -> Path:
     """A 2 x 2 x 0.2 cm box of air, periodic in x and y (10 x 10 x 1 cells), the air at
     (U0, 0, 0), ``n_fibres`` thesis fibres at rest along x placed uniformly (away from the
@@ -130,7 +131,7 @@ boundaryField
         + f"""
 rhoFluid {RHO_AIR};
 flow {{ type interpolated; interpolationSchemes {{ U cellPoint; }} }}
-timeStep {{ type responseTime; factor 0.2; }}
+timeStep {{ {time_step} }}
 wallInteraction rebound;
 {coupling}
 output {{ vtk false; }}
@@ -250,7 +251,8 @@ def test_momentum_is_conserved_in_a_periodic_box(
     every step (periodic box: no wall takes momentum; no gravity) to 1e-12 of it; the
     log's force on the fluid is minus that on the fibres to 1e-12 of their size. The
     load is small (40 fibres, M/(rho V) = 0.8) and the step short (2 ms) so that the
-    explicit variant is stable too."""
+    explicit variant is stable too; 4 fibre sub-steps per flow step (the deposit's
+    weights dt/DT)."""
     n = 40
     case = _periodic_box(
         tmp_path,
@@ -259,9 +261,11 @@ def test_momentum_is_conserved_in_a_periodic_box(
         coupling=f"coupling {{ type twoWay; implicit {implicit}; }}",
         delta_t=2e-3,
         steps=10,
+        time_step="type fixed; deltaT 5e-4;",
     )
     run(["blockMesh"], case, foam_env)
     proc = run(["fiberIcoFoam"], case, foam_env)
+    assert re.search(r"\(4 x 0\.000500*1? s", proc.stdout)
     forces = _forces(proc.stdout)
     assert len(forces) == 10
     scale = np.abs(forces[:, :2]).max()

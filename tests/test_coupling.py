@@ -718,3 +718,37 @@ def test_alpha_fibres_is_the_volume_fraction_per_cell(
     run(["blockMesh"], plain, foam_env)
     run(["fiberIcoFoam"], plain, foam_env)
     assert not (plain / "0.01" / "fiberCloud:alphaFibres").exists()
+
+
+def test_parallel_restart_with_coupling_is_exact(tmp_path: Path, foam_env: dict[str, str]) -> None:
+    """Restart in parallel: each processor writes and reads back its part of UTrans,
+    UCoeff, UPred; np 2, 4 + 4 steps with a restart between equal 8 steps bitwise (the
+    reconstructed U and fibres)."""
+    import foamlib
+    from test_parallel import DECOMPOSE
+    from test_parallel_cloud import _mpirun
+
+    kw = {"n_fibres": 506, "coupling": "coupling { type twoWay; }", "delta_t": 0.02}
+    cases = {}
+    for name, steps in (("whole", 8), ("split", 4)):
+        case = _periodic_box(tmp_path, name, steps=steps, write_every=4, **kw)  # type: ignore[arg-type]
+        run(["blockMesh"], case, foam_env)
+        (case / "system" / "decomposeParDict").write_text(
+            DECOMPOSE.format(n=2, method="simple", nx=2, ny=1)
+        )
+        run(["decomposePar", "-force"], case, foam_env)
+        _mpirun(case, foam_env, 2)
+        cases[name] = case
+    split = cases["split"]
+    set_control(split, startFrom="latestTime", endTime="0.16")
+    _mpirun(split, foam_env, 2)
+    for case in cases.values():
+        run(["reconstructPar", "-time", "0.16"], case, foam_env)
+        run(["reconstructFiberCloud", "-time", "0.16"], case, foam_env)
+    a = np.asarray(foamlib.FoamFieldFile(cases["whole"] / "0.16" / "U").internal_field)
+    b = np.asarray(foamlib.FoamFieldFile(split / "0.16" / "U").internal_field)
+    np.testing.assert_array_equal(a, b)
+    for name in ("centre", "U"):
+        x = read_field(cases["whole"] / "0.16" / "lagrangian" / "fiberCloud" / name)
+        y = read_field(split / "0.16" / "lagrangian" / "fiberCloud" / name)
+        np.testing.assert_array_equal(x, y)

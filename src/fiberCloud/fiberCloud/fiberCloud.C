@@ -22,6 +22,9 @@ Description
 #include "OSspecific.H"
 #include "wordRes.H"
 #include "fiberStop.H"
+#include "fvMatrices.H"
+#include "fiberCoupling.H"
+#include "fiberVolumeFraction.H"
 
 #include <algorithm>
 #include <cfenv>
@@ -253,10 +256,40 @@ void Foam::fiberCloud::migratePhase()
 }
 
 
-void Foam::fiberCloud::couplePhase()
+void Foam::fiberCloud::couplePhase(const label sub, const label nSub)
 {
-    // One-way coupling: the fibres do not act on the flow (two-way
-    // coupling's momentum sources go here)
+    if (!coupling_.valid())
+    {
+        return;     // one-way: the fibres do not act on the flow
+    }
+    // The force of the step just taken, into the cells the centres were
+    // sampled in (docs/model.md 13.2; those of other processors sent back
+    // at the end of the flow step); after the last sub-step the prediction
+    // of the next flow step's (13.3), from the state and flow of each
+    // fibre before it migrates
+    const scalar flowDt = mesh_.time().deltaTValue();
+    const bool predict = coupling_->implicit() && sub + 1 == nSub;
+    if (predict)
+    {
+        coupling_->startPredict();
+    }
+    for (const fiberSet& s : sets_)
+    {
+        coupling_->deposit(s, s.cells(), s.procs(), 1.0/nSub);
+        if (predict)
+        {
+            coupling_->predictSet(s, work_[s.index()].flow.data(), flowDt);
+        }
+    }
+}
+
+
+Foam::tmp<Foam::fvVectorMatrix> Foam::fiberCloud::SU
+(
+    const volVectorField& U
+)
+{
+    return coupling_->SU(U);
 }
 
 
@@ -470,6 +503,27 @@ Foam::fiberCloud::fiberCloud
     warnVtkCloud();
     startContacts();
     startWallContacts();
+    if (fiberCoupling::selected(dictPtr_()))
+    {
+        // Two-way coupling (docs/model.md 13): a solved flow only
+        if (!flow_->solveFlow())
+        {
+            FatalIOErrorInEntry(dictPtr_().subDict("coupling"), "type")
+                << "Entry 'coupling.type' = twoWay: the flow is not solved"
+                << " (flow { type linear; } or frozen true), so the fibres"
+                << " cannot act on it; use coupling { type none; } or a"
+                << " solved flow (flow { type interpolated; frozen false; })"
+                << nl << exit(FatalIOError);
+        }
+        coupling_.reset
+        (
+            new fiberCoupling
+            (
+                name_, dictPtr_(), mesh_, settings_->rhoFluid()
+            )
+        );
+        coupling_->start(sets_);
+    }
     kinematicView_.reset
     (
         new fiberCloudKinematicView
@@ -504,6 +558,12 @@ Foam::fiberCloud::fiberCloud
 }
 
 
+// * * * * * * * * * * * * * * * * Destructor  * * * * * * * * * * * * * * * //
+
+Foam::fiberCloud::~fiberCloud()
+{}
+
+
 // * * * * * * * * * * * * * * * Member Functions  * * * * * * * * * * * * * //
 
 Foam::label Foam::fiberCloud::nFibers() const
@@ -527,6 +587,10 @@ void Foam::fiberCloud::evolve()
     const auto start = std::chrono::steady_clock::now();
 
     flow_->update(needGradient_);
+    if (coupling_.valid())
+    {
+        coupling_->startStep(flow_->solveFlow());
+    }
     if (maxFlowSpeed_ < 0 || flow_->solveFlow())
     {
         // The bound of a physical fibre speed (stepSet; once for a frozen
@@ -613,11 +677,12 @@ void Foam::fiberCloud::evolve()
             restoreFpEnv();
             stepFailed(sets_[badSet], badFiber, sub, nSub, dt);
         }
+        // Before the locate: the cells the step's flow was sampled in
+        couplePhase(sub, nSub);
         const auto t2 = clock::now();
         locatePhase();
         patchPhase();
         migratePhase();
-        couplePhase();
         const auto t3 = clock::now();
         timeSample_ += std::chrono::duration<double>(t1 - t0).count();
         timeStep_ += std::chrono::duration<double>(t2 - t1).count();
@@ -625,6 +690,12 @@ void Foam::fiberCloud::evolve()
     }
 
     restoreFpEnv();
+
+    if (coupling_.valid())
+    {
+        // The source of the next solve (docs/model.md 13.3; collective)
+        coupling_->endStep(U_);
+    }
 
     // A write time writes the fibres in the order of their ids (the order
     // of placement, restart and removal, as without sorting): the next
@@ -759,6 +830,10 @@ void Foam::fiberCloud::logStep
             << " %, received " << kB << " kB";
     }
     Info<< endl;
+    if (coupling_.valid())
+    {
+        coupling_->log();
+    }
     if (contacts_.valid())
     {
         // Over the flow step's sub-steps (docs/model.md 12): the most
@@ -847,6 +922,16 @@ void Foam::fiberCloud::write() const
     }
     typedef std::chrono::steady_clock clock;
     const auto t0 = clock::now();
+    if (coupling_.valid())
+    {
+        // The source of the next solve (the restart reads it back)
+        coupling_->writeFields();
+    }
+    if (settings_->outputFields().found(fiberVolumeFraction::outputName()))
+    {
+        // output { fields (alphaFibres); } (docs/model.md 13.7; collective)
+        fiberVolumeFraction::write(name_, mesh_, sets_);
+    }
     writeStateTo(mesh_.time().timePath());
     const auto t1 = clock::now();
     if (writeVTK_)

@@ -9,7 +9,8 @@ Class
 
 Description
     The cloud of flexible fibres carried by an incompressible flow (Andric
-    2012, chapter 3; one-way coupling): the OpenFOAM layer around the
+    2012, chapter 3; one-way, or two-way with coupling { type twoWay; },
+    docs/model.md section 13): the OpenFOAM layer around the
     OpenFOAM-free fibre core of fiberMath/ (docs/model.md).
 
     Each flow time step, evolve() advances every fibre by one or more fibre
@@ -22,8 +23,9 @@ Description
     patch the fibre escapes and is removed and counted. Each fibre sub-step
     is a sequence of phases, each over every set, so that no set is a
     sub-step ahead of another: sample, interactions (none yet: a contact
-    model), step, locate, patch interaction, migrate (parallel), couple
-    (none yet: two-way coupling). Serial and parallel runs take the same
+    model), step, couple (two-way coupling: the step's fluid force into the
+    cells sampled, fiberCoupling), locate, patch interaction, migrate
+    (parallel). Serial and parallel runs take the same
     locate path (no exchange in serial). Scheme extrapolated is stepped in
     the core's two phases around the sample of the half-step centres
     (located from the segments' cells into separate buffers, across
@@ -161,11 +163,14 @@ SourceFiles
 #include "fiberPatchInteraction.H"
 #include "fiberContacts.H"
 #include "fiberWallContacts.H"
+#include "fvMatricesFwd.H"
 
 // * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * //
 
 namespace Foam
 {
+
+class fiberCoupling;
 
 /*---------------------------------------------------------------------------*\
                          Class fiberCloud Declaration
@@ -350,6 +355,11 @@ private:
         //  function objects (cloudInfo), registered under the cloud's name
         autoPtr<regIOobject> kinematicView_;
 
+        //- Two-way coupling (coupling { type twoWay; }): the source of the
+        //  U equation, registered as <name>:coupling; null one-way
+        //  (docs/model.md section 13)
+        autoPtr<fiberCoupling> coupling_;
+
 
     // Private Member Functions
 
@@ -431,9 +441,12 @@ private:
             //  to its new owner (parallel runs; collective)
             void migratePhase();
 
-            //- Coupling of the fibres back to the flow: none yet (one-way;
-            //  the place of two-way coupling: after the fibres moved)
-            void couplePhase();
+            //- Coupling of the fibres back to the flow (coupling twoWay,
+            //  docs/model.md 13; nothing one-way): after the step of
+            //  sub-step sub of nSub, before the locate, each stepped
+            //  segment's -F_h dt/DT into the cell it was sampled in (and
+            //  after the last, the next step's prediction)
+            void couplePhase(const label sub, const label nSub);
 
         //- Advance the fibres of one set by dt; returns false and names the
         //  fibre when a step gave a non-finite or non-physical state (the
@@ -729,6 +742,10 @@ public:
         void operator=(const fiberCloud&) = delete;
 
 
+    //- Destructor (fiberCloud.C: the coupling's type is complete there)
+    ~fiberCloud();
+
+
     // Member Functions
 
         //- Cloud name
@@ -752,6 +769,16 @@ public:
 
         //- Number of fibres in all sets (on this processor)
         label nFibers() const;
+
+        //- Whether the fibres act on the flow (coupling twoWay)
+        bool coupled() const
+        {
+            return coupling_.valid();
+        }
+
+        //- The fibres' source of the kinematic U equation of the next flow
+        //  solve (coupled clouds only; fiberCoupling::SU)
+        tmp<fvVectorMatrix> SU(const volVectorField& U);
 
         //- Number of fibre sets
         label nSets() const

@@ -9,6 +9,8 @@ License
 #include "fiberCloudSettings.H"
 #include "fiberContacts.H"
 #include "fiberWallContacts.H"
+#include "fiberCoupling.H"
+#include "fiberVolumeFraction.H"
 #include "fiberPatchInteraction.H"
 #include "carrierFlow.H"
 #include "dictionaryChecks.H"
@@ -118,7 +120,8 @@ Foam::fiberCloudSettings::fiberCloudSettings(const dictionary& dict)
         wordList
         ({
             "active", "rhoFluid", "g", "flow", "timeStep", "wallInteraction",
-            "patchInteraction", "contacts", "output", "fiberDefaults",
+            "patchInteraction", "contacts", "coupling", "output",
+            "fiberDefaults",
             "fiberSets"
         })
     );
@@ -180,6 +183,8 @@ Foam::fiberCloudSettings::fiberCloudSettings(const dictionary& dict)
     // The laws of the wall model contact, with their defaults from contacts
     // (docs/model.md section 11.2)
     fiberWallContacts::check(dict);
+    // Two-way coupling (docs/model.md section 13)
+    fiberCoupling::check(dict);
 
     if (dict.found("output"))
     {
@@ -190,7 +195,9 @@ Foam::fiberCloudSettings::fiberCloudSettings(const dictionary& dict)
         // The optional outputs: names of the registry's (each once)
         outputFields_ =
             fiberInput::getOrDefault<wordList>(out, "fields", wordList());
-        const wordList valid(fiberSet::outputFieldNames());
+        // and the cloud's per-cell fibre volume fraction (docs/model.md 13.7)
+        wordList valid(fiberSet::outputFieldNames());
+        valid.append(fiberVolumeFraction::outputName());
         forAll(outputFields_, i)
         {
             const word& f = outputFields_[i];
@@ -324,6 +331,13 @@ void Foam::fiberCloudSettings::createSets
 
     const dictionary& setsDict = dict_.subDict("fiberSets");
     sets.clear();
+    // Two-way coupling deposits the step's fluid force: formed (and
+    // written) as with output { fields (fluidForce); }
+    wordList outputs(outputFields_);
+    if (fiberCoupling::selected(dict_) && !outputs.found("fluidForce"))
+    {
+        outputs.append("fluidForce");
+    }
     scalar plannedBytes = 0;
     for (const entry& e : setsDict)
     {
@@ -340,7 +354,7 @@ void Foam::fiberCloudSettings::createSets
             new fiberSet
             (
                 e.keyword(), sets.size(), setDict, runTime, rhoFluid_, nu,
-                g_, restart, keep, plannedBytes, outputFields_
+                g_, restart, keep, plannedBytes, outputs
             )
         );
         // The memory of the sets so far (each set checks its own fibres

@@ -210,8 +210,8 @@ def test_bad_output_field_is_refused_by_solver_and_checker(
     out = (case / "log.fiberIcoFoam").read_text()
     assert f"field '{bad}'" in out
     assert (
-        "Valid fields: 6(fluidForce fluidTorque contactForce contacts contactsSelf"
-        " contactFibers)" in out
+        "Valid fields: 7(fluidForce fluidTorque contactForce contacts contactsSelf"
+        " contactFibers alphaFibres)" in out
     )
     proc = subprocess.run(
         ["checkFiberCloud", "-case", str(case)],

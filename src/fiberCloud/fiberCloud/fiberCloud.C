@@ -194,7 +194,10 @@ void Foam::fiberCloud::interactionPhase(const scalar dt)
                 w.Tload[k] += Tw[k];
             }
         }
-        contacts_->fillOutputs(s);      // the selected outputs (12.5)
+        if (contacts_.valid())
+        {
+            contacts_->fillOutputs(s);      // the selected outputs (12.5)
+        }
     }
 }
 

@@ -472,11 +472,18 @@ private:
         );
 
         //- The centres of mass of the fibres of the placement (box: drawn,
-        //  points: given), after their memory is checked
+        //  points: given), after their memory is checked; with box
+        //  `orientation random` the rotation of each fibre's shape in R
+        //  (else R empty), with box `overlap none` drawn again until the
+        //  fibre's capsules (shape q, axes about its centre of mass)
+        //  overlap none placed before (docs/model.md 12.7)
         List<vector> placementCentres
         (
             const dictionary& dict,
-            const Time& runTime
+            const Time& runTime,
+            const std::vector<foamfiber::Vec3>& q,
+            const std::vector<foamfiber::Vec3>& axes,
+            std::vector<foamfiber::Mat3>& R
         );
 
         //- Room for nF fibres in the per-segment and per-fibre arrays

@@ -21,6 +21,7 @@ Description
 #include "DynamicList.H"
 #include "unitConversion.H"
 #include "fiberStop.H"
+#include "capsuleBins.hpp"
 
 #include <cmath>
 #include <string>
@@ -33,6 +34,63 @@ namespace
 inline foamfiber::Vec3 toVec3(const Foam::vector& a)
 {
     return foamfiber::Vec3(a.x(), a.y(), a.z());
+}
+
+
+//- Orientation of the fibres of placement box (docs/model.md 12.7)
+enum class boxOrientation
+{
+    fixed,      //!< the shape as given (entry direction of the set)
+    random      //!< a uniform random rotation of the shape per fibre
+};
+
+const Foam::Enum<boxOrientation> boxOrientationNames
+({
+    { boxOrientation::fixed, "fixed" },
+    { boxOrientation::random, "random" },
+});
+
+
+//- Overlaps of the capsules of placement box (docs/model.md 12.7)
+enum class boxOverlap
+{
+    allowed,    //!< centres drawn independently
+    none        //!< random sequential addition: no two capsules overlap
+};
+
+const Foam::Enum<boxOverlap> boxOverlapNames
+({
+    { boxOverlap::allowed, "allowed" },
+    { boxOverlap::none, "none" },
+});
+
+
+//- A uniform random rotation (Haar measure on SO(3)) from three numbers
+//  u1, u2, u3 uniform on [0, 1): the unit quaternion (Shoemake, "Uniform
+//  random rotations", Graphics Gems III, 1992, 124-132)
+//      q = (sqrt(1 - u1) sin(2 pi u2), sqrt(1 - u1) cos(2 pi u2),
+//           sqrt(u1) sin(2 pi u3), sqrt(u1) cos(2 pi u3))
+//  (x, y, z, w), as its rotation matrix; R e for any fixed unit e is then
+//  uniform on the sphere (isotropic: <(R e)(R e)^T> = I/3)
+foamfiber::Mat3 uniformRotation
+(
+    const double u1,
+    const double u2,
+    const double u3
+)
+{
+    const double twoPi = 2*M_PI;
+    const double a = std::sqrt(1 - u1);
+    const double b = std::sqrt(u1);
+    const double x = a*std::sin(twoPi*u2);
+    const double y = a*std::cos(twoPi*u2);
+    const double z = b*std::sin(twoPi*u3);
+    const double w = b*std::cos(twoPi*u3);
+    foamfiber::Mat3 R;
+    R << 1 - 2*(y*y + z*z), 2*(x*y - z*w), 2*(x*z + y*w),
+         2*(x*y + z*w), 1 - 2*(x*x + z*z), 2*(y*z - x*w),
+         2*(x*z - y*w), 2*(y*z + x*w), 1 - 2*(x*x + y*y);
+    return R;
 }
 
 } // End anonymous namespace
@@ -393,20 +451,31 @@ void Foam::fiberSet::placeFromFile
 Foam::List<Foam::vector> Foam::fiberSet::placementCentres
 (
     const dictionary& dict,
-    const Time& runTime
+    const Time& runTime,
+    const std::vector<foamfiber::Vec3>& q,
+    const std::vector<foamfiber::Vec3>& axes,
+    std::vector<foamfiber::Mat3>& R
 )
 {
+    using foamfiber::Vec3;
+
     const dictionary& pl = dict.subDict("placement");
     const word type = fiberInput::readChoice
     (
         pl, "type", wordList({"box", "points"})
     );
     List<vector> centres;
+    R.clear();
     if (type == "box")
     {
         fiberInput::checkKeywords
         (
-            pl, wordList({"type", "count", "min", "max", "seed"})
+            pl,
+            wordList
+            ({
+                "type", "count", "min", "max", "seed", "orientation",
+                "overlap", "maxAttempts"
+            })
         );
         const label count = fiberInput::get<label>(pl, "count");
         if (count < 0)
@@ -417,25 +486,145 @@ Foam::List<Foam::vector> Foam::fiberSet::placementCentres
         }
         const vector lo = fiberInput::get<vector>(pl, "min");
         const vector hi = fiberInput::get<vector>(pl, "max");
+        const boxOrientation orientation = fiberInput::readEnum
+        (
+            pl, "orientation", boxOrientationNames, boxOrientation::fixed
+        );
+        const boxOverlap overlap = fiberInput::readEnum
+        (
+            pl, "overlap", boxOverlapNames, boxOverlap::allowed
+        );
+        const label maxAttempts =
+            fiberInput::getOrDefault<label>(pl, "maxAttempts", 1000);
+        if (pl.found("maxAttempts") && overlap != boxOverlap::none)
+        {
+            FatalIOErrorInEntry(pl, "maxAttempts")
+                << "Entry 'fiberSets." << name_ << ".placement.maxAttempts'"
+                << " is used with 'overlap none' only (overlap is "
+                << boxOverlapNames[overlap] << ")" << nl << exit(FatalIOError);
+        }
+        if (maxAttempts < 1)
+        {
+            FatalIOErrorInEntry(pl, "maxAttempts")
+                << "Entry 'fiberSets." << name_ << ".placement.maxAttempts' = "
+                << maxAttempts << ": the draws per fibre must be >= 1" << nl
+                << exit(FatalIOError);
+        }
         Random rng(fiberInput::getOrDefault<label>(pl, "seed", 1));
         // Before the fibres are allocated: their memory against the
         // machine's
         checkMemory(dict, runTime, count);
         centres.setSize(count);
+        const bool rotate = orientation == boxOrientation::random;
+        if (rotate)
+        {
+            R.resize(count);
+        }
+        // One draw: the centre (the draws of the versions before, in the
+        // same order) then, with orientation random, the rotation
+        auto draw = [&](const label j)
+        {
+            vector& c = centres[j];
+            for (direction k = 0; k < vector::nComponents; ++k)
+            {
+                c[k] = lo[k] + rng.sample01<scalar>()*(hi[k] - lo[k]);
+            }
+            if (rotate)
+            {
+                const scalar u1 = rng.sample01<scalar>();
+                const scalar u2 = rng.sample01<scalar>();
+                const scalar u3 = rng.sample01<scalar>();
+                R[j] = uniformRotation(u1, u2, u3);
+            }
+        };
+        if (overlap == boxOverlap::allowed)
+        {
+            forAll(centres, j)
+            {
+                if (j > 0 && j % stopPollInterval == 0)
+                {
+                    // Every processor draws every centre: collective
+                    fiberStop::pollCollective(runTime, [&]()
+                    {
+                        return placingText(j, count);
+                    });
+                }
+                draw(j);
+            }
+            return centres;
+        }
+
+        // Random sequential addition (12.7): each fibre drawn again until
+        // none of its capsules overlaps a capsule placed before (the
+        // incremental bin grid of capsuleBins.hpp: O(count) for a bounded
+        // density); every processor places every fibre alike
+        scalar reach = 0;       // segment centres from the fibre's centre
+        scalar cutoff = 0;      // largest l + d
+        scalar vFibre = 0;      // capsule volume of one fibre
+        for (label i = 0; i < N_; ++i)
+        {
+            const scalar l = params_[i].l;
+            const scalar d = params_[i].d;
+            reach = max(reach, scalar(q[i].norm()));
+            cutoff = max(cutoff, l + d);
+            vFibre += constant::mathematical::pi*(d*d*l/4 + d*d*d/6);
+        }
+        foamfiber::CapsuleBins bins;
+        bins.reset
+        (
+            toVec3(lo) - Vec3::Constant(reach),
+            toVec3(hi) + Vec3::Constant(reach),
+            cutoff,
+            long(count)*long(N_)
+        );
+        std::vector<Vec3> r(N_), z(N_);
         forAll(centres, j)
         {
             if (j > 0 && j % stopPollInterval == 0)
             {
-                // Every processor draws every centre: collective
                 fiberStop::pollCollective(runTime, [&]()
                 {
                     return placingText(j, count);
                 });
             }
-            vector& c = centres[j];
-            for (direction k = 0; k < vector::nComponents; ++k)
+            bool placed = false;
+            for (label attempt = 0; attempt < maxAttempts && !placed; ++attempt)
             {
-                c[k] = lo[k] + rng.sample01<scalar>()*(hi[k] - lo[k]);
+                draw(j);
+                const Vec3 c = toVec3(centres[j]);
+                placed = true;
+                for (label i = 0; i < N_ && placed; ++i)
+                {
+                    r[i] = rotate ? Vec3(R[j]*q[i] + c) : Vec3(q[i] + c);
+                    z[i] = rotate ? Vec3(R[j]*axes[i]) : axes[i];
+                    placed = !bins.overlaps
+                    (
+                        r[i], z[i], params_[i].l, params_[i].d
+                    );
+                }
+            }
+            if (!placed)
+            {
+                const vector span = max(hi - lo, vector::zero);
+                const scalar vBox = span.x()*span.y()*span.z();
+                FatalIOErrorInEntry(pl, "count")
+                    << "Fibre set " << name_ << ": placement box with"
+                    << " 'overlap none' placed " << j << " of the " << count
+                    << " fibres asked (entry 'fiberSets." << name_
+                    << ".placement.count'): the next one overlapped the"
+                    << " placed fibres in each of its " << maxAttempts
+                    << " draws (entry 'placement.maxAttempts'); the placed"
+                    << " capsules fill "
+                    << (vBox > 0 ? std::round(1000*j*vFibre/vBox)/10 : GREAT)
+                    << " % of the volume of the box of the centres" << nl
+                    << "    Ask fewer fibres (count), enlarge the box"
+                    << " (min/max), allow more draws (maxAttempts) or allow"
+                    << " overlaps (overlap allowed)" << nl
+                    << exit(FatalIOError);
+            }
+            for (label i = 0; i < N_; ++i)
+            {
+                bins.insert(r[i], z[i], params_[i].l, params_[i].d);
             }
         }
     }
@@ -551,10 +740,36 @@ void Foam::fiberSet::createFibers
         }
     }
 
-    // Centres of mass of the fibres
-    const List<vector> centres(placementCentres(dict, runTime));
+    // Centres of mass of the fibres, and with orientation random the
+    // rotation of each fibre's shape
+    std::vector<Vec3> q0(N_);
+    for (label i = 0; i < N_; ++i)
+    {
+        q0[i] = q[i] - qc;
+    }
+    std::vector<foamfiber::Mat3> R;
+    const List<vector> centres(placementCentres(dict, runTime, q0, axes, R));
 
+    // The centres and axes of fibre j
     std::vector<Vec3> r(N_);
+    std::vector<Vec3> zr(R.empty() ? 0 : N_);
+    auto shapeAt = [&](const label j) -> const std::vector<Vec3>&
+    {
+        if (R.empty())
+        {
+            for (label i = 0; i < N_; ++i)
+            {
+                r[i] = q[i] - qc + toVec3(centres[j]);
+            }
+            return axes;
+        }
+        for (label i = 0; i < N_; ++i)
+        {
+            r[i] = R[j]*q0[i] + toVec3(centres[j]);
+            zr[i] = R[j]*axes[i];
+        }
+        return zr;
+    };
     if (!keep)
     {
         reserveFibers(centres.size());
@@ -567,12 +782,7 @@ void Foam::fiberSet::createFibers
                     return placingText(j, centres.size());
                 });
             }
-            const vector& c = centres[j];
-            for (label i = 0; i < N_; ++i)
-            {
-                r[i] = q[i] - qc + toVec3(c);
-            }
-            appendFiber(r, axes, std::vector<Vec3>());
+            appendFiber(r, shapeAt(j), std::vector<Vec3>());
         }
         return;
     }
@@ -594,7 +804,9 @@ void Foam::fiberSet::createFibers
         List<point> p0(b - a);
         for (label j = a; j < b; ++j)
         {
-            const Vec3 r0 = q[0] - qc + toVec3(centres[j]);
+            const Vec3 r0 = R.empty()
+                ? Vec3(q[0] - qc + toVec3(centres[j]))
+                : Vec3(R[j]*q0[0] + toVec3(centres[j]));
             p0[j - a] = point(r0(0), r0(1), r0(2));
         }
         boolList mask;
@@ -606,11 +818,7 @@ void Foam::fiberSet::createFibers
                 ++nextId_;
                 continue;
             }
-            for (label i = 0; i < N_; ++i)
-            {
-                r[i] = q[i] - qc + toVec3(centres[j]);
-            }
-            appendFiber(r, axes, std::vector<Vec3>());
+            appendFiber(r, shapeAt(j), std::vector<Vec3>());
         }
     }
 }

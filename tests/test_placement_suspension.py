@@ -1,0 +1,248 @@
+"""Placement for suspensions: ``placement box`` with ``orientation random`` and
+``overlap none`` (random sequential addition), docs/model.md section 12.7.
+
+References, by test:
+- isotropy (analytical): for p uniform on the unit sphere, ``<p_i p_j> = delta_ij/3``
+  and ``<p_i^4> = 1/5`` (``<p_x^(2k)> = 1/(2k + 1)``: p_x is uniform on [-1, 1],
+  Archimedes); the standard error of the mean of F = 5000 fibres follows from the
+  exact variances ``var(p_x^2) = 1/5 - 1/9 = 4/45``, ``var(p_x p_y) = <p_x^2 p_y^2> =
+  1/15`` and ``var(p_x^4) = 1/9 - 1/25 = 16/225``; every component is checked within
+  5 standard errors (a false failure has a probability below 1e-5 per component).
+  The fourth moment tells an isotropic draw from one that puts the axes along the
+  six directions +-x, +-y, +-z (``<p p> = I/3`` too, but ``<p_x^4> = 1/3``);
+- the shape (by construction): a straight fibre keeps all its segment axes equal to
+  the drawn direction and its centres on the line through them, joints closed;
+- reproducibility: the same seed gives the same fibres to the last bit, another
+  seed others;
+- no overlap (independent implementation): every pair of segments of different
+  fibres of the placed set has a capsule gap >= 0, computed with the numpy
+  reference's brute force (``contacts_brute_force``, a closest-point algorithm
+  other than the C++ one) from the written initial state; the same draw with
+  overlaps allowed has many (so the check can fail);
+- the impossible request: a clear error naming the set, the entry and the counts
+  placed and asked, a non-zero exit, nothing written (solver and checker).
+"""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from foamfiber._results import FiberSetState
+from foamfiber.reference import contacts_brute_force
+
+from cloudcase import (
+    HEADER,
+    copy_tutorial,
+    expect_clean_failure,
+    initial_state,
+    run,
+    set_control,
+)
+
+pytestmark = pytest.mark.solver
+
+
+def _props(sets: str, extra: str = "") -> str:
+    return (
+        HEADER
+        + f"""
+rhoFluid 1.2;
+flow {{ type linear; U0 (0 0 0); G (0 0 0  0 0 0  0 0 0); }}
+timeStep {{ type flow; }}
+wallInteraction stick;
+{extra}
+fiberSets
+{{
+{sets}
+}}
+"""
+    )
+
+
+def _set(
+    name: str, placement: str, *, segments: int = 3, d: float = 50e-6, length: float = 1e-3
+) -> str:
+    return f"""
+    {name}
+    {{
+        segments    {segments};
+        d           {d:g};
+        l           {length:g};
+        rho         1380;
+        forces      (viscousDrag);
+        shape       straight;
+        direction   (1 0 0);
+        placement   {{ {placement} }}
+    }}"""
+
+
+def _case(tmp: Path, name: str, sets: str, *, mesh: bool = True) -> Path:
+    """imposedShear's 0.1 m box (10^3 cells), fluid at rest, writePrecision 17."""
+    case = copy_tutorial("imposedShear", tmp / name)
+    set_control(case, endTime="1e-3", deltaT="1e-3", writeInterval="1", writePrecision="17")
+    (case / "constant" / "fiberCloudProperties").write_text(_props(sets))
+    return case
+
+
+def _state(case: Path, env: dict[str, str]) -> dict[str, FiberSetState]:
+    if not (case / "constant" / "polyMesh").is_dir():
+        run(["blockMesh"], case, env)
+    return initial_state(case, env)
+
+
+BOX = "min (0.01 0.01 0.01); max (0.09 0.09 0.09);"
+
+
+@pytest.fixture(scope="module")
+def random_sets(
+    tmp_path_factory: pytest.TempPathFactory, foam_env: dict[str, str]
+) -> dict[str, dict[str, FiberSetState]]:
+    """5000 straight fibres of 3 segments, orientation random, seeds 7 (twice) and 8."""
+    tmp = tmp_path_factory.mktemp("orientation")
+    out = {}
+    for name, seed in (("a", 7), ("b", 7), ("c", 8)):
+        placement = f"type box; count 5000; {BOX} seed {seed}; orientation random;"
+        case = _case(tmp, name, _set("iso", placement))
+        out[name] = _state(case, foam_env)
+    return out
+
+
+def test_random_orientation_is_isotropic(
+    random_sets: dict[str, dict[str, FiberSetState]],
+) -> None:
+    s = random_sets["a"]["iso"]
+    p = s.axis[:, 0, :]
+    n = len(p)
+    assert n == 5000
+    assert np.allclose(np.linalg.norm(p, axis=1), 1, atol=1e-12)
+    a = p.T @ p / n
+    se_diag, se_off = np.sqrt(4 / 45 / n), np.sqrt(1 / 15 / n)
+    for i in range(3):
+        for j in range(3):
+            want, se = (1 / 3, se_diag) if i == j else (0.0, se_off)
+            assert abs(a[i, j] - want) < 5 * se, (i, j, a[i, j], se)
+    fourth = (p**4).mean(axis=0)
+    se4 = np.sqrt(16 / 225 / n)
+    assert np.all(np.abs(fourth - 1 / 5) < 5 * se4), (fourth, se4)
+
+
+def test_random_orientation_keeps_the_shape(
+    random_sets: dict[str, dict[str, FiberSetState]],
+) -> None:
+    s = random_sets["a"]["iso"]
+    z, r = s.axis, s.centre
+    # straight: every segment along the fibre's direction, joints closed
+    assert np.abs(z - z[:, :1, :]).max() < 1e-14
+    seg = s.length[0]
+    ends = r[:, :-1, :] + 0.5 * seg * z[:, :-1, :]
+    starts = r[:, 1:, :] - 0.5 * seg * z[:, 1:, :]
+    assert np.abs(ends - starts).max() < 1e-15
+    # the centres of mass in the box
+    c = r.mean(axis=1)
+    assert c.min() >= 0.01 and c.max() <= 0.09
+
+
+def test_random_orientation_is_reproducible(
+    random_sets: dict[str, dict[str, FiberSetState]],
+) -> None:
+    a, b, c = (random_sets[k]["iso"] for k in "abc")
+    assert np.array_equal(a.axis, b.axis) and np.array_equal(a.centre, b.centre)
+    assert not np.allclose(a.axis, c.axis)
+
+
+def _overlaps(s: FiberSetState) -> tuple[int, float]:
+    """Pairs of segments of different fibres whose capsules overlap, and the smallest
+    gap between segments of different fibres [m] (numpy brute force)."""
+    nf, ns = s.axis.shape[:2]
+    r = s.centre.reshape(-1, 3)
+    z = s.axis.reshape(-1, 3)
+    fibre = np.repeat(np.arange(nf), ns)
+    index = np.tile(np.arange(ns), nf)
+    length = np.tile(s.length, nf)
+    d = np.tile(s.d, nf)
+    big = 10 * float(s.length.max())
+    pairs, gaps = contacts_brute_force(r, z, length, d, fibre, index, big)
+    other = fibre[pairs[:, 0]] != fibre[pairs[:, 1]]
+    g = gaps[other]
+    return int((g < 0).sum()), float(g.min())
+
+
+# 1000 fibres of 3 segments, l = 1 mm, d = 0.2 mm, centres in a 1 cm cube: the
+# capsules fill about 10 % of it
+DENSE = dict(segments=3, d=2e-4, length=1e-3)
+DENSE_BOX = "min (0.045 0.045 0.045); max (0.055 0.055 0.055);"
+
+
+def test_random_sequential_addition_places_without_overlap(
+    tmp_path: Path, foam_env: dict[str, str]
+) -> None:
+    placement = f"type box; count 1000; {DENSE_BOX} seed 3; orientation random;"
+    rsa = _case(tmp_path, "rsa", _set("dense", placement + " overlap none;", **DENSE))
+    free = _case(tmp_path, "free", _set("dense", placement, **DENSE))
+    s = _state(rsa, foam_env)["dense"]
+    assert s.axis.shape[:2] == (1000, 3)
+    n_overlap, min_gap = _overlaps(s)
+    assert n_overlap == 0 and min_gap >= 0, (n_overlap, min_gap)
+    # random orientations still (the first segments' <p p> near I/3 within 5 SE)
+    p = s.axis[:, 0, :]
+    assert np.all(np.abs(np.diag(p.T @ p) / 1000 - 1 / 3) < 5 * np.sqrt(4 / 45 / 1000))
+    # the same draws with overlaps allowed overlap a lot
+    n_free, _ = _overlaps(_state(free, foam_env)["dense"])
+    assert n_free > 100, n_free
+
+
+def test_random_sequential_addition_with_fixed_orientation(
+    tmp_path: Path, foam_env: dict[str, str]
+) -> None:
+    """Parallel fibres along x (orientation fixed, the default) pack too."""
+    placement = f"type box; count 500; {DENSE_BOX} seed 4; overlap none;"
+    s = _state(_case(tmp_path, "rsa", _set("dense", placement, **DENSE)), foam_env)["dense"]
+    assert np.abs(s.axis - np.array([1.0, 0, 0])).max() == 0
+    n_overlap, min_gap = _overlaps(s)
+    assert n_overlap == 0 and min_gap >= 0, (n_overlap, min_gap)
+
+
+def test_impossible_request_is_a_clean_error(tmp_path: Path, foam_env: dict[str, str]) -> None:
+    placement = (
+        f"type box; count 20000; {DENSE_BOX} seed 3; orientation random;"
+        " overlap none; maxAttempts 20;"
+    )
+    case = _case(tmp_path, "full", _set("dense", placement, **DENSE))
+    run(["blockMesh"], case, foam_env)
+    pattern = re.compile(
+        r"placed (\d+) of the 20000 fibres asked \(entry 'fiberSets\.dense\.placement\.count'\)"
+    )
+    proc = run(["checkFiberCloud"], case, foam_env, check=False)
+    out = proc.stdout + proc.stderr
+    assert proc.returncode != 0
+    m = pattern.search(out)
+    assert m, out[-2000:]
+    assert 0 < int(m.group(1)) < 20000
+    assert "maxAttempts" in out and "Fibre set dense" in out
+    expect_clean_failure(case, foam_env, "of the 20000 fibres asked", "RSA cannot place")
+    assert not (case / "postProcessing").exists()
+
+
+@pytest.mark.parametrize(
+    ("entry", "message"),
+    [
+        ("orientation isotropic;", "random"),  # the allowed words are listed
+        ("overlap never;", "allowed"),
+        ("maxAttempts 10;", "is used with 'overlap none' only"),
+        ("overlap none; maxAttempts 0;", "must be >= 1"),
+    ],
+)
+def test_bad_placement_entries_are_refused(
+    tmp_path: Path, foam_env: dict[str, str], entry: str, message: str
+) -> None:
+    placement = f"type box; count 10; {BOX} seed 1; {entry}"
+    case = _case(tmp_path, "bad", _set("s", placement))
+    proc = run(["checkFiberCloud"], case, foam_env, check=False)
+    out = proc.stdout + proc.stderr
+    assert proc.returncode != 0 and message in out, out[-2000:]
+    key = entry.split()[-2] if entry.count(";") > 1 else entry.split()[0]
+    assert key in out, out[-2000:]

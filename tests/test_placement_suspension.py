@@ -16,9 +16,13 @@ References, by test:
   seed others;
 - no overlap (independent implementation): every pair of segments of different
   fibres of the placed set has a capsule gap >= 0, computed with the numpy
-  reference's brute force (``contacts_brute_force``, a closest-point algorithm
-  other than the C++ one) from the written initial state; the same draw with
-  overlaps allowed has many (so the check can fail);
+  reference's closest distance (``segment_distance``, a closest-point algorithm
+  other than the C++ one; candidate pairs from a scipy k-d tree, cross-checked
+  against the all-pairs ``contacts_brute_force`` on a part) from the written
+  initial state; the same draws with overlaps allowed have many (so the check
+  can fail);
+- independence of the processors (the serial run as reference): np 2 places the
+  same fibres bitwise;
 - the impossible request: a clear error naming the set, the entry and the counts
   placed and asked, a non-zero exit, nothing written (solver and checker).
 """
@@ -26,13 +30,15 @@ References, by test:
 from __future__ import annotations
 
 import re
+import shutil
+import subprocess
 from pathlib import Path
 
 import numpy as np
 import pytest
 
-from foamfiber._results import FiberSetState
-from foamfiber.reference import contacts_brute_force
+from foamfiber._results import FiberSetState, read_field, read_state
+from foamfiber.reference import contacts_brute_force, segment_distance
 
 from cloudcase import (
     HEADER,
@@ -156,19 +162,38 @@ def test_random_orientation_is_reproducible(
 
 def _overlaps(s: FiberSetState) -> tuple[int, float]:
     """Pairs of segments of different fibres whose capsules overlap, and the smallest
-    gap between segments of different fibres [m] (numpy brute force)."""
+    gap between segments of different fibres [m]: the numpy reference's closest
+    distance (``segment_distance``) on every pair of centres closer than l + d (a
+    k-d tree of scipy: two capsules farther apart cannot touch); the brute force of
+    all pairs (``contacts_brute_force``) on the first 300 fibres agrees."""
+    from scipy.spatial import cKDTree
+
     nf, ns = s.axis.shape[:2]
     r = s.centre.reshape(-1, 3)
     z = s.axis.reshape(-1, 3)
     fibre = np.repeat(np.arange(nf), ns)
-    index = np.tile(np.arange(ns), nf)
-    length = np.tile(s.length, nf)
-    d = np.tile(s.d, nf)
-    big = 10 * float(s.length.max())
-    pairs, gaps = contacts_brute_force(r, z, length, d, fibre, index, big)
-    other = fibre[pairs[:, 0]] != fibre[pairs[:, 1]]
-    g = gaps[other]
-    return int((g < 0).sum()), float(g.min())
+    half = 0.5 * float(s.length.max())
+    d = float(s.d.max())
+    pairs = cKDTree(r).query_pairs(2 * half + d, output_type="ndarray")
+    pairs = pairs[fibre[pairs[:, 0]] != fibre[pairs[:, 1]]]
+    a, b = pairs[:, 0], pairs[:, 1]
+    e0, e1 = r - half * z, r + half * z
+    gaps = segment_distance(e0[a], e1[a], e0[b], e1[b]) - d
+    # the brute force on a part: the same overlaps
+    m = 300 * ns
+    bf, bf_gaps = contacts_brute_force(
+        r[:m],
+        z[:m],
+        np.full(m, 2 * half),
+        np.full(m, d),
+        fibre[:m],
+        np.tile(np.arange(ns), 300),
+        0.0,
+    )
+    bf_other = fibre[bf[:, 0]] != fibre[bf[:, 1]]
+    sub = (a < m) & (b < m) & (gaps < 0)
+    assert int(bf_other.sum()) == int(sub.sum())
+    return int((gaps < 0).sum()), float(gaps.min())
 
 
 # 1000 fibres of 3 segments, l = 1 mm, d = 0.2 mm, centres in a 1 cm cube: the
@@ -246,3 +271,46 @@ def test_bad_placement_entries_are_refused(
     assert proc.returncode != 0 and message in out, out[-2000:]
     key = entry.split()[-2] if entry.count(";") > 1 else entry.split()[0]
     assert key in out, out[-2000:]
+
+
+def test_random_placement_is_independent_of_the_processors(
+    tmp_path: Path, foam_env: dict[str, str]
+) -> None:
+    """Every processor draws every fibre (the serial draws, centre then rotation, with
+    the RSA rejections) and keeps those whose segment 0 it owns: np 2 (the box cut at
+    x = 0.05, through the placement) gives the serial fibres, ids, centres and axes
+    bitwise (fluid at rest: one step moves nothing)."""
+    from test_parallel import DECOMPOSE, MPIRUN
+
+    placement = f"type box; count 300; {DENSE_BOX} seed 5; orientation random; overlap none;"
+    serial = _case(tmp_path, "serial", _set("dense", placement, **DENSE))
+    set_control(serial, writeInterval="1e-3")
+    run(["blockMesh"], serial, foam_env)
+    par = tmp_path / "par"
+    shutil.copytree(serial, par)
+    run(["fiberIcoFoam"], serial, foam_env)
+    (par / "system" / "decomposeParDict").write_text(
+        DECOMPOSE.format(n=2, method="simple", nx=2, ny=1)
+    )
+    run(["decomposePar", "-force"], par, foam_env)
+    proc = subprocess.run(
+        [*MPIRUN, "-np", "2", "fiberIcoFoam", "-parallel", "-case", str(par)],
+        env=foam_env,
+        capture_output=True,
+        text=True,
+        timeout=120,
+        check=False,
+    )
+    assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
+    run(["reconstructPar"], par, foam_env)
+    a, b = read_state(serial, "0.001")["dense"], read_state(par, "0.001")["dense"]
+    assert len(a.fiber_id) == 300
+    np.testing.assert_array_equal(b.fiber_id, a.fiber_id)
+    np.testing.assert_array_equal(b.centre, a.centre)
+    np.testing.assert_array_equal(b.axis, a.axis)
+    # both processors hold segments (the cut goes through the placement)
+    held = [
+        len(read_field(par / f"processor{p}" / "0.001" / "lagrangian" / "fiberCloud" / "fiberId"))
+        for p in (0, 1)
+    ]
+    assert sum(held) == 900 and min(held) > 0, held

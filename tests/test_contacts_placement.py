@@ -41,7 +41,7 @@ from foamfiber.reference import (
     segment_distance,
 )
 
-from cloudcase import HEADER, copy_tutorial, initial_state, run, set_control
+from cloudcase import HEADER, copy_tutorial, expect_clean_failure, initial_state, run, set_control
 
 pytestmark = pytest.mark.solver
 
@@ -183,12 +183,9 @@ def _kinetic_energy(s: FiberSetState) -> float:
     return float(0.5 * m * (v**2).sum() + 0.5 * m * L_P**2 / 12 * (w_perp**2).sum())
 
 
-def test_dense_random_pack_relaxes(tmp_path: Path, foam_env: dict[str, str]) -> None:
-    """Tolerance from the law: at rest no force but the contacts acts (no gravity, fluid
-    at rest), so the static overlap is zero; a rod still moving at v against a
-    neighbour overlaps by the drag it carries over k_n, zeta v/k_n, with zeta about
-    3 pi mu l/ln(l/d) = 6e-5 N s/m: 6e-8 m (0.06 % of d) at 0.1 mm/s. The check is
-    gaps >= -1 % of d (1 um) at the end, where the start overlaps by up to half of d."""
+def _pack_case(
+    tmp: Path, name: str, env: dict[str, str], time_step: str, contacts: str = ""
+) -> Path:
     lo, hi = 0.05 - B_P / 2, 0.05 + B_P / 2
     sets = f"""
     pack
@@ -201,27 +198,30 @@ def test_dense_random_pack_relaxes(tmp_path: Path, foam_env: dict[str, str]) -> 
             min ({lo:.9g} {lo:.9g} {lo:.9g}); max ({hi:.9g} {hi:.9g} {hi:.9g});
         }}
     }}"""
-    # the explicit law's limit T_c/10 = 0.2 pi sqrt(m/8/kn) = 7.3e-5 s; sub-steps of 5e-5 s
-    contacts = f"""contacts
+    contacts = (
+        contacts
+        or f"""contacts
 {{
     type frictional; kn {KN:g}; range 0; restitution 0.5; muStatic 0.3; muKinetic 0.2;
 }}"""
-    case = _case(
-        tmp_path,
-        "pack",
-        _props(sets, contacts, time_step="type fixed; deltaT 5e-5;"),
-        foam_env,
+    )
+    return _case(
+        tmp,
+        name,
+        _props(sets, contacts, time_step=time_step),
+        env,
         endTime="0.03",
         deltaT="1e-3",
         writeInterval="0.005",
         writePrecision="17",
     )
-    s0 = _pack_state(case, "initial", foam_env)
-    g0 = _gaps(s0)
-    assert (g0 < 0).sum() > 200 and g0.min() < -0.3 * D_P, ((g0 < 0).sum(), g0.min())
-    run(["fiberIcoFoam"], case, foam_env)
+
+
+def _check_relaxed(case: Path, env: dict[str, str]) -> None:
+    """The written states of a pack's run: finite, none lost, gaps >= -1 % of d at the
+    end, the kinetic energy decayed."""
     times = ["0.005", "0.01", "0.015", "0.02", "0.025", "0.03"]
-    states = [_pack_state(case, t, foam_env) for t in times]
+    states = [_pack_state(case, t, env) for t in times]
     energy = np.array([_kinetic_energy(s) for s in states])
     end = states[-1]
     print(energy, [_gaps(s).min() for s in states])
@@ -238,3 +238,67 @@ def test_dense_random_pack_relaxes(tmp_path: Path, foam_env: dict[str, str]) -> 
     assert last[1] == "-" or float(last[1]) > -0.01 * D_P, last
     # the kinetic energy decays: at the end below 1e-4 of its largest written value
     assert energy[-1] < 1e-4 * energy.max(), energy
+
+
+def test_dense_random_pack_relaxes(tmp_path: Path, foam_env: dict[str, str]) -> None:
+    """Tolerance from the law: at rest no force but the contacts acts (no gravity, fluid
+    at rest), so the static overlap is zero; a rod still moving at v against a
+    neighbour overlaps by the drag it carries over k_n, zeta v/k_n, with zeta about
+    3 pi mu l/ln(l/d) = 6e-5 N s/m: 6e-8 m (0.06 % of d) at 0.1 mm/s. The check is
+    gaps >= -1 % of d (1 um) at the end, where the start overlaps by up to half of d.
+    Sub-steps of 5e-5 s, below the explicit law's limit T_c/10 = 0.2 pi sqrt(m/8/kn) =
+    7.3e-5 s."""
+    case = _pack_case(tmp_path, "pack", foam_env, "type fixed; deltaT 5e-5;")
+    s0 = _pack_state(case, "initial", foam_env)
+    g0 = _gaps(s0)
+    assert (g0 < 0).sum() > 200 and g0.min() < -0.3 * D_P, ((g0 < 0).sum(), g0.min())
+    run(["fiberIcoFoam"], case, foam_env)
+    _check_relaxed(case, foam_env)
+
+
+def _contact_limit() -> float:
+    """T_c/10 = (2 pi/10) sqrt(m_eff/k_n), m_eff = m/8 (docs/model.md 12.4) [s], for the
+    pack's rods: m = rho pi d^2 l/4."""
+    m = 1380 * math.pi * D_P**2 * L_P / 4
+    return 0.2 * math.pi * math.sqrt(m / 8 / KN)
+
+
+@pytest.mark.parametrize(("factor", "entry"), [(1.0, ""), (0.5, "factor 0.5;")])
+def test_contact_time_step_sets_the_sub_steps(
+    tmp_path: Path, foam_env: dict[str, str], factor: float, entry: str
+) -> None:
+    """``timeStep { type contact; }``: sub-steps of factor x T_c/10 (analytical, 12.4:
+    7.31e-5 s, so 14 sub-steps of the 1 ms flow step at factor 1, 28 at 0.5), no
+    warning of the step limit, and the pack of test_dense_random_pack_relaxes
+    relaxes the same way."""
+    case = _pack_case(tmp_path, "auto", foam_env, f"type contact; {entry}")
+    run(["fiberIcoFoam"], case, foam_env)
+    log = (case / "log.fiberIcoFoam").read_text()
+    n = math.ceil(1e-3 / (factor * _contact_limit()))
+    assert n == (14 if factor == 1 else 28)
+    steps = re.findall(r"fibre step \S+ s \((\d+) x (\S+) s", log)
+    assert steps and all(int(k) == n for k, _ in steps), (n, steps[:3])
+    assert abs(float(steps[0][1]) - 1e-3 / n) < 1e-9 * 1e-3 / n
+    assert "step limit T_c/10" not in log
+    _check_relaxed(case, foam_env)
+
+
+@pytest.mark.parametrize(
+    ("time_step", "contacts", "message"),
+    [
+        ("type contact;", "contacts { type none; }", "needs contacts"),
+        ("type contact;", "", "needs contacts"),
+        ("type contact; factor 2;", None, "factor in (0, 1]"),
+    ],
+)
+def test_contact_time_step_bad_input(
+    tmp_path: Path, foam_env: dict[str, str], time_step: str, contacts: str | None, message: str
+) -> None:
+    case = _pack_case(tmp_path, "bad", foam_env, time_step, contacts or "")
+    if contacts == "":
+        props = case / "constant" / "fiberCloudProperties"
+        props.write_text(re.sub(r"contacts\s*\{[^}]*\}", "", props.read_text()))
+    proc = run(["checkFiberCloud"], case, foam_env, check=False)
+    out = proc.stdout + proc.stderr
+    assert proc.returncode != 0 and message in out and "timeStep" in out, out[-2000:]
+    expect_clean_failure(case, foam_env, message, time_step)

@@ -354,6 +354,12 @@ def reference_case(
         )
     ts = props.get("timeStep") or {"type": "flow"}
     ts_type = str(ts.get("type", "flow"))
+    if ts_type not in ("flow", "fixed", "responseTime"):
+        raise ValueError(
+            f"{root}: timeStep.type {ts_type} is not supported by the reference (it has no "
+            "contacts: type contact sets the step from the contact law); use flow, fixed or "
+            "responseTime"
+        )
     ts_value = float(ts.get("deltaT", 0.0) if ts_type == "fixed" else ts.get("factor", 0.0))
     tfile = root / start_name / "uniform" / "time"
     points = read_field(root / "constant" / "polyMesh" / "points")

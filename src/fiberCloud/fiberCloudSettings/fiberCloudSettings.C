@@ -36,6 +36,7 @@ Foam::fiberCloudSettings::timeStepTypeNames
     { timeStepType::flow, "flow" },
     { timeStepType::fixed, "fixed" },
     { timeStepType::responseTime, "responseTime" },
+    { timeStepType::contact, "contact" },
 });
 
 
@@ -107,6 +108,7 @@ Foam::fiberCloudSettings::fiberCloudSettings(const dictionary& dict)
     fixedDeltaT_(0),
     responseFactor_(0),
     maxSubSteps_(defaultMaxSubSteps),
+    contactFactor_(0),
     wallInteraction_(wallInteraction::rebound),
     writeVTK_(true),
     writeLog_(true)
@@ -152,6 +154,21 @@ Foam::fiberCloudSettings::fiberCloudSettings(const dictionary& dict)
         {
             responseFactor_ = fiberInput::readPositive(ts, "factor");
         }
+        else if (timeStepType_ == timeStepType::contact)
+        {
+            contactFactor_ =
+                fiberInput::readPositiveOrDefault(ts, "factor", 1);
+            if (contactFactor_ > 1)
+            {
+                FatalIOErrorInEntry(ts, "factor")
+                    << "Entry 'timeStep.factor' = " << contactFactor_
+                    << " with 'type contact': the fibre step factor x T_c/10"
+                    << " must not exceed the contact law's step limit T_c/10"
+                    << " (docs/model.md 12.4): factor in (0, 1], default 1"
+                    << nl << exit(FatalIOError);
+            }
+        }
+
         maxSubSteps_ =
             fiberInput::getOrDefault<label>(ts, "maxSubSteps", maxSubSteps_);
         if (maxSubSteps_ < 1)
@@ -175,6 +192,22 @@ Foam::fiberCloudSettings::fiberCloudSettings(const dictionary& dict)
 
     // Contacts between segments (docs/model.md section 12)
     fiberContacts::check(dict);
+    if (timeStepType_ == timeStepType::contact)
+    {
+        const fiberContacts contacts(dict);
+        if (!contacts.active())
+        {
+            FatalIOErrorInEntry(timeStepDict(), "type")
+                << "Entry 'timeStep.type' = contact sets the fibre step from"
+                << " the contact law's step limit, and needs contacts"
+                << " { type frictional; kn ...; } (entry 'contacts.type' is "
+                << (dict.isDict("contacts") ? "none" : "not given")
+                << ")" << nl << "    Select contacts, or use timeStep"
+                << " { type flow | fixed | responseTime; }" << nl
+                << exit(FatalIOError);
+        }
+        contactLaw_ = contacts.law();
+    }
 
     if (dict.found("output"))
     {
@@ -379,6 +412,32 @@ Foam::scalar Foam::fiberCloudSettings::fiberDeltaT
             return min(responseFactor_*tau, flowDt);
         }
 
+        case timeStepType::contact:
+        {
+            // T_c/10 of the lightest segment of any set (docs/model.md
+            // 12.4), as the cloud's start-up check of the contact step
+            scalar mMin = GREAT;
+            for (const fiberSet& s : sets)
+            {
+                for (const foamfiber::SegmentConstants& c : s.constants())
+                {
+                    mMin = min(mMin, c.m);
+                }
+            }
+            if (!(mMin < GREAT))
+            {
+                return flowDt;
+            }
+            return min
+            (
+                contactFactor_*foamfiber::contactStableDeltaT
+                (
+                    contactLaw_, mMin
+                ),
+                flowDt
+            );
+        }
+
         default:
             return flowDt;
     }
@@ -402,6 +461,13 @@ Foam::label Foam::fiberCloudSettings::nSubSteps
         {
             entry = "Entry 'timeStep.deltaT' = " + num(fixedDeltaT_) + " s";
         }
+        else if (timeStepType_ == timeStepType::contact)
+        {
+            entry = "Entry 'timeStep.type' = contact (dt = factor "
+                + num(contactFactor_) + " x the contact law's step limit = "
+                + num(dt) + " s; contacts.kn = " + num(contactLaw_.kn)
+                + " N/m)";
+        }
         else
         {
             entry = "Entry 'timeStep.factor' = " + num(responseFactor_)
@@ -411,7 +477,8 @@ Foam::label Foam::fiberCloudSettings::nSubSteps
         FatalIOErrorInEntry
         (
             timeStepDict(),
-            timeStepType_ == timeStepType::fixed ? "deltaT" : "factor"
+            timeStepType_ == timeStepType::fixed ? "deltaT"
+          : timeStepType_ == timeStepType::contact ? "type" : "factor"
         )   << entry.c_str() << ": " << num(n).c_str() << " fibre sub-steps"
             << " per flow step of " << flowDt << " s (system/controlDict"
             << " deltaT), more than timeStep.maxSubSteps = " << maxSubSteps_

@@ -28,6 +28,11 @@ Description
         responseTime:  dt = min(factor min_s tau_s, Delta t),
                        tau_s = min over the segments of m/lambda_max(A^v)
                        (fiberSet::minResponseTime)
+        contact:       dt = min(factor T_c/10, Delta t), T_c/10 the step
+                       limit of the explicit contact law for the lightest
+                       segment (contactStableDeltaT, docs/model.md 12.4;
+                       needs contacts { type frictional; ... }), factor in
+                       (0, 1], default 1
     taken as Delta t/n with n = ceil(Delta t/dt) sub-steps per flow step;
     more than maxSubSteps sub-steps is a FatalIOError (at start, and at any
     flow step whose Delta t would need them) giving n and the fix. At start,
@@ -51,8 +56,10 @@ Usage
     timeStep
     {
         type        fixed;      // flow (default) | fixed | responseTime
+                                // | contact
         deltaT      1e-4;       // fixed: the fibre time step [s]
-        factor      0.5;        // responseTime: dt = factor * min tau
+        factor      0.5;        // responseTime: dt = factor * min tau;
+                                // contact: dt = factor * T_c/10 (default 1)
         maxSubSteps 10000;      // optional, default 10000
     }
     \endverbatim
@@ -70,6 +77,7 @@ SourceFiles
 #include "autoPtr.H"
 #include "PtrList.H"
 #include "fiberSet.H"
+#include "contactLaw.hpp"
 
 // * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * //
 
@@ -99,7 +107,8 @@ public:
     {
         flow,           //!< one fibre step per flow step
         fixed,          //!< a given fibre time step
-        responseTime    //!< factor * smallest translational response time
+        responseTime,   //!< factor * smallest translational response time
+        contact         //!< factor * the contact law's step limit (12.4)
     };
 
     //- Names of wallInteraction (entry wallInteraction)
@@ -131,6 +140,10 @@ private:
         scalar fixedDeltaT_;
         scalar responseFactor_;
         label maxSubSteps_;
+
+        //- timeStep type contact: the factor and the contact law
+        scalar contactFactor_;
+        foamfiber::ContactParameters contactLaw_;
 
         //- Wall interaction
         wallInteraction wallInteraction_;

@@ -80,17 +80,15 @@ public:
         nz_ = int(std::floor(span(2)/h_)) + 1;
         head_.assign(std::size_t(nx_)*ny_*nz_, -1);
         next_.clear();
-        a0_.clear();
-        a1_.clear();
-        d_.clear();
+        capsules_.clear();
         next_.reserve(std::size_t(nCapsules));
-        a0_.reserve(std::size_t(nCapsules));
-        a1_.reserve(std::size_t(nCapsules));
-        d_.reserve(std::size_t(nCapsules));
+        capsules_.reserve(std::size_t(nCapsules));
     }
 
     //- Whether the capsule of centre r, unit axis z, length l and diameter
-    //  d overlaps (gap < 0) any inserted capsule
+    //  d overlaps (gap < 0) any inserted capsule: the pairs whose centres
+    //  are farther apart than the sum of their half-lengths and radii are
+    //  skipped (they cannot touch), the others get the capsule gap
     bool overlaps
     (
         const Vec3& r,
@@ -101,15 +99,22 @@ public:
     {
         const Vec3 b0 = r - 0.5*l*z;
         const Vec3 b1 = r + 0.5*l*z;
+        const double reach = 0.5*(l + d);
         int c[3];
         cellOf(r, c);
-        for (int i = std::max(c[0] - 1, 0); i <= std::min(c[0] + 1, nx_ - 1); ++i)
-        for (int j = std::max(c[1] - 1, 0); j <= std::min(c[1] + 1, ny_ - 1); ++j)
         for (int k = std::max(c[2] - 1, 0); k <= std::min(c[2] + 1, nz_ - 1); ++k)
+        for (int j = std::max(c[1] - 1, 0); j <= std::min(c[1] + 1, ny_ - 1); ++j)
+        for (int i = std::max(c[0] - 1, 0); i <= std::min(c[0] + 1, nx_ - 1); ++i)
         {
             for (int m = head_[index(i, j, k)]; m >= 0; m = next_[m])
             {
-                if (capsuleGap(a0_[m], a1_[m], d_[m], b0, b1, d) < 0)
+                const Capsule& a = capsules_[m];
+                const double far = a.reach + reach;
+                if ((a.r - r).squaredNorm() >= far*far)
+                {
+                    continue;
+                }
+                if (capsuleGap(a.a0, a.a1, a.d, b0, b1, d) < 0)
                 {
                     return true;
                 }
@@ -131,14 +136,18 @@ public:
         cellOf(r, c);
         const int cell = index(c[0], c[1], c[2]);
         next_.push_back(head_[cell]);
-        head_[cell] = int(a0_.size());
-        a0_.push_back(r - 0.5*l*z);
-        a1_.push_back(r + 0.5*l*z);
-        d_.push_back(d);
+        head_[cell] = int(capsules_.size());
+        Capsule a;
+        a.r = r;
+        a.a0 = r - 0.5*l*z;
+        a.a1 = r + 0.5*l*z;
+        a.d = d;
+        a.reach = 0.5*(l + d);
+        capsules_.push_back(a);
     }
 
     //- Number of capsules inserted
-    long size() const { return long(a0_.size()); }
+    long size() const { return long(capsules_.size()); }
 
     //- Side of the cells [m]
     double cellSize() const { return h_; }
@@ -154,9 +163,15 @@ private:
     std::vector<int> head_;
     std::vector<int> next_;
 
-    //- End points of the axis and diameter of each capsule
-    std::vector<Vec3> a0_, a1_;
-    std::vector<double> d_;
+    //- One inserted capsule: centre, end points of the axis, diameter,
+    //  half of l + d (its reach from the centre)
+    struct Capsule
+    {
+        Vec3 r, a0, a1;
+        double d, reach;
+    };
+
+    std::vector<Capsule> capsules_;
 
     int index(const int i, const int j, const int k) const
     {

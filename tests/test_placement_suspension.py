@@ -314,3 +314,24 @@ def test_random_placement_is_independent_of_the_processors(
         for p in (0, 1)
     ]
     assert sum(held) == 900 and min(held) > 0, held
+
+
+def test_random_orientation_turns_a_zigzag_rigidly(
+    tmp_path: Path, foam_env: dict[str, str]
+) -> None:
+    """A zigzag of 5 segments at 60 deg, turned as a whole: every neighbouring pair of
+    axes still at 60 deg (cos = 1/2), every joint closed, the plane of the zigzag (the
+    normal z_0 x z_1) isotropic like the axes (its <n n> = I/3 within 5 SE of 2000)."""
+    body = _set("zz", f"type box; count 2000; {BOX} seed 2; orientation random;", segments=5)
+    body = body.replace("shape       straight;", "shape zigzag; angle 60; normal (0 0 1);")
+    s = _state(_case(tmp_path, "zz", body), foam_env)["zz"]
+    z, r = s.axis, s.centre
+    cos = np.einsum("fij,fij->fi", z[:, 1:], z[:, :-1])
+    assert np.abs(cos - 0.5).max() < 1e-12
+    seg = s.length[0]
+    gap = (r[:, 1:] - 0.5 * seg * z[:, 1:]) - (r[:, :-1] + 0.5 * seg * z[:, :-1])
+    assert np.abs(gap).max() < 1e-15
+    n = np.cross(z[:, 0], z[:, 1])
+    n /= np.linalg.norm(n, axis=1, keepdims=True)
+    a = n.T @ n / len(n)
+    assert np.all(np.abs(np.diag(a) - 1 / 3) < 5 * np.sqrt(4 / 45 / len(n))), a

@@ -58,6 +58,13 @@ Usage
             min         (0.01 0.01 0.05);
             max         (0.09 0.09 0.05);
             seed        1;          // optional, default 1
+            orientation random;     // box: fixed (default) | random (a
+                                    // uniform random rotation of the
+                                    // shape per fibre, model.md 12.7)
+            overlap     none;       // box: allowed (default) | none
+                                    // (random sequential addition: no
+                                    // capsule of the set overlaps another)
+            maxAttempts 1000;       // overlap none: draws per fibre
             points      ((0.05 0.05 0.05));   // points: centres of mass
         }
 

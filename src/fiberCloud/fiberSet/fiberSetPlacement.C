@@ -6,8 +6,10 @@ License
 
 Description
     The initial fibres of a set: the shape (straight, zigzag or a shape
-    file), the placement (box, points; a parallel start keeps the fibres
-    its processor owns) and the reading of the continuous injection
+    file), the placement (box, with random orientations and random
+    sequential addition without overlaps as options, docs/model.md 12.7;
+    points; a parallel start keeps the fibres its processor owns) and the
+    reading of the continuous injection
 
 \*---------------------------------------------------------------------------*/
 
@@ -605,18 +607,24 @@ Foam::List<Foam::vector> Foam::fiberSet::placementCentres
             }
             if (!placed)
             {
+                // The volume fraction reached, of a box of non-zero volume
                 const vector span = max(hi - lo, vector::zero);
                 const scalar vBox = span.x()*span.y()*span.z();
+                std::string fill;
+                if (vBox > 0)
+                {
+                    fill = "; the placed capsules fill "
+                        + Foam::name(std::round(1000*scalar(j)*vFibre/vBox)/10)
+                        + " % of the volume of the box of the centres";
+                }
                 FatalIOErrorInEntry(pl, "count")
                     << "Fibre set " << name_ << ": placement box with"
                     << " 'overlap none' placed " << j << " of the " << count
                     << " fibres asked (entry 'fiberSets." << name_
                     << ".placement.count'): the next one overlapped the"
                     << " placed fibres in each of its " << maxAttempts
-                    << " draws (entry 'placement.maxAttempts'); the placed"
-                    << " capsules fill "
-                    << (vBox > 0 ? std::round(1000*j*vFibre/vBox)/10 : GREAT)
-                    << " % of the volume of the box of the centres" << nl
+                    << " draws (entry 'placement.maxAttempts')"
+                    << fill.c_str() << nl
                     << "    Ask fewer fibres (count), enlarge the box"
                     << " (min/max), allow more draws (maxAttempts) or allow"
                     << " overlaps (overlap allowed)" << nl

@@ -18,11 +18,15 @@ References, by test:
   correction the check fails. The cloud's log gives the mean over the fibres of the
   contacts with other fibres (``contacts { type frictional; range 0; }``, counted at
   the placement, before the first step moves anything). Its standard error: the sum
-  of the counts is twice the number of overlapping pairs, which is Poisson (pair
-  indicators independent to O(1/F) in the bulk), so ``SE = sqrt(2 m/F)`` for the
-  mean m; the check is within 5 SE (with the Monte Carlo error of c_edge added). The
-  variance/mean of the counts is 1 for Poisson plus ``var_x(m(x))/m`` from the
-  fibres near the faces (a few %): checked within [0.95, 1.15].
+  of the counts is twice the number P of overlapping pairs; ``var P = E P + F
+  var_x(m(x))`` (pairs sharing a fibre are correlated only through the spread of the
+  expected count m(x) between fibres near the faces and the others), so ``SE =
+  sqrt((2 m + 4 var_x(m(x)))/F)`` for the mean m, with ``var_x(m(x)) = (index - 1) m``
+  from the logged variance/mean ``index``; the check is within 5 SE (with the Monte
+  Carlo error of c_edge added). The index is 1 for Poisson plus ``var_x(m(x))/m`` (a
+  few %): checked within [0.95, 1.15]. Measured (20 seeds other than the test's, L/d
+  = 10): mean 1.9390 +- 0.0034 against 1.9365, the seed-to-seed scatter 0.0150
+  against this SE of 0.0143.
 """
 
 from __future__ import annotations
@@ -142,7 +146,8 @@ def test_onsager_contact_counts_of_a_random_placement(
     vex_mc, vex_se, edge, edge_se = _edge_factor(length, d, box, 400_000, 11)
     assert abs(vex_mc - vex) < 5 * vex_se, (vex_mc, vex, vex_se)
     want = (count - 1) * vex / side**3 * edge
-    se = math.hypot(math.sqrt(2 * want / count), want * edge_se / edge)
+    spread = max(index - 1, 0.0) * want  # var_x(m(x))
+    se = math.hypot(math.sqrt((2 * want + 4 * spread) / count), want * edge_se / edge)
     print(mean, want, se, edge, index)
     assert abs(mean - want) < 5 * se, (mean, want, se, edge)
     # without the edge correction the check fails (the correction is > 5 SE)

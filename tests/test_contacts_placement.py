@@ -169,33 +169,43 @@ def _pack_state(case: Path, time: str, env: dict[str, str]) -> FiberSetState:
 
 
 def _gaps(s: FiberSetState) -> np.ndarray:
-    """The capsule gaps of every pair of rods [m] (numpy brute force)."""
-    r, z = s.centre[:, 0, :], s.axis[:, 0, :]
-    n = len(r)
-    pairs, gaps = contacts_brute_force(
-        r, z, np.full(n, L_P), np.full(n, D_P), np.arange(n), np.zeros(n, int), 1.0
-    )
-    assert len(pairs) == n * (n - 1) // 2
+    """The capsule gaps of every pair of segments that may touch (of different fibres,
+    or of one fibre at least two apart) [m] (numpy brute force)."""
+    nf, ns = s.axis.shape[:2]
+    r, z = s.centre.reshape(-1, 3), s.axis.reshape(-1, 3)
+    fibre, index = np.repeat(np.arange(nf), ns), np.tile(np.arange(ns), nf)
+    _, gaps = contacts_brute_force(r, z, np.tile(s.length, nf), np.tile(s.d, nf), fibre, index, 1.0)
+    assert len(gaps) == len(r) * (len(r) - 1) // 2 - nf * (ns - 1)
     return gaps
 
 
 def _kinetic_energy(s: FiberSetState) -> float:
-    """Translational plus rotational kinetic energy of the rods [J] (a rod's moment of
-    inertia about a diameter m l^2/12)."""
-    m = 1380 * math.pi * D_P**2 * L_P / 4
-    v, w, z = s.velocity[:, 0, :], s.omega[:, 0, :], s.axis[:, 0, :]
-    w_perp = w - np.einsum("ij,ij->i", w, z)[:, None] * z
-    return float(0.5 * m * (v**2).sum() + 0.5 * m * L_P**2 / 12 * (w_perp**2).sum())
+    """Translational plus rotational kinetic energy of the segments [J] (a segment's
+    mass rho pi d^2 l/4, its moment of inertia about a diameter m l^2/12)."""
+    m = (1380 * math.pi * s.d**2 * s.length / 4)[None, :]
+    v, w, z = s.velocity, s.omega, s.axis
+    w_perp = w - np.einsum("fij,fij->fi", w, z)[..., None] * z
+    inertia = m * s.length[None, :] ** 2 / 12
+    return float(
+        0.5 * (m * (v**2).sum(axis=2)).sum() + 0.5 * (inertia * (w_perp**2).sum(axis=2)).sum()
+    )
 
 
 def _pack_case(
-    tmp: Path, name: str, env: dict[str, str], time_step: str, contacts: str = ""
+    tmp: Path,
+    name: str,
+    env: dict[str, str],
+    time_step: str,
+    contacts: str = "",
+    *,
+    segments: int = 1,
+    length: float = L_P,
 ) -> Path:
     lo, hi = 0.05 - B_P / 2, 0.05 + B_P / 2
     sets = f"""
     pack
     {{
-        segments 1; d {D_P:g}; l {L_P:g}; rho 1380; forces (viscousDrag);
+        segments {segments}; d {D_P:g}; l {length:g}; rho 1380; forces (viscousDrag);
         shape straight; direction (1 0 0);
         placement
         {{
@@ -234,7 +244,7 @@ def _check_relaxed(case: Path, env: dict[str, str]) -> None:
     assert len(end.fiber_id) == F_P and not end.status.any()
     assert end.n_removed == 0 and end.n_escaped == 0
     # the pack spread, but stayed well inside the 0.1 m box
-    c = end.centre[:, 0, :]
+    c = end.centre
     assert np.abs(c - 0.05).max() < 0.01, np.abs(c - 0.05).max()
     assert _gaps(end).min() > -0.01 * D_P, _gaps(end).min()
     # the log's smallest gap over the sub-steps of the last flow step
@@ -307,3 +317,20 @@ def test_contact_time_step_bad_input(
     out = proc.stdout + proc.stderr
     assert proc.returncode != 0 and message in out and "timeStep" in out, out[-2000:]
     expect_clean_failure(case, foam_env, message, time_step)
+
+
+def test_dense_pack_of_jointed_fibres_relaxes(tmp_path: Path, foam_env: dict[str, str]) -> None:
+    """As test_dense_random_pack_relaxes for 200 chains of 3 free-jointed segments (l =
+    0.5 mm, d = 0.1 mm; about 800 overlapping pairs at the start, the deepest near d),
+    with timeStep type contact: the joints transmit forces, so a tangle can keep a
+    small prestress (overlaps balanced by joint forces) that decays slowly; the
+    tolerance is the same 1 % of d, reached with margin (3e-8 m at 0.03 s), the joints
+    stay closed (the log's max joint gap below 1e-9 l)."""
+    case = _pack_case(tmp_path, "chains", foam_env, "type contact;", segments=3, length=5e-4)
+    g0 = _gaps(_pack_state(case, "initial", foam_env))
+    assert (g0 < 0).sum() > 500 and g0.min() < -0.5 * D_P, ((g0 < 0).sum(), g0.min())
+    run(["fiberIcoFoam"], case, foam_env)
+    _check_relaxed(case, foam_env)
+    log = (case / "log.fiberIcoFoam").read_text()
+    joint = [float(x) for x in re.findall(r"max joint gap (\S+) l", log)]
+    assert joint and max(joint) < 1e-9, max(joint)

@@ -170,6 +170,32 @@ ROWS: dict[str, tuple[str, Edit, str | None]] = {
         _values({**ELASTIC, "fiberSets.horizontal.elasticJoints": "{ E 1e10; moments explicit; }"}),
         "warn:explicit elastic moments",
     ),
+    # placement for suspensions and the contact time step (docs/model.md 12.4, 12.7)
+    "random orientations placed without overlaps": (
+        "shear",
+        _values(
+            {
+                "fiberSets.horizontal.placement": "{ type box; count 17; min (0.005 0.015 0.05);"
+                " max (0.02 0.085 0.05); seed 1; orientation random; overlap none; }"
+            }
+        ),
+        OK,
+    ),
+    "placement without overlaps cannot place the count": (
+        "shear",
+        _values(
+            {
+                "fiberSets.horizontal.placement": "{ type box; count 100000; min (0.005 0.015 "
+                "0.05); max (0.02 0.085 0.05); overlap none; maxAttempts 5; }"
+            }
+        ),
+        r"placement\.count",
+    ),
+    "timeStep contact without contacts": (
+        "shear",
+        _values({"timeStep": "{ type contact; }"}),
+        r"timeStep\.type",
+    ),
     "sub-step cap with responseTime": (
         "shear",
         _values({"timeStep": "{ type responseTime; factor 1e-9; }"}),

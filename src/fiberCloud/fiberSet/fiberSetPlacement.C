@@ -749,9 +749,15 @@ void Foam::fiberSet::createFibers
     }
 
     // Centres of mass of the fibres, and with orientation random the
-    // rotation of each fibre's shape
-    std::vector<Vec3> q0(N_);
-    for (label i = 0; i < N_; ++i)
+    // rotation of each fibre's shape; the shape about its centre of mass q0
+    // for the options of placement box only (a placement without them
+    // allocates nothing new)
+    const dictionary* pl = dict.findDict("placement");
+    std::vector<Vec3> q0
+    (
+        pl && (pl->found("orientation") || pl->found("overlap")) ? N_ : 0
+    );
+    for (std::size_t i = 0; i < q0.size(); ++i)
     {
         q0[i] = q[i] - qc;
     }

@@ -335,3 +335,67 @@ def test_random_orientation_turns_a_zigzag_rigidly(
     n /= np.linalg.norm(n, axis=1, keepdims=True)
     a = n.T @ n / len(n)
     assert np.all(np.abs(np.diag(a) - 1 / 3) < 5 * np.sqrt(4 / 45 / len(n))), a
+
+
+def test_random_sequential_addition_keeps_apart_from_the_sets_before(
+    tmp_path: Path, foam_env: dict[str, str]
+) -> None:
+    """A set placed with overlap allowed ("bath", 500 fibres), then one with overlap none
+    ("rsa", 500) in the same box: no capsule of rsa overlaps one of bath or of rsa
+    (numpy, as above), while bath overlaps itself; np 2 gives the same fibres (every
+    processor records every fibre of bath, not only those it keeps)."""
+    from test_parallel import DECOMPOSE, MPIRUN
+
+    common = f"{DENSE_BOX} orientation random;"
+    sets = _set("bath", f"type box; count 500; {common} seed 1;", **DENSE) + _set(
+        "rsa", f"type box; count 500; {common} seed 2; overlap none;", **DENSE
+    )
+    case = _case(tmp_path, "two", sets)
+    set_control(case, writeInterval="1e-3")
+    run(["blockMesh"], case, foam_env)
+    par = tmp_path / "par"
+    shutil.copytree(case, par)
+    state = initial_state(case, foam_env)
+    bath, rsa = state["bath"], state["rsa"]
+    n_bath, _ = _overlaps(bath)
+    assert n_bath > 10, n_bath
+    n_rsa, gap_rsa = _overlaps(rsa)
+    assert n_rsa == 0 and gap_rsa >= 0
+    # rsa against bath: every pair of centres closer than l + d
+    rb, zb = bath.centre.reshape(-1, 3), bath.axis.reshape(-1, 3)
+    rr, zr = rsa.centre.reshape(-1, 3), rsa.axis.reshape(-1, 3)
+    half, d = 0.5 * float(rsa.length.max()), float(rsa.d.max())
+    from scipy.spatial import cKDTree
+
+    near = cKDTree(rr).query_ball_tree(cKDTree(rb), 2 * half + d)
+    a = np.repeat(np.arange(len(rr)), [len(x) for x in near])
+    b = np.concatenate([np.asarray(x, dtype=int) for x in near])
+    assert len(a) > 100  # close pairs exist
+    gaps = (
+        segment_distance(
+            rr[a] - half * zr[a], rr[a] + half * zr[a], rb[b] - half * zb[b], rb[b] + half * zb[b]
+        )
+        - d
+    )
+    assert gaps.min() >= 0, gaps.min()
+    # the same placement in parallel
+    run(["fiberIcoFoam"], case, foam_env)
+    (par / "system" / "decomposeParDict").write_text(
+        DECOMPOSE.format(n=2, method="simple", nx=2, ny=1)
+    )
+    run(["decomposePar", "-force"], par, foam_env)
+    proc = subprocess.run(
+        [*MPIRUN, "-np", "2", "fiberIcoFoam", "-parallel", "-case", str(par)],
+        env=foam_env,
+        capture_output=True,
+        text=True,
+        timeout=120,
+        check=False,
+    )
+    assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
+    run(["reconstructPar"], par, foam_env)
+    for name in ("bath", "rsa"):
+        s1, s2 = read_state(case, "0.001")[name], read_state(par, "0.001")[name]
+        np.testing.assert_array_equal(s2.fiber_id, s1.fiber_id)
+        np.testing.assert_array_equal(s2.centre, s1.centre)
+        np.testing.assert_array_equal(s2.axis, s1.axis)

@@ -353,6 +353,38 @@ void Foam::fiberCloudSettings::createSets
     const dictionary& setsDict = dict_.subDict("fiberSets");
     sets.clear();
     scalar plannedBytes = 0;
+
+    // placement box with overlap none keeps a set apart from the sets
+    // before it too (docs/model.md 12.7): the sets before the last such set
+    // and that set record their capsules (freed at the end of the
+    // construction), no set otherwise (nothing allocated)
+    label lastRSA = -1;
+    if (!restart)
+    {
+        label k = 0;
+        for (const entry& e : setsDict)
+        {
+            if (!e.isDict())
+            {
+                continue;
+            }
+            const dictionary sd(setDictionary(dict_, e.keyword()));
+            const dictionary* pl = sd.findDict("placement");
+            const entry* ov =
+                pl ? pl->findEntry("overlap", keyType::LITERAL) : nullptr;
+            if (ov && ov->isStream())
+            {
+                ITstream& is = ov->stream();
+                if (is.size() && is[0].isWord() && is[0].wordToken() == "none")
+                {
+                    lastRSA = k;
+                }
+            }
+            ++k;
+        }
+    }
+    fiberSet::placedCapsules placed;
+
     for (const entry& e : setsDict)
     {
         if (!e.isDict())
@@ -368,7 +400,8 @@ void Foam::fiberCloudSettings::createSets
             new fiberSet
             (
                 e.keyword(), sets.size(), setDict, runTime, rhoFluid_, nu,
-                g_, restart, keep, plannedBytes, outputFields_
+                g_, restart, keep, plannedBytes, outputFields_,
+                sets.size() <= lastRSA ? &placed : nullptr
             )
         );
         // The memory of the sets so far (each set checks its own fibres

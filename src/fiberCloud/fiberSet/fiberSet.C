@@ -482,7 +482,8 @@ Foam::fiberSet::fiberSet
     const bool restart,
     const startFilter& keep,
     const scalar bytesBefore,
-    const wordList& outputs
+    const wordList& outputs,
+    placedCapsules* placed
 )
 :
     name_(name),
@@ -507,7 +508,8 @@ Foam::fiberSet::fiberSet
     nEscaped_(0),
     nextId_(0),
     bytesBefore_(bytesBefore),
-    plannedBytes_(0)
+    plannedBytes_(0),
+    placed_(placed)
 {
     fiberInput::checkKeywords(dict, setKeywords());
     readInjection(dict);

@@ -256,6 +256,17 @@ public:
         )
     > startFilter;
 
+    //- The capsules of every segment of the fibres placed by the sets
+    //  before (all of them, on every processor), for the random sequential
+    //  addition (placement box; overlap none) of a later set, which keeps
+    //  its fibres apart from them (docs/model.md 12.7): segment centres,
+    //  axes, lengths and diameters
+    struct placedCapsules
+    {
+        std::vector<foamfiber::Vec3> r, z;
+        std::vector<double> l, d;
+    };
+
     //- Status of a fibre
     enum fiberStatus : int
     {
@@ -389,6 +400,10 @@ private:
         //  for this set's fibres (placed and injected over the run) [bytes]
         scalar bytesBefore_;
         scalar plannedBytes_;
+
+        //- Where the placement appends its capsules, and which capsules a
+        //  set with overlap none keeps apart from (null: none, 12.7)
+        placedCapsules* placed_;
 
 
     // Private Member Functions
@@ -583,7 +598,9 @@ public:
         //  `keep` selects if given (a parallel start: placed a chunk of
         //  65536 fibres at a time, so that no processor holds them all).
         //  bytesBefore: the memory planned for the sets before it
-        //  (checkMemory)
+        //  (checkMemory); placed: the capsules of the sets placed before,
+        //  which placement box with overlap none keeps apart from, and to
+        //  which this set's placement appends its own (null: none)
         fiberSet
         (
             const word& name,
@@ -596,7 +613,8 @@ public:
             const bool restart,
             const startFilter& keep = startFilter(),
             const scalar bytesBefore = 0,
-            const wordList& outputs = wordList()
+            const wordList& outputs = wordList(),
+            placedCapsules* placed = nullptr
         );
 
         //- No copy construct

@@ -426,6 +426,18 @@ void Foam::fiberSet::placeFromFile
         }
         appendFiber(r, z, y);
     }
+    if (placed_)
+    {
+        // Every fibre of the file, for the overlap none of later sets
+        for (std::size_t k = 0; k < r_.size(); ++k)
+        {
+            const label i = label(k) % N_;
+            placed_->r.push_back(r_[k]);
+            placed_->z.push_back(z_[k]);
+            placed_->l.push_back(params_[i].l);
+            placed_->d.push_back(params_[i].d);
+        }
+    }
     if (keep)
     {
         // A parallel start: the fibres this processor owns (a shape
@@ -579,6 +591,28 @@ Foam::List<Foam::vector> Foam::fiberSet::placementCentres
             cutoff,
             long(count)*long(N_)
         );
+        // The capsules of the sets placed before that can reach this box
+        label nBefore = 0;
+        if (placed_)
+        {
+            const placedCapsules& pc = *placed_;
+            const Vec3 a = toVec3(lo) - Vec3::Constant(reach);
+            const Vec3 b = toVec3(hi) + Vec3::Constant(reach);
+            for (std::size_t k = 0; k < pc.r.size(); ++k)
+            {
+                const double far = cutoff + 0.5*(pc.l[k] + pc.d[k]);
+                const Vec3 x = pc.r[k];
+                if
+                (
+                    (x.array() > (a.array() - far)).all()
+                 && (x.array() < (b.array() + far)).all()
+                )
+                {
+                    bins.insert(x, pc.z[k], pc.l[k], pc.d[k]);
+                    ++nBefore;
+                }
+            }
+        }
         std::vector<Vec3> r(N_), z(N_);
         forAll(centres, j)
         {
@@ -622,7 +656,9 @@ Foam::List<Foam::vector> Foam::fiberSet::placementCentres
                     << " 'overlap none' placed " << j << " of the " << count
                     << " fibres asked (entry 'fiberSets." << name_
                     << ".placement.count'): the next one overlapped the"
-                    << " placed fibres in each of its " << maxAttempts
+                    << " placed fibres"
+                    << (nBefore ? " (of this set and the sets before it)" : "")
+                    << " in each of its " << maxAttempts
                     << " draws (entry 'placement.maxAttempts')"
                     << fill.c_str() << nl
                     << "    Ask fewer fibres (count), enlarge the box"
@@ -784,6 +820,23 @@ void Foam::fiberSet::createFibers
         }
         return zr;
     };
+
+    if (placed_)
+    {
+        // Every fibre of the placement (on every processor), for the
+        // overlap none of the sets after this one (12.7)
+        for (label j = 0; j < centres.size(); ++j)
+        {
+            const std::vector<Vec3>& zj = shapeAt(j);
+            for (label i = 0; i < N_; ++i)
+            {
+                placed_->r.push_back(r[i]);
+                placed_->z.push_back(zj[i]);
+                placed_->l.push_back(params_[i].l);
+                placed_->d.push_back(params_[i].d);
+            }
+        }
+    }
     if (!keep)
     {
         reserveFibers(centres.size());

@@ -63,7 +63,8 @@ Usage
                                     // shape per fibre, model.md 12.7)
             overlap     none;       // box: allowed (default) | none
                                     // (random sequential addition: no
-                                    // capsule of the set overlaps another)
+                                    // capsule of the set overlaps another
+                                    // or one of the sets before it)
             maxAttempts 1000;       // overlap none: draws per fibre
             points      ((0.05 0.05 0.05));   // points: centres of mass
         }

@@ -58,6 +58,14 @@ Usage
             min         (0.01 0.01 0.05);
             max         (0.09 0.09 0.05);
             seed        1;          // optional, default 1
+            orientation random;     // box: fixed (default) | random (a
+                                    // uniform random rotation of the
+                                    // shape per fibre, model.md 12.7)
+            overlap     none;       // box: allowed (default) | none
+                                    // (random sequential addition: no
+                                    // capsule of the set overlaps another
+                                    // or one of the sets before it)
+            maxAttempts 1000;       // overlap none: draws per fibre
             points      ((0.05 0.05 0.05));   // points: centres of mass
         }
 
@@ -249,6 +257,17 @@ public:
         )
     > startFilter;
 
+    //- The capsules of every segment of the fibres placed by the sets
+    //  before (all of them, on every processor), for the random sequential
+    //  addition (placement box; overlap none) of a later set, which keeps
+    //  its fibres apart from them (docs/model.md 12.7): segment centres,
+    //  axes, lengths and diameters
+    struct placedCapsules
+    {
+        std::vector<foamfiber::Vec3> r, z;
+        std::vector<double> l, d;
+    };
+
     //- Status of a fibre
     enum fiberStatus : int
     {
@@ -393,6 +412,10 @@ private:
         scalar bytesBefore_;
         scalar plannedBytes_;
 
+        //- Where the placement appends its capsules, and which capsules a
+        //  set with overlap none keeps apart from (null: none, 12.7)
+        placedCapsules* placed_;
+
 
     // Private Member Functions
 
@@ -482,11 +505,18 @@ private:
         );
 
         //- The centres of mass of the fibres of the placement (box: drawn,
-        //  points: given), after their memory is checked
+        //  points: given), after their memory is checked; with box
+        //  `orientation random` the rotation of each fibre's shape in R
+        //  (else R empty), with box `overlap none` drawn again until the
+        //  fibre's capsules (shape q, axes about its centre of mass)
+        //  overlap none placed before (docs/model.md 12.7)
         List<vector> placementCentres
         (
             const dictionary& dict,
-            const Time& runTime
+            const Time& runTime,
+            const std::vector<foamfiber::Vec3>& q,
+            const std::vector<foamfiber::Vec3>& axes,
+            std::vector<foamfiber::Mat3>& R
         );
 
         //- Room for nF fibres in the per-segment and per-fibre arrays
@@ -583,7 +613,9 @@ public:
         //  `keep` selects if given (a parallel start: placed a chunk of
         //  65536 fibres at a time, so that no processor holds them all).
         //  bytesBefore: the memory planned for the sets before it
-        //  (checkMemory)
+        //  (checkMemory); placed: the capsules of the sets placed before,
+        //  which placement box with overlap none keeps apart from, and to
+        //  which this set's placement appends its own (null: none)
         fiberSet
         (
             const word& name,
@@ -596,7 +628,8 @@ public:
             const bool restart,
             const startFilter& keep = startFilter(),
             const scalar bytesBefore = 0,
-            const wordList& outputs = wordList()
+            const wordList& outputs = wordList(),
+            placedCapsules* placed = nullptr
         );
 
         //- No copy construct

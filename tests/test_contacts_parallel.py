@@ -26,6 +26,7 @@ and 1.1e-8 (np 3) relative in the centres (measured when the test was written).
 from __future__ import annotations
 
 import re
+import shutil
 from pathlib import Path
 
 import pytest
@@ -35,12 +36,17 @@ from test_parallel_cloud import (
     SIMPLE4,
     _box,
     _check_parallel,
+    _compare,
+    _decompose,
+    _mpirun,
     _owner_changes,
     _run_parallel,
     _run_serial,
 )
 
-from cloudcase import fiber_set, set_control, write_cloud_properties
+from foamfiber._results import written_times
+
+from cloudcase import fiber_set, run, set_control, write_cloud_properties
 
 pytestmark = pytest.mark.solver
 
@@ -118,3 +124,28 @@ def test_contacts_equal_serial(
     assert _log_totals(par[1])[:2] == _log_totals(serial[1])[:2], label
     assert _log_totals(par[1])[2] > 0, f"{label}: no referred segments"
     assert _owner_changes(par[0]) > 0, f"{label}: no fibre changed processor"
+
+
+def test_parallel_restart_keeps_the_friction_history(
+    contacts_shear: tuple[Path, tuple[Path, str]],
+    tmp_path: Path,
+    foam_env: dict[str, str],
+) -> None:
+    """np 2 to t = 0.03 s, then restarted at np 2 from the processors' folders of that
+    time to the end: equal to the serial run bitwise at every later time (the friction
+    history of each processor's fibres is read back, docs/model.md 12.6, with pairs across
+    processors kept once on each side). Reference: the serial run."""
+    template, serial = contacts_shear
+    case = shutil.copytree(template, tmp_path / "case")
+    set_control(case, endTime="0.03")
+    _decompose(case, foam_env, SIMPLE2)
+    _mpirun(case, foam_env, 2)
+    set_control(case, endTime="0.06", startFrom="latestTime")
+    log = _mpirun(case, foam_env, 2)
+    m = re.search(r"Restart: read the friction history of (\d+) contacts", log)
+    assert m and int(m[1]) > 0, "the restart read no friction history"
+    run(["reconstructPar", "-newTimes"], case, foam_env)
+    later = [t for t in written_times(serial[0]) if float(t) > 0.03]
+    assert later
+    worst = _compare(serial[0], case, "contacts np 2 restart", later)
+    assert worst == 0, f"restart: {worst:.3g} relative, not bitwise"

@@ -9,7 +9,7 @@ From the cloud's log line per flow step (docs/model.md section 12)::
 
 the contacts per fibre with other fibres' segments, per set: their mean M and the index
 I = variance/mean (1 for fibres placed independently: Poisson; above 1 where contacts
-gather into flocs). The three sets have equal counts; the suspension's mean is the mean of
+gather into flocs). With several sets of equal counts the suspension's mean is the mean of
 the sets' means, its variance the pooled one (the sets' variances plus the variance of
 their means).
 """

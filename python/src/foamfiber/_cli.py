@@ -145,6 +145,7 @@ def _pictures(args: argparse.Namespace) -> int:
 
     kw = {"times": args.times, "field": args.field, "out_dir": args.out, "camera": args.camera}
     kw |= {"planes": args.planes, "fiber_radius": args.tube_radius, "tube_scale": args.tube_scale}
+    kw |= {"fiber_field": args.fiber_field}
     for p in render_flow(args.case, window_size=tuple(args.size), **kw):
         print(p)
     return 0
@@ -323,6 +324,13 @@ def _parser() -> argparse.ArgumentParser:
         "1/8 of their length)",
     )
     arg("--tube-scale", type=float, default=None, metavar="S", help="tube radius = S d/2 [-]")
+    arg(
+        "--fiber-field",
+        default="setId",
+        metavar="FIELD",
+        help="colour the fibres by set (setId, default) or by a segment field: U, omega,"
+        " Re, jointForce, contacts (written with output { fields (contacts); })",
+    )
     out("CASE/images")
     size = {"type": int, "nargs": 2, "default": (1024, 1024), "metavar": ("W", "H")}
     arg("--size", **size, help="largest picture size in pixels (default: 1024 1024)")

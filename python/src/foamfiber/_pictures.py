@@ -53,6 +53,7 @@ FIBER_FIELDS: dict[str, str] = {
     "omega": "|omega| of the fibres [1/s]",
     "Re": "segment Reynolds number Re [-]",
     "jointForce": "|joint force| [N]",
+    "contacts": "contacts with other fibres' segments [-]",
 }
 
 
@@ -104,6 +105,8 @@ def _fiber_tubes(
         poly = pv.PolyData(pts, lines=lines)
         # per-point values of the segment fields: the mean of the adjacent segments
         for field in FIBER_FIELDS:
+            if getattr(s, _FIBER_ATTRIBUTES[field]) is None:
+                continue  # an optional field not written (contacts)
             mag = _segment_values(s, field)  # (F, N)
             per_point = np.concatenate(
                 [mag[:, :1], 0.5 * (mag[:, :-1] + mag[:, 1:]), mag[:, -1:]], axis=1
@@ -113,12 +116,20 @@ def _fiber_tubes(
     return out
 
 
-_FIBER_ATTRIBUTES = dict(U="velocity", omega="omega", jointForce="joint_force", Re="reynolds")
+_FIBER_ATTRIBUTES = dict(
+    U="velocity", omega="omega", jointForce="joint_force", Re="reynolds", contacts="contacts"
+)
 
 
 def _segment_values(s: FiberSetState, field: str) -> NDArray[np.float64]:
     """Return a field of :data:`FIBER_FIELDS` per segment (a vector's magnitude), ``(F, N)``."""
-    v = np.asarray(getattr(s, _FIBER_ATTRIBUTES[field]), dtype=float)
+    a = getattr(s, _FIBER_ATTRIBUTES[field])
+    if a is None:
+        raise ValueError(
+            f"fiber_field = {field!r}: not written in this case (contacts: select it in "
+            "output { fields (contacts); } with contacts { type frictional; })"
+        )
+    v = np.asarray(a, dtype=float)
     return np.linalg.norm(v, axis=-1) if v.ndim == 3 else v
 
 

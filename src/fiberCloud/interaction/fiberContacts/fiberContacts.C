@@ -127,26 +127,38 @@ void Foam::fiberContacts::check(const dictionary& cloudDict)
 }
 
 
-void Foam::fiberContacts::gather(const PtrList<fiberSet>& sets)
+void Foam::fiberContacts::gatherSegments
+(
+    const PtrList<fiberSet>& sets,
+    std::vector<label>& offset,
+    std::vector<foamfiber::Vec3>& r,
+    std::vector<foamfiber::Vec3>& z,
+    std::vector<foamfiber::Vec3>& v,
+    std::vector<foamfiber::Vec3>& w,
+    std::vector<double>& l,
+    std::vector<double>& d,
+    std::vector<double>& m,
+    std::vector<long>& fibre,
+    std::vector<int>& index
+)
 {
     label n = 0;
-    offset_.resize(sets.size() + 1);
+    offset.resize(sets.size() + 1);
     forAll(sets, si)
     {
-        offset_[si] = n;
+        offset[si] = n;
         n += sets[si].r().size();
     }
-    offset_[sets.size()] = n;
-    nLocal_ = n;
+    offset[sets.size()] = n;
     const std::size_t ns = static_cast<std::size_t>(n);
-    r_.resize(ns); z_.resize(ns); v_.resize(ns); w_.resize(ns);
-    l_.resize(ns); d_.resize(ns); m_.resize(ns);
-    fibre_.resize(ns); index_.resize(ns);
+    r.resize(ns); z.resize(ns); v.resize(ns); w.resize(ns);
+    l.resize(ns); d.resize(ns); m.resize(ns);
+    fibre.resize(ns); index.resize(ns);
     forAll(sets, si)
     {
         const fiberSet& s = sets[si];
         const label N = s.nSegments();
-        const label o = offset_[si];
+        const label o = offset[si];
         const long setKey = static_cast<long>(s.index()) << 40;
         for (label f = 0; f < s.nFibers(); ++f)
         {
@@ -156,18 +168,28 @@ void Foam::fiberContacts::gather(const PtrList<fiberSet>& sets)
                 const label k = f*N + i;
                 const foamfiber::SegmentConstants& c =
                     s.constants()[static_cast<std::size_t>(i)];
-                r_[o + k] = s.r()[k];
-                z_[o + k] = s.z()[k];
-                v_[o + k] = s.v()[k];
-                w_[o + k] = s.w()[k];
-                l_[o + k] = c.l;
-                d_[o + k] = c.d;
-                m_[o + k] = c.m;
-                fibre_[o + k] = key;
-                index_[o + k] = static_cast<int>(i);
+                r[o + k] = s.r()[k];
+                z[o + k] = s.z()[k];
+                v[o + k] = s.v()[k];
+                w[o + k] = s.w()[k];
+                l[o + k] = c.l;
+                d[o + k] = c.d;
+                m[o + k] = c.m;
+                fibre[o + k] = key;
+                index[o + k] = static_cast<int>(i);
             }
         }
     }
+}
+
+
+void Foam::fiberContacts::gather(const PtrList<fiberSet>& sets)
+{
+    gatherSegments
+    (
+        sets, offset_, r_, z_, v_, w_, l_, d_, m_, fibre_, index_
+    );
+    nLocal_ = offset_.back();
 }
 
 

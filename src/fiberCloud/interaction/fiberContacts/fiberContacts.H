@@ -274,6 +274,25 @@ public:
             const fileName& file
         );
 
+        //- Every set's segments in flat arrays (set by set, fibre-major):
+        //  offset of each set (nSets + 1), centre, axis, velocity, angular
+        //  velocity, l, d, mass, the fibre's global key (set index * 2^40 +
+        //  fibre id) and the segment's index (also the wall contacts')
+        static void gatherSegments
+        (
+            const PtrList<fiberSet>& sets,
+            std::vector<label>& offset,
+            std::vector<foamfiber::Vec3>& r,
+            std::vector<foamfiber::Vec3>& z,
+            std::vector<foamfiber::Vec3>& v,
+            std::vector<foamfiber::Vec3>& w,
+            std::vector<double>& l,
+            std::vector<double>& d,
+            std::vector<double>& m,
+            std::vector<long>& fibre,
+            std::vector<int>& index
+        );
+
         //- Largest step of the explicit law for the lightest segment
         //  (over all processors)
         scalar stableDeltaT(const PtrList<fiberSet>& sets) const;

@@ -7,6 +7,7 @@ License
 \*---------------------------------------------------------------------------*/
 
 #include "fiberWallContacts.H"
+#include "fiberContacts.H"
 #include "fiberSet.H"
 #include "fiberPatchInteraction.H"
 #include "contactInteraction.H"
@@ -217,45 +218,12 @@ void Foam::fiberWallContacts::compute
 )
 {
     // Gather every set's segments (as fiberContacts)
-    label n = 0;
-    offset_.resize(sets.size() + 1);
-    forAll(sets, si)
-    {
-        offset_[si] = n;
-        n += sets[si].r().size();
-    }
-    offset_[sets.size()] = n;
-    const std::size_t ns = static_cast<std::size_t>(n);
-    r_.resize(ns); z_.resize(ns); v_.resize(ns); w_.resize(ns);
-    l_.resize(ns); d_.resize(ns); m_.resize(ns);
-    fibre_.resize(ns); index_.resize(ns);
+    fiberContacts::gatherSegments
+    (
+        sets, offset_, r_, z_, v_, w_, l_, d_, m_, fibre_, index_
+    );
+    const std::size_t ns = r_.size();
     F_.resize(ns); T_.resize(ns);
-    forAll(sets, si)
-    {
-        const fiberSet& s = sets[si];
-        const label N = s.nSegments();
-        const label o = offset_[si];
-        const long setKey = static_cast<long>(s.index()) << 40;
-        for (label f = 0; f < s.nFibers(); ++f)
-        {
-            const long key = setKey + static_cast<long>(s.fiberIds()[f]);
-            for (label i = 0; i < N; ++i)
-            {
-                const label k = f*N + i;
-                const foamfiber::SegmentConstants& c =
-                    s.constants()[static_cast<std::size_t>(i)];
-                r_[o + k] = s.r()[k];
-                z_[o + k] = s.z()[k];
-                v_[o + k] = s.v()[k];
-                w_[o + k] = s.w()[k];
-                l_[o + k] = c.l;
-                d_[o + k] = c.d;
-                m_[o + k] = c.m;
-                fibre_[o + k] = key;
-                index_[o + k] = static_cast<int>(i);
-            }
-        }
-    }
     foamfiber::SegmentSet s;
     s.n = static_cast<int>(ns);
     s.r = r_.data(); s.z = z_.data(); s.l = l_.data(); s.d = d_.data();

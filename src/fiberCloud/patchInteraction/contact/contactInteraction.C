@@ -71,38 +71,10 @@ Foam::fiberPatchModels::contactInteraction::interact
     const vector& nf
 ) const
 {
-    using foamfiber::Vec3;
-    const label N = s.nSegments();
-    Vec3* v = &s.v()[f*N];
-    Vec3* w = &s.w()[f*N];
-    if (s.options().startEnd != foamfiber::StartEnd::free)
-    {
-        for (label i = 0; i < N; ++i)
-        {
-            v[i] = Vec3::Zero();
-            w[i] = Vec3::Zero();
-        }
-        return outcome::rebound;
-    }
     //- v_n = (sum m_i v_i/sum m_i) . n; where v_n > 0 (towards the wall)
-    //  every segment loses v_n n (docs/model.md 11.2)
-    const Vec3 n(nf.x(), nf.y(), nf.z());
-    Vec3 vc = Vec3::Zero();
-    scalar mTot = 0;
-    for (label i = 0; i < N; ++i)
-    {
-        vc += s.constants()[i].m*v[i];
-        mTot += s.constants()[i].m;
-    }
-    const scalar vn = vc.dot(n)/mTot;
-    if (vn > 0)
-    {
-        for (label i = 0; i < N; ++i)
-        {
-            v[i] -= vn*n;
-        }
-    }
-    return outcome::rebound;
+    //  every segment loses v_n n (docs/model.md 11.2): the rebound of 11.1
+    //  with e = 0 and mu = 0
+    return reflect(s, f, nf, 0, 0);
 }
 
 

@@ -89,6 +89,24 @@ protected:
         const dictionary dict_;
 
 
+    // Protected Member Functions
+
+        //- The rebound of docs/model.md 11.1 of fibre f of s from a wall of
+        //  outward unit normal nf, with restitution e and friction mu: the
+        //  centre-of-mass velocity's normal part v_n = v_c . n reversed
+        //  times e, the tangential one reduced by at most mu (1 + e) v_n;
+        //  a fibre with a fixed start end is stopped; one moving away
+        //  already unchanged (rebound, and contact's safety rule: e = mu = 0)
+        static outcome reflect
+        (
+            fiberSet& s,
+            label f,
+            const vector& nf,
+            scalar e,
+            scalar mu
+        );
+
+
 public:
 
     //- Runtime type information

@@ -66,59 +66,7 @@ Foam::fiberPatchModels::reboundInteraction::interact
     const vector& nf
 ) const
 {
-    using foamfiber::Vec3;
-    const label N = s.nSegments();
-    Vec3* v = &s.v()[f*N];
-    Vec3* w = &s.w()[f*N];
-
-    if (s.options().startEnd != foamfiber::StartEnd::free)
-    {
-        // A fixed start end (pinned, clamped): a uniform velocity change
-        // would move the fixed point, so the fibre is stopped where it was
-        // (an inelastic stop, not stuck)
-        for (label i = 0; i < N; ++i)
-        {
-            v[i] = Vec3::Zero();
-            w[i] = Vec3::Zero();
-        }
-        return outcome::rebound;
-    }
-
-    //- v_c = sum m_i v_i/sum m_i, v_n = v_c . n (docs/model.md 11.1)
-    const Vec3 n(nf.x(), nf.y(), nf.z());
-    Vec3 vc = Vec3::Zero();
-    scalar mTot = 0;
-    for (label i = 0; i < N; ++i)
-    {
-        vc += s.constants()[i].m*v[i];
-        mTot += s.constants()[i].m;
-    }
-    const scalar vn = vc.dot(n)/mTot;
-    if (!(vn > 0))
-    {
-        return outcome::rebound;    // moving away already: unchanged
-    }
-
-    //- dv = -(1 + e) v_n n - min(mu (1 + e) v_n, |v_t|) v_t/|v_t|,
-    //  v_t = v_c - v_n n (11.1); e = 1, mu = 0: v -= 2 v_n n exactly
-    for (label i = 0; i < N; ++i)
-    {
-        v[i] -= ((1 + e_)*vn)*n;
-    }
-    if (mu_ > 0)
-    {
-        const Vec3 vt = vc/mTot - vn*n;
-        const scalar vtMag = vt.norm();
-        if (vtMag > 0)
-        {
-            const Vec3 dvt = (min(mu_*(1 + e_)*vn, vtMag)/vtMag)*vt;
-            for (label i = 0; i < N; ++i)
-            {
-                v[i] -= dvt;
-            }
-        }
-    }
-    return outcome::rebound;
+    return reflect(s, f, nf, e_, mu_);     // docs/model.md 11.1
 }
 
 

@@ -6,6 +6,7 @@ runs are not part of the suite (see each tutorial's README for them).
 
 from __future__ import annotations
 
+import re
 import subprocess
 from pathlib import Path
 
@@ -132,4 +133,41 @@ def test_flocs_smoke(tmp_path: Path, foam_env: dict[str, str]) -> None:
     assert "Contacts: frictional" in log and "fiberCloud: contacts" in log
     _png_ok(run / "flocs.png")
     for p in sorted((run / "images").glob("*.png")):
+        _png_ok(p)
+
+
+def test_channel_two_way_smoke(tmp_path: Path, foam_env: dict[str, str]) -> None:
+    """tutorials/channelTwoWay for 5 flow steps (0.01 s), one-way and two-way: the
+    Allrun with both runs' pictures and compare.py runs; the two-way log's forces of
+    the fibres on the fluid and of the fluid on the fibres are equal and opposite
+    (Newton's third law: their sum to 1e-12 of their size) in every step; the one-way
+    run has no coupling line. Momentum balance of the channel's air (the known answer):
+    in the first steps the air moves as a plug in both runs, so the extra pressure
+    force (Delta p_2 - Delta p_1) rho A carries the fibres' drag on the air, -F_x: the
+    extra pressure drop agrees with -F_x/(rho A) within 5 % at 0.01 s (3 % as
+    measured; the rest is the wall shear and the air's inertia, which the fibres
+    change). Without the source the pressure drops would be equal."""
+    case = copy_tutorial("channelTwoWay", tmp_path, restore_zero=False)
+    _allrun(case, foam_env, "-steps", "5")
+    one, two = case / "runs" / "oneWay", case / "runs" / "twoWay"
+    for run in (one, two):
+        assert written_times(run) == ["0.01"]
+        assert sum(s.n_fibers for s in read_state(run, "0.01").values()) == 150
+    assert "coupling: force" not in (one / "log.fiberIcoFoam").read_text()
+    log = (two / "log.fiberIcoFoam").read_text()
+    lines = re.findall(
+        r"force of the fibres on the fluid \(([^)]*)\) N, of the fluid on the fibres"
+        r" \(([^)]*)\) N",
+        log,
+    )
+    assert len(lines) == 5
+    f = np.array([[[float(x) for x in g.split()] for g in pair] for pair in lines])
+    assert np.all(f[:, 0, 0] < 0)  # the fibres at rest hold the air back
+    np.testing.assert_allclose(f[:, 0] + f[:, 1], 0, atol=1e-12 * np.abs(f).max())
+    row = (case / "pressureDrop.dat").read_text().splitlines()[-1].split()
+    t, dp1, dp2, diff, extra = (float(x) for x in row[:5])
+    assert t == pytest.approx(0.01)
+    assert dp2 > 2 * dp1 > 0
+    assert diff == pytest.approx(extra, rel=0.05)
+    for p in [*(case / "images").glob("*.png"), one / "images" / "U_t0.01.png"]:
         _png_ok(p)

@@ -40,7 +40,10 @@ FORCE = re.compile(
 
 
 def pressure_drop(run: Path) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-    """Times [s], shape (T,), and inlet less outlet mean kinematic pressure [m2/s2], (T,)."""
+    """Return the times [s], shape (T,), and the pressure drop [m2/s2], shape (T,).
+
+    The pressure drop is the inlet's area mean less the outlet's of the kinematic pressure.
+    """
     cols = {}
     for name in ("pInlet", "pInletFibres", "pOutlet"):
         data = np.loadtxt(run / "postProcessing" / name / "0" / "surfaceFieldValue.dat")
@@ -52,17 +55,18 @@ def pressure_drop(run: Path) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
 
 
 def forces(run: Path) -> NDArray[np.float64]:
-    """Per flow step: force of the fibres on the fluid, of the fluid on the fibres and the
-    sum the cloud formed, shape (T, 3, 3) [N] (zero rows without coupling lines)."""
+    """Return the coupling forces per flow step, shape (T, 3, 3) [N].
+
+    Per step: the force of the fibres on the fluid, that of the fluid on the fibres and
+    their sum as the cloud formed it (no rows without coupling lines).
+    """
     text = (run / "log.fiberIcoFoam").read_text()
-    rows = [
-        [[float(x) for x in g.split()] for g in groups] for groups in FORCE.findall(text)
-    ]
+    rows = [[[float(x) for x in g.split()] for g in groups] for groups in FORCE.findall(text)]
     return np.array(rows, dtype=float).reshape(-1, 3, 3)
 
 
 def speed(run: Path, time: str) -> NDArray[np.float64]:
-    """|U| [m/s] on the (2 NY, NX) cells, row 0 at the bottom wall."""
+    """Return |U| [m/s] on the cells, shape (2 NY, NX), row 0 at the bottom wall."""
     import foamlib
 
     U = np.asarray(foamlib.FoamFieldFile(run / time / "U").internal_field, dtype=float)
@@ -71,10 +75,10 @@ def speed(run: Path, time: str) -> NDArray[np.float64]:
 
 
 def centres(run: Path, time: str) -> NDArray[np.float64]:
-    """Segment centres of the fibres in the channel, shape (F N, 3) [m]."""
-    import foamfiber
+    """Return the segment centres of the fibres in the channel, shape (F N, 3) [m]."""
+    from foamfiber._results import read_state
 
-    state = foamfiber.read_state(run, time)
+    state = read_state(run, time)
     pts = [s.centre.reshape(-1, 3) for s in state.values()]
     return np.concatenate(pts) if pts else np.zeros((0, 3))
 

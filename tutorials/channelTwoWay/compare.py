@@ -115,12 +115,15 @@ def main(case: Path) -> None:
     (case / "pressureDrop.dat").write_text(header + "\n" + "\n".join(rows) + "\n")
 
     fig, (ax, bx) = plt.subplots(2, 1, figsize=(8, 7), sharex=True)
-    ax.plot(t1, dp1, label="one-way")
-    ax.plot(t2, dp2, label="two-way")
+    ax.plot(t, dp1, label="one-way")
+    ax.plot(t, dp2, label="two-way")
     ax.plot(t, dp1 + extra, "k:", label="one-way + $-F_x/(\\rho A)$")
     ax.set_ylabel("pressure drop $\\Delta p/\\rho$ [m$^2$/s$^2$]")
+    # The first step starts the air impulsively (U L/DT = 50 m2/s2): off the scale
+    later = t > 0.005
+    ax.set_ylim(0, 1.15 * float(max(dp1[later].max(), dp2[later].max())))
     ax.legend()
-    ax.set_title("inlet mean less outlet mean of the kinematic pressure")
+    ax.set_title("inlet mean less outlet mean of the kinematic pressure (first step off the scale)")
     bx.plot(t, f[:, 0, 0], label="fibres on fluid")
     bx.plot(t, f[:, 1, 0], "--", label="fluid on fibres")
     bx.set_xlabel("t [s]")

@@ -8,8 +8,9 @@ default) and ``twoWay`` explicit (``implicit no``), interleaved over the repeats
 are 1.9e-4 kg, 1.6 times the air in the cavity (mass loading 1.6; 3e4: 4.8).
 
 Per run, from the ``fiberCloud: fibres ...`` log line of every flow step: the fibre step's
-wall time (it holds the coupling's work: the start of the step, the deposit and the
-prediction in the core phase, the source formed at its end) per segment-step; and the
+wall time per segment-step, which holds all of the coupling's work (of it the core phase,
+with the deposit and the prediction, and the rest outside the sample, core and locate
+phases, with the source's start and end, are shown too); and the
 whole flow step's wall time, between the arrivals of consecutive ``ExecutionTime`` lines
 (the flow solve with the source, the fibres, the rest). Medians over the flow steps after
 the first three (start-up); the ratios two-way over one-way per repeat, then their median.
@@ -46,8 +47,9 @@ FORCE = re.compile(r"coupling: force of the fibres on the fluid \(([^)]*)\) N")
 
 def measure(
     base: Path, root: Path, n_fibres: int, coupling: str, steps: int
-) -> tuple[float, float]:
-    """(fibre step us per segment-step, flow step ms), medians over the steps after SKIP."""
+) -> tuple[float, float, float, float]:
+    """(fibre step us per segment-step, flow step ms, core phase and the rest outside the
+    sample/core/locate phases us per segment-step), medians over the steps after SKIP."""
     case = K.new_case(base, root / "case", steps)
     K.write_fibres(case, n_fibres, frozen=False)
     props = case / "constant" / "fiberCloudProperties"
@@ -63,7 +65,9 @@ def measure(
     nseg = n_fibres * K.N_SEG
     step_us = C.median(f[0] / nseg * 1e6 for f in fibre[SKIP:])
     flow_ms = C.median(np.diff(arrivals)[SKIP - 1 :] * 1e3)
-    return step_us, flow_ms
+    core_us = C.median(f[2] / nseg * 1e6 for f in fibre[SKIP:])
+    rest_us = C.median((f[0] - f[1] - f[2] - f[3]) / nseg * 1e6 for f in fibre[SKIP:])
+    return step_us, flow_ms, core_us, rest_us
 
 
 def main() -> None:
@@ -73,7 +77,7 @@ def main() -> None:
     args = ap.parse_args()
     counts = (10000,) if args.quick else (10000, 30000)
     steps = 15 if args.quick else 25
-    res: dict[tuple[int, str], list[tuple[float, float]]] = {}
+    res: dict[tuple[int, str], list[tuple[float, float, float, float]]] = {}
     with tempfile.TemporaryDirectory(prefix="ff-coupling-") as tmp:
         root = Path(tmp)
         base = K.spin_up(root, 0.2 if args.quick else 0.5)
@@ -104,6 +108,8 @@ def main() -> None:
                     f"{min(r_step):.3g}-{max(r_step):.3g}",
                     C.fmt(float(np.median([x[1] for x in xs]))),
                     C.fmt(float(np.median(r_flow))),
+                    C.fmt(float(np.median([x[2] for x in xs]))),
+                    C.fmt(float(np.median([x[3] for x in xs]))),
                 ]
             )
     print(
@@ -116,6 +122,8 @@ def main() -> None:
                 "ratio range",
                 "flow step ms",
                 "ratio",
+                "core us",
+                "rest us",
             ],
             rows,
         )

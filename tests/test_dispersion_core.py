@@ -1,8 +1,8 @@
-"""Turbulent dispersion, the core model only (docs/model.md section 15;
+"""Turbulent dispersion, the core model (docs/model.md section 15;
 src/fiberCloud/fiberMath/turbulentDispersion.hpp through ``fiberCoreDriver
---dispersion``; numpy reference foamfiber.reference._dispersion). The cloud does
-not call the model yet (no ``dispersion`` entry): these tests check the eddy
-sequence a fibre that follows the eddies sees.
+--dispersion``; numpy reference foamfiber.reference._dispersion). These tests check
+the eddy sequence a fibre that follows the eddies sees; the cloud's use of it (the
+``dispersion`` entry) is tested in tests/test_dispersion_cloud.py.
 
 References:
 - diffusivity (Taylor 1921): eddy velocities u' with <u'_i^2> = 2k/3 per

@@ -39,10 +39,12 @@ ROOT = Path(__file__).resolve().parents[1]
 SRC = ROOT / "src" / "fiberCloud"
 
 #: Keywords of a fibre set that are not options of the model: its segments,
-#: shape, placement, injection and initial velocity (``FiberSet`` / the case).
+#: shape, placement, injection and initial velocity (``FiberSet`` / the case), and
+#: the cloud's turbulent dispersion (per-fibre eddies added to the sampled flow,
+#: docs/model.md 15; its numpy reference is ``reference._dispersion``, not Options).
 NON_MODEL = {
     "segments", "d", "l", "rho", "shape", "direction", "angle", "normal", "file",
-    "placement", "injection", "initialVelocity",
+    "placement", "injection", "initialVelocity", "dispersion",
 }  # fmt: skip
 
 

@@ -506,6 +506,7 @@ Foam::fiberCloud::fiberCloud
     warnVtkCloud();
     startContacts();
     startWallContacts();
+    startDispersion();
     if (fiberCoupling::selected(dictPtr_()))
     {
         // Two-way coupling (docs/model.md 13): a solved flow only
@@ -672,6 +673,7 @@ void Foam::fiberCloud::evolve()
         typedef std::chrono::steady_clock clock;
         const auto t0 = clock::now();
         samplePhase();
+        dispersionPhase(dt);
         const auto t1 = clock::now();
         interactionPhase(dt);
         label badSet = -1, badFiber = -1;

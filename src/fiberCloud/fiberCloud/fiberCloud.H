@@ -288,6 +288,11 @@ private:
             std::vector<label> fibreProcs;
             std::vector<segmentLocation> fibreHints;
 
+            //- With dispersion stochastic: per fibre the time mean of the
+            //  eddy velocity over the sub-step (docs/model.md 15), added to
+            //  the sampled u of its segments (and half-step centres)
+            std::vector<foamfiber::Vec3> eddyMean;
+
             //- The locate phase's result for the patch phase: the fibres
             //  with a segment not located by the local walks (queued for
             //  another processor, or out of the domain), in ascending
@@ -355,6 +360,10 @@ private:
         //  function objects (cloudInfo), registered under the cloud's name
         autoPtr<regIOobject> kinematicView_;
 
+        //- k and epsilon of the eddies (some set with dispersion
+        //  stochastic; else null: nothing allocated, docs/model.md 15)
+        autoPtr<fiberTurbulence> turbulence_;
+
         //- Two-way coupling (coupling { type twoWay; }): the source of the
         //  U equation, registered as <name>:coupling; null one-way
         //  (docs/model.md section 13)
@@ -405,6 +414,19 @@ private:
             //  only), the sets' steps given per-fibre loads, the step limit
             //  warned (fiberCloudWallContacts.C)
             void startWallContacts();
+
+            //- Dispersion (docs/model.md 15, fiberCloudDispersion.C): the
+            //  turbulence fields when some set selects it; per sub-step
+            //  the eddies of every fibre advanced over dt and their time
+            //  mean added to the sampled fluid velocity; the same mean
+            //  added to the half-step centres' flow (scheme extrapolated)
+            void startDispersion();
+            void dispersionPhase(const scalar dt);
+            void addEddies
+            (
+                fiberSet& s,
+                std::vector<foamfiber::SegmentFlow>& flow
+            );
 
             //- Whether the step takes per-fibre loads (interactionPhase)
             bool perFibreLoads() const

@@ -333,9 +333,22 @@ void checkChains
 // forEachField, flag restart): the labels and the vectors of the state
 struct restartFields
 {
-    Foam::DynamicList<word> labelNames, vectorNames;
+    Foam::DynamicList<word> labelNames, vectorNames, scalarNames;
     Foam::PtrList<Foam::labelField> labels;
     Foam::PtrList<Foam::vectorField> vectors;
+    Foam::PtrList<Foam::scalarField> scalars;
+
+    //- The label and scalar fields, or nullptr when not read
+    const Foam::labelField* findLabel(const word& name) const
+    {
+        const Foam::label i = labelNames.find(name);
+        return i < 0 ? nullptr : &labels[i];
+    }
+    const Foam::scalarField* findScalar(const word& name) const
+    {
+        const Foam::label i = scalarNames.find(name);
+        return i < 0 ? nullptr : &scalars[i];
+    }
 
     const Foam::labelField& label(const word& name) const
     {
@@ -367,6 +380,7 @@ struct restartFieldsOp
     const Foam::IOdictionary& state;
     const word& timeName;
     restartFields& out;
+    const Foam::HashPtrTable<Foam::IOField<Foam::scalar>>& scalars;
 
     template<class Type>
     void take
@@ -430,6 +444,11 @@ struct restartFieldsOp
         {
             take(x, vectors, out.vectorNames, out.vectors);
         }
+        else if (std::is_same<T, double>::value)
+        {
+            // Per-fibre scalars read back (the eddy lives, model.md 15)
+            take(x, scalars, out.scalarNames, out.scalars);
+        }
     }
 };
 
@@ -466,6 +485,10 @@ void orderRestartFields
         {
             permuted(f, order);
         }
+        for (scalarField& f : in.scalars)
+        {
+            permuted(f, order);
+        }
         return;
     }
     const fiberExchange exchange(mesh);
@@ -478,13 +501,17 @@ void orderRestartFields
         {
             L[k][i] = in.labels[i][k];
         }
-        S[k].setSize(3*in.vectors.size());
+        S[k].setSize(3*in.vectors.size() + in.scalars.size());
         forAll(in.vectors, i)
         {
             for (direction c = 0; c < 3; ++c)
             {
                 S[k][3*i + c] = in.vectors[i][k][c];
             }
+        }
+        forAll(in.scalars, i)
+        {
+            S[k][3*in.vectors.size() + i] = in.scalars[i][k];
         }
     }
     List<labelList> Lout;
@@ -508,6 +535,15 @@ void orderRestartFields
         {
             const scalarList& v = Sout[k];
             f[k] = vector(v[3*i], v[3*i + 1], v[3*i + 2]);
+        }
+    }
+    forAll(in.scalars, i)
+    {
+        scalarField& f = in.scalars[i];
+        f.setSize(nk);
+        forAll(Sout, k)
+        {
+            f[k] = Sout[k][3*in.vectors.size() + i];
         }
     }
 }
@@ -651,7 +687,10 @@ void Foam::fiberCloud::readState(const word& timeName)
     // (section 9) when written and used by some set
     restartFields in;
     {
-        restartFieldsOp op{sets_, vectors, labels, state, timeName, in};
+        restartFieldsOp op
+        {
+            sets_, vectors, labels, state, timeName, in, scalars
+        };
         fiberSet::forEachField(op);
     }
 
@@ -782,6 +821,35 @@ void Foam::fiberCloud::readState(const word& timeName)
             sd.get<label>("nextId")
         );
         patchInteraction_->readState(s.index(), sd, s.name());
+
+        // The eddies of a set with dispersion (docs/model.md 15): per fibre
+        // from its segment 0, in the order the fibres were gathered
+        if (s.dispersion().active())
+        {
+            const vectorField* eu = in.findVector("eddyVelocity");
+            const scalarField* el = in.findScalar("eddyLife");
+            const labelField* en = in.findLabel("eddyNumber");
+            if (!eu || !el || !en)
+            {
+                Info<< "    Restart: the state of " << timeName << " has no"
+                    << " eddy state: the eddies of set " << s.name()
+                    << " start anew (docs/model.md 15)" << endl;
+            }
+            else
+            {
+                label f = 0;
+                forAll(setId, k)
+                {
+                    if (setId[k] == si && segmentId[k] == 0)
+                    {
+                        s.eddyU()[f] = toVec3((*eu)[k]);
+                        s.eddyLife()[f] = (*el)[k];
+                        s.eddyN()[f] = (*en)[k];
+                        ++f;
+                    }
+                }
+            }
+        }
     }
 
     // The values read against the digest of those written (a state

@@ -310,6 +310,7 @@ bool Foam::fiberCloud::stepSetExtrapolated
 
     // (b) (collective)
     sampleHalfSteps(s);
+    addEddies(s, work(s).flowMid);
 
     // (c)
     for (label f = 0; f < nF; ++f)
@@ -515,7 +516,12 @@ bool Foam::fiberCloud::physical
         boundDyn_ = speedLimit(s, dt, boundSettle_);
     }
     const scalar vSettle = boundSettle_;
-    const scalar vDyn = boundDyn_;
+    // With dispersion (model.md 15): the fibre's eddy velocity of the
+    // sub-step is part of the flow it follows
+    const scalar vDyn =
+        boundDyn_ >= 0 && f < label(work(s).eddyMean.size())
+      ? boundDyn_ + speedFactor*work(s).eddyMean[f].norm()
+      : boundDyn_;
     const scalar vMesh = meshExtent_/dt;
     const scalar vMax = vDyn < 0 ? vMesh : min(vDyn, vMesh);
     const scalar vMax2 = vMax*vMax;
@@ -538,8 +544,9 @@ bool Foam::fiberCloud::physical
             {
                 os  << speedFactor << " x (the flow's largest speed "
                     << maxFlowSpeed_ << " m/s + the settling speed of its"
-                    << " forces " << vSettle << " m/s) + a fibre length per"
-                    << " step = " << vDyn << " m/s";
+                    << " forces " << vSettle << " m/s"
+                    << (s.dispersion().active() ? " + its eddy velocity" : "")
+                    << ") + a fibre length per step = " << vDyn << " m/s";
             }
             stepFault_ = os.str();
             return false;

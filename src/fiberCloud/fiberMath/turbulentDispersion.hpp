@@ -6,8 +6,9 @@ License
 
 Description
     Stochastic eddy-interaction model of turbulent dispersion for whole
-    fibres (docs/model.md section 15; issue 23). OpenFOAM-free. THE CORE
-    ONLY: not yet read from a case nor called by the cloud.
+    fibres (docs/model.md section 15; issue 23). OpenFOAM-free. Selected
+    per set (dispersion { type stochastic; }) and called by the cloud's
+    dispersion phase (fiberCloud/fiberCloudDispersion.C).
 
     One eddy at a time per fibre, coherent over the fibre: its velocity u'
     is added to the sampled fluid velocity at every segment. An eddy born

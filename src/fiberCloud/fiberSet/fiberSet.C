@@ -64,7 +64,7 @@ Foam::wordList setKeywords()
         ({
             "externalForce", "rotationalInertia", "solver", "tikhonovAlpha",
             "scheme", "elasticJoints", "externalTorque", "startEnd",
-            "injection"
+            "injection", "dispersion"
         })
     );
     return Foam::wordList(std::move(k));
@@ -553,6 +553,7 @@ Foam::fiberSet::fiberSet
 
     options_.fluid = foamfiber::Fluid(rhoFluid, nu);
     readOptions(dict, g);
+    dispersion_ = fiberDispersionSettings::read(dict, name_);
 
     initialVelocityFluid_ =
         fiberInput::readChoice

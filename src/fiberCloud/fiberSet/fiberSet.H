@@ -140,6 +140,7 @@ SourceFiles
 #include "vectorList.H"
 #include "fiberStepper.hpp"
 #include "meshLocator.H"
+#include "fiberDispersion.H"
 
 // * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * //
 
@@ -159,8 +160,12 @@ namespace fiberSetField
 
     //- When the array is allocated (else empty): always, in parallel runs,
     //  with frames (elasticJoints), with equilibrium initial, with startEnd
-    //  pinned, or when selected in output.fields (optional step outputs)
-    enum class when { always, parallel, frames, theta0, pinned, selected };
+    //  pinned, or when selected in output.fields (optional step outputs),
+    //  with dispersion stochastic (the per-fibre eddy state, model.md 15)
+    enum class when
+    {
+        always, parallel, frames, theta0, pinned, selected, dispersion
+    };
 
     //- The value of an element that is not given (placement, migration):
     //  zero (a label 0, a segmentLocation not computed), -1, this processor
@@ -396,6 +401,16 @@ private:
             DynamicList<label> fiberIds_;
             DynamicList<label> status_;
 
+            //- Per fibre, with dispersion stochastic (else empty): the
+            //  current eddy's velocity u' [m/s], remaining life [s] and the
+            //  number of eddies drawn (docs/model.md 15)
+            std::vector<foamfiber::Vec3> eddyU_;
+            std::vector<double> eddyLife_;
+            DynamicList<label> eddyN_;
+
+        //- The entry dispersion (type none: nothing allocated)
+        fiberDispersionSettings dispersion_;
+
         //- The optional outputs selected (output.fields; names of the
         //  registry's fields allocated when selected)
         wordList outputs_;
@@ -556,6 +571,7 @@ public:
             const level seg = level::segment, fib = level::fibre;
             const when all = when::always, frames = when::frames;
             const when th0 = when::theta0, sel = when::selected;
+            const when disp = when::dispersion;
             const fill o = fill::zero;
             const unsigned W = written, R = restart, P = packed, A = placed;
             //  array           name                 per  allocated  fill  flags
@@ -582,6 +598,9 @@ public:
             v(&S::contacts_,  info{"contacts",     seg, sel,    o, W|P});
             v(&S::contactsSelf_, info{"contactsSelf", seg, sel, o, W|P});
             v(&S::contactFibers_, info{"contactFibers", fib, sel, o, W|P});
+            v(&S::eddyU_,     info{"eddyVelocity", fib, disp,   o, W|R|P});
+            v(&S::eddyLife_,  info{"eddyLife",     fib, disp,   o, W|R|P});
+            v(&S::eddyN_,     info{"eddyNumber",   fib, disp,   o, W|R|P});
             v(&S::procs_,     info{"", seg, when::parallel, fill::myProc, P});
             v(&S::cells_,     info{"", seg, all, fill::minusOne, P});
             v(&S::hints_,     info{"", seg, all, o, 0});
@@ -719,6 +738,16 @@ public:
             std::vector<foamfiber::Vec3>& Xend() { return Xend_; }
             const std::vector<foamfiber::Vec3>& Xend() const { return Xend_; }
             const labelList& fiberIds() const { return fiberIds_; }
+
+            //- The entry dispersion, and the per-fibre eddy state (empty
+            //  unless dispersion stochastic)
+            const fiberDispersionSettings& dispersion() const
+            {
+                return dispersion_;
+            }
+            std::vector<foamfiber::Vec3>& eddyU() { return eddyU_; }
+            std::vector<double>& eddyLife() { return eddyLife_; }
+            DynamicList<label>& eddyN() { return eddyN_; }
             labelList& status() { return status_; }
             const labelList& status() const { return status_; }
 

@@ -398,6 +398,7 @@ bool Foam::fiberSet::allocated(const fiberSetField::info& x) const
         case when::frames: return hasFrames();
         case when::theta0: return initialEquilibrium();
         case when::pinned: return pinned();
+        case when::dispersion: return dispersion_.active();
         case when::selected: break;
     }
     // Selected in output.fields (compared without a word made per call:

@@ -219,3 +219,27 @@ def test_no_turbulence_fields_is_a_clean_error(tmp_path: Path, foam_env: dict[st
     proc = run(["checkFiberCloud"], case, foam_env, check=False)
     assert proc.returncode != 0
     assert msg in proc.stdout + proc.stderr
+
+
+def test_parallel_equals_serial_bitwise(
+    runs: dict[str, Path], tmp_path: Path, foam_env: dict[str, str]
+) -> None:
+    """np 2 (the box split at x = 0.05 through the cloud: fibres migrate with their
+    eddy state) writes the serial run's fibre states exactly (the eddies keyed by
+    (seed, set and fibre id, eddy number), not by processor)."""
+    from test_parallel_cloud import _decompose, _mpirun
+
+    stoch = f"type stochastic; CT {CT}; seed 3;"
+    case = _dispersion_case(tmp_path, foam_env, "par", 2 * TL, dispersion=stoch)
+    _decompose(case, foam_env, (2, "simple", 2, 1))
+    _mpirun(case, foam_env, 2)
+    run(["reconstructPar"], case, foam_env)
+    a = read_state(runs["coarse"], END)["tracers"]
+    b = read_state(case, END)["tracers"]
+    assert np.array_equal(a.centre, b.centre)
+    assert np.array_equal(a.velocity, b.velocity)
+    # The split goes through the cloud: fibres that changed processor
+    x0 = _centres(runs["none"], END)[:, 0]
+    x = np.asarray(a.centre[:, 0, 0])
+    crossed = int(((x0 < 0.05) != (x < 0.05)).sum())
+    assert crossed > 10, crossed

@@ -243,3 +243,34 @@ def test_parallel_equals_serial_bitwise(
     x = np.asarray(a.centre[:, 0, 0])
     crossed = int(((x0 < 0.05) != (x < 0.05)).sum())
     assert crossed > 10, crossed
+
+
+@pytest.mark.parametrize("variant", ["omega", "extrapolated"])
+def test_omega_and_scheme_extrapolated(
+    variant: str, runs: dict[str, Path], tmp_path: Path, foam_env: dict[str, str]
+) -> None:
+    """omega instead of epsilon (epsilon = 0.09 k omega, the same T_L): the same
+    eddies, so the trajectories of the epsilon run to round-off; scheme extrapolated
+    (the eddy mean added at the half-step centres too): the same displacements
+    within the tracers' response lag (1e-4 of the rms spread, as between the two
+    steps). checkFiberCloud accepts the case and names the fields' source."""
+    stoch = f"type stochastic; CT {CT}; seed 3;"
+    case = _dispersion_case(tmp_path, foam_env, variant, 2 * TL, dispersion=stoch)
+    if variant == "omega":
+        (case / "0" / "epsilon").unlink()
+        omega = EPS / (0.09 * K)
+        (case / "0" / "omega").write_text(SCALAR_FIELD.format(name="omega", t=-1, value=omega))
+    else:
+        props = case / "constant" / "fiberCloudProperties"
+        props.write_text(
+            props.read_text().replace("dispersion {", "scheme extrapolated; dispersion {")
+        )
+    check = run(["checkFiberCloud"], case, foam_env).stdout
+    source = "omega (epsilon = 0.09 k omega)" if variant == "omega" else "k and epsilon"
+    assert "Dispersion of set tracers: stochastic eddies" in check and source in check
+    run(["fiberIcoFoam"], case, foam_env)
+    a = _centres(runs["coarse"], END)
+    b = _centres(case, END)
+    tol = 1e-12 if variant == "omega" else 1e-4 * math.sqrt(_msd_theory(T_END))
+    assert float(np.abs(a - b).max()) < tol
+    assert float(np.abs(b - _centres(runs["none"], END)).max()) > 1e-3  # did spread

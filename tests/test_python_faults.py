@@ -155,6 +155,13 @@ def _wait_for(cond: Callable[[], bool], proc: subprocess.Popen[str], what: str) 
         time.sleep(0.05)
 
 
+def _default_sigint() -> None:
+    """In a child before exec: SIGINT back to its default disposition (a suite started in
+    the background of a non-interactive shell inherits SIGINT ignored, and Python then
+    never raises KeyboardInterrupt)."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 def _stop(proc: subprocess.Popen[str], sig: int = signal.SIGINT) -> tuple[int, str]:
     proc.send_signal(sig)
     try:
@@ -179,6 +186,7 @@ def test_two_runs_on_one_case(case: Path, foam_env: dict[str, str]) -> None:
         stderr=subprocess.PIPE,
         text=True,
         start_new_session=True,
+        preexec_fn=_default_sigint,
     )
     try:
         _wait_for(lambda: log.is_file() and log.read_text().count("\nTime = ") >= 3, first, "start")

@@ -39,6 +39,11 @@ SUBCOMMANDS = (
 )
 
 
+def _default_sigint() -> None:
+    """In a child before exec: SIGINT back to its default disposition."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 @pytest.fixture()
 def case(tmp_path: Path) -> Path:
     c = ff.new_case("imposedShear", tmp_path / "shear")
@@ -300,7 +305,12 @@ def test_signal_to_python_running_the_solver(
         if how.endswith("API")
         else [sys.executable, "-m", "foamfiber._cli", "run", str(case), "--no-progress"]
     )
-    proc = subprocess.Popen(argv, env=foam_env, stderr=subprocess.PIPE, text=True)
+    # SIGINT at its default in the child: a suite started in the background of a
+    # non-interactive shell inherits SIGINT ignored, and Python then never raises
+    # KeyboardInterrupt (the test would hang instead of testing the interrupt)
+    proc = subprocess.Popen(
+        argv, env=foam_env, stderr=subprocess.PIPE, text=True, preexec_fn=_default_sigint
+    )
     log = case / "log.fiberIcoFoam"
     deadline = time.monotonic() + 120
     while not (log.is_file() and log.read_text().count("\nTime = ") >= 3):

@@ -18,6 +18,8 @@ SourceFiles
 
 #include <Eigen/Geometry>
 
+#include "gridCellSize.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
@@ -54,20 +56,7 @@ void SegmentGrid::build(const int n, const Vec3* x, const double cutoff)
     }
     const Vec3 ext = hi - lo;
 
-    // h >= cutoff, grown until the grid has at most 8 n + 64 cells
-    const double maxCells = 8.0*n + 64.0;
-    double h = cutoff;
-    for (;;)
-    {
-        const double cells =
-            (std::floor(ext(0)/h) + 1)*(std::floor(ext(1)/h) + 1)
-           *(std::floor(ext(2)/h) + 1);
-        if (cells <= maxCells)
-        {
-            break;
-        }
-        h *= std::cbrt(cells/maxCells)*1.0001;
-    }
+    const double h = gridCellSize(ext, cutoff, n);     // 12.2
     h_ = h;
     origin_ = lo;
     nx_ = static_cast<int>(std::floor(ext(0)/h)) + 1;

@@ -13,6 +13,7 @@ SourceFiles
 \*---------------------------------------------------------------------------*/
 
 #include "wallGeometry.hpp"
+#include "gridCellSize.hpp"
 #include "segmentGeometry.hpp"
 
 #include <Eigen/Geometry>
@@ -253,19 +254,7 @@ void WallGrid::build(const WallFaces& faces, const double minCell)
         hi = hi.cwiseMax(fhi);
     }
     const Vec3 ext = hi - lo;
-    const double maxCells = 8.0*n + 64.0;
-    double h = minCell;
-    for (;;)
-    {
-        const double cells =
-            (std::floor(ext(0)/h) + 1)*(std::floor(ext(1)/h) + 1)
-           *(std::floor(ext(2)/h) + 1);
-        if (cells <= maxCells)
-        {
-            break;
-        }
-        h *= std::cbrt(cells/maxCells)*1.0001;
-    }
+    const double h = gridCellSize(ext, minCell, n);     // 12.2
     h_ = h;
     origin_ = lo;
     boxHi_ = hi;
